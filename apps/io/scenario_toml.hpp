@@ -1,0 +1,22 @@
+// Scenario files: the TOML contract of docs/scenario.md -> sinsalign::Scenario (SI, radians).
+// Strict: every required key must be present, an unknown table or key is an error (a typo never
+// falls back to a default), numbers must be finite, vectors exactly three numbers; then the
+// physics envelope validate() must hold. Every problem found is reported in one InputError.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "io/errors.hpp"
+#include "sinsalign/scenario.hpp"
+
+namespace sinsalign::io {
+
+/// Parses TOML text; source_name (usually the path) prefixes every message.
+/// Throws InputError listing every problem (not TOML, missing/unknown/mistyped keys, envelope).
+Scenario parse_scenario(std::string_view toml_text, const std::string& source_name);
+
+/// Reads and parses a file. Throws InputError, also when the file is missing or unreadable.
+Scenario load_scenario(const std::string& path);
+
+}  // namespace sinsalign::io
