@@ -32,10 +32,12 @@ MethodErrors method_errors(const Site& site, const Vec3& alpha0_rad, const Stati
     // (14): the accelerometer error expressed in frame 0 turned by α_y (frame 2 of the observers).
     const Vec3 da_2 = to_turned(turn_y(alpha0_rad.y()), truth.delta_a0_sigma);
     const Vec3& a = truth.a_1c;
-    const double cbx = std::cos(sol.beta_rad.x());
-    // (20)
+    // (20). The denominator of δα_x is |a| cos α_z, as printed. For δα_z the printed denominator
+    // sqrt((a_x1 cos β_x)² + a_y1²) = |a| cos α_x is a small-α_x approximation: α_z is the first
+    // turn, about the horizontal z2 axis itself, so a horizontal error Δa_x2 tilts it by
+    // Δa_x2 / |a| whatever α_x is (the printed form is off by the factor cos α_x, 13 % at 30°).
     const double dax = std::asin(da_2.z() / std::hypot(a.z(), a.y()));
-    const double daz = -std::asin(da_2.x() / std::hypot(a.x() * cbx, a.y()));
+    const double daz = -std::asin(da_2.x() / a.norm());
     // (26): the east drift over the horizontal rate
     const double day =
         -std::asin(truth.eps3_sigma.z() / std::hypot(sol.omega_8.x(), sol.omega_8.z()));
