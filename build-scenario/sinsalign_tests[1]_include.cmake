@@ -1,5 +1,0 @@
-if(EXISTS "/work/main/build-scenario/sinsalign_tests[1]_tests.cmake")
-  include("/work/main/build-scenario/sinsalign_tests[1]_tests.cmake")
-else()
-  add_test(sinsalign_tests_NOT_BUILT sinsalign_tests_NOT_BUILT)
-endif()
