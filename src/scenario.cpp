@@ -22,8 +22,9 @@ namespace {
 
 /// Relative tolerance of "a whole multiple" (floating-point step sizes such as 0.05/0.001).
 constexpr double kWholeTol = 1e-9;
-/// Largest number of T1 ticks a run may have: keeps ratio() and ticks_*() far from overflow.
-constexpr double kMaxTicks = 1e10;
+/// Largest number of T1 ticks a run may have (11.6 days at 1 kHz): keeps ratio() (an int) and
+/// ticks_*() far from overflow.
+constexpr double kMaxTicks = 1e9;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string num(double v) {
@@ -46,7 +47,7 @@ bool whole_multiple(double x, double unit) {
 /// Collects violations. Each check takes the SI value, the factor that turns it back into the
 /// file's units (value_file = value_si * to_file) and the limits in SI.
 class Checker {
-public:
+  public:
     std::vector<Violation> out;
 
     void fail(const std::string& key, double file_value, const std::string& allowed) {
@@ -82,8 +83,8 @@ public:
     }
 
     /// |v| < limit (or <= when closed), reported as an interval.
-    void abs_below(const std::string& key, double v, double to_file, const char* unit,
-                   double limit, bool closed, const std::string& why = "") {
+    void abs_below(const std::string& key, double v, double to_file, const char* unit, double limit,
+                   bool closed, const std::string& why = "") {
         range(key, v, to_file, unit, -limit, closed, limit, closed, why);
     }
 
@@ -111,8 +112,8 @@ std::vector<Violation> validate(const Scenario& s) {
 
     // --- [site] (1)
     c.abs_below("site.latitude_deg", s.latitude_rad, to_deg, "deg", deg_to_rad(80.0), true,
-                "the gyrocompass needs the horizontal Earth rate Omega cos(phi+mu) >> drift; at "
-                "the pole the azimuth is undefined");
+                "the gyrocompass needs the horizontal Earth rate Omega cos(phi+mu) >> drift, and "
+                "at the pole the azimuth is undefined");
     c.finite("site.azimuth_deg", s.azimuth_rad, to_deg, "deg");
 
     // --- [body] (2)
@@ -143,8 +144,7 @@ std::vector<Violation> validate(const Scenario& s) {
     c.nonnegative("accel.vrw_mps_rth", r.accel_vrw_mpsprs, to_mps_rth, "m/s/sqrt(h)");
     c.nonnegative("accel.bias_instability_mps2", r.accel_bias_instability_mps2, 1.0, "m/s^2");
     c.nonnegative("gyro.arw_deg_rth", r.gyro_arw_radprs, to_deg_rth, "deg/sqrt(h)");
-    c.nonnegative("gyro.bias_instability_degph", r.gyro_bias_instability_radps, to_degph,
-                  "deg/h");
+    c.nonnegative("gyro.bias_instability_degph", r.gyro_bias_instability_radps, to_degph, "deg/h");
     if (r.accel_bias_instability_mps2 > 0.0) {
         c.positive("accel.bias_correlation_s", r.accel_bias_correlation_s, 1.0, "s");
     } else {
@@ -168,31 +168,35 @@ std::vector<Violation> validate(const Scenario& s) {
     c.positive("timing.t_s", t.t_s, 1.0, "s");
     c.positive("timing.duration_s", t.duration_s, 1.0, "s");
     const bool t1_ok = std::isfinite(t.t1_s) && t.t1_s > 0.0;
-    const bool t_ok = std::isfinite(t.t_s) && t.t_s > 0.0;
+    bool t_ok = std::isfinite(t.t_s) && t.t_s > 0.0;
     const bool dur_ok = std::isfinite(t.duration_s) && t.duration_s > 0.0;
     if (t1_ok && t_ok && !whole_multiple(t.t_s, t.t1_s)) {
         c.fail("timing.t_s", t.t_s,
                "must be a whole multiple (>= 1) of timing.t1_s = " + num(t.t1_s) + " (s)");
+        t_ok = false;  // the checks below against T would only repeat this one
     }
+    bool steps_ok = t_ok && dur_ok;  // duration_s is a whole number of T steps
     if (t1_ok && dur_ok && t.duration_s / t.t1_s > kMaxTicks) {
         c.fail("timing.duration_s", t.duration_s,
                "must be at most " + num(kMaxTicks) + " ticks of timing.t1_s = " + num(t.t1_s));
+        steps_ok = false;
     }
-    if (t_ok && dur_ok && !whole_multiple(t.duration_s, t.t_s)) {
+    if (steps_ok && !whole_multiple(t.duration_s, t.t_s)) {
         c.fail("timing.duration_s", t.duration_s,
                "must be a whole multiple of timing.t_s = " + num(t.t_s) + " (s)");
+        steps_ok = false;
     }
     bool avg_ok = false;
     if (c.finite("timing.average_from_s", t.average_from_s, 1.0, "s")) {
         if (t.average_from_s < 0.0 || (dur_ok && t.average_from_s >= t.duration_s)) {
             c.fail("timing.average_from_s", t.average_from_s,
                    "must be in [0, timing.duration_s = " + num(t.duration_s) + ") (s)");
-        } else if (t_ok && dur_ok) {
+        } else if (steps_ok) {
             if (!whole_multiple(t.duration_s - t.average_from_s, t.t_s)) {
                 c.fail("timing.average_from_s", t.average_from_s,
-                       "the averaging window [average_from_s, duration_s = " +
-                           num(t.duration_s) + ") must be a whole number (>= 1) of T = " +
-                           num(t.t_s) + " s steps (42)");
+                       "the averaging window [average_from_s, duration_s = " + num(t.duration_s) +
+                           ") must be a whole number (>= 1) of T = " + num(t.t_s) +
+                           " s steps (42)");
             } else {
                 avg_ok = true;
             }
@@ -203,10 +207,10 @@ std::vector<Violation> validate(const Scenario& s) {
     const auto filter = [&](const std::string& name, const ChebyshevParams& p, double step,
                             const char* step_key, bool step_ok) {
         if (step_ok) {
-            c.range("filters." + name + "_edge_hz", p.edge_hz, 1.0, "Hz", 0.0, false,
-                    0.5 / step, false,
-                    std::string("below the Nyquist frequency of ") + step_key + " = " +
-                        num(step) + " s");
+            c.range("filters." + name + "_edge_hz", p.edge_hz, 1.0, "Hz", 0.0, false, 0.5 / step,
+                    false,
+                    std::string("below the Nyquist frequency of ") + step_key + " = " + num(step) +
+                        " s");
         } else {
             c.positive("filters." + name + "_edge_hz", p.edge_hz, 1.0, "Hz");
         }
@@ -225,6 +229,7 @@ std::vector<Violation> validate(const Scenario& s) {
     c.range("observer.azimuth_damping", o.azimuth_damping, 1.0, "1", 0.0, false, 3.0, true);
     c.positive("observer.drift_bandwidth_radps", o.drift_bandwidth_radps, 1.0, "rad/s");
     c.range("observer.drift_damping", o.drift_damping, 1.0, "1", 0.0, false, 3.0, true);
+    const bool filter_ok = c.finite("observer.filter_start_s", o.filter_start_s, 1.0, "s");
     const bool coarse_ok = c.finite("observer.coarse_from_s", o.coarse_from_s, 1.0, "s");
     const bool start_ok = c.finite("observer.start_s", o.start_s, 1.0, "s");
     if (coarse_ok && o.coarse_from_s < 0.0) {
@@ -238,12 +243,18 @@ std::vector<Violation> validate(const Scenario& s) {
         c.fail("observer.start_s", o.start_s,
                "must be < timing.average_from_s = " + num(t.average_from_s) + " (s)");
     }
+    if (filter_ok && o.filter_start_s < 0.0) {
+        c.fail("observer.filter_start_s", o.filter_start_s, "must be >= 0 (s)");
+    } else if (filter_ok && start_ok && !(o.filter_start_s < o.start_s)) {
+        c.fail("observer.filter_start_s", o.filter_start_s,
+               "must be < observer.start_s = " + num(o.start_s) + " (s)");
+    }
 
     // --- [dispersion] (issue 6)
     const Dispersion& d = s.dispersion;
     for (int i = 0; i < 3; ++i) {
-        c.nonnegative(idx("dispersion.accel_bias_sigma_mps2", i), d.accel_bias_sigma_mps2[i],
-                      1.0, "m/s^2");
+        c.nonnegative(idx("dispersion.accel_bias_sigma_mps2", i), d.accel_bias_sigma_mps2[i], 1.0,
+                      "m/s^2");
         c.nonnegative(idx("dispersion.gyro_drift_sigma_degph", i), d.gyro_drift_sigma_radps[i],
                       to_degph, "deg/h");
         c.nonnegative(idx("dispersion.accel_scale_sigma", i), d.accel_scale_sigma[i], 1.0, "1");

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -89,8 +90,8 @@ std::string expect_rejected(const std::string& key_in_table, const std::string& 
                             const std::string& value, const std::string& shown_value) {
     const int line = line_starting(seed_text(), key_in_table + " =");
     EXPECT_GT(line, 0);
-    const std::string m = error_of(with_line(seed_text(), key_in_table + " =",
-                                             key_in_table + " = " + value));
+    const std::string m =
+        error_of(with_line(seed_text(), key_in_table + " =", key_in_table + " = " + value));
     EXPECT_HAS(m, at_line(line));
     EXPECT_HAS(m, full_key + " = " + shown_value);
     return m;
@@ -210,13 +211,13 @@ TEST(ScenarioToml, MissingTable) {
     text = with_line(text, "frequency_hz =", "");
     text = with_line(text, "phase_deg =", "");
     const std::string m = error_of(text);
-    EXPECT_HAS(m, "scen.toml: missing table [disturbance] (required keys: frequency_hz, "
-                  "phase_deg)");
+    EXPECT_HAS(m,
+               "scen.toml: missing table [disturbance] (required keys: frequency_hz, "
+               "phase_deg)");
 }
 
 TEST(ScenarioToml, StringWhereNumber) {
-    const std::string m =
-        expect_rejected("latitude_deg", "site.latitude_deg", "\"45\"", "\"45\"");
+    const std::string m = expect_rejected("latitude_deg", "site.latitude_deg", "\"45\"", "\"45\"");
     EXPECT_HAS(m, "must be a number (deg)");
 }
 
@@ -237,15 +238,13 @@ TEST(ScenarioToml, ArrayOfWrongLength) {
     // A number where an array is expected, and a string inside the array.
     EXPECT_HAS(expect_rejected("bias_mps2", "accel.bias_mps2", "0.001", "0.001"),
                "must be an array of exactly 3 numbers (m/s^2)");
-    EXPECT_HAS(expect_rejected("drift_degph", "gyro.drift_degph[2]", "[0.1, 0.1, \"x\"]",
-                               "\"x\""),
+    EXPECT_HAS(expect_rejected("drift_degph", "gyro.drift_degph[2]", "[0.1, 0.1, \"x\"]", "\"x\""),
                "must be a number (deg/h)");
 }
 
 TEST(ScenarioToml, UnknownKeyTypo) {
     const int line = line_starting(seed_text(), "latitude_deg =");
-    const std::string m =
-        error_of(with_line(seed_text(), "latitude_deg =", "latitude_dg = 45.0"));
+    const std::string m = error_of(with_line(seed_text(), "latitude_deg =", "latitude_dg = 45.0"));
     EXPECT_HAS(m, at_line(line) + " unknown key 'site.latitude_dg'");
     EXPECT_HAS(m, "did you mean 'latitude_deg'?");
     EXPECT_HAS(m, "allowed in [site]: latitude_deg, azimuth_deg");
@@ -280,8 +279,8 @@ TEST(ScenarioToml, NanRejected) {
 }
 
 TEST(ScenarioToml, InfRejected) {
-    std::string m = expect_rejected("bias_mps2", "accel.bias_mps2[1]", "[0.001, inf, 0.001]",
-                                    "inf");
+    std::string m =
+        expect_rejected("bias_mps2", "accel.bias_mps2[1]", "[0.001, inf, 0.001]", "inf");
     EXPECT_HAS(m, "must be finite (m/s^2)");
     m = expect_rejected("azimuth_deg", "site.azimuth_deg", "-inf", "-inf");
     EXPECT_HAS(m, "must be finite (deg)");
@@ -305,8 +304,7 @@ TEST(ScenarioToml, NonexistentFile) {
         load_scenario("nosuch.toml");
         FAIL() << "loaded";
     } catch (const InputError& e) {
-        EXPECT_EQ(std::string(e.what()).rfind("nosuch.toml: cannot open file", 0), 0u)
-            << e.what();
+        EXPECT_EQ(std::string(e.what()).rfind("nosuch.toml: cannot open file", 0), 0u) << e.what();
     }
     EXPECT_THROW(load_scenario(kScenarios), InputError);  // a directory
 }
@@ -361,29 +359,30 @@ TEST(ScenarioToml, DurationNotAWholeMultipleOfT) {
 }
 
 TEST(ScenarioToml, TiltsAndSensorLimits) {
-    EXPECT_HAS(expect_rejected("alpha0_arcmin", "body.alpha0_arcmin[2]", "[360, 540, 4800]",
-                               "4800"),
-               "above the horizon");
-    EXPECT_HAS(expect_rejected("alpha0_arcmin", "body.alpha0_arcmin[1]", "[360, 10801, 2820]",
-                               "10801"),
-               "must be in [-10800, 10800] (arcmin)");
+    EXPECT_HAS(
+        expect_rejected("alpha0_arcmin", "body.alpha0_arcmin[2]", "[360, 540, 4800]", "4800"),
+        "above the horizon");
+    EXPECT_HAS(
+        expect_rejected("alpha0_arcmin", "body.alpha0_arcmin[1]", "[360, 10801, 2820]", "10801"),
+        "must be in [-10800, 10800] (arcmin)");
     EXPECT_HAS(expect_rejected("quantum_mps", "accel.quantum_mps", "-0.001", "-0.001"),
                "must be in (0, 1) (m/s)");
     EXPECT_HAS(expect_rejected("quantum_arcsec", "gyro.quantum_arcsec", "100", "100"),
                "must be in (0, 100) (arcsec)");
     EXPECT_HAS(expect_rejected("drift_degph", "gyro.drift_degph[0]", "[-150, 0, 0]", "-150"),
                "must be in (-100, 100) (deg/h)");
-    EXPECT_HAS(expect_rejected("disturbance_mps2", "accel.disturbance_mps2[0]", "[-1, 0, 0]",
-                               "-1"),
+    EXPECT_HAS(expect_rejected("disturbance_mps2", "accel.disturbance_mps2[0]", "[-1, 0, 0]", "-1"),
                "must be >= 0");
 }
 
 TEST(ScenarioToml, DefaultThatViolatesIsNamedAsDefault) {
-    // observer.start_s defaults to 30 s, which must come before the averaging window.
-    const std::string m = error_of(with_line(seed_text(), "average_from_s =",
-                                             "average_from_s = 20.0"));
-    EXPECT_HAS(m, "scen.toml: observer.start_s = 30 (default): must be < timing.average_from_s "
-                  "= 20");
+    // observer.start_s is not written; its default must come before the averaging window.
+    char start[32];
+    std::snprintf(start, sizeof start, "%.12g", Scenario{}.observer.start_s);
+    const std::string m =
+        error_of(with_line(seed_text(), "average_from_s =", "average_from_s = 1.0"));
+    EXPECT_HAS(m, std::string("scen.toml: observer.start_s = ") + start +
+                      " (default): must be < timing.average_from_s = 1 (s)");
 }
 
 TEST(ScenarioToml, FlightDurationMustBeWholeT1Ticks) {
@@ -395,8 +394,8 @@ TEST(ScenarioToml, FlightDurationMustBeWholeT1Ticks) {
 }
 
 TEST(ScenarioToml, CorrelationTimeNeededWithInstability) {
-    const std::string text = with_line(seed_text(), "quantum_arcsec =",
-                                       "quantum_arcsec = 0.1\nbias_instability_degph = 0.01");
+    const std::string text = with_line(
+        seed_text(), "quantum_arcsec =", "quantum_arcsec = 0.1\nbias_instability_degph = 0.01");
     EXPECT_HAS(error_of(text), "scen.toml: gyro.bias_correlation_s = 0 (default): must be > 0");
 }
 
@@ -412,18 +411,17 @@ TEST(ScenarioToml, SeveralViolationsReportedTogether) {
         EXPECT_EQ(m.find('\n'), std::string::npos);
         ASSERT_EQ(e.problems().size(), 3u) << m;
         // In file order, joined by "; ".
-        EXPECT_EQ(e.problems()[0].rfind(at_line(line_starting(text, "latitude_deg")) +
-                                            " site.latitude_deg = 89",
-                                        0),
+        EXPECT_EQ(e.problems()[0].rfind(
+                      at_line(line_starting(text, "latitude_deg")) + " site.latitude_deg = 89", 0),
                   0u);
         EXPECT_EQ(e.problems()[1].rfind(at_line(line_starting(text, "quantum_mps")) +
                                             " accel.quantum_mps = -0.001: must be",
                                         0),
                   0u);
-        EXPECT_EQ(e.problems()[2].rfind(at_line(line_starting(text, "t_s =")) +
-                                            " timing.t_s = 0: must be > 0 (s)",
-                                        0),
-                  0u);
+        EXPECT_EQ(
+            e.problems()[2].rfind(
+                at_line(line_starting(text, "t_s =")) + " timing.t_s = 0: must be > 0 (s)", 0),
+            0u);
         EXPECT_EQ(m, e.problems()[0] + "; " + e.problems()[1] + "; " + e.problems()[2]);
     }
 }
@@ -437,6 +435,19 @@ TEST(ScenarioToml, SeveralStructuralProblemsReportedTogether) {
     EXPECT_HAS(m, "unknown table [oberver] (did you mean 'observer'?");
     EXPECT_HAS(m, "missing key 'timing.t_s'");
     EXPECT_HAS(m, "; ");
+}
+
+TEST(ScenarioToml, FilterStartBeforeObservers) {
+    const Scenario s =
+        parse_scenario(seed_text() + "[observer]\nfilter_start_s = 1.5\n", "scen.toml");
+    EXPECT_EQ(s.observer.filter_start_s, 1.5);
+    const std::string text =
+        seed_text() + "[observer]\nstart_s = 40\nfilter_start_s = 40\ncoarse_from_s = -1\n";
+    const std::string m = error_of(text);
+    EXPECT_HAS(m, at_line(line_starting(text, "filter_start_s")) +
+                      " observer.filter_start_s = 40: must be < observer.start_s = 40");
+    EXPECT_HAS(m, at_line(line_starting(text, "coarse_from_s")) +
+                      " observer.coarse_from_s = -1: must be >= 0");
 }
 
 // --- validate() and Timing on their own --------------------------------------------------------

@@ -11,7 +11,7 @@
 namespace sinsalign::io {
 
 class InputError : public std::runtime_error {
-public:
+  public:
     /// One problem: the message is the whole what().
     explicit InputError(const std::string& message)
         : std::runtime_error(message), problems_{message} {}
@@ -23,7 +23,7 @@ public:
     /// The problems one by one, in file order where known.
     const std::vector<std::string>& problems() const noexcept { return problems_; }
 
-private:
+  private:
     static std::string join(const std::vector<std::string>& parts) {
         std::string s;
         for (const auto& p : parts) {

@@ -3,6 +3,8 @@
 // file against it, converts units once (units.hpp) and collects every problem before throwing.
 #include "io/scenario_toml.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -14,8 +16,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "sinsalign/units.hpp"
 
@@ -97,10 +97,9 @@ const std::vector<TableSpec>& schema() {
                      [](Scenario& s, double v) { s.accel.quantum = v; }),
              req_vec("disturbance_mps2", "A, 3 numbers, m/s^2, >= 0", "m/s^2",
                      [](Scenario& s, const Vec3& v) { s.accel.disturbance = v; }),
-             opt_num("vrw_mps_rth", "velocity random walk, m/s/sqrt(h), >= 0", "m/s/sqrt(h)",
-                     [](Scenario& s, double v) {
-                         s.random.accel_vrw_mpsprs = mps_rth_to_mps_rts(v);
-                     }),
+             opt_num(
+                 "vrw_mps_rth", "velocity random walk, m/s/sqrt(h), >= 0", "m/s/sqrt(h)",
+                 [](Scenario& s, double v) { s.random.accel_vrw_mpsprs = mps_rth_to_mps_rts(v); }),
              opt_num("bias_instability_mps2", "Gauss-Markov sigma, m/s^2, >= 0", "m/s^2",
                      [](Scenario& s, double v) { s.random.accel_bias_instability_mps2 = v; }),
              opt_num("bias_correlation_s", "Gauss-Markov tau, s", "s",
@@ -115,14 +114,12 @@ const std::vector<TableSpec>& schema() {
                      [](Scenario& s, const Vec3& v) { s.gyro.scale_error = v; }),
              req_num("quantum_arcsec", "Delta phi_H1, angle pulse weight, arcsec, in (0, 100)",
                      "arcsec", [](Scenario& s, double v) { s.gyro.quantum = arcsec_to_rad(v); }),
-             req_vec("disturbance_degph", "B, 3 numbers, deg/h, >= 0", "deg/h",
-                     [](Scenario& s, const Vec3& v) {
-                         s.gyro.disturbance = map3(v, degph_to_radps);
-                     }),
-             opt_num("arw_deg_rth", "angle random walk, deg/sqrt(h), >= 0", "deg/sqrt(h)",
-                     [](Scenario& s, double v) {
-                         s.random.gyro_arw_radprs = deg_rth_to_rad_rts(v);
-                     }),
+             req_vec(
+                 "disturbance_degph", "B, 3 numbers, deg/h, >= 0", "deg/h",
+                 [](Scenario& s, const Vec3& v) { s.gyro.disturbance = map3(v, degph_to_radps); }),
+             opt_num(
+                 "arw_deg_rth", "angle random walk, deg/sqrt(h), >= 0", "deg/sqrt(h)",
+                 [](Scenario& s, double v) { s.random.gyro_arw_radprs = deg_rth_to_rad_rts(v); }),
              opt_num("bias_instability_degph", "Gauss-Markov sigma, deg/h, >= 0", "deg/h",
                      [](Scenario& s, double v) {
                          s.random.gyro_bias_instability_radps = degph_to_radps(v);
@@ -135,10 +132,9 @@ const std::vector<TableSpec>& schema() {
          {
              req_num("frequency_hz", "f, Hz, >= 0", "Hz",
                      [](Scenario& s, double v) { s.disturbance_frequency_hz = v; }),
-             req_vec("phase_deg", "Phi, 3 numbers, deg", "deg",
-                     [](Scenario& s, const Vec3& v) {
-                         s.disturbance_phase_rad = map3(v, deg_to_rad);
-                     }),
+             req_vec(
+                 "phase_deg", "Phi, 3 numbers, deg", "deg",
+                 [](Scenario& s, const Vec3& v) { s.disturbance_phase_rad = map3(v, deg_to_rad); }),
          }},
         {"timing",
          true,
@@ -148,8 +144,8 @@ const std::vector<TableSpec>& schema() {
                      [](Scenario& s, double v) { s.timing.t_s = v; }),
              req_num("duration_s", "whole alignment, s, a whole multiple of t_s", "s",
                      [](Scenario& s, double v) { s.timing.duration_s = v; }),
-             req_num("average_from_s", "start of the averaging window (42), s, < duration_s",
-                     "s", [](Scenario& s, double v) { s.timing.average_from_s = v; }),
+             req_num("average_from_s", "start of the averaging window (42), s, < duration_s", "s",
+                     [](Scenario& s, double v) { s.timing.average_from_s = v; }),
          }},
         {"earth",
          false,
@@ -198,6 +194,8 @@ const std::vector<TableSpec>& schema() {
                      [](Scenario& s, double v) { s.observer.drift_bandwidth_radps = v; }),
              opt_num("drift_damping", "1", "1",
                      [](Scenario& s, double v) { s.observer.drift_damping = v; }),
+             opt_num("filter_start_s", "s", "s",
+                     [](Scenario& s, double v) { s.observer.filter_start_s = v; }),
              opt_num("coarse_from_s", "s", "s",
                      [](Scenario& s, double v) { s.observer.coarse_from_s = v; }),
              opt_num("start_s", "s", "s", [](Scenario& s, double v) { s.observer.start_s = v; }),
@@ -255,7 +253,8 @@ std::string one_line(std::string s) {
 std::string show(const toml::node& n) {
     if (n.is_table()) return "{...}";
     std::ostringstream os;
-    n.visit([&os](const auto& v) { os << v; });
+    // Basic ("double-quoted") strings, as the user most likely wrote them.
+    os << toml::toml_formatter{n, toml::format_flags::allow_unicode_strings};
     std::string s = one_line(os.str());
     if (s.size() > 60) s = s.substr(0, 57) + "...";
     return s;
@@ -303,7 +302,7 @@ std::string suggestion(std::string_view word, const std::vector<std::string_view
 }
 
 class Reader {
-public:
+  public:
     Scenario scenario;
     std::vector<Problem> problems;
     std::map<std::string, long> key_lines;  ///< "table.key" and "table.key[i]" -> line
@@ -339,13 +338,13 @@ public:
             for (const auto& f : t.fields) {
                 if (f.required) keys.push_back(f.key);
             }
-            problems.push_back(
-                {0, 0, "missing table [" + std::string(t.name) + "] (required keys: " +
-                           join_names(keys) + ")"});
+            problems.push_back({0, 0,
+                                "missing table [" + std::string(t.name) +
+                                    "] (required keys: " + join_names(keys) + ")"});
         }
     }
 
-private:
+  private:
     void add(const toml::node& n, std::string text) {
         problems.push_back({line_of(n), 0, std::move(text)});
     }
@@ -374,16 +373,15 @@ private:
         for (std::size_t i = 0; i < spec.fields.size(); ++i) {
             const Field& f = spec.fields[i];
             if (f.required && !seen[i]) {
-                problems.push_back({0, 0, "missing key '" + std::string(spec.name) + "." +
-                                              std::string(f.key) + "' (" + std::string(f.what) +
-                                              ")"});
+                problems.push_back({0, 0,
+                                    "missing key '" + std::string(spec.name) + "." +
+                                        std::string(f.key) + "' (" + std::string(f.what) + ")"});
             }
         }
     }
 
     /// A finite number from an integer or float node; records the problem otherwise.
-    bool number(const toml::node& n, const std::string& key, std::string_view unit,
-                double& out) {
+    bool number(const toml::node& n, const std::string& key, std::string_view unit, double& out) {
         if (n.is_integer()) {
             out = static_cast<double>(n.as_integer()->get());
             return true;
@@ -439,9 +437,16 @@ private:
 
 std::string prefix(const std::string& source, long line, long column = 0) {
     std::string s = source;
-    if (line > 0) s += ":" + std::to_string(line);
-    if (line > 0 && column > 0) s += ":" + std::to_string(column);
-    return s + ": ";
+    if (line > 0) {
+        s += ':';
+        s.append(std::to_string(line));
+        if (column > 0) {
+            s += ':';
+            s.append(std::to_string(column));
+        }
+    }
+    s.append(": ");
+    return s;
 }
 
 [[noreturn]] void throw_problems(const std::string& source, std::vector<Problem> problems) {
@@ -477,9 +482,9 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
         root = toml::parse(toml_text, std::string_view(source_name));
     } catch (const toml::parse_error& e) {
         const auto& b = e.source().begin;
-        throw InputError(one_line(prefix(source_name, static_cast<long>(b.line),
-                                         static_cast<long>(b.column)) +
-                                  "not TOML: " + std::string(e.description())));
+        throw InputError(
+            one_line(prefix(source_name, static_cast<long>(b.line), static_cast<long>(b.column)) +
+                     "not TOML: " + std::string(e.description())));
     }
 
     Reader reader;

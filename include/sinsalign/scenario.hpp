@@ -22,20 +22,21 @@ struct ChebyshevParams {
 struct FilterDesign {
     ChebyshevParams t1{4, 0.5, 1.0};     ///< (6)-(7): at T1 on angle and velocity increments
     ChebyshevParams t{2, 0.5, 0.02};     ///< (9)-(10): at T on rates and accelerations
-    ChebyshevParams chi{4, 0.5, 0.01};   ///< (40)-(41): at T on the estimates χ
+    ChebyshevParams chi{4, 0.5, 0.05};   ///< (40)-(41): at T on the estimates χ
 };
 
 /// Closed-loop design of the observers (docs/observers.md): every gain follows from these.
 struct ObserverDesign {
-    double leveling_bandwidth_radps = 0.04;   ///< ω of the third-order leveling loop (30)-(32)
-    double vertical_bandwidth_radps = 0.04;   ///< ω_n of the vertical-error loop (34)
+    double leveling_bandwidth_radps = 0.06;   ///< ω of the third-order leveling loop (30)-(32)
+    double vertical_bandwidth_radps = 0.06;   ///< ω_n of the vertical-error loop (34)
     double vertical_damping = 0.7071067811865476;
-    double azimuth_bandwidth_radps = 0.03;    ///< ω_n of the azimuth loop (35)-(36)
+    double azimuth_bandwidth_radps = 0.05;    ///< ω_n of the azimuth loop (35)-(36)
     double azimuth_damping = 0.7071067811865476;
-    double drift_bandwidth_radps = 0.03;      ///< ω_n of the drift loop (38)
+    double drift_bandwidth_radps = 0.05;      ///< ω_n of the drift loop (38)
     double drift_damping = 0.7071067811865476;
-    double coarse_from_s = 5.0;     ///< start of the coarse (analytic) averaging of the rates
-    double start_s = 30.0;          ///< the observers start here from the coarse solution
+    double filter_start_s = 2.0;  ///< the filter (9) starts here, from the steady state of its input
+    double coarse_from_s = 2.0;   ///< start of the coarse (analytic) mean of the rates (8)
+    double start_s = 60.0;        ///< the observers start here from the coarse solution
 };
 
 /// Random sensor errors (issue 6); all zero = off.

@@ -1,0 +1,66 @@
+#include "io/output.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "io/errors.hpp"
+
+namespace sinsalign::io {
+
+void write_file_atomically(const std::string& path,
+                           const std::function<void(std::ostream&)>& writer) {
+    if (path == "-") {
+        writer(std::cout);
+        std::cout.flush();
+        if (!std::cout) throw InputError("standard output: write failed");
+        return;
+    }
+    const std::string tmp = path + ".partial-" + std::to_string(::getpid());
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw InputError(path + ": cannot create file");
+        try {
+            writer(out);
+        } catch (...) {
+            out.close();
+            std::remove(tmp.c_str());
+            throw;
+        }
+        out.flush();
+        if (!out) {
+            out.close();
+            std::remove(tmp.c_str());
+            throw InputError(path + ": write failed");
+        }
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::remove(tmp.c_str());
+        throw InputError(path + ": cannot write file (" + ec.message() + ")");
+    }
+}
+
+void make_directory(const std::string& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec || !std::filesystem::is_directory(dir))
+        throw InputError(dir + ": cannot create directory" + (ec ? " (" + ec.message() + ")" : ""));
+}
+
+void run_plot_tool(const std::string& script, const std::string& args) {
+    const char* env = std::getenv("SINSALIGN_TOOLS");
+    const std::string tools = env != nullptr ? env : SINSALIGN_TOOLS_DIR;
+    const std::string cmd = "/usr/bin/python3 '" + tools + "/" + script + "' " + args;
+    const int rc = std::system(cmd.c_str());
+    if (rc != 0)
+        throw InputError("plot tool " + script + " failed (exit status " + std::to_string(rc) +
+                         "); it needs /usr/bin/python3 with matplotlib (python3-matplotlib)");
+}
+
+}  // namespace sinsalign::io

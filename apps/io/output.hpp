@@ -1,0 +1,22 @@
+// Output files that are either complete or absent: everything is written to a temporary file
+// beside the target and renamed over it only when the writer has finished without error.
+#pragma once
+
+#include <functional>
+#include <ostream>
+#include <string>
+
+namespace sinsalign::io {
+
+/// Writes `path` through `writer`; "-" means standard output. Throws InputError when the file
+/// cannot be created or written; no partial file is ever left at `path`.
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& writer);
+
+/// Creates a directory (and parents). Throws InputError naming it on failure.
+void make_directory(const std::string& dir);
+
+/// Runs tools/<script> with /usr/bin/python3 on `args`. Throws InputError with the tool's exit
+/// status when it fails (matplotlib missing, say).
+void run_plot_tool(const std::string& script, const std::string& args);
+
+}  // namespace sinsalign::io

@@ -1,0 +1,28 @@
+// Reports of an alignment run: the seed's results table as text, the JSON document and the
+// 20 Hz history as CSV. Units at this edge: arcmin, °/h, m/s².
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <vector>
+
+#include "sinsalign/alignment.hpp"
+
+namespace sinsalign::io {
+
+/// JSON of an alignment (keys in docs/cli.md). `with_filter` adds the time-domain results.
+nlohmann::ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool with_filter);
+
+/// The seed's results table (section 7) with equation numbers; filter rows when `with_filter`.
+void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, bool with_filter);
+
+/// The 20 Hz history of every estimate (raw χ, smoothed χ^Φ, running mean m_χ) as CSV.
+void write_history_csv(std::ostream& os, const std::vector<HistoryRow>& rows);
+
+/// The 20 Hz filtered sensor outputs of (9) (and the raw rates of (8)) as CSV.
+void write_rates_csv(std::ostream& os, const std::vector<HistoryRow>& rows);
+
+/// JSON array [x, y, z] helper.
+nlohmann::ordered_json vec_json(const Vec3& v, double scale = 1.0);
+
+}  // namespace sinsalign::io
