@@ -50,7 +50,12 @@ const std::vector<FrozenDesign> kFrozen = {
      {1.4897473645671212e-05, 2.9794947291342424e-05, 1.4897473645671212e-05},
      {1.9910229899447334, -0.99108257983931602},
      {{0, 1, 3.5756277415720407e-19}, {0.01, 0.90927724166979773, -0.51187836620942584}, {0.02, 0.34045754688191748, -0.940259888951538}, {0.10000000000000001, -0.059108105533763881, -0.017939699085889108}, {0.25, -0.0096606737901255117, -0.0011120163115439573}, {1, -0.00059641206188904418, -1.6875222519254061e-05}, {5, -1.4964342337615511e-05, -6.7022494831430516e-08}}},
-    {"chi", 4, 0.5, 0.01, 0.050000000000000003, 2,
+    {"chi", 4, 0.5, 0.050000000000000003, 0.050000000000000003, 2,
+     {{0.99712240714340661, 0.015918698993021091}, {0.99335045084089069, 0.0065685114039647375}, {0.99335045084089069, -0.0065685114039647375}, {0.99712240714340661, -0.015918698993021091}},
+     {5.7153324925319623e-09, 1.1430664985063925e-08, 5.7153324925319623e-09},
+     {3.9809457159685948, -5.9432627340507853, 3.9436843372307022, -0.98136734200984144},
+     {{0, 1, -1.3030627011678346e-17}, {0.025000000000000001, 0.043646287927000378, -1.0425629199716262}, {0.050000000000000003, -0.8982847945557858, 0.43955409997381129}, {0.10000000000000001, 0.023881304257549193, 0.020151073229217036}, {0.25, 0.00059894010694125051, 0.00019959137764453228}, {1, 2.1929644280293985e-06, 8.5964622970594e-07}, {5, -2.713226156576169e-11, 2.8848954524520653e-09}}},
+    {"o4_0p5db_0p01hz_T", 4, 0.5, 0.01, 0.050000000000000003, 2,
      {{0.99944417102726446, 0.0031908890508283469}, {0.99867004895922495, 0.0013206834831249994}, {0.99867004895922495, -0.0013206834831249994}, {0.99944417102726446, -0.0031908890508283469}},
      {9.2134072416500581e-12, 1.8426814483300116e-11, 9.2134072416500581e-12},
      {3.9962284399729788, -5.9887022805136354, 3.988719209298822, -0.99624536879501957},
@@ -350,7 +355,8 @@ TEST(FilterResponse, UnitDcGainAndRippleBand) {
         const DigitalFilterDesign d = design_of(z);
         EXPECT_LT(std::abs(frequency_response(d, 0.0) - 1.0), 1e-12);
         // d and b of the seed's form give the same DC gain only to their own conditioning:
-        // measured 1 + 6.9e-7 (t1), 1 + 4.8e-13 (t), 1 + 1.5e-5 (χ) in double.
+        // measured 1 + 6.9e-7 (t1), 1 + 4.8e-13 (t), 1 + 1.3e-9 (χ), 1 + 1.5e-5 (0.01 Hz χ
+        // variant).
         double num = 0.0, den = 1.0;
         for (double v : d.d) num += v;
         for (double v : d.b) den -= v;
@@ -401,17 +407,17 @@ TEST(FilterResponse, StopBandAttenuationOfTheDefaults) {
     };
     // docs/filters.md quotes these (measured value rounded up).
     const Point pts[] = {
-        {&s.t1, 2.0, -30.0},   {&s.t1, 3.7, -53.0},   {&s.t1, 10.0, -88.0},
-        {&s.t1, 20.0, -112.0}, {&s.t1, 40.0, -136.0}, {&s.t1, 480.0, -256.0},
-        {&s.t, 0.1, -24.0},    {&s.t, 0.25, -40.0},   {&s.t, 1.0, -64.0},
-        {&s.t, 5.0, -96.0},    {&s.chi, 0.05, -63.0}, {&s.chi, 0.25, -120.0},
-        {&s.chi, 1.0, -168.0},
+        {&s.t1, 2.0, -30.0},   {&s.t1, 3.7, -53.0},    {&s.t1, 10.0, -88.0}, {&s.t1, 20.0, -112.0},
+        {&s.t1, 40.0, -136.0}, {&s.t1, 480.0, -256.0}, {&s.t, 0.1, -24.0},   {&s.t, 0.25, -40.0},
+        {&s.t, 1.0, -64.0},    {&s.t, 5.0, -96.0},     {&s.chi, 0.1, -30.0}, {&s.chi, 0.25, -63.0},
+        {&s.chi, 1.0, -112.0}, {&s.chi, 5.0, -170.0},
     };
     for (const Point& p : pts)
         EXPECT_LT(db(std::abs(frequency_response(*p.d, p.f_hz))), p.max_db) << p.f_hz << " Hz";
     // and not absurdly more (a wrong design that kills everything would pass the line above)
     EXPECT_GT(db(std::abs(frequency_response(s.t1, 3.7))), -54.0);
     EXPECT_GT(db(std::abs(frequency_response(s.t, 0.25))), -41.0);
+    EXPECT_GT(db(std::abs(frequency_response(s.chi, 0.25))), -65.0);
 }
 
 // The requirement of docs/filters.md: a vibration A = 2.934 m/s² at f >= 3.7 Hz leaves in the
@@ -533,10 +539,11 @@ TEST(IirFilterTest, MatchesLongDoubleDirectForm) {
     }
 }
 
-// Why not (6) in double: for the defaults with four poles its step response is off by > 1e-8
-// relative (measured 6e-7 for t1 and 1e-5 for χ), while the cascade is within 1e-12.
+// Why not (6) in double: with four poles near z = 1 its step response is off by > 1e-8 relative
+// (measured 6e-7 for t1 and 1e-5 for the 0.01 Hz variant of χ), while the cascade is within
+// 1e-12.
 TEST(IirFilterTest, DoubleDirectFormIsIllConditioned) {
-    for (std::size_t i : {std::size_t{0}, std::size_t{2}}) {
+    for (std::size_t i : {std::size_t{0}, std::size_t{3}}) {
         const DigitalFilterDesign d = design_of(kFrozen[i]);
         const int n = 4000;
         const std::vector<double> ones(static_cast<std::size_t>(n), 1.0);
@@ -597,10 +604,10 @@ TEST(IirFilterTest, SinusoidIsAttenuatedByTheResponse) {
         int total, window;
     };
     const Case cases[] = {
-        {&s.t1, 0.5, 30000, 10000},   {&s.t1, 2.0, 30000, 10000},  {&s.t1, 3.7, 30000, 10000},
-        {&s.t1, 10.0, 30000, 10000},  {&s.t1, 20.0, 30000, 10000}, {&s.t1, 40.0, 30000, 10000},
-        {&s.t, 0.25, 20000, 8000},    {&s.t, 1.0, 20000, 8000},    {&s.chi, 0.05, 80000, 20000},
-        {&s.chi, 0.25, 80000, 20000},
+        {&s.t1, 0.5, 30000, 10000},  {&s.t1, 2.0, 30000, 10000},  {&s.t1, 3.7, 30000, 10000},
+        {&s.t1, 10.0, 30000, 10000}, {&s.t1, 20.0, 30000, 10000}, {&s.t1, 40.0, 30000, 10000},
+        {&s.t, 0.25, 20000, 8000},   {&s.t, 1.0, 20000, 8000},    {&s.chi, 0.25, 80000, 20000},
+        {&s.chi, 1.0, 80000, 20000},
     };
     for (const Case& c : cases) {
         const double t = c.d->sample_period_s;

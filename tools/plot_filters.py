@@ -27,8 +27,8 @@ FIGURES = {
                   [3.7, 10.0, 20.0, 40.0, 480.0], -320.0, "edge"),
     "filter_t": ("Chebyshev filter (10) at T = 0.05 s (seed fig. 3)", 0.02,
                  [0.25, 1.0, 5.0], -320.0, "edge"),
-    "filter_chi": ("Chebyshev filter (41) at T = 0.05 s (seed fig. 4)", 0.01,
-                   [0.05, 0.25, 1.0], -320.0, "edge"),
+    "filter_chi": ("Chebyshev filter (41) at T = 0.05 s (seed fig. 4)", 0.05,
+                   [0.25, 1.0, 5.0], -320.0, "edge"),
     # the running mean's first zero 1/(nT) = 1/150 s plays the edge
     "running_mean": ("Running mean (43), n = 3000 at T = 0.05 s (seed fig. 5)", 1.0 / 150.0,
                      [0.01, 0.25, 1.0], -120.0, "first zero"),
