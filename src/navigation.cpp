@@ -282,6 +282,19 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
     r.velocity_quantum_mps = s.accel.quantum;
     r.truth_start = truth.state();
 
+    // The second-order remainder of the attitude term: M·ΔV(t) and M·∫ΔV dt.
+    const Vec3& phi = r.initial_attitude_error_rad;
+    Mat3 phi_cross;
+    phi_cross << 0.0, -phi.z(), phi.y(), phi.z(), 0.0, -phi.x(), -phi.y(), phi.x(), 0.0;
+    const Mat3 second = from_rotation_vector(-phi).toRotationMatrix() - Mat3::Identity() + phi_cross;
+    Vec3 dv_prev = Vec3::Zero(), dv_integral = Vec3::Zero();
+    const auto predicted = [&](double t) {
+        ErrorTerm e = budget.total();
+        e.velocity_mps += second * truth.delta_v_i(t);
+        e.position_m += second * dv_integral;
+        return e;
+    };
+
     const long every = std::max<long>(1, std::lround(history_period_s / t1));
     const auto record = [&]() {
         if (history == nullptr) return;
@@ -290,7 +303,7 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
         row.truth = truth.state();
         row.ideal = difference(ideal.state(), truth.state());
         row.aligned = difference(aligned.state(), truth.state());
-        row.predicted = budget.total();
+        row.predicted = predicted(row.t_s);
         history->push_back(row);
     };
     if (history != nullptr) history->reserve(history->size() + static_cast<size_t>(r.ticks / every) + 2);
@@ -307,6 +320,9 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
         aligned.step(dtheta, dv);
         budget.step(truth.state().p_i);
         truth.step();
+        const Vec3 dv_now = truth.delta_v_i(truth.state().t_s);
+        dv_integral += (0.5 * t1) * (dv_prev + dv_now);
+        dv_prev = dv_now;
         if (k % every == 0 || k == r.ticks) record();
     }
 
@@ -317,7 +333,9 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
     r.ideal = difference(ideal.state(), truth.state());
     r.aligned = difference(aligned.state(), truth.state());
     for (size_t j = 0; j < r.budget.size(); ++j) r.budget[j] = budget.term(static_cast<int>(j));
-    r.predicted = budget.total();
+    r.attitude_second_order.velocity_mps = second * r.delta_v_i;
+    r.attitude_second_order.position_m = second * dv_integral;
+    r.predicted = predicted(truth.state().t_s);
     return r;
 }
 

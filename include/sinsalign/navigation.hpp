@@ -222,7 +222,7 @@ struct FlightSample {
     NavState truth;
     ErrorTerm ideal;      ///< error-free increments, exact start
     ErrorTerm aligned;    ///< the scenario's sensors, compensated, starting at M_α
-    ErrorTerm predicted;  ///< the first-order budget, all terms
+    ErrorTerm predicted;  ///< the budget, all terms (FlightResult::predicted)
 };
 
 /// The whole flight.
@@ -235,8 +235,12 @@ struct FlightResult {
     ErrorTerm aligned;        ///< at the end
     Vec3 initial_attitude_error_rad = Vec3::Zero();  ///< φ = attitude_error(truth.q_0_1, M_α)
     std::array<ErrorSource, kBudgetTerms> sources{};
-    std::array<ErrorTerm, kBudgetTerms> budget{};    ///< at the end, per term
-    ErrorTerm predicted;      ///< Σ of the budget terms
+    std::array<ErrorTerm, kBudgetTerms> budget{};    ///< at the end, per term (first order)
+    /// What the first order leaves of a constant attitude error: the exact (R(−φ) − I)·ΔV minus
+    /// ΔV × φ, i.e. (R(−φ) − I + [φ×])·ΔV, and its integral for the position (≈ −|φ|²/2 of the
+    /// part of ΔV across φ; 0.1 m/s for the seed's 40′ azimuth error over 1.8 km/s).
+    ErrorTerm attitude_second_order;
+    ErrorTerm predicted;      ///< Σ of the budget terms + attitude_second_order
     double velocity_quantum_mps = 0.0;  ///< unmodelled quantization: below one pulse per axis
 };
 
