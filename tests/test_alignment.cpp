@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "envelope.hpp"
 #include "io/scenario_toml.hpp"
@@ -131,4 +133,21 @@ TEST(Alignment, SameInputsSameBits) {
     EXPECT_EQ(0, std::memcmp(a.filter.alpha_rad.data(), b.filter.alpha_rad.data(), sizeof(double) * 3));
     EXPECT_EQ(0, std::memcmp(a.filter.eps3_radps.data(), b.filter.eps3_radps.data(), sizeof(double) * 3));
     EXPECT_EQ(0, std::memcmp(&a.filter.delta_ay0_mps2, &b.filter.delta_ay0_mps2, sizeof(double)));
+}
+
+TEST(Alignment, ShortRunAdaptsTheObserverTimeLine) {
+    std::ifstream in(std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed.toml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    text.replace(text.find("duration_s = 600.0"), 18, "duration_s = 120.0");
+    text.replace(text.find("average_from_s = 450.0"), 22, "average_from_s = 90.0");
+    const Scenario s = io::parse_scenario(text, "short.toml");
+    EXPECT_NEAR(s.observer.start_s, 36.0, 1e-12);
+    EXPECT_LT(s.observer.coarse_from_s, s.observer.start_s);
+    const AlignmentRun r = simulate_alignment(s);
+    EXPECT_EQ(r.filter.averaged_steps, 600);
+    EXPECT_TRUE(r.filter.alpha_rad.allFinite());
+    // two minutes cannot reach the ten-minute accuracy, but the result is the right one
+    EXPECT_NEAR(rad_to_arcmin(r.filter.alpha_rad.y() - r.analytic.beta_rad.y()), 0.0, 10.0);
 }

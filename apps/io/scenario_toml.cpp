@@ -474,6 +474,22 @@ long violation_line(const std::map<std::string, long>& key_lines, const std::str
     return 0;
 }
 
+/// The observers' time line defaults (60 s start, 2 s filter and coarse start) suit the seed's
+/// ten-minute run; for a shorter run whose averaging window starts before 150 s they shrink with
+/// it (start at 40 % of average_from_s, the filter and the coarse mean at 1/30 of that), so a
+/// valid short scenario is not refused for a default it never wrote. Keys written in the file
+/// are kept as written.
+void adapt_observer_time_line(Scenario& s, const std::map<std::string, long>& key_lines) {
+    const auto written = [&](const char* k) { return key_lines.count(k) > 0; };
+    ObserverDesign& o = s.observer;
+    if (!written("observer.start_s") && std::isfinite(s.timing.average_from_s) &&
+        s.timing.average_from_s < 2.5 * o.start_s) {
+        o.start_s = 0.4 * s.timing.average_from_s;
+        if (!written("observer.coarse_from_s")) o.coarse_from_s = o.start_s / 30.0;
+        if (!written("observer.filter_start_s")) o.filter_start_s = o.start_s / 30.0;
+    }
+}
+
 }  // namespace
 
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name) {
@@ -490,6 +506,7 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
     Reader reader;
     reader.read(root);
     if (!reader.problems.empty()) throw_problems(source_name, std::move(reader.problems));
+    adapt_observer_time_line(reader.scenario, reader.key_lines);
 
     const std::vector<Violation> violations = validate(reader.scenario);
     if (!violations.empty()) {

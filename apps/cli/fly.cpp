@@ -1,0 +1,89 @@
+// `sinsalign fly FILE [--json OUT] [--csv OUT] [--plot DIR] [-q]`: aligns on the scenario
+// (simulate_alignment), flies its [flight] from the end of the alignment and reports the errors
+// (docs/navigation.md). Registered from main.cpp by add_fly_command; the action it stores runs
+// inside main's error handling (InputError, std::invalid_argument -> exit 2).
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/errors.hpp"
+#include "io/flight_report.hpp"
+#include "io/output.hpp"
+#include "io/scenario_toml.hpp"
+#include "sinsalign/alignment.hpp"
+#include "sinsalign/navigation.hpp"
+
+namespace {
+
+struct FlyOptions {
+    std::string file;
+    std::string json;
+    std::string csv;
+    std::string plot;
+    bool quiet = false;
+};
+
+constexpr double kHistoryPeriodS = 0.1;  // 10 Hz
+
+void check_parent_directories(const FlyOptions& o) {
+    for (const std::string* p : {&o.json, &o.csv}) {
+        if (p->empty() || *p == "-") continue;
+        const auto parent = std::filesystem::path(*p).parent_path();
+        if (!parent.empty() && !std::filesystem::is_directory(parent))
+            throw sinsalign::io::InputError(*p + ": directory " + parent.string() + " does not exist");
+    }
+}
+
+int run_fly(const FlyOptions& o) {
+    using namespace sinsalign;
+    const Scenario s = io::load_scenario(o.file);
+    if (!s.flight.present)
+        throw io::InputError(o.file + ": no [flight] table; `fly` needs one (docs/scenario.md)");
+    check_parent_directories(o);
+    const AlignmentRun run = simulate_alignment(s);
+    std::vector<FlightSample> history;
+    const bool want_history = !o.csv.empty() || !o.plot.empty();
+    const FlightResult f =
+        simulate_flight(s, run, want_history ? &history : nullptr, kHistoryPeriodS);
+    if (!o.quiet && o.json != "-" && o.csv != "-") io::print_flight_summary(std::cout, f);
+    if (!o.json.empty()) {
+        auto j = io::flight_json(s, run, f);
+        j["scenario_file"] = o.file;
+        io::write_file_atomically(o.json, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+    }
+    if (!o.csv.empty())
+        io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_flight_csv(os, history); });
+    if (!o.plot.empty()) {
+        io::make_directory(o.plot);
+        const std::string csv = o.plot + "/flight.csv";
+        io::write_file_atomically(csv, [&](std::ostream& os) { io::write_flight_csv(os, history); });
+        const std::string js = o.plot + "/flight.json";
+        io::write_file_atomically(js, [&](std::ostream& os) {
+            auto j = io::flight_json(s, run, f);
+            j["scenario_file"] = o.file;
+            os << j.dump(2) << '\n';
+        });
+        io::run_plot_tool("plot_flight.py", "'" + csv + "' '" + js + "' '" + o.plot + "'");
+    }
+    return 0;
+}
+
+}  // namespace
+
+/// Adds the `fly` subcommand to `app`; when it is given on the command line, `action` is set to
+/// the function that runs it (main calls it inside its error handling).
+void add_fly_command(CLI::App& app, std::function<int()>& action) {
+    auto o = std::make_shared<FlyOptions>();
+    auto* fly = app.add_subcommand(
+        "fly", "align, then fly the scenario's [flight] with the result: navigation errors");
+    fly->add_option("FILE", o->file, "scenario file (TOML) with a [flight] table")->required();
+    fly->add_option("--json", o->json, "write the alignment and flight results as JSON ('-' = standard output)");
+    fly->add_option("--csv", o->csv, "write the 10 Hz error history of the flight as CSV");
+    fly->add_option("--plot", o->plot, "draw the error growth into this directory");
+    fly->add_flag("-q,--quiet", o->quiet, "do not print the summary");
+    fly->callback([o, &action] { action = [o] { return run_fly(*o); }; });
+}

@@ -1,0 +1,160 @@
+// Raw sensor logs (docs/raw_log.md): the 1 kHz stream the sensors deliver, one CSV row per T1
+// tick, either as the cumulative pulse counts of (5) or as per-tick increments in physical units.
+// Writing and reading are both streaming: a run of any length keeps one fixed buffer in memory.
+// A damaged log is refused with an InputError naming the file, the line and what was expected.
+#pragma once
+
+#include <cstdio>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "io/errors.hpp"
+#include "sinsalign/alignment.hpp"
+
+namespace sinsalign::io {
+
+/// The two row formats of a raw log; `automatic` (reading only) takes the format from the header.
+enum class LogFormat { automatic, counts, increments };
+
+/// "counts" | "increments" | "auto" -> LogFormat; anything else throws InputError.
+LogFormat parse_log_format(const std::string& name);
+/// The name parse_log_format() accepts.
+const char* log_format_name(LogFormat f);
+/// The exact header line of a format (without the newline); `automatic` has none.
+const char* log_header(LogFormat f);
+
+/// Streaming writer of a raw log: the '#' comment lines and the header on construction, then one
+/// row per call of write(), buffered and passed to the stream in large blocks. Times are written
+/// as n·T1 and doubles in their shortest round-trip form (std::to_chars), so reading gives back
+/// the same doubles.
+class LogWriter {
+public:
+    /// `format` is counts or increments; `scenario_name` goes into a comment line.
+    LogWriter(std::ostream& os, LogFormat format, const Scenario& s,
+              const std::string& scenario_name);
+    ~LogWriter();
+    LogWriter(const LogWriter&) = delete;
+    LogWriter& operator=(const LogWriter&) = delete;
+
+    /// The cumulative counts at the end of the next tick (n = 1, 2, ...). In the increments
+    /// format the row holds (counts − previous counts) × nominal weight.
+    void write(const PulseCounts& counts);
+    /// Passes everything buffered to the stream (also done by the destructor).
+    void flush();
+    long ticks() const noexcept { return n_; }
+
+private:
+    std::ostream& os_;
+    LogFormat format_;
+    double t1_s_;
+    Array6 weights_;
+    PulseCounts prev_{};
+    long n_ = 0;
+    std::vector<char> buf_;
+    std::size_t used_ = 0;
+};
+
+/// A `# key = value` comment line before the header.
+struct LogMeta {
+    std::string key;
+    std::string value;
+    long line = 0;
+};
+
+/// Streaming reader: one row per next(), parsed with std::from_chars from a fixed 1 MiB buffer.
+/// Every row is checked: exactly 7 fields, each a number (an integer in the counts format, a
+/// finite double otherwise), time equal to n·T1 within 1e-6·T1 for the n-th row (a gap, a repeat
+/// or a step back is named as such), and a newline at the end of the last line (a log cut short
+/// in the middle of a row). Damage throws InputError "path:line: what: expected ...".
+class LogReader {
+public:
+    /// Opens the log, reads the comment lines and the header. `format` automatic takes the
+    /// format from the header; a named format must match it.
+    LogReader(const std::string& path, LogFormat format, double t1_s);
+    ~LogReader();
+    LogReader(const LogReader&) = delete;
+    LogReader& operator=(const LogReader&) = delete;
+
+    /// Reads the next row; false at the end of the file.
+    bool next();
+
+    LogFormat format() const noexcept { return format_; }
+    const std::string& path() const noexcept { return path_; }
+    /// Rows read so far: the tick number n of the current row (its time is n·T1).
+    long tick() const noexcept { return n_; }
+    /// Line number of the current row (after the end: of the last line).
+    long line() const noexcept { return line_; }
+    double t_s() const noexcept { return t_s_; }
+    /// The current row's cumulative counts (counts format).
+    const PulseCounts& counts() const noexcept { return counts_; }
+    /// The current row's increments dθ (rad), dv (m/s) (increments format).
+    const Array6& increments() const noexcept { return inc_; }
+    /// The `# key = value` lines before the header.
+    const std::vector<LogMeta>& metadata() const noexcept { return meta_; }
+
+    /// Throws InputError "path:line: what".
+    [[noreturn]] void fail(long line, const std::string& what) const;
+
+private:
+    bool read_line(const char*& begin, const char*& end);
+    void read_header(LogFormat requested);
+    void parse_row(const char* b, const char* e);
+    void check_time();
+
+    std::string path_;
+    std::FILE* file_ = nullptr;
+    LogFormat format_ = LogFormat::automatic;
+    double t1_s_;
+    std::vector<char> buf_;
+    std::size_t pos_ = 0, end_ = 0;
+    bool eof_ = false;
+    long line_ = 0;
+    long n_ = 0;
+    double t_s_ = 0.0;
+    PulseCounts counts_{};
+    Array6 inc_ = Array6::Zero();
+    std::vector<LogMeta> meta_;
+};
+
+/// Rebuilds cumulative readings from per-tick increments by compensated (Neumaier) summation:
+/// the error stays at the rounding of one value however long the log, so the readings are those
+/// of counts × weight to a few ulps.
+class IncrementSum {
+public:
+    void add(const Array6& increment) noexcept;
+    /// The cumulative readings φ_1*, W_1* (rad, m/s) after the increments added so far.
+    const Array6& value() const noexcept { return value_; }
+
+private:
+    Array6 sum_ = Array6::Zero();
+    Array6 comp_ = Array6::Zero();
+    Array6 value_ = Array6::Zero();
+};
+
+/// The static part of a run from the scenario: truth, analytic solution and methodical errors,
+/// as simulate_alignment() fills them.
+AlignmentRun static_run(const Scenario& s);
+
+/// Simulates the scenario like simulate_alignment() (the same numbers, bit for bit) and writes
+/// every tick's counts to `log` as they are produced.
+AlignmentRun simulate_with_log(const Scenario& s, LogWriter& log,
+                               std::vector<HistoryRow>* history = nullptr,
+                               NoiseSource* noise = nullptr);
+
+/// `sinsalign simulate --raw OUT`: writes the raw log of the scenario to `out` atomically (no
+/// file on failure; "-" is standard output) while simulating, and returns the run.
+AlignmentRun write_raw_log(const Scenario& s, const std::string& scenario_name,
+                           const std::string& out, LogFormat format,
+                           std::vector<HistoryRow>* history = nullptr,
+                           NoiseSource* noise = nullptr);
+
+/// Aligns on a logged stream: the site, timing and pulse weights come from the scenario, the
+/// readings from the log at `path`; truth and analytic solution from the scenario as in
+/// simulate_alignment(). The log must hold exactly the scenario's ticks_t1() rows, and the
+/// metadata lines t1_s, gyro_pulse_rad, accel_pulse_mps, when present, must match the scenario.
+/// Throws InputError at the first damage, before anything is returned.
+AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogFormat format,
+                            std::vector<HistoryRow>* history = nullptr);
+
+}  // namespace sinsalign::io
