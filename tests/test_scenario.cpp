@@ -376,13 +376,20 @@ TEST(ScenarioToml, TiltsAndSensorLimits) {
 }
 
 TEST(ScenarioToml, DefaultThatViolatesIsNamedAsDefault) {
-    // observer.start_s is not written; its default must come before the averaging window.
-    char start[32];
-    std::snprintf(start, sizeof start, "%.12g", Scenario{}.observer.start_s);
-    const std::string m =
-        error_of(with_line(seed_text(), "average_from_s =", "average_from_s = 1.0"));
-    EXPECT_HAS(m, std::string("scen.toml: observer.start_s = ") + start +
-                      " (default): must be < timing.average_from_s = 1 (s)");
+    // observer.start_s is written, observer.coarse_from_s is not; its default must come before
+    // the start.
+    char coarse[32];
+    std::snprintf(coarse, sizeof coarse, "%.12g", Scenario{}.observer.coarse_from_s);
+    const std::string m = error_of(seed_text() + "[observer]\nstart_s = 1.5\n");
+    EXPECT_HAS(m, std::string("scen.toml: observer.coarse_from_s = ") + coarse +
+                      " (default): must be < observer.start_s = 1.5 (s)");
+}
+
+TEST(ScenarioToml, ShortRunShrinksTheUnwrittenObserverTimeLine) {
+    const Scenario s = sinsalign::io::parse_scenario(
+        with_line(seed_text(), "average_from_s =", "average_from_s = 1.0"), "scen.toml");
+    EXPECT_NEAR(s.observer.start_s, 0.4, 1e-12);
+    EXPECT_LT(s.observer.coarse_from_s, s.observer.start_s);
 }
 
 TEST(ScenarioToml, FlightDurationMustBeWholeT1Ticks) {

@@ -111,7 +111,8 @@ private:
     bool eof_ = false;
     long line_ = 0;
     long n_ = 0;
-    double t_s_ = 0.0;
+    double t_s_ = 0.0;       ///< time of the last row that passed the check
+    double t_s_next_ = 0.0;  ///< time of the row being parsed
     PulseCounts counts_{};
     Array6 inc_ = Array6::Zero();
     std::vector<LogMeta> meta_;

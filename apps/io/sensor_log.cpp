@@ -1,0 +1,487 @@
+#include "io/sensor_log.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
+#include "io/output.hpp"
+#include "sinsalign/units.hpp"
+
+namespace sinsalign::io {
+
+namespace {
+
+constexpr int kFields = 7;
+constexpr std::size_t kReadBuffer = std::size_t{1} << 20;   // 1 MiB, also the longest line
+constexpr std::size_t kWriteBuffer = std::size_t{1} << 18;  // 256 KiB
+constexpr std::size_t kMaxRow = 7 * 32;                     // 7 fields of at most 25 chars + ','
+/// Time of the n-th row: n·T1 within this fraction of T1.
+constexpr double kTimeTol = 1e-6;
+/// Metadata lines must give the scenario's weights and T1 to this relative tolerance.
+constexpr double kMetaTol = 1e-9;
+
+constexpr const char* kCountsHeader =
+    "t_s,gyro_x_pulses,gyro_y_pulses,gyro_z_pulses,accel_x_pulses,accel_y_pulses,accel_z_pulses";
+constexpr const char* kIncrementsHeader =
+    "t_s,dtheta_x_rad,dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps";
+constexpr const char* kCountsNames[kFields] = {"t_s",           "gyro_x_pulses",  "gyro_y_pulses",
+                                               "gyro_z_pulses", "accel_x_pulses", "accel_y_pulses",
+                                               "accel_z_pulses"};
+constexpr const char* kIncrementsNames[kFields] = {"t_s",          "dtheta_x_rad", "dtheta_y_rad",
+                                                   "dtheta_z_rad", "dv_x_mps",     "dv_y_mps",
+                                                   "dv_z_mps"};
+constexpr const char* kIncrementsUnits[kFields] = {"s", "rad", "rad", "rad", "m/s", "m/s", "m/s"};
+
+/// Shortest text that reads back as the same double.
+std::string num(double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+}
+
+bool is_space(char c) { return c == ' ' || c == '\t'; }
+
+void trim(const char*& b, const char*& e) {
+    while (b < e && is_space(*b)) ++b;
+    while (e > b && is_space(e[-1])) --e;
+}
+
+/// A field as it is quoted in a message: trimmed, at most 40 characters, control bytes as '?'.
+std::string shown(const char* b, const char* e) {
+    trim(b, e);
+    const bool cut = e - b > 40;
+    std::string s(b, cut ? b + 40 : e);
+    for (char& c : s)
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+    return "'" + s + (cut ? "...'" : "'");
+}
+
+std::string without_spaces(const char* b, const char* e) {
+    std::string s;
+    s.reserve(static_cast<std::size_t>(e - b));
+    for (const char* p = b; p < e; ++p)
+        if (!is_space(*p)) s += *p;
+    return s;
+}
+
+bool parse_double(const std::string& text, double& v) {
+    const char* b = text.data();
+    const char* e = b + text.size();
+    trim(b, e);
+    if (b < e && *b == '+') ++b;
+    const auto r = std::from_chars(b, e, v);
+    return r.ec == std::errc() && r.ptr == e && b < e && std::isfinite(v);
+}
+
+}  // namespace
+
+// --- formats ----------------------------------------------------------------------------------
+
+LogFormat parse_log_format(const std::string& name) {
+    if (name == "counts") return LogFormat::counts;
+    if (name == "increments") return LogFormat::increments;
+    if (name == "auto") return LogFormat::automatic;
+    throw InputError("log format '" + name + "': expected counts, increments or auto");
+}
+
+const char* log_format_name(LogFormat f) {
+    switch (f) {
+        case LogFormat::counts: return "counts";
+        case LogFormat::increments: return "increments";
+        case LogFormat::automatic: break;
+    }
+    return "auto";
+}
+
+const char* log_header(LogFormat f) {
+    switch (f) {
+        case LogFormat::counts: return kCountsHeader;
+        case LogFormat::increments: return kIncrementsHeader;
+        case LogFormat::automatic: break;
+    }
+    return "";
+}
+
+// --- writer -----------------------------------------------------------------------------------
+
+LogWriter::LogWriter(std::ostream& os, LogFormat format, const Scenario& s,
+                     const std::string& scenario_name)
+    : os_(os), format_(format), t1_s_(s.timing.t1_s), buf_(kWriteBuffer) {
+    if (format != LogFormat::counts && format != LogFormat::increments)
+        throw InputError("raw log format: expected counts or increments");
+    for (int i = 0; i < 3; ++i) {
+        weights_[i] = s.gyro.quantum;
+        weights_[3 + i] = s.accel.quantum;
+    }
+    std::string name = scenario_name;
+    std::replace_if(name.begin(), name.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+    os_ << "# sinsalign raw sensor log (docs/raw_log.md): one row per T1 tick, t_s = n*t1_s\n"
+        << "# scenario = " << name << '\n'
+        << "# format = " << log_format_name(format) << '\n'
+        << "# t1_s = " << num(s.timing.t1_s) << '\n'
+        << "# gyro_pulse_rad = " << num(s.gyro.quantum) << '\n'
+        << "# accel_pulse_mps = " << num(s.accel.quantum) << '\n'
+        << "# ticks = " << s.timing.ticks_t1() << '\n'
+        << log_header(format) << '\n';
+}
+
+LogWriter::~LogWriter() {
+    try {
+        flush();
+    } catch (...) {  // the stream's own state reports the failure
+    }
+}
+
+void LogWriter::write(const PulseCounts& counts) {
+    if (buf_.size() - used_ < kMaxRow) flush();
+    char* p = buf_.data() + used_;
+    char* const end = buf_.data() + buf_.size();
+    ++n_;
+    p = std::to_chars(p, end, static_cast<double>(n_) * t1_s_).ptr;
+    if (format_ == LogFormat::counts) {
+        for (std::size_t i = 0; i < 6; ++i) {
+            *p++ = ',';
+            p = std::to_chars(p, end, counts[i]).ptr;
+        }
+    } else {
+        for (std::size_t i = 0; i < 6; ++i) {
+            *p++ = ',';
+            const double inc =
+                static_cast<double>(counts[i] - prev_[i]) * weights_[static_cast<int>(i)];
+            p = std::to_chars(p, end, inc).ptr;
+        }
+        prev_ = counts;
+    }
+    *p++ = '\n';
+    used_ = static_cast<std::size_t>(p - buf_.data());
+}
+
+void LogWriter::flush() {
+    if (used_ > 0) os_.write(buf_.data(), static_cast<std::streamsize>(used_));
+    used_ = 0;
+    os_.flush();
+}
+
+// --- reader -----------------------------------------------------------------------------------
+
+LogReader::LogReader(const std::string& path, LogFormat format, double t1_s)
+    : path_(path == "-" ? "standard input" : path), t1_s_(t1_s), buf_(kReadBuffer) {
+    if (path == "-") {
+        file_ = stdin;
+    } else {
+        file_ = std::fopen(path.c_str(), "rb");
+        if (file_ == nullptr)
+            fail(0, std::string("cannot open file (") + std::strerror(errno) + ")");
+    }
+    read_header(format);
+}
+
+LogReader::~LogReader() {
+    if (file_ != nullptr && file_ != stdin) std::fclose(file_);
+}
+
+void LogReader::fail(long line, const std::string& what) const {
+    throw InputError(line > 0 ? path_ + ":" + std::to_string(line) + ": " + what
+                              : path_ + ": " + what);
+}
+
+bool LogReader::read_line(const char*& begin, const char*& end) {
+    for (;;) {
+        char* base = buf_.data();
+        if (pos_ < end_) {
+            const void* nl = std::memchr(base + pos_, '\n', end_ - pos_);
+            if (nl != nullptr) {
+                begin = base + pos_;
+                end = static_cast<const char*>(nl);
+                pos_ = static_cast<std::size_t>(end - base) + 1;
+                ++line_;
+                if (end > begin && end[-1] == '\r') --end;
+                return true;
+            }
+        }
+        if (eof_) {
+            if (pos_ < end_)
+                fail(line_ + 1,
+                     "the last line has no newline: the log is cut short; expected every line to "
+                     "end with a newline");
+            return false;
+        }
+        if (pos_ > 0) {  // keep the partial line, refill behind it
+            std::memmove(base, base + pos_, end_ - pos_);
+            end_ -= pos_;
+            pos_ = 0;
+        }
+        if (end_ == buf_.size())
+            fail(line_ + 1, "line longer than 1 MiB: expected rows of 7 comma-separated numbers");
+        const std::size_t got = std::fread(base + end_, 1, buf_.size() - end_, file_);
+        if (got == 0) {
+            if (std::ferror(file_))
+                fail(0, std::string("read error (") + std::strerror(errno) + ")");
+            eof_ = true;
+        }
+        end_ += got;
+    }
+}
+
+void LogReader::read_header(LogFormat requested) {
+    const char* b = nullptr;
+    const char* e = nullptr;
+    const std::string expected = std::string("expected the header '") + kCountsHeader +
+                                 "' (counts) or '" + kIncrementsHeader + "' (increments)";
+    for (;;) {
+        if (!read_line(b, e)) fail(line_ + 1, "no header: " + expected);
+        if (line_ == 1 && e - b >= 3 && std::memcmp(b, "\xEF\xBB\xBF", 3) == 0) b += 3;  // BOM
+        if (b == e || *b != '#') break;
+        // "# key = value" lines are metadata; any other comment is free text
+        const char* p = b + 1;
+        const char* q = e;
+        trim(p, q);
+        const char* k = p;
+        while (p < q && (std::isalnum(static_cast<unsigned char>(*p)) || *p == '_' || *p == '.'))
+            ++p;
+        const char* ke = p;
+        while (p < q && is_space(*p)) ++p;
+        if (ke > k && p < q && *p == '=') {
+            const char* v = p + 1;
+            trim(v, q);
+            meta_.push_back({std::string(k, ke), std::string(v, q), line_});
+        }
+    }
+    const std::string h = without_spaces(b, e);
+    LogFormat found = LogFormat::automatic;
+    if (h == kCountsHeader) found = LogFormat::counts;
+    if (h == kIncrementsHeader) found = LogFormat::increments;
+    if (found == LogFormat::automatic) fail(line_, "header " + shown(b, e) + ": " + expected);
+    if (requested != LogFormat::automatic && requested != found)
+        fail(line_, std::string("this is the header of the ") + log_format_name(found) +
+                        " format: expected the " + log_format_name(requested) + " header '" +
+                        log_header(requested) + "' (format requested: " +
+                        log_format_name(requested) + ")");
+    format_ = found;
+}
+
+bool LogReader::next() {
+    const char* b = nullptr;
+    const char* e = nullptr;
+    if (!read_line(b, e)) return false;
+    ++n_;
+    parse_row(b, e);
+    check_time();
+    return true;
+}
+
+void LogReader::parse_row(const char* b, const char* e) {
+    const char* const* names = format_ == LogFormat::counts ? kCountsNames : kIncrementsNames;
+    const auto wrong_count = [&](int fields) {
+        fail(line_, std::to_string(fields) + (fields == 1 ? " field" : " fields") +
+                        ", expected 7: " + log_header(format_));
+    };
+    if (b == e) fail(line_, std::string("empty line: expected a row of 7 fields ") + log_header(format_));
+    const char* p = b;
+    for (int i = 0; i < kFields; ++i) {
+        const char* fe = static_cast<const char*>(std::memchr(p, ',', static_cast<std::size_t>(e - p)));
+        if (i < kFields - 1) {
+            if (fe == nullptr) wrong_count(i + 1);
+        } else {
+            if (fe != nullptr) wrong_count(kFields + static_cast<int>(std::count(fe, e, ',')));
+            fe = e;
+        }
+        const char* fb = p;
+        const char* fend = fe;
+        trim(fb, fend);
+        if (fb < fend && *fb == '+' && fend - fb > 1 && fb[1] != '-') ++fb;
+        if (i == 0 || format_ == LogFormat::increments) {
+            double v = 0.0;
+            const auto r = std::from_chars(fb, fend, v);
+            const char* unit = kIncrementsUnits[i];
+            if (r.ec == std::errc::result_out_of_range)
+                fail(line_, std::string(names[i]) + " = " + shown(p, fe) +
+                                ": out of the range of a double; expected a finite number (" +
+                                unit + ")");
+            if (r.ec != std::errc() || r.ptr != fend || fb == fend)
+                fail(line_, std::string(names[i]) + " = " + shown(p, fe) + ": expected a number (" +
+                                unit + ")");
+            if (!std::isfinite(v))
+                fail(line_, std::string(names[i]) + " = " + shown(p, fe) +
+                                ": expected a finite number (" + unit + ")");
+            if (i == 0)
+                t_s_next_ = v;
+            else
+                inc_[i - 1] = v;
+        } else {
+            std::int64_t v = 0;
+            const auto r = std::from_chars(fb, fend, v);
+            if (r.ec == std::errc::result_out_of_range)
+                fail(line_, std::string(names[i]) + " = " + shown(p, fe) +
+                                ": out of the range of a 64-bit count; expected an integer "
+                                "(cumulative pulses)");
+            if (r.ec != std::errc() || r.ptr != fend || fb == fend)
+                fail(line_, std::string(names[i]) + " = " + shown(p, fe) +
+                                ": expected an integer (cumulative pulses)");
+            counts_[static_cast<std::size_t>(i - 1)] = v;
+        }
+        p = fe + 1;
+    }
+}
+
+void LogReader::check_time() {
+    const double t = t_s_next_;
+    const double expect = static_cast<double>(n_) * t1_s_;
+    const double tol = kTimeTol * t1_s_;
+    if (std::abs(t - expect) <= tol) {
+        t_s_ = t;
+        return;
+    }
+    const std::string want = "expected t_s = " + num(expect) + " (row " + std::to_string(n_) +
+                             " = tick " + std::to_string(n_) + " * t1_s = " + num(t1_s_) + " s)";
+    if (n_ > 1 && t <= t_s_)
+        fail(line_, "t_s = " + num(t) + " does not increase (previous row t_s = " + num(t_s_) +
+                        "): " + want);
+    const double m = std::round(t / t1_s_);
+    if (m > static_cast<double>(n_) && std::abs(t - m * t1_s_) <= tol) {
+        const double missing = m - static_cast<double>(n_);
+        fail(line_, "gap: t_s = " + num(t) + " is tick " + num(m) + ", " + num(missing) +
+                        (missing == 1.0 ? " tick" : " ticks") + " of T1 missing before it; " +
+                        want);
+    }
+    fail(line_, "t_s = " + num(t) + ": " + want + " to within 1e-6*t1_s");
+}
+
+// --- increments -> cumulative readings ----------------------------------------------------------
+
+void IncrementSum::add(const Array6& increment) noexcept {
+    for (int i = 0; i < 6; ++i) {
+        const double x = increment[i];
+        const double s = sum_[i];
+        const double t = s + x;
+        if (std::abs(s) >= std::abs(x))
+            comp_[i] += (s - t) + x;
+        else
+            comp_[i] += (x - t) + s;
+        sum_[i] = t;
+        value_[i] = t + comp_[i];
+    }
+}
+
+// --- runs -------------------------------------------------------------------------------------
+
+AlignmentRun static_run(const Scenario& s) {
+    AlignmentRun run;
+    const Site site = s.site();
+    run.truth = static_truth(site, s.alpha0_rad, s.accel, s.gyro);
+    run.analytic = analytic_alignment(site, run.truth.a_1c, run.truth.omega_1c);
+    run.method = method_errors(site, s.alpha0_rad, run.truth, run.analytic);
+    return run;
+}
+
+AlignmentRun simulate_with_log(const Scenario& s, LogWriter& log, std::vector<HistoryRow>* history,
+                               NoiseSource* noise) {
+    AlignmentRun run = static_run(s);
+    SensorSimulator sim(s, run.truth);
+    sim.set_noise(noise);
+    Aligner aligner(s);
+    aligner.record_history(history);
+    const long ticks = s.timing.ticks_t1();
+    for (long i = 0; i < ticks; ++i) {
+        const PulseCounts& c = sim.next();
+        log.write(c);
+        aligner.tick(c);
+    }
+    log.flush();
+    run.filter = aligner.result();
+    return run;
+}
+
+AlignmentRun write_raw_log(const Scenario& s, const std::string& scenario_name,
+                           const std::string& out, LogFormat format,
+                           std::vector<HistoryRow>* history, NoiseSource* noise) {
+    if (format != LogFormat::counts && format != LogFormat::increments)
+        throw InputError(out + ": raw log format: expected counts or increments");
+    AlignmentRun run;
+    write_file_atomically(out, [&](std::ostream& os) {
+        LogWriter w(os, format, s, scenario_name);
+        run = simulate_with_log(s, w, history, noise);
+        if (!os) throw InputError(out + ": write failed");
+    });
+    return run;
+}
+
+namespace {
+
+/// The metadata lines the log carries must agree with the scenario it is aligned with.
+void check_metadata(const LogReader& r, const Scenario& s) {
+    const auto check = [&](const LogMeta& m, double want, const std::string& source,
+                           const char* unit) {
+        double v = 0.0;
+        if (!parse_double(m.value, v))
+            r.fail(m.line, m.key + " = '" + m.value + "': expected a finite number (" + unit + ")");
+        if (std::abs(v - want) > kMetaTol * std::abs(want))
+            r.fail(m.line, m.key + " = " + m.value + ": the scenario's " + source + " gives " +
+                               num(want) + " " + unit +
+                               "; expected a log of this scenario's sensors");
+    };
+    for (const LogMeta& m : r.metadata()) {
+        if (m.key == "t1_s") {
+            check(m, s.timing.t1_s, "timing.t1_s", "s");
+        } else if (m.key == "gyro_pulse_rad" && r.format() == LogFormat::counts) {
+            check(m, s.gyro.quantum, "gyro.quantum_arcsec", "rad");
+        } else if (m.key == "accel_pulse_mps" && r.format() == LogFormat::counts) {
+            check(m, s.accel.quantum, "accel.quantum_mps", "m/s");
+        } else if (m.key == "ticks") {
+            const long want = s.timing.ticks_t1();
+            if (m.value != std::to_string(want))
+                r.fail(m.line, "ticks = " + m.value + ": expected " + std::to_string(want) +
+                                   " (timing.duration_s = " + num(s.timing.duration_s) +
+                                   " s of t1_s = " + num(s.timing.t1_s) + " s)");
+        } else if (m.key == "format") {
+            if (m.value != log_format_name(r.format()))
+                r.fail(m.line, "format = " + m.value + ": the header is that of the " +
+                                   log_format_name(r.format()) + " format; expected " +
+                                   log_format_name(r.format()));
+        }
+    }
+}
+
+}  // namespace
+
+AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogFormat format,
+                            std::vector<HistoryRow>* history) {
+    AlignmentRun run = static_run(s);
+    LogReader r(path, format, s.timing.t1_s);
+    check_metadata(r, s);
+    Aligner aligner(s);
+    aligner.record_history(history);
+    const long ticks = s.timing.ticks_t1();
+    const auto too_short = [&]() {
+        r.fail(r.line() + 1,
+               "the log ends after " + std::to_string(r.tick()) + " rows (t_s = " +
+                   num(static_cast<double>(r.tick()) * s.timing.t1_s) + "): expected " +
+                   std::to_string(ticks) + " rows, up to t_s = timing.duration_s = " +
+                   num(s.timing.duration_s) + " s");
+    };
+    if (r.format() == LogFormat::counts) {
+        while (r.tick() < ticks) {
+            if (!r.next()) too_short();
+            aligner.tick(r.counts());
+        }
+    } else {
+        IncrementSum sum;
+        while (r.tick() < ticks) {
+            if (!r.next()) too_short();
+            sum.add(r.increments());
+            aligner.tick(sum.value());
+        }
+    }
+    if (r.next())
+        r.fail(r.line(), "row " + std::to_string(r.tick()) + " (t_s = " + num(r.t_s()) +
+                             ") is beyond the scenario's end: expected " + std::to_string(ticks) +
+                             " rows, up to t_s = timing.duration_s = " +
+                             num(s.timing.duration_s) + " s");
+    run.filter = aligner.result();
+    return run;
+}
+
+}  // namespace sinsalign::io
