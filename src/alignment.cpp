@@ -5,6 +5,12 @@
 namespace sinsalign {
 
 namespace {
+/// Angle wrapped into (−π, π].
+double wrap_pi(double a) {
+    constexpr double kTwoPi = 6.283185307179586476925286766559;
+    return a - kTwoPi * std::ceil((a - 3.14159265358979323846) / kTwoPi);
+}
+
 long step_at(double t_s, double step_s) {
     return std::lround(std::ceil(t_s / step_s - 1e-9));
 }
@@ -61,7 +67,6 @@ void Aligner::t_step() noexcept {
         if (n > coarse_from_step_) coarse_mean_.add(pre_.rate_raw());
         if (n >= start_step_) {
             start_observers();
-            f_chi_.reset(chi_);
         }
     }
     if (observing_) {
@@ -71,7 +76,11 @@ void Aligner::t_step() noexcept {
         level_.step(a_1, k, sc_.timing.t_s);
         azimuth_.step(w_1, level_.p(), k, sc_.timing.t_s);
         const Eigen::Vector2d tilt = level_.tilt();
-        chi_ << tilt[0], azimuth_.azimuth(), tilt[1], azimuth_.eps5().x(), azimuth_.eps5().y(),
+        // α̂_y is kept continuous (no jump at ±180°) so that smoothing and averaging work for any
+        // azimuth; the result is wrapped back into (−π, π].
+        const double az = azimuth_.azimuth();
+        const double az_cont = n == start_step_ ? az : chi_[1] + wrap_pi(az - chi_[1]);
+        chi_ << tilt[0], az_cont, tilt[1], azimuth_.eps5().x(), azimuth_.eps5().y(),
             level_.delta_ay0();
         if (n == start_step_) f_chi_.reset(chi_);
         const Chi& chi_f = f_chi_.step(chi_);  // (40)
@@ -92,7 +101,7 @@ void Aligner::t_step() noexcept {
 FilterResult Aligner::result() const {
     FilterResult f;
     const Chi& m = mean_.mean();
-    f.alpha_rad = Vec3(m[0], m[1], m[2]);
+    f.alpha_rad = Vec3(m[0], wrap_pi(m[1]), m[2]);
     f.q_0_1 = body_turn(f.alpha_rad);  // (44)
     f.eps3_radps = Vec3(m[3], m[4], 0.0);
     f.eps0_radps = to_turned(site_.q_3_0, f.eps3_radps);  // (45): frame 3 -> frame 0

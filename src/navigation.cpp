@@ -288,10 +288,19 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
     phi_cross << 0.0, -phi.z(), phi.y(), phi.z(), 0.0, -phi.x(), -phi.y(), phi.x(), 0.0;
     const Mat3 second = from_rotation_vector(-phi).toRotationMatrix() - Mat3::Identity() + phi_cross;
     Vec3 dv_prev = Vec3::Zero(), dv_integral = Vec3::Zero();
+    const auto sensor_cross = [&]() {
+        ErrorTerm c;
+        for (int k = kAccelBiasTerm; k < kBudgetTerms; ++k) {
+            c.velocity_mps -= phi.cross(budget.term(k).velocity_mps);
+            c.position_m -= phi.cross(budget.term(k).position_m);
+        }
+        return c;
+    };
     const auto predicted = [&](double t) {
         ErrorTerm e = budget.total();
-        e.velocity_mps += second * truth.delta_v_i(t);
-        e.position_m += second * dv_integral;
+        const ErrorTerm c = sensor_cross();
+        e.velocity_mps += second * truth.delta_v_i(t) + c.velocity_mps;
+        e.position_m += second * dv_integral + c.position_m;
         return e;
     };
 
@@ -335,6 +344,7 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
     for (size_t j = 0; j < r.budget.size(); ++j) r.budget[j] = budget.term(static_cast<int>(j));
     r.attitude_second_order.velocity_mps = second * r.delta_v_i;
     r.attitude_second_order.position_m = second * dv_integral;
+    r.attitude_sensor_cross = sensor_cross();
     r.predicted = predicted(truth.state().t_s);
     return r;
 }

@@ -151,3 +151,13 @@ TEST(Alignment, ShortRunAdaptsTheObserverTimeLine) {
     // two minutes cannot reach the ten-minute accuracy, but the result is the right one
     EXPECT_NEAR(rad_to_arcmin(r.filter.alpha_rad.y() - r.analytic.beta_rad.y()), 0.0, 10.0);
 }
+
+TEST(Alignment, AzimuthNearHalfTurnIsAveragedAcrossTheWrap) {
+    Scenario s = sinsalign::testing::seed_scenario();
+    s.alpha0_rad.y() = deg_to_rad(179.99);
+    const AlignmentRun r = simulate_alignment(s);
+    double d = r.filter.alpha_rad.y() - r.analytic.beta_rad.y();
+    d -= 2 * kPi * std::round(d / (2 * kPi));
+    EXPECT_LT(std::abs(rad_to_arcmin(d)), 0.05);
+    EXPECT_LE(std::abs(r.filter.alpha_rad.y()), kPi);
+}

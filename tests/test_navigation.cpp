@@ -342,14 +342,12 @@ TEST(Flight, AlignedErrorIsTheAttitudeTermPlusTheSensorBudget) {
                 r.aligned.position_m.z() - r.predicted.position_m.z());
     const double phi = r.initial_attitude_error_rad.norm();
     EXPECT_LT(so.norm(), 0.5 * phi * phi * r.delta_v_i.norm() * (1.0 + 1e-6));
-    // What is left: the products of φ with the sensor terms (the sensor terms are propagated
-    // in the true frame, the navigator projects them through its own) and quantization (below
-    // one pulse in every cumulative reading).
-    double sensors_p = 0.0;
-    for (int k = kAccelBiasTerm; k < kBudgetTerms; ++k) sensors_p += r.budget[static_cast<size_t>(k)].position_m.norm();
-    EXPECT_EIGEN_NEAR(dv, r.predicted.velocity_mps, phi * sensors + 3.0 * r.velocity_quantum_mps);
+    EXPECT_LT(r.attitude_sensor_cross.velocity_mps.norm(), phi * sensors);
+    // What is left: quantization (below one pulse in every cumulative reading) and third-order
+    // terms.
+    EXPECT_EIGEN_NEAR(dv, r.predicted.velocity_mps, 2.0 * r.velocity_quantum_mps);
     EXPECT_EIGEN_NEAR(r.aligned.position_m, r.predicted.position_m,
-                      phi * sensors_p + 3.0 * r.velocity_quantum_mps * r.flight.duration_s);
+                      2.0 * r.velocity_quantum_mps * r.flight.duration_s);
     EXPECT_EIGEN_NEAR(r.aligned.attitude_rad, r.predicted.attitude_rad, 1e-5);
 }
 

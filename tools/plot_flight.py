@@ -50,13 +50,16 @@ def vector_norm(cols, stem, unit):
 
 def plot_aligned(cols, flight, what, unit, label, outpath):
     t = cols["t_s"]
-    fig, ax = plt.subplots(figsize=(8.5, 5.0))
+    fig, (ax, res) = plt.subplots(2, 1, figsize=(8.5, 7.0), sharex=True,
+                                  gridspec_kw={"height_ratios": [2.2, 1.0]})
+    unit_text = unit.replace("mps", "m/s")
     for a, c in zip(AXES, COLORS):
-        ax.plot(t, cols[f"aligned_d{what}{a}_{unit}"], color=c, lw=1.8, label=f"aligned, {a}_i")
-        ax.plot(t, cols[f"predicted_d{what}{a}_{unit}"], color="k", lw=0.9, ls="--",
-                label="budget" if a == "x" else None)
-    ax.set_xlabel("time since the end of the alignment, s")
-    ax.set_ylabel(f"{label}, navigator minus truth, {unit.replace('mps', 'm/s')}")
+        aligned = cols[f"aligned_d{what}{a}_{unit}"]
+        predicted = cols[f"predicted_d{what}{a}_{unit}"]
+        ax.plot(t, aligned, color=c, lw=1.8, label=f"aligned, {a}_i")
+        ax.plot(t, predicted, color="k", lw=0.9, ls="--", label="error budget" if a == "x" else None)
+        res.plot(t, [u - v for u, v in zip(aligned, predicted)], color=c, lw=1.0, label=f"{a}_i")
+    ax.set_ylabel(f"{label}: navigator minus truth, {unit_text}")
     title = f"{label.capitalize()} error of the flight with the alignment's result"
     aligned = flight.get("aligned", {})
     phi = aligned.get("attitude_error_arcmin")
@@ -65,6 +68,10 @@ def plot_aligned(cols, flight, what, unit, label, outpath):
     ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="best")
+    res.set_ylabel(f"aligned minus budget, {unit_text}")
+    res.set_xlabel("time since the end of the alignment, s")
+    res.grid(True, alpha=0.3)
+    res.legend(fontsize=8, loc="best")
     fig.tight_layout()
     fig.savefig(outpath, dpi=130)
     plt.close(fig)

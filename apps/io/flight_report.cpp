@@ -68,6 +68,7 @@ ordered_json flight_only_json(const Scenario& s, const FlightResult& f) {
     ordered_json b;
     for (int k = 0; k < kBudgetTerms; ++k) b[kTermNames[k]] = term_json(f.budget[static_cast<size_t>(k)]);
     b["attitude_second_order"] = term_json(f.attitude_second_order);
+    b["attitude_sensor_cross"] = term_json(f.attitude_sensor_cross);
     a["budget"] = b;
     ordered_json src;
     src["accel_error_mps2"] = vec_json(f.sources[kAccelBiasTerm].df_1 + f.sources[kAccelScaleTerm].df_1);
@@ -144,6 +145,7 @@ void print_flight_summary(std::ostream& os, const FlightResult& f) {
         line((std::string("    ") + kTermNames[k]).c_str(),
              fmt3("%.5f", f.budget[static_cast<size_t>(k)].velocity_mps));
     line("    attitude_second_order", fmt3("%.5f", f.attitude_second_order.velocity_mps));
+    line("    attitude_sensor_cross", fmt3("%.5f", f.attitude_sensor_cross.velocity_mps));
 }
 
 }  // namespace sinsalign::io

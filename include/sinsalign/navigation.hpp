@@ -240,7 +240,11 @@ struct FlightResult {
     /// ΔV × φ, i.e. (R(−φ) − I + [φ×])·ΔV, and its integral for the position (≈ −|φ|²/2 of the
     /// part of ΔV across φ; 0.1 m/s for the seed's 40′ azimuth error over 1.8 km/s).
     ErrorTerm attitude_second_order;
-    ErrorTerm predicted;      ///< Σ of the budget terms + attitude_second_order
+    /// The sensor terms are propagated through the true attitude, the navigator projects its
+    /// readings through its own: −φ × (Σ of the sensor terms), second order too (4e-3 m/s here).
+    ErrorTerm attitude_sensor_cross;
+    /// Σ of the budget terms + attitude_second_order + attitude_sensor_cross.
+    ErrorTerm predicted;
     double velocity_quantum_mps = 0.0;  ///< unmodelled quantization: below one pulse per axis
 };
 

@@ -1,0 +1,183 @@
+#include "sinsalign/random.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace sinsalign {
+
+double Rng::uniform(double a, double b) noexcept {
+    const double v = a + (b - a) * uniform();
+    return v < b ? v : a;  // (b − a)·u may round up to b − a
+}
+
+double Rng::normal() noexcept {
+    if (has_spare_) {
+        has_spare_ = false;
+        return spare_;
+    }
+    double u, v, s;
+    do {
+        u = 2.0 * uniform() - 1.0;  // exact: uniform() is a multiple of 2^-53
+        v = 2.0 * uniform() - 1.0;
+        s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double m = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * m;
+    has_spare_ = true;
+    return u * m;
+}
+
+double wrap_pi(double a) noexcept {
+    constexpr double pi = std::numbers::pi;
+    if (a > -pi && a <= pi) return a;
+    double r = std::remainder(a, 2.0 * pi);  // in [−π, π]
+    if (r <= -pi) r += 2.0 * pi;
+    return r;
+}
+
+double gauss_markov_integral_factor(double x) {
+    if (x < 0.05) {
+        // g(x) = Σ_{k>=3} (−1)^{k+1} (2^{k−1} − 2) x^k / k!
+        const double x3 = x * x * x;
+        return x3 * (1.0 / 3.0 +
+                     x * (-1.0 / 4.0 +
+                          x * (7.0 / 60.0 +
+                               x * (-1.0 / 24.0 + x * (31.0 / 2520.0 + x * (-1.0 / 320.0))))));
+    }
+    return x + 2.0 * std::expm1(-x) - 0.5 * std::expm1(-2.0 * x);
+}
+
+namespace {
+void check_nonnegative(const char* name, double v) {
+    if (!(std::isfinite(v) && v >= 0.0))
+        throw std::invalid_argument(std::string("RandomSensorErrors: ") + name + " = " +
+                                    std::to_string(v) + " must be finite and >= 0");
+}
+}  // namespace
+
+RandomSensorErrors::RandomSensorErrors(const RandomErrors& r, double t1_s, Rng& rng) : rng_(&rng) {
+    if (!(std::isfinite(t1_s) && t1_s > 0.0))
+        throw std::invalid_argument("RandomSensorErrors: t1_s = " + std::to_string(t1_s) +
+                                    " must be finite and > 0");
+    check_nonnegative("gyro ARW", r.gyro_arw_radprs);
+    check_nonnegative("accel VRW", r.accel_vrw_mpsprs);
+    check_nonnegative("gyro bias instability", r.gyro_bias_instability_radps);
+    check_nonnegative("accel bias instability", r.accel_bias_instability_mps2);
+    check_nonnegative("gyro bias correlation time", r.gyro_bias_correlation_s);
+    check_nonnegative("accel bias correlation time", r.accel_bias_correlation_s);
+    for (int i = 0; i < 6; ++i) {
+        const bool gyro = i < 3;
+        const double n = gyro ? r.gyro_arw_radprs : r.accel_vrw_mpsprs;
+        const double sigma = gyro ? r.gyro_bias_instability_radps : r.accel_bias_instability_mps2;
+        const double tau = gyro ? r.gyro_bias_correlation_s : r.accel_bias_correlation_s;
+        Channel& c = ch_[static_cast<std::size_t>(i)];
+        if (n > 0.0) {
+            c.white = true;
+            c.white_step = n * std::sqrt(t1_s);
+        }
+        if (sigma > 0.0) {
+            if (!(tau > 0.0))
+                throw std::invalid_argument(
+                    "RandomSensorErrors: a Gauss-Markov bias needs a correlation time > 0");
+            const double x = t1_s / tau;
+            const double one_minus_phi = -std::expm1(-x);
+            const double one_minus_phi2 = -std::expm1(-2.0 * x);
+            c.markov = true;
+            c.phi = std::exp(-x);
+            c.b_gain = sigma * std::sqrt(one_minus_phi2);
+            c.i_from_b = tau * one_minus_phi;
+            // Cov(w1, w2) / sqrt(Var w1) = σ τ (1 − φ)² / sqrt(1 − φ²)
+            c.i_from_n1 = sigma * tau * one_minus_phi * one_minus_phi / std::sqrt(one_minus_phi2);
+            // Var w2 − Cov²/Var w1 = σ²τ² [2 g(x) − (1 − φ)³ / (1 + φ)]
+            const double rest = 2.0 * gauss_markov_integral_factor(x) -
+                                one_minus_phi * one_minus_phi * one_minus_phi / (2.0 - one_minus_phi);
+            c.i_from_n2 = sigma * tau * std::sqrt(rest > 0.0 ? rest : 0.0);
+        }
+        active_ = active_ || c.white || c.markov;
+    }
+    // The Gauss-Markov initial states from the stationary distribution N(0, σ²).
+    for (int i = 0; i < 6; ++i) {
+        Channel& c = ch_[static_cast<std::size_t>(i)];
+        if (c.markov) {
+            const double sigma = i < 3 ? r.gyro_bias_instability_radps : r.accel_bias_instability_mps2;
+            c.b = sigma * rng_->normal();
+        }
+    }
+}
+
+void RandomSensorErrors::add(Array6& x) noexcept {
+    for (int i = 0; i < 6; ++i) {
+        Channel& c = ch_[static_cast<std::size_t>(i)];
+        if (c.white) c.walk += c.white_step * rng_->normal();
+        if (c.markov) {
+            const double n1 = rng_->normal();
+            const double n2 = rng_->normal();
+            c.integral += c.i_from_b * c.b + c.i_from_n1 * n1 + c.i_from_n2 * n2;
+            c.b = c.phi * c.b + c.b_gain * n1;
+        }
+        x[i] += c.walk + c.integral;
+    }
+}
+
+Array6 RandomSensorErrors::offset() const noexcept {
+    Array6 o;
+    for (int i = 0; i < 6; ++i) {
+        const Channel& c = ch_[static_cast<std::size_t>(i)];
+        o[i] = c.walk + c.integral;
+    }
+    return o;
+}
+
+Array6 RandomSensorErrors::bias() const noexcept {
+    Array6 b;
+    for (int i = 0; i < 6; ++i) b[i] = ch_[static_cast<std::size_t>(i)].b;
+    return b;
+}
+
+DispersedValues nominal_values(const Scenario& s) {
+    DispersedValues v;
+    v.accel_bias_mps2 = s.accel.bias;
+    v.gyro_drift_radps = s.gyro.bias;
+    v.accel_scale_error = s.accel.scale_error;
+    v.gyro_scale_error = s.gyro.scale_error;
+    v.alpha0_rad = s.alpha0_rad;
+    v.phase_rad = s.disturbance_phase_rad;
+    return v;
+}
+
+DispersedValues sample_dispersion(const Scenario& s, Rng& rng) noexcept {
+    const Dispersion& d = s.dispersion;
+    DispersedValues v = nominal_values(s);
+    const auto spread = [&rng](Vec3& value, const Vec3& sigma) {
+        for (int i = 0; i < 3; ++i) {
+            const double n = rng.normal();  // drawn even when σ = 0: a fixed number of draws
+            if (sigma[i] > 0.0) value[i] += sigma[i] * n;
+        }
+    };
+    spread(v.accel_bias_mps2, d.accel_bias_sigma_mps2);
+    spread(v.gyro_drift_radps, d.gyro_drift_sigma_radps);
+    spread(v.accel_scale_error, d.accel_scale_sigma);
+    spread(v.gyro_scale_error, d.gyro_scale_sigma);
+    spread(v.alpha0_rad, d.alpha0_sigma_rad);
+    if (d.alpha0_sigma_rad.y() > 0.0) v.alpha0_rad.y() = wrap_pi(v.alpha0_rad.y());
+    for (int i = 0; i < 3; ++i) {
+        const double u = rng.uniform(-std::numbers::pi, std::numbers::pi);
+        if (d.phase_uniform) v.phase_rad[i] = u;
+    }
+    return v;
+}
+
+Scenario apply_dispersion(const Scenario& nominal, const DispersedValues& v) {
+    Scenario s = nominal;
+    s.accel.bias = v.accel_bias_mps2;
+    s.gyro.bias = v.gyro_drift_radps;
+    s.accel.scale_error = v.accel_scale_error;
+    s.gyro.scale_error = v.gyro_scale_error;
+    s.alpha0_rad = v.alpha0_rad;
+    s.disturbance_phase_rad = v.phase_rad;
+    return s;
+}
+
+}  // namespace sinsalign
