@@ -77,7 +77,8 @@ ReadingCompensator::ReadingCompensator(const Array6& nominal_weights, const Vec3
                                        double t1_s) noexcept
     : weights_(nominal_weights), drift_step_(eps1_radps * t1_s) {}
 
-void ReadingCompensator::increments(const PulseCounts& counts, Vec3& dtheta_1, Vec3& dv_1) noexcept {
+void ReadingCompensator::increments(const PulseCounts& counts, Vec3& dtheta_1,
+                                    Vec3& dv_1) noexcept {
     for (int i = 0; i < 3; ++i) {
         const auto gi = static_cast<size_t>(i), ai = static_cast<size_t>(3 + i);
         dtheta_1[i] = static_cast<double>(counts[gi] - prev_[gi]) * weights_[i] - drift_step_[i];
@@ -286,7 +287,8 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
     const Vec3& phi = r.initial_attitude_error_rad;
     Mat3 phi_cross;
     phi_cross << 0.0, -phi.z(), phi.y(), phi.z(), 0.0, -phi.x(), -phi.y(), phi.x(), 0.0;
-    const Mat3 second = from_rotation_vector(-phi).toRotationMatrix() - Mat3::Identity() + phi_cross;
+    const Mat3 second =
+        from_rotation_vector(-phi).toRotationMatrix() - Mat3::Identity() + phi_cross;
     Vec3 dv_prev = Vec3::Zero(), dv_integral = Vec3::Zero();
     const auto sensor_cross = [&]() {
         ErrorTerm c;
@@ -315,7 +317,8 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
         row.predicted = predicted(row.t_s);
         history->push_back(row);
     };
-    if (history != nullptr) history->reserve(history->size() + static_cast<size_t>(r.ticks / every) + 2);
+    if (history != nullptr)
+        history->reserve(history->size() + static_cast<size_t>(r.ticks / every) + 2);
     record();
 
     Array6 exact_prev = Array6::Zero();

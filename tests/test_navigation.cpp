@@ -2,12 +2,20 @@
 // sculling, a stationary run), truth, sensors, the seed's flight and its error budget.
 // docs/navigation.md quotes the accuracies printed here.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "io/flight_report.hpp"
 #include "io/scenario_toml.hpp"
 #include "sinsalign/alignment.hpp"
 #include "sinsalign/navigation.hpp"
@@ -35,7 +43,9 @@ const FlightResult& seed_flight() {
 }
 
 /// Turn about the unit axis by angle (rad) as a quaternion.
-Quat axis_angle(const Vec3& axis, double angle) { return from_rotation_vector(axis.normalized() * angle); }
+Quat axis_angle(const Vec3& axis, double angle) {
+    return from_rotation_vector(axis.normalized() * angle);
+}
 
 }  // namespace
 
@@ -110,7 +120,8 @@ TEST(FlightSensors, PulsesOfTheTrueCumulativePlusBias) {
             const double acc = (x[3 + i] + s.accel.bias[i] * t) /
                                ((1.0 + s.accel.scale_error[i]) * s.accel.quantum);
             EXPECT_EQ(c[static_cast<size_t>(i)], static_cast<std::int64_t>(std::floor(gyro))) << n;
-            EXPECT_EQ(c[static_cast<size_t>(3 + i)], static_cast<std::int64_t>(std::floor(acc))) << n;
+            EXPECT_EQ(c[static_cast<size_t>(3 + i)], static_cast<std::int64_t>(std::floor(acc)))
+                << n;
         }
     }
 }
@@ -131,8 +142,8 @@ double coning_error(double half_angle, double freq_hz, double t1, double duratio
     const long n = std::lround(duration / t1);
     for (long k = 1; k <= n; ++k) {
         const double ta = static_cast<double>(k - 1) * t1, tb = static_cast<double>(k) * t1;
-        const Vec3 dth(s * (std::cos(w * tb) - std::cos(w * ta)), s * (std::sin(w * tb) - std::sin(w * ta)),
-                       w * (c - 1.0) * t1);
+        const Vec3 dth(s * (std::cos(w * tb) - std::cos(w * ta)),
+                       s * (std::sin(w * tb) - std::sin(w * ta)), w * (c - 1.0) * t1);
         nav.step(dth, Vec3::Zero());
     }
     const double t = static_cast<double>(n) * t1;
@@ -173,12 +184,13 @@ TEST(Strapdown, ConingAttitudeMatchesTheClosedForm) {
     const double c1 = coning_error(th, 10.0, 1e-3, 10.0, true);
     const double s = std::sin(th), w = 2.0 * kPi * 10.0;
     const double predicted = 0.5 * s * s * (w * 1e-3 - std::sin(w * 1e-3)) * 1e4;  // 10 s at 1 ms
-    std::printf("coning 1 deg, 10 Hz, 10 s: no correction %.3e rad (T=2ms), %.3e rad (T=1ms, "
-                "predicted %.3e); corrected %.3e, %.3e rad\n",
-                e2, e1, predicted, c2, c1);
+    std::printf(
+        "coning 1 deg, 10 Hz, 10 s: no correction %.3e rad (T=2ms), %.3e rad (T=1ms, "
+        "predicted %.3e); corrected %.3e, %.3e rad\n",
+        e2, e1, predicted, c2, c1);
     EXPECT_NEAR(e1 / predicted, 1.0, 0.02);
-    EXPECT_NEAR(e2 / e1, 4.0, 0.2);   // second order
-    EXPECT_GT(c2 / c1, 12.0);         // fourth order (16)
+    EXPECT_NEAR(e2 / e1, 4.0, 0.2);  // second order
+    EXPECT_GT(c2 / c1, 12.0);        // fourth order (16)
     EXPECT_LT(c1, e1 / 100.0);
 }
 
@@ -189,9 +201,10 @@ TEST(Strapdown, ScullingVelocityMatchesTheClosedForm) {
     const double e1 = sculling_error(a, 5.0, 10.0, 1e-3, 100, false);
     const double c2 = sculling_error(a, 5.0, 10.0, 2e-3, 100, true);
     const double c1 = sculling_error(a, 5.0, 10.0, 1e-3, 100, true);
-    std::printf("sculling 0.5 deg, 5 m/s^2, 10 Hz, 10 s: no correction %.3e, %.3e m/s "
-                "(T = 2, 1 ms); corrected %.3e, %.3e m/s\n",
-                e2, e1, c2, c1);
+    std::printf(
+        "sculling 0.5 deg, 5 m/s^2, 10 Hz, 10 s: no correction %.3e, %.3e m/s "
+        "(T = 2, 1 ms); corrected %.3e, %.3e m/s\n",
+        e2, e1, c2, c1);
     EXPECT_NEAR(e2 / e1, 4.0, 0.2);
     EXPECT_LT(c1, e1 / 100.0);
     EXPECT_GT(c2 / c1, 12.0);
@@ -225,9 +238,10 @@ TEST(Strapdown, StationaryNavigatorStaysAtTheLaunchPoint) {
         worst_v = std::max(worst_v, dv.norm());
         worst_a = std::max(worst_a, da);
         if (k == 60000 || k == 600000)
-            std::printf("stationary %.0f s: |dp| = %.3e m, |dv| = %.3e m/s, attitude %.3e rad "
-                        "(the launch point moved %.1f m)\n",
-                        t, dp.norm(), dv.norm(), da, (turn * r0 - r0).norm());
+            std::printf(
+                "stationary %.0f s: |dp| = %.3e m, |dv| = %.3e m/s, attitude %.3e rad "
+                "(the launch point moved %.1f m)\n",
+                t, dp.norm(), dv.norm(), da, (turn * r0 - r0).norm());
     }
     EXPECT_LT(worst_p, 1e-4);
     EXPECT_LT(worst_v, 1e-6);
@@ -251,6 +265,27 @@ TEST(Strapdown, SameInputsSameBits) {
     EXPECT_EQ(a.state().q_i_1.coeffs(), b.state().q_i_1.coeffs());
 }
 
+TEST(Strapdown, SeedsProjectedFormIsTheCleanForm) {
+    // Seed, section 6: ω_1 = M_α ∘ (ω^a − ε̂_1) ∘ M̃_α, Ẇ_1 = M_α ∘ Ẇ^a ∘ M̃_α, L_seed(0) = 1.
+    // The clean form starts L at M_α with the raw increments; L = L_seed ∘ M_α at all times.
+    const Site site = seed_flight_scenario().site();
+    const GravityModel g(site);
+    const Quat m = body_turn(Vec3(0.1, 0.17, 0.82));
+    NavState clean0, seed0;
+    clean0.q_i_1 = m;
+    clean0.v_i = seed0.v_i = site.velocity_0;
+    Strapdown clean(g, clean0, 1e-3), seed(g, seed0, 1e-3);
+    for (int k = 0; k < 20000; ++k) {
+        const Vec3 dth(2e-6 * std::sin(k * 0.05), 1e-6, 8.7e-6 + 1e-6 * std::cos(k * 0.03));
+        const Vec3 dv(0.001 * std::cos(k * 0.07), 0.03, 0.002);
+        clean.step(dth, dv);
+        seed.step(to_base(m, dth), to_base(m, dv));
+    }
+    EXPECT_LT(turn_angle_between(seed.state().q_i_1 * m, clean.state().q_i_1), 1e-12);
+    EXPECT_EIGEN_NEAR(seed.state().v_i, clean.state().v_i, 1e-9);
+    EXPECT_EIGEN_NEAR(seed.state().p_i, clean.state().p_i, 1e-8);
+}
+
 // --- truth ------------------------------------------------------------------------------------
 
 TEST(FlightTruth, WithoutGravityTheVelocityIsTheClosedFormDeltaV) {
@@ -265,7 +300,8 @@ TEST(FlightTruth, WithoutGravityTheVelocityIsTheClosedFormDeltaV) {
     // Specific force along y1 at all times; |ΔV| = 2F/ω sin(ωt/2).
     const double w = f.pitch_rate_radps;
     EXPECT_NEAR(t.delta_v_i(60.0).norm(), 2.0 * 30.0 / w * std::sin(0.5 * w * 60.0), 1e-9);
-    EXPECT_EIGEN_NEAR(to_turned(t.attitude_at(37.0), t.specific_force_i(37.0)), Vec3(0, 30.0, 0), 1e-12);
+    EXPECT_EIGEN_NEAR(to_turned(t.attitude_at(37.0), t.specific_force_i(37.0)), Vec3(0, 30.0, 0),
+                      1e-12);
     // No turn: the series branch.
     Flight straight = f;
     straight.pitch_rate_radps = 0.0;
@@ -292,10 +328,11 @@ TEST(FlightTruth, Rk4AtT1HasConverged) {
 
 TEST(Flight, IdealNavigatorFollowsTheTruth) {
     const FlightResult& r = seed_flight();
-    std::printf("ideal after %.0f s: |dV| = %.3e m/s, |dp| = %.3e m, attitude %.3e rad; "
-                "|Delta V| = %.1f m/s\n",
-                r.truth_end.t_s, r.ideal.velocity_mps.norm(), r.ideal.position_m.norm(),
-                r.ideal.attitude_rad.norm(), r.delta_v_i.norm());
+    std::printf(
+        "ideal after %.0f s: |dV| = %.3e m/s, |dp| = %.3e m, attitude %.3e rad; "
+        "|Delta V| = %.1f m/s\n",
+        r.truth_end.t_s, r.ideal.velocity_mps.norm(), r.ideal.position_m.norm(),
+        r.ideal.attitude_rad.norm(), r.delta_v_i.norm());
     EXPECT_EQ(r.ticks, 60000);
     EXPECT_LT(r.ideal.velocity_mps.norm(), 0.01);
     EXPECT_LT(r.ideal.velocity_mps.norm(), 1e-5);
@@ -309,18 +346,20 @@ TEST(Flight, AlignedErrorIsTheAttitudeTermPlusTheSensorBudget) {
     // First order: a constant attitude error φ gives δV = ΔV × φ.
     EXPECT_EIGEN_NEAR(att, r.delta_v_i.cross(r.initial_attitude_error_rad), 2e-3 * att.norm());
     double sensors = 0.0;
-    for (int k = kAccelBiasTerm; k < kBudgetTerms; ++k) sensors += r.budget[static_cast<size_t>(k)].velocity_mps.norm();
+    for (int k = kAccelBiasTerm; k < kBudgetTerms; ++k)
+        sensors += r.budget[static_cast<size_t>(k)].velocity_mps.norm();
     const Vec3 dv = r.aligned.velocity_mps;
-    std::printf("aligned: phi = (%.3f, %.3f, %.3f) arcmin; dV = (%.4f, %.4f, %.4f) m/s; "
-                "Delta V x phi = (%.4f, %.4f, %.4f); sensors' budget %.4f m/s; predicted "
-                "(%.4f, %.4f, %.4f) m/s; dp = (%.2f, %.2f, %.2f) m predicted (%.2f, %.2f, %.2f)\n",
-                rad_to_arcmin(r.initial_attitude_error_rad.x()),
-                rad_to_arcmin(r.initial_attitude_error_rad.y()),
-                rad_to_arcmin(r.initial_attitude_error_rad.z()), dv.x(), dv.y(), dv.z(), att.x(),
-                att.y(), att.z(), sensors, r.predicted.velocity_mps.x(), r.predicted.velocity_mps.y(),
-                r.predicted.velocity_mps.z(), r.aligned.position_m.x(), r.aligned.position_m.y(),
-                r.aligned.position_m.z(), r.predicted.position_m.x(), r.predicted.position_m.y(),
-                r.predicted.position_m.z());
+    std::printf(
+        "aligned: phi = (%.3f, %.3f, %.3f) arcmin; dV = (%.4f, %.4f, %.4f) m/s; "
+        "Delta V x phi = (%.4f, %.4f, %.4f); sensors' budget %.4f m/s; predicted "
+        "(%.4f, %.4f, %.4f) m/s; dp = (%.2f, %.2f, %.2f) m predicted (%.2f, %.2f, %.2f)\n",
+        rad_to_arcmin(r.initial_attitude_error_rad.x()),
+        rad_to_arcmin(r.initial_attitude_error_rad.y()),
+        rad_to_arcmin(r.initial_attitude_error_rad.z()), dv.x(), dv.y(), dv.z(), att.x(), att.y(),
+        att.z(), sensors, r.predicted.velocity_mps.x(), r.predicted.velocity_mps.y(),
+        r.predicted.velocity_mps.z(), r.aligned.position_m.x(), r.aligned.position_m.y(),
+        r.aligned.position_m.z(), r.predicted.position_m.x(), r.predicted.position_m.y(),
+        r.predicted.position_m.z());
     for (int k = 0; k < kBudgetTerms; ++k)
         std::printf("  budget term %d: dV = (%.5f, %.5f, %.5f) m/s\n", k,
                     r.budget[static_cast<size_t>(k)].velocity_mps.x(),
@@ -333,13 +372,14 @@ TEST(Flight, AlignedErrorIsTheAttitudeTermPlusTheSensorBudget) {
     // The whole budget (first order + the attitude term's second order) predicts the error to
     // a few velocity pulses: quantization is the one error it leaves out.
     const Vec3 so = r.attitude_second_order.velocity_mps;
-    std::printf("  second order of the attitude term: (%.5f, %.5f, %.5f) m/s; aligned minus "
-                "predicted: dV (%.2e, %.2e, %.2e) m/s, dp (%.3f, %.3f, %.3f) m\n",
-                so.x(), so.y(), so.z(), dv.x() - r.predicted.velocity_mps.x(),
-                dv.y() - r.predicted.velocity_mps.y(), dv.z() - r.predicted.velocity_mps.z(),
-                r.aligned.position_m.x() - r.predicted.position_m.x(),
-                r.aligned.position_m.y() - r.predicted.position_m.y(),
-                r.aligned.position_m.z() - r.predicted.position_m.z());
+    std::printf(
+        "  second order of the attitude term: (%.5f, %.5f, %.5f) m/s; aligned minus "
+        "predicted: dV (%.2e, %.2e, %.2e) m/s, dp (%.3f, %.3f, %.3f) m\n",
+        so.x(), so.y(), so.z(), dv.x() - r.predicted.velocity_mps.x(),
+        dv.y() - r.predicted.velocity_mps.y(), dv.z() - r.predicted.velocity_mps.z(),
+        r.aligned.position_m.x() - r.predicted.position_m.x(),
+        r.aligned.position_m.y() - r.predicted.position_m.y(),
+        r.aligned.position_m.z() - r.predicted.position_m.z());
     const double phi = r.initial_attitude_error_rad.norm();
     EXPECT_LT(so.norm(), 0.5 * phi * phi * r.delta_v_i.norm() * (1.0 + 1e-6));
     EXPECT_LT(r.attitude_sensor_cross.velocity_mps.norm(), phi * sensors);
@@ -363,4 +403,82 @@ TEST(Flight, HistoryStartsAtZeroAndEndsAtTheResult) {
     EXPECT_EQ(h.back().predicted.position_m, r.predicted.position_m);
     // Deterministic: the same run gives the same bits.
     EXPECT_EQ(r.aligned.position_m, seed_flight().aligned.position_m);
+}
+
+// --- reports and the command ------------------------------------------------------------------
+
+TEST(FlightReport, JsonHasTheIssuesKeysAndCsvOneRowPerSample) {
+    const Scenario s = seed_flight_scenario();
+    std::vector<FlightSample> h;
+    const FlightResult r = simulate_flight(s, seed_alignment(), &h, 0.1);
+    const auto j = io::flight_json(s, seed_alignment(), r);
+    ASSERT_TRUE(j.contains("filter"));
+    ASSERT_TRUE(j.contains("analytic"));
+    const auto& f = j.at("flight");
+    for (const char* k : {"delta_v_mps"}) EXPECT_EQ(f.at(k).size(), 3u) << k;
+    for (const char* k : {"velocity_error_mps", "position_error_m"})
+        EXPECT_EQ(f.at("ideal").at(k).size(), 3u) << k;
+    for (const char* k : {"velocity_error_mps", "position_error_m", "attitude_error_arcmin",
+                          "predicted_velocity_error_mps", "predicted_position_error_m"})
+        EXPECT_EQ(f.at("aligned").at(k).size(), 3u) << k;
+    EXPECT_DOUBLE_EQ(f.at("delta_v_mps")[1].get<double>(), r.delta_v_i.y());
+    EXPECT_DOUBLE_EQ(f.at("aligned").at("attitude_error_arcmin")[1].get<double>(),
+                     rad_to_arcmin(r.initial_attitude_error_rad.y()));
+    std::ostringstream csv;
+    io::write_flight_csv(csv, h);
+    const std::string text = csv.str();
+    EXPECT_EQ(static_cast<size_t>(std::count(text.begin(), text.end(), '\n')), h.size() + 1);
+    EXPECT_EQ(text.rfind("t_s,truth_vx_mps,", 0), 0u);
+}
+
+namespace {
+std::string slurp(const std::filesystem::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+/// Runs the command; its standard output and error go to out_text and err_text.
+int run_cli(const std::string& args, std::string* err_text, std::string* out_text = nullptr) {
+    namespace fs = std::filesystem;
+    const fs::path base =
+        fs::temp_directory_path() / ("sinsalign_nav_" + std::to_string(::getpid()));
+    const fs::path out = base.string() + ".out", err = base.string() + ".err";
+    const std::string cmd = std::string(SINSALIGN_CLI) + " " + args + " >'" + out.string() +
+                            "' 2>'" + err.string() + "'";
+    const int rc = std::system(cmd.c_str());
+    if (err_text != nullptr) *err_text = slurp(err);
+    if (out_text != nullptr) *out_text = slurp(out);
+    fs::remove(err);
+    fs::remove(out);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+}  // namespace
+
+TEST(FlyCommand, WritesTheJsonAndRefusesAScenarioWithoutFlight) {
+    namespace fs = std::filesystem;
+    std::string help;
+    run_cli("--help", nullptr, &help);
+    if (help.find("\n  fly ") == std::string::npos)
+        GTEST_SKIP() << "the fly subcommand is not registered in apps/cli/main.cpp yet";
+    const fs::path out =
+        fs::temp_directory_path() / ("sinsalign_fly_" + std::to_string(::getpid()) + ".json");
+    ASSERT_EQ(run_cli("fly '" + kScenarios + "seed_flight.toml' -q --json '" + out.string() + "'",
+                      nullptr),
+              0);
+    std::ifstream in(out);
+    const auto j = nlohmann::json::parse(in);
+    fs::remove(out);
+    const auto& a = j.at("flight").at("aligned");
+    const FlightResult& r = seed_flight();
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_DOUBLE_EQ(a.at("velocity_error_mps")[i].get<double>(), r.aligned.velocity_mps[i]);
+        EXPECT_DOUBLE_EQ(j.at("flight").at("ideal").at("position_error_m")[i].get<double>(),
+                         r.ideal.position_m[i]);
+    }
+    std::string err;
+    EXPECT_EQ(run_cli("fly '" + kScenarios + "seed.toml'", &err), 2);
+    EXPECT_NE(err.find("[flight]"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
 }

@@ -38,3 +38,30 @@ TEST(NoAllocation, PerTickPathAllocatesNothing) {
     EXPECT_EQ(static_cast<long>(history.size()), s.timing.ticks_t());
     EXPECT_TRUE(aligner.result().alpha_rad.allFinite());
 }
+
+#include "io/scenario_toml.hpp"
+#include "sinsalign/navigation.hpp"
+
+TEST(NoAllocation, FlightPerTickPathAllocatesNothing) {
+    const Scenario s =
+        io::load_scenario(std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed_flight.toml");
+    const Site site = s.site();
+    const GravityModel g(site);
+    const Quat q0 = body_turn(s.alpha0_rad);
+    FlightTruth truth(g, s.flight, q0, site.velocity_0, s.timing.t1_s);
+    SensorSimulator sensors = make_flight_sensors(s, truth);
+    ReadingCompensator comp(sensors.nominal_weights(), Vec3::Zero(), s.timing.t1_s);
+    NavState x0;
+    x0.q_i_1 = q0;
+    x0.v_i = site.velocity_0;
+    Strapdown nav(g, x0, s.timing.t1_s);
+    Vec3 dth, dv;
+    const long before = g_allocations.load();
+    for (long i = 0; i < 60000; ++i) {
+        comp.increments(sensors.next(), dth, dv);
+        nav.step(dth, dv);
+        truth.step();
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_TRUE(nav.state().v_i.allFinite());
+}

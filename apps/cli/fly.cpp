@@ -34,7 +34,8 @@ void check_parent_directories(const FlyOptions& o) {
         if (p->empty() || *p == "-") continue;
         const auto parent = std::filesystem::path(*p).parent_path();
         if (!parent.empty() && !std::filesystem::is_directory(parent))
-            throw sinsalign::io::InputError(*p + ": directory " + parent.string() + " does not exist");
+            throw sinsalign::io::InputError(*p + ": directory " + parent.string() +
+                                            " does not exist");
     }
 }
 
@@ -56,11 +57,13 @@ int run_fly(const FlyOptions& o) {
         io::write_file_atomically(o.json, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
     }
     if (!o.csv.empty())
-        io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_flight_csv(os, history); });
+        io::write_file_atomically(o.csv,
+                                  [&](std::ostream& os) { io::write_flight_csv(os, history); });
     if (!o.plot.empty()) {
         io::make_directory(o.plot);
         const std::string csv = o.plot + "/flight.csv";
-        io::write_file_atomically(csv, [&](std::ostream& os) { io::write_flight_csv(os, history); });
+        io::write_file_atomically(csv,
+                                  [&](std::ostream& os) { io::write_flight_csv(os, history); });
         const std::string js = o.plot + "/flight.json";
         io::write_file_atomically(js, [&](std::ostream& os) {
             auto j = io::flight_json(s, run, f);
@@ -81,7 +84,8 @@ void add_fly_command(CLI::App& app, std::function<int()>& action) {
     auto* fly = app.add_subcommand(
         "fly", "align, then fly the scenario's [flight] with the result: navigation errors");
     fly->add_option("FILE", o->file, "scenario file (TOML) with a [flight] table")->required();
-    fly->add_option("--json", o->json, "write the alignment and flight results as JSON ('-' = standard output)");
+    fly->add_option("--json", o->json,
+                    "write the alignment and flight results as JSON ('-' = standard output)");
     fly->add_option("--csv", o->csv, "write the 10 Hz error history of the flight as CSV");
     fly->add_option("--plot", o->plot, "draw the error growth into this directory");
     fly->add_flag("-q,--quiet", o->quiet, "do not print the summary");

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -17,6 +18,8 @@
 #include "sinsalign/filters.hpp"
 
 using namespace sinsalign;
+
+void add_fly_command(CLI::App& app, std::function<int()>& action);  // apps/cli/fly.cpp
 
 namespace {
 
@@ -160,6 +163,9 @@ int main(int argc, char** argv) {
     filters->add_option("--csv", fo.csv_dir, "write the frequency responses as CSV into this directory");
     filters->add_option("--plot", fo.plot_dir, "write CSV and draw the responses into this directory");
 
+    std::function<int()> fly_action;
+    add_fly_command(app, fly_action);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -169,6 +175,7 @@ int main(int argc, char** argv) {
         if (*align) return run_align(ao);
         if (*simulate) return run_simulate(so);
         if (*filters) return run_filters(fo);
+        if (fly_action) return fly_action();
     } catch (const io::InputError& e) {
         std::cerr << "sinsalign: error: " << e.what() << '\n';
         return 2;

@@ -14,8 +14,8 @@ using namespace sinsalign::units;
 namespace {
 constexpr double kArcmin = 1.0 / kRadPerArcmin;
 
-const char* const kTermNames[kBudgetTerms] = {"attitude", "accel_bias", "accel_scale",
-                                              "gyro_drift", "gyro_scale"};
+const char* const kTermNames[kBudgetTerms] = {"attitude", "accel_bias", "accel_scale", "gyro_drift",
+                                              "gyro_scale"};
 
 ordered_json term_json(const ErrorTerm& e) {
     return {{"velocity_mps", vec_json(e.velocity_mps)},
@@ -66,14 +66,16 @@ ordered_json flight_only_json(const Scenario& s, const FlightResult& f) {
     a["velocity_minus_predicted_mps"] = vec_json(f.aligned.velocity_mps - f.predicted.velocity_mps);
     a["position_minus_predicted_m"] = vec_json(f.aligned.position_m - f.predicted.position_m);
     ordered_json b;
-    for (int k = 0; k < kBudgetTerms; ++k) b[kTermNames[k]] = term_json(f.budget[static_cast<size_t>(k)]);
+    for (int k = 0; k < kBudgetTerms; ++k)
+        b[kTermNames[k]] = term_json(f.budget[static_cast<size_t>(k)]);
     b["attitude_second_order"] = term_json(f.attitude_second_order);
     b["attitude_sensor_cross"] = term_json(f.attitude_sensor_cross);
     a["budget"] = b;
     ordered_json src;
-    src["accel_error_mps2"] = vec_json(f.sources[kAccelBiasTerm].df_1 + f.sources[kAccelScaleTerm].df_1);
-    src["gyro_error_degph"] = vec_json(f.sources[kGyroDriftTerm].dw_1 + f.sources[kGyroScaleTerm].dw_1,
-                                       1.0 / kRadpsPerDegph);
+    src["accel_error_mps2"] =
+        vec_json(f.sources[kAccelBiasTerm].df_1 + f.sources[kAccelScaleTerm].df_1);
+    src["gyro_error_degph"] = vec_json(
+        f.sources[kGyroDriftTerm].dw_1 + f.sources[kGyroScaleTerm].dw_1, 1.0 / kRadpsPerDegph);
     a["sensor_errors_body"] = src;
     a["velocity_quantum_mps"] = f.velocity_quantum_mps;
     j["aligned"] = a;
@@ -119,11 +121,11 @@ void write_flight_csv(std::ostream& os, const std::vector<FlightSample>& rows) {
 
 void print_flight_summary(std::ostream& os, const FlightResult& f) {
     char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "Flight: %.6g m/s^2 along y1, %.6g deg/s about z1, %.6g s (%ld ticks of T1); frame "
-                  "i = launch frame at the end of the alignment\n",
-                  f.flight.thrust_mps2, rad_to_deg(f.flight.pitch_rate_radps), f.flight.duration_s,
-                  f.ticks);
+    std::snprintf(
+        buf, sizeof buf,
+        "Flight: %.6g m/s^2 along y1, %.6g deg/s about z1, %.6g s (%ld ticks of T1); frame "
+        "i = launch frame at the end of the alignment\n",
+        f.flight.thrust_mps2, rad_to_deg(f.flight.pitch_rate_radps), f.flight.duration_s, f.ticks);
     os << buf;
     const auto line = [&](const char* name, const std::string& value, const char* note = "") {
         std::snprintf(buf, sizeof buf, "  %-40s %-40s %s\n", name, value.c_str(), note);
@@ -132,14 +134,15 @@ void print_flight_summary(std::ostream& os, const FlightResult& f) {
     line("Delta V, m/s", fmt3("%.3f", f.delta_v_i));
     line("ideal: velocity error, m/s", fmt3("%.3e", f.ideal.velocity_mps), "error-free increments");
     line("ideal: position error, m", fmt3("%.3e", f.ideal.position_m));
-    line("aligned: initial attitude error phi, arcmin", fmt3("%.4f", f.initial_attitude_error_rad, kArcmin),
-         "true minus estimate");
+    line("aligned: initial attitude error phi, arcmin",
+         fmt3("%.4f", f.initial_attitude_error_rad, kArcmin), "true minus estimate");
     line("aligned: velocity error, m/s", fmt3("%.4f", f.aligned.velocity_mps));
     line("  Delta V x phi (first order), m/s", fmt3("%.4f", f.budget[kAttitudeTerm].velocity_mps));
     line("  predicted (whole budget), m/s", fmt3("%.4f", f.predicted.velocity_mps));
     line("aligned: position error, m", fmt3("%.3f", f.aligned.position_m));
     line("  predicted (whole budget), m", fmt3("%.3f", f.predicted.position_m));
-    line("aligned: attitude error at the end, arcmin", fmt3("%.4f", f.aligned.attitude_rad, kArcmin));
+    line("aligned: attitude error at the end, arcmin",
+         fmt3("%.4f", f.aligned.attitude_rad, kArcmin));
     os << "  budget of the velocity error at the end, m/s:\n";
     for (int k = 0; k < kBudgetTerms; ++k)
         line((std::string("    ") + kTermNames[k]).c_str(),

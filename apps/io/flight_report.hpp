@@ -16,7 +16,8 @@ namespace sinsalign::io {
 nlohmann::ordered_json flight_only_json(const Scenario& s, const FlightResult& f);
 
 /// The whole document: io::alignment_json(s, run, true) with "flight" appended.
-nlohmann::ordered_json flight_json(const Scenario& s, const AlignmentRun& run, const FlightResult& f);
+nlohmann::ordered_json flight_json(const Scenario& s, const AlignmentRun& run,
+                                   const FlightResult& f);
 
 /// The error history, one row per FlightSample: truth velocity and position, then navigator
 /// minus truth of the ideal and the aligned navigators and of the prediction.

@@ -42,6 +42,14 @@ std::string num(double v) {
     return std::string(buf, r.ptr);
 }
 
+/// The time of tick n, n·T1, as the closest double to the decimal number when T1 is 1/R for a
+/// whole R (103/1000 prints as 0.103, where 103 × 0.001 would print as 0.10300000000000001).
+double tick_time(long n, double t1_s) {
+    const double r = std::round(1.0 / t1_s);
+    if (r >= 1.0 && std::abs(r * t1_s - 1.0) < 1e-12) return static_cast<double>(n) / r;
+    return static_cast<double>(n) * t1_s;
+}
+
 bool is_space(char c) { return c == ' ' || c == '\t'; }
 
 void trim(const char*& b, const char*& e) {
@@ -140,7 +148,7 @@ void LogWriter::write(const PulseCounts& counts) {
     char* p = buf_.data() + used_;
     char* const end = buf_.data() + buf_.size();
     ++n_;
-    p = std::to_chars(p, end, static_cast<double>(n_) * t1_s_).ptr;
+    p = std::to_chars(p, end, tick_time(n_, t1_s_)).ptr;
     if (format_ == LogFormat::counts) {
         for (std::size_t i = 0; i < 6; ++i) {
             *p++ = ',';
@@ -176,7 +184,13 @@ LogReader::LogReader(const std::string& path, LogFormat format, double t1_s)
         if (file_ == nullptr)
             fail(0, std::string("cannot open file (") + std::strerror(errno) + ")");
     }
-    read_header(format);
+    try {
+        read_header(format);
+    } catch (...) {  // the destructor does not run for a constructor that throws
+        if (file_ != stdin) std::fclose(file_);
+        file_ = nullptr;
+        throw;
+    }
 }
 
 LogReader::~LogReader() {
@@ -335,19 +349,20 @@ void LogReader::check_time() {
         t_s_ = t;
         return;
     }
-    const std::string want = "expected t_s = " + num(expect) + " (row " + std::to_string(n_) +
-                             " = tick " + std::to_string(n_) + " * t1_s = " + num(t1_s_) + " s)";
+    const std::string n = std::to_string(n_);
+    const std::string want = "expected t_s = " + num(tick_time(n_, t1_s_)) + " = " + n + " * t1_s";
+    const std::string where = " (row " + n + ", t1_s = " + num(t1_s_) + " s)";
     if (n_ > 1 && t <= t_s_)
         fail(line_, "t_s = " + num(t) + " does not increase (previous row t_s = " + num(t_s_) +
-                        "): " + want);
+                        "): " + want + where);
     const double m = std::round(t / t1_s_);
     if (m > static_cast<double>(n_) && std::abs(t - m * t1_s_) <= tol) {
         const double missing = m - static_cast<double>(n_);
         fail(line_, "gap: t_s = " + num(t) + " is tick " + num(m) + ", " + num(missing) +
-                        (missing == 1.0 ? " tick" : " ticks") + " of T1 missing before it; " +
-                        want);
+                        (missing == 1.0 ? " tick" : " ticks") + " of T1 missing before it: " +
+                        want + where);
     }
-    fail(line_, "t_s = " + num(t) + ": " + want + " to within 1e-6*t1_s");
+    fail(line_, "t_s = " + num(t) + ": " + want + " to within 1e-6 * t1_s" + where);
 }
 
 // --- increments -> cumulative readings ----------------------------------------------------------
@@ -458,7 +473,7 @@ AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogForma
     const auto too_short = [&]() {
         r.fail(r.line() + 1,
                "the log ends after " + std::to_string(r.tick()) + " rows (t_s = " +
-                   num(static_cast<double>(r.tick()) * s.timing.t1_s) + "): expected " +
+                   num(tick_time(r.tick(), s.timing.t1_s)) + "): expected " +
                    std::to_string(ticks) + " rows, up to t_s = timing.duration_s = " +
                    num(s.timing.duration_s) + " s");
     };

@@ -36,7 +36,7 @@ using Mat3 = Eigen::Matrix3d;
 /// stationary body stays on the launch point (the κ term stands in for the ellipsoid's
 /// non-central gravitation, about 0.02 m/s², which tilts the plumb line by μ from the radius).
 class GravityModel {
-public:
+  public:
     /// The zero field (tests of the attitude and of the increments).
     GravityModel() = default;
     /// The field fitted at the site; frame i = frame 0 of the site.
@@ -53,11 +53,11 @@ public:
     /// ∂g/∂p at p_i: μ/|r|³ (3 r̂ r̂ᵀ − I), 1/s².
     Mat3 gradient(const Vec3& p_i) const noexcept;
 
-    double mu_m3ps2() const noexcept { return mu_; }      ///< μ, m³/s²
-    const Vec3& axial_mps2() const noexcept { return axial_; }  ///< κ·ŵ, frame i, m/s²
+    double mu_m3ps2() const noexcept { return mu_; }               ///< μ, m³/s²
+    const Vec3& axial_mps2() const noexcept { return axial_; }     ///< κ·ŵ, frame i, m/s²
     const Vec3& launch_point_i() const noexcept { return r0_i_; }  ///< R_0, frame i, m
 
-private:
+  private:
     Vec3 r0_i_ = Vec3::Zero();
     double mu_ = 0.0;
     Vec3 axial_ = Vec3::Zero();
@@ -83,13 +83,14 @@ struct StrapdownOptions {
 ///   φ_k   = Δθ_k + (1/12) Δθ_{k−1} × Δθ_k                       (coning)
 ///   L_k   = L_{k−1} ∘ exp(φ_k)                                  (dL/dt = ½ L ∘ ω_1)
 ///   Δv_i  = L_{k−1} ∘ (Δv_k + ½ Δθ_k × Δv_k
-///                      + (1/12)(Δθ_{k−1} × Δv_k + Δv_{k−1} × Δθ_k)) ∘ L̃_{k−1}  (rotation, sculling)
+///                      + (1/12)(Δθ_{k−1} × Δv_k + Δv_{k−1} × Δθ_k)) ∘ L̃_{k−1}  (rotation,
+///                      sculling)
 ///   V_k   = V_{k−1} + Δv_i + g(p_{k−1} + ½ V_{k−1} T)·T           (gravity at the mid-point)
 ///   p_k   = p_{k−1} + ½ (V_{k−1} + V_k) T
 /// The seed writes the velocity in the body frame (dV_1/dt = Ẇ_1 + g_1 − ω_1 × V_1); in the
 /// inertial frame i the same motion has no transport term and the increments enter exactly.
 class Strapdown {
-public:
+  public:
     Strapdown(const GravityModel& gravity, const NavState& initial, double t1_s,
               StrapdownOptions options = {}) noexcept;
 
@@ -99,7 +100,7 @@ public:
     const NavState& state() const noexcept { return x_; }
     long ticks() const noexcept { return n_; }
 
-private:
+  private:
     GravityModel g_;
     NavState x_;
     double t1_s_;
@@ -115,12 +116,12 @@ private:
 /// (The seed's ω_1 = M_α ∘ (ω_1^a − ε̂_1) ∘ M̃_α, Ẇ_1 = M_α ∘ Ẇ_1^a ∘ M̃_α with L(0) = 1 is the
 /// same integration for L_seed = L ∘ M̃_α; docs/navigation.md.)
 class ReadingCompensator {
-public:
+  public:
     ReadingCompensator(const Array6& nominal_weights, const Vec3& eps1_radps, double t1_s) noexcept;
     /// Increments of one tick from the cumulative counts at its end (counts start at zero).
     void increments(const PulseCounts& counts, Vec3& dtheta_1, Vec3& dv_1) noexcept;
 
-private:
+  private:
     Array6 weights_;
     Vec3 drift_step_;  ///< ε̂_1·T1, rad
     PulseCounts prev_{};
@@ -130,26 +131,26 @@ private:
 /// (the Earth rate no longer acts), L(t) = S_α ∘ Z(ω t); the specific force is `thrust` along y1;
 /// velocity and position are integrated by RK4 (`substeps` per T1 tick) with the shared gravity.
 class FlightTruth {
-public:
+  public:
     FlightTruth(const GravityModel& gravity, const Flight& flight, const Quat& q_i_1_start,
                 const Vec3& v_i_start, double t1_s, int substeps = 1) noexcept;
 
     void step() noexcept;  ///< advances one T1 tick
     const NavState& state() const noexcept { return x_; }
 
-    Vec3 body_rate_1() const noexcept { return Vec3(0.0, 0.0, w_); }   ///< ω_1, rad/s
+    Vec3 body_rate_1() const noexcept { return Vec3(0.0, 0.0, w_); }       ///< ω_1, rad/s
     Vec3 specific_force_1() const noexcept { return Vec3(0.0, f_, 0.0); }  ///< f_1, m/s²
-    Quat attitude_at(double t_s) const noexcept;        ///< L(t) = S_α ∘ Z(ω t)
-    Vec3 specific_force_i(double t_s) const noexcept;   ///< L(t) ∘ f_1 ∘ L̃(t)
+    Quat attitude_at(double t_s) const noexcept;       ///< L(t) = S_α ∘ Z(ω t)
+    Vec3 specific_force_i(double t_s) const noexcept;  ///< L(t) ∘ f_1 ∘ L̃(t)
     /// ΔV(t) = ∫_0^t specific force dt in frame i, closed form.
     Vec3 delta_v_i(double t_s) const noexcept;
     /// Exact cumulative body-frame angle (rad) and velocity (m/s) at t: (0, 0, ω t), (0, F t, 0).
     Array6 true_cumulative_at(double t_s) const noexcept;
 
-private:
+  private:
     GravityModel g_;
     Quat q0_;
-    Mat3 c0_;    ///< matrix of S_α (body-at-start components -> frame i)
+    Mat3 c0_;  ///< matrix of S_α (body-at-start components -> frame i)
     double w_, f_, t1_s_, h_;
     int substeps_;
     long n_ = 0;
@@ -190,7 +191,7 @@ enum BudgetTerm : int {
 
 /// Propagates the linear error model of every budget term by RK4 at T1 along a FlightTruth.
 class ErrorBudget {
-public:
+  public:
     ErrorBudget(const GravityModel& gravity, const FlightTruth& truth,
                 const std::array<ErrorSource, kBudgetTerms>& sources, double t1_s) noexcept;
     /// Advances one tick; p_truth is the truth position at the start of the tick.
@@ -198,7 +199,7 @@ public:
     const ErrorTerm& term(int k) const noexcept { return terms_[static_cast<size_t>(k)]; }
     ErrorTerm total() const noexcept;
 
-private:
+  private:
     using State = Eigen::Matrix<double, 9, 1>;
     State deriv(const State& x, const ErrorSource& src, double t, const Mat3& grad) const noexcept;
     GravityModel g_;
@@ -231,11 +232,11 @@ struct FlightResult {
     long ticks = 0;
     Vec3 delta_v_i = Vec3::Zero();  ///< ΔV: the truth's integrated specific force, frame i, m/s
     NavState truth_start, truth_end, ideal_end, aligned_end;
-    ErrorTerm ideal;          ///< at the end
-    ErrorTerm aligned;        ///< at the end
+    ErrorTerm ideal;                                 ///< at the end
+    ErrorTerm aligned;                               ///< at the end
     Vec3 initial_attitude_error_rad = Vec3::Zero();  ///< φ = attitude_error(truth.q_0_1, M_α)
     std::array<ErrorSource, kBudgetTerms> sources{};
-    std::array<ErrorTerm, kBudgetTerms> budget{};    ///< at the end, per term (first order)
+    std::array<ErrorTerm, kBudgetTerms> budget{};  ///< at the end, per term (first order)
     /// What the first order leaves of a constant attitude error: the exact (R(−φ) − I)·ΔV minus
     /// ΔV × φ, i.e. (R(−φ) − I + [φ×])·ΔV, and its integral for the position (≈ −|φ|²/2 of the
     /// part of ΔV across φ; 0.1 m/s for the seed's 40′ azimuth error over 1.8 km/s).

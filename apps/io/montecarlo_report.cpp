@@ -1,0 +1,157 @@
+#include "io/montecarlo_report.hpp"
+
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "io/report.hpp"
+#include "sinsalign/units.hpp"
+
+namespace sinsalign::io {
+
+using nlohmann::ordered_json;
+using namespace sinsalign::units;
+
+double mc_error_unit(int i) noexcept {
+    switch (i) {
+        case kErrAlphaX:
+        case kErrAlphaY:
+        case kErrAlphaZ: return 1.0 / kRadPerArcmin;
+        case kErrEps3X:
+        case kErrEps3Y: return 1.0 / kRadpsPerDegph;
+        default: return 1.0;
+    }
+}
+
+namespace {
+
+constexpr double kArcmin = 1.0 / kRadPerArcmin;
+constexpr double kDegph = 1.0 / kRadpsPerDegph;
+constexpr double kDeg = 1.0 / kRadPerDeg;
+
+ordered_json stats_json(const McStats& st) {
+    ordered_json j;
+    for (int i = 0; i < kMcErrorCount; ++i) {
+        const ErrorStats& e = st[static_cast<std::size_t>(i)];
+        const double u = mc_error_unit(i);
+        j[kMcErrorNames[i]] = {{"mean", e.mean * u}, {"std", e.std * u}, {"rms", e.rms * u},
+                               {"max_abs", e.max_abs * u}};
+    }
+    return j;
+}
+
+ordered_json per_error(const McErrors& v) {
+    ordered_json j;
+    for (int i = 0; i < kMcErrorCount; ++i) j[kMcErrorNames[i]] = v[i] * mc_error_unit(i);
+    return j;
+}
+
+}  // namespace
+
+ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
+    const McPrediction& p = c.prediction;
+    ordered_json j;
+    j["runs"] = c.runs;
+    j["seed"] = c.seed;
+    const Dispersion& d = s.dispersion;
+    j["dispersion"] = {{"accel_bias_sigma_mps2", vec_json(d.accel_bias_sigma_mps2)},
+                       {"gyro_drift_sigma_degph", vec_json(d.gyro_drift_sigma_radps, kDegph)},
+                       {"accel_scale_sigma", vec_json(d.accel_scale_sigma)},
+                       {"gyro_scale_sigma", vec_json(d.gyro_scale_sigma)},
+                       {"alpha0_sigma_arcmin", vec_json(d.alpha0_sigma_rad, kArcmin)},
+                       {"phase_uniform", d.phase_uniform}};
+    const RandomErrors& r = s.random;
+    j["random_errors"] = {
+        {"gyro_arw_deg_rth", r.gyro_arw_radprs * 60.0 * kDeg},
+        {"gyro_bias_instability_degph", r.gyro_bias_instability_radps * kDegph},
+        {"gyro_bias_correlation_s", r.gyro_bias_correlation_s},
+        {"accel_vrw_mps_rth", r.accel_vrw_mpsprs * 60.0},
+        {"accel_bias_instability_mps2", r.accel_bias_instability_mps2},
+        {"accel_bias_correlation_s", r.accel_bias_correlation_s}};
+    j["errors"] = stats_json(c.filter_stats);
+    j["analytic_errors"] = stats_json(c.analytic_stats);
+    j["predicted_std"] = per_error(p.std_total);
+    j["predicted_std_dispersion"] = per_error(p.std_dispersion);
+    j["predicted_std_dispersion_linear"] = per_error(p.std_dispersion_linear);
+    j["predicted_std_random"] = per_error(p.std_random);
+    j["predicted_mean"] = per_error(p.mean);
+    j["nominal_analytic_error"] = per_error(p.nominal_error);
+    ordered_json ratio;
+    for (int i = 0; i < kMcErrorCount; ++i) {
+        const double pred = p.std_total[i];
+        if (pred > 0.0)
+            ratio[kMcErrorNames[i]] = c.filter_stats[static_cast<std::size_t>(i)].std / pred;
+        else
+            ratio[kMcErrorNames[i]] = nullptr;
+    }
+    j["std_ratio"] = ratio;
+    ordered_json teff, tloop;
+    for (int k = 0; k < kNoisePathCount; ++k) {
+        const char* name = noise_path_name(static_cast<NoisePath>(k));
+        teff[name] = p.t_eff_s[static_cast<std::size_t>(k)];
+        const double tl = p.t_loop_only_s[static_cast<std::size_t>(k)];
+        if (tl > 0.0) tloop[name] = tl;
+    }
+    j["averaging_window_s"] = p.window_s;
+    j["noise_equivalent_time_s"] = teff;
+    j["noise_equivalent_time_loop_only_s"] = tloop;
+    return j;
+}
+
+void write_montecarlo_csv(std::ostream& os, const Campaign& c) {
+    os << "index,stream_seed";
+    const char* axes[3] = {"x", "y", "z"};
+    const char* values[6][2] = {{"accel_bias", "mps2"}, {"gyro_drift", "degph"},
+                                {"accel_scale", ""},    {"gyro_scale", ""},
+                                {"alpha0", "arcmin"},   {"phase", "deg"}};
+    for (const auto& v : values)
+        for (const char* a : axes)
+            os << ',' << v[0] << '_' << a << (v[1][0] != '\0' ? "_" : "") << v[1];
+    for (const char* n : kMcErrorNames) os << ',' << n;
+    for (const char* n : kMcErrorNames) os << ",analytic_" << n;
+    os << '\n';
+    char buf[40];
+    const auto put = [&](double v) {
+        std::snprintf(buf, sizeof buf, ",%.17g", v);
+        os << buf;
+    };
+    const auto put3 = [&](const Vec3& v, double scale) {
+        for (int i = 0; i < 3; ++i) put(v[i] * scale);
+    };
+    for (const McRun& r : c.results) {
+        std::snprintf(buf, sizeof buf, "%ld,%" PRIu64, r.index, r.stream_seed);
+        os << buf;
+        put3(r.values.accel_bias_mps2, 1.0);
+        put3(r.values.gyro_drift_radps, kDegph);
+        put3(r.values.accel_scale_error, 1.0);
+        put3(r.values.gyro_scale_error, 1.0);
+        put3(r.values.alpha0_rad, kArcmin);
+        put3(r.values.phase_rad, kDeg);
+        for (int i = 0; i < kMcErrorCount; ++i) put(r.filter[i] * mc_error_unit(i));
+        for (int i = 0; i < kMcErrorCount; ++i) put(r.analytic[i] * mc_error_unit(i));
+        os << '\n';
+    }
+}
+
+void print_montecarlo_table(std::ostream& os, const Campaign& c) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "Monte Carlo: %ld runs, seed %" PRIu64 " (errors = estimate - truth)\n",
+                  c.runs, c.seed);
+    os << buf;
+    std::snprintf(buf, sizeof buf, "%-16s %13s %12s %13s %12s %12s %7s\n", "error", "filter mean",
+                  "filter std", "analytic mean", "analytic std", "predicted", "ratio");
+    os << buf;
+    for (int i = 0; i < kMcErrorCount; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        const double u = mc_error_unit(i);
+        const double pred = c.prediction.std_total[i];
+        const double ratio = pred > 0.0 ? c.filter_stats[k].std / pred : std::nan("");
+        std::snprintf(buf, sizeof buf, "%-16s %13.5g %12.5g %13.5g %12.5g %12.5g %7.3f\n",
+                      kMcErrorNames[i], c.filter_stats[k].mean * u, c.filter_stats[k].std * u,
+                      c.analytic_stats[k].mean * u, c.analytic_stats[k].std * u, pred * u, ratio);
+        os << buf;
+    }
+}
+
+}  // namespace sinsalign::io
