@@ -26,7 +26,7 @@ const Scenario& seed() {
 
 /// The seed's raw log in one format, written on first use and removed at exit.
 class LogFile {
-public:
+  public:
     explicit LogFile(LogFormat f)
         : path_((std::filesystem::temp_directory_path() /
                  ("sinsalign_bench_" + std::to_string(::getpid()) + "_" + io::log_format_name(f) +
@@ -42,7 +42,7 @@ public:
     const std::string& path() const { return path_; }
     std::int64_t bytes() const { return bytes_; }
 
-private:
+  private:
     std::string path_;
     std::int64_t bytes_ = 0;
 };
@@ -78,11 +78,14 @@ void BM_ReadIncrementsLog(benchmark::State& state) { read_all(state, LogFormat::
 void align_on_log(benchmark::State& state, LogFormat f) {
     const LogFile& file = log_file(f);
     for (auto _ : state) benchmark::DoNotOptimize(io::align_from_log(seed(), file.path(), f));
-    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * seed().timing.ticks_t1());
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                            seed().timing.ticks_t1());
 }
 
 void BM_AlignFromCountsLog(benchmark::State& state) { align_on_log(state, LogFormat::counts); }
-void BM_AlignFromIncrementsLog(benchmark::State& state) { align_on_log(state, LogFormat::increments); }
+void BM_AlignFromIncrementsLog(benchmark::State& state) {
+    align_on_log(state, LogFormat::increments);
+}
 
 /// A stream that drops what it gets: the cost of formatting the rows alone.
 struct NullBuf : std::streambuf {
@@ -97,7 +100,8 @@ void write_log(benchmark::State& state, LogFormat f) {
         io::LogWriter w(os, f, seed(), "seed.toml");
         benchmark::DoNotOptimize(io::simulate_with_log(seed(), w));
     }
-    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * seed().timing.ticks_t1());
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                            seed().timing.ticks_t1());
 }
 
 void BM_SimulateAndWriteCountsLog(benchmark::State& state) { write_log(state, LogFormat::counts); }

@@ -63,18 +63,22 @@ McStats error_statistics(const std::vector<McRun>& runs, bool analytic) {
     const double n = static_cast<double>(runs.size());
     if (runs.empty()) return st;
     for (int i = 0; i < kMcErrorCount; ++i) {
-        // two passes in index order: the mean, then the spread about it
+        const auto value = [&](const McRun& r) { return analytic ? r.analytic[i] : r.filter[i]; };
+        // two passes in index order, shifted by the first value (a constant sample then has a
+        // mean equal to it and a spread of exactly zero)
+        const double shift = value(runs.front());
         double sum = 0.0, sum_sq = 0.0, max_abs = 0.0;
         for (const McRun& r : runs) {
-            const double v = analytic ? r.analytic[i] : r.filter[i];
-            sum += v;
+            const double v = value(r);
+            sum += v - shift;
             sum_sq += v * v;
             max_abs = std::max(max_abs, std::fabs(v));
         }
-        const double mean = sum / n;
+        const double mean_shifted = sum / n;
+        const double mean = shift + mean_shifted;
         double dev_sq = 0.0;
         for (const McRun& r : runs) {
-            const double d = (analytic ? r.analytic[i] : r.filter[i]) - mean;
+            const double d = (value(r) - shift) - mean_shifted;
             dev_sq += d * d;
         }
         ErrorStats& e = st[static_cast<std::size_t>(i)];

@@ -38,7 +38,7 @@ namespace {
 
 /// A fresh directory of this test under /tmp, removed at the end of the test.
 class TempDir {
-public:
+  public:
     TempDir() {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
         dir_ = fs::temp_directory_path() /
@@ -53,7 +53,7 @@ public:
     std::string path(const std::string& name) const { return (dir_ / name).string(); }
     const fs::path& dir() const { return dir_; }
 
-private:
+  private:
     fs::path dir_;
 };
 
@@ -123,10 +123,10 @@ void expect_refused(const Scenario& s, const std::string& path, long line, const
     } catch (const io::InputError& e) {
         const std::string msg = e.what();
         const std::string where = line > 0 ? path + ":" + std::to_string(line) + ": " : path + ": ";
-        EXPECT_EQ(msg.rfind(where, 0), 0u) << "message: " << msg << "\nexpected it to start with "
-                                           << where;
-        EXPECT_NE(msg.find(what), std::string::npos) << "message: " << msg
-                                                     << "\nexpected it to contain: " << what;
+        EXPECT_EQ(msg.rfind(where, 0), 0u)
+            << "message: " << msg << "\nexpected it to start with " << where;
+        EXPECT_NE(msg.find(what), std::string::npos)
+            << "message: " << msg << "\nexpected it to contain: " << what;
         EXPECT_EQ(msg.find('\n'), std::string::npos) << "not one line: " << msg;
     }
 }
@@ -223,7 +223,7 @@ void round_trip(const Scenario& s, const TempDir& tmp) {
 
 }  // namespace
 
-// --- the same numbers as the simulated run --------------------------------------------------------
+// --- the same numbers as the simulated run -------------------------------------------------------
 
 TEST(RawLog, SeedCaseFromTheLogGivesTheSimulatedNumbers) {
     TempDir tmp;
@@ -232,9 +232,9 @@ TEST(RawLog, SeedCaseFromTheLogGivesTheSimulatedNumbers) {
 
 TEST(RawLog, EnvelopeCasesFromTheLogGiveTheSimulatedNumbers) {
     TempDir tmp;
-    round_trip(io::load_scenario(std::string(SINSALIGN_SOURCE_DIR) +
-                                 "/scenarios/envelope_example.toml"),
-               tmp);
+    round_trip(
+        io::load_scenario(std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/envelope_example.toml"),
+        tmp);
     std::mt19937_64 rng(7007);
     round_trip(sinsalign::testing::envelope_scenario(rng), tmp);
 }
@@ -273,12 +273,13 @@ TEST(RawLog, WriterStreamsRowsAsTheyAreSimulated) {
     io::LogWriter w(os, LogFormat::counts, s, "seed");
     const AlignmentRun r = io::simulate_with_log(s, w);
     EXPECT_EQ(w.ticks(), s.timing.ticks_t1());
-    EXPECT_EQ(sink.newlines, static_cast<std::size_t>(s.timing.ticks_t1()) + 8);  // 7 comments + header
+    EXPECT_EQ(sink.newlines,
+              static_cast<std::size_t>(s.timing.ticks_t1()) + 8);  // 7 comments + header
     EXPECT_GT(sink.writes, 50u);  // many blocks of at most 256 KiB, not one at the end
     expect_same_numbers(json_of(s, simulate_alignment(s)), json_of(s, r), 0.0);
 }
 
-// --- formats, headers, comments -------------------------------------------------------------------
+// --- formats, headers, comments ------------------------------------------------------------------
 
 TEST(RawLog, FormatNames) {
     EXPECT_EQ(io::parse_log_format("counts"), LogFormat::counts);
@@ -318,7 +319,9 @@ TEST(RawLog, ForeignLogWithoutMetadataCrlfAndSpacesIsAccepted) {
     TempDir tmp;
     const Scenario s = short_scenario();
     const Log inc = make_log(s, LogFormat::increments, tmp);
-    std::vector<std::string> lines = {"# exported by some INS tool", "#", "t_s, dtheta_x_rad , dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps"};
+    std::vector<std::string> lines = {
+        "# exported by some INS tool", "#",
+        "t_s, dtheta_x_rad , dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps"};
     for (long k = 1; k <= s.timing.ticks_t1(); ++k) {
         std::string row = inc.lines[static_cast<size_t>(inc.line_of(k) - 1)];
         std::string spaced;
@@ -337,10 +340,10 @@ TEST(RawLog, ForeignLogWithoutMetadataCrlfAndSpacesIsAccepted) {
     expect_same_numbers(a, b, 0.0);
 }
 
-// --- damage: each refused with its line --------------------------------------------------------------
+// --- damage: each refused with its line ----------------------------------------------------------
 
 class Damage : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         s = short_scenario();
         counts = make_log(s, LogFormat::counts, tmp);
@@ -403,7 +406,9 @@ TEST_F(Damage, TimeThatDoesNotIncrease) {
     const std::string dup = l.row(300);
     l.lines.insert(l.lines.begin() + l.line_of(300), dup);  // row 300 twice
     write_lines(path, l.lines);
-    expect_refused(s, path, l.line_of(301), "t_s = 0.3 does not increase (previous row t_s = 0.3): expected t_s = 0.301 = 301 * t1_s");
+    expect_refused(
+        s, path, l.line_of(301),
+        "t_s = 0.3 does not increase (previous row t_s = 0.3): expected t_s = 0.301 = 301 * t1_s");
     l = inc;
     std::swap(l.row(400), l.row(401));
     write_lines(path, l.lines);
@@ -419,7 +424,9 @@ TEST_F(Damage, TimeOffTheT1Grid) {
     Log l = inc;
     l.row(11).replace(0, 5, "0.0115");
     write_lines(path, l.lines);
-    expect_refused(s, path, l.line_of(11), "t_s = 0.0115: expected t_s = 0.011 = 11 * t1_s to within 1e-6 * t1_s (row 11, t1_s = 0.001 s)");
+    expect_refused(s, path, l.line_of(11),
+                   "t_s = 0.0115: expected t_s = 0.011 = 11 * t1_s to within 1e-6 * t1_s (row 11, "
+                   "t1_s = 0.001 s)");
     l = counts;
     l.row(1).replace(0, 5, "0");  // the first row is the end of tick 1, not t = 0
     write_lines(path, l.lines);
@@ -519,7 +526,7 @@ TEST_F(Damage, MetadataOfAnotherScenario) {
     expect_refused(s, path, t1, "t1_s = 0.002: the scenario's timing.t1_s gives 0.001 s");
 }
 
-// --- the command line: exit status, message, no output file ----------------------------------------
+// --- the command line: exit status, message, no output file --------------------------------------
 
 namespace {
 
@@ -544,10 +551,10 @@ Exec run_cli(const std::string& args, const TempDir& tmp) {
     return e;
 }
 
-/// The --data option is wired into the CLI (apps/cli/main.cpp).
-bool cli_reads_logs(const TempDir& tmp) {
+/// The --data option is wired into the CLI's `command` (apps/cli/main.cpp, fly.cpp).
+bool cli_reads_logs(const TempDir& tmp, const std::string& command = "align") {
     const std::string out = tmp.path("help.txt");
-    const std::string cmd = "'" + cli() + "' align --help >'" + out + "' 2>&1";
+    const std::string cmd = "'" + cli() + "' " + command + " --help >'" + out + "' 2>&1";
     if (std::system(cmd.c_str()) != 0) return false;
     std::ifstream in(out);
     std::string text;
@@ -586,19 +593,22 @@ nlohmann::ordered_json read_json(const std::string& path) {
 
 TEST(RawLogCli, SimulateRawThenAlignOnItGivesTheSameJson) {
     TempDir tmp;
-    if (!cli_reads_logs(tmp)) GTEST_SKIP() << "align --data is not wired into the CLI yet";
+    ASSERT_TRUE(cli_reads_logs(tmp)) << "align --data is missing from the CLI";
     const std::string scen = seed_toml();
     const Scenario s = io::load_scenario(scen);
-    ASSERT_EQ(run_cli("align '" + scen + "' -q --json '" + tmp.path("sim.json") + "'", tmp).status, 0);
+    ASSERT_EQ(run_cli("align '" + scen + "' -q --json '" + tmp.path("sim.json") + "'", tmp).status,
+              0);
     const auto sim = read_json(tmp.path("sim.json"));
     for (const char* f : {"counts", "increments"}) {
         SCOPED_TRACE(f);
         const std::string raw = tmp.path(std::string(f) + ".csv");
         const std::string js = tmp.path(std::string(f) + ".json");
-        const Exec w = run_cli("simulate '" + scen + "' --raw '" + raw + "' --raw-format " + f, tmp);
+        const Exec w =
+            run_cli("simulate '" + scen + "' --raw '" + raw + "' --raw-format " + f, tmp);
         ASSERT_EQ(w.status, 0) << w.err;
         EXPECT_EQ(static_cast<long>(read_lines(raw).size()), s.timing.ticks_t1() + 8);
-        const Exec a = run_cli("align '" + scen + "' -q --data '" + raw + "' --json '" + js + "'", tmp);
+        const Exec a =
+            run_cli("align '" + scen + "' -q --data '" + raw + "' --json '" + js + "'", tmp);
         ASSERT_EQ(a.status, 0) << a.err;
         const auto log = read_json(js);
         EXPECT_EQ(log["data_file"], raw);
@@ -608,7 +618,7 @@ TEST(RawLogCli, SimulateRawThenAlignOnItGivesTheSameJson) {
 
 TEST(RawLogCli, DamagedLogIsRefusedAndNothingIsWritten) {
     TempDir tmp;
-    if (!cli_reads_logs(tmp)) GTEST_SKIP() << "align --data is not wired into the CLI yet";
+    ASSERT_TRUE(cli_reads_logs(tmp)) << "align --data is missing from the CLI";
     const std::string scen = seed_toml();
     const std::string raw = tmp.path("raw.csv");
     ASSERT_EQ(run_cli("simulate '" + scen + "' --raw '" + raw + "'", tmp).status, 0);
@@ -640,11 +650,12 @@ TEST(RawLogCli, DamagedLogIsRefusedAndNothingIsWritten) {
         c.damage(l);
         const std::string bad = tmp.path("bad.csv");
         write_lines(bad, l);
-        const Exec e = run_cli("align '" + scen + "' -q --data '" + bad + "' --json '" + js +
-                                   "' --csv '" + csv + "'",
-                               tmp);
+        const Exec e = run_cli(
+            "align '" + scen + "' -q --data '" + bad + "' --json '" + js + "' --csv '" + csv + "'",
+            tmp);
         EXPECT_EQ(e.status, 2);
-        EXPECT_NE(e.err.find(bad + ":" + std::to_string(c.line) + ": "), std::string::npos) << e.err;
+        EXPECT_NE(e.err.find(bad + ":" + std::to_string(c.line) + ": "), std::string::npos)
+            << e.err;
         EXPECT_NE(e.err.find(c.what), std::string::npos) << e.err;
         EXPECT_EQ(std::count(e.err.begin(), e.err.end(), '\n'), 1) << e.err;
         EXPECT_TRUE(fs::is_empty(out_dir)) << "an output file was written";
@@ -654,7 +665,7 @@ TEST(RawLogCli, DamagedLogIsRefusedAndNothingIsWritten) {
 TEST(RawLogCli, MemoryStaysFlatWhateverTheLogLength) {
     // 120 s and 600 s of log: a reader that kept the rows would need 27 MB more for the longer.
     TempDir tmp;
-    if (!cli_reads_logs(tmp)) GTEST_SKIP() << "align --data is not wired into the CLI yet";
+    ASSERT_TRUE(cli_reads_logs(tmp)) << "align --data is missing from the CLI";
     std::ifstream in(seed_toml());
     std::string toml;
     std::getline(in, toml, '\0');
@@ -678,6 +689,31 @@ TEST(RawLogCli, MemoryStaysFlatWhateverTheLogLength) {
     }
     RecordProperty("max_rss_kib_120s", std::to_string(rss[0]));
     RecordProperty("max_rss_kib_600s", std::to_string(rss[1]));
-    EXPECT_LT(std::abs(rss[1] - rss[0]), 4096) << rss[0] << " KiB for 120 s, " << rss[1]
-                                               << " KiB for 600 s";
+    EXPECT_LT(std::abs(rss[1] - rss[0]), 4096)
+        << rss[0] << " KiB for 120 s, " << rss[1] << " KiB for 600 s";
+}
+
+TEST(RawLogCli, FlyFromTheLoggedAlignmentGivesTheSameJson) {
+    // fly --data: the alignment from the log, the flight simulated as in a plain run.
+    TempDir tmp;
+    ASSERT_TRUE(cli_reads_logs(tmp, "fly")) << "fly --data is missing from the CLI";
+    const std::string scen = std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed_flight.toml";
+    const std::string raw = tmp.path("raw.csv");
+    ASSERT_EQ(run_cli("simulate '" + scen + "' --raw '" + raw + "'", tmp).status, 0);
+    const Exec a = run_cli("fly '" + scen + "' -q --json '" + tmp.path("sim.json") + "'", tmp);
+    ASSERT_EQ(a.status, 0) << a.err;
+    const Exec b = run_cli(
+        "fly '" + scen + "' -q --data '" + raw + "' --json '" + tmp.path("log.json") + "'", tmp);
+    ASSERT_EQ(b.status, 0) << b.err;
+    expect_same_numbers(read_json(tmp.path("sim.json")), read_json(tmp.path("log.json")), 0.0);
+    std::vector<std::string> l = read_lines(raw);
+    l.resize(l.size() / 2);
+    write_lines(raw, l);
+    const Exec c = run_cli(
+        "fly '" + scen + "' -q --data '" + raw + "' --json '" + tmp.path("bad.json") + "'", tmp);
+    EXPECT_EQ(c.status, 2);
+    EXPECT_NE(c.err.find(raw + ":" + std::to_string(l.size() + 1) + ": the log ends after"),
+              std::string::npos)
+        << c.err;
+    EXPECT_FALSE(fs::exists(tmp.path("bad.json")));
 }

@@ -14,6 +14,7 @@
 #include "io/flight_report.hpp"
 #include "io/output.hpp"
 #include "io/scenario_toml.hpp"
+#include "io/sensor_log.hpp"
 #include "sinsalign/alignment.hpp"
 #include "sinsalign/navigation.hpp"
 
@@ -24,6 +25,8 @@ struct FlyOptions {
     std::string json;
     std::string csv;
     std::string plot;
+    std::string data;  ///< raw sensor log of the alignment (docs/raw_log.md)
+    std::string data_format = "auto";
     bool quiet = false;
 };
 
@@ -45,7 +48,10 @@ int run_fly(const FlyOptions& o) {
     if (!s.flight.present)
         throw io::InputError(o.file + ": no [flight] table; `fly` needs one (docs/scenario.md)");
     check_parent_directories(o);
-    const AlignmentRun run = simulate_alignment(s);
+    // the alignment from the logged stream when given; the flight's sensors are simulated
+    const AlignmentRun run = o.data.empty()
+                                 ? simulate_alignment(s)
+                                 : io::align_from_log(s, o.data, io::parse_log_format(o.data_format));
     std::vector<FlightSample> history;
     const bool want_history = !o.csv.empty() || !o.plot.empty();
     const FlightResult f =
@@ -88,6 +94,12 @@ void add_fly_command(CLI::App& app, std::function<int()>& action) {
                     "write the alignment and flight results as JSON ('-' = standard output)");
     fly->add_option("--csv", o->csv, "write the 10 Hz error history of the flight as CSV");
     fly->add_option("--plot", o->plot, "draw the error growth into this directory");
+    fly->add_option("--data", o->data,
+                    "align on the sensor readings of this raw log (docs/raw_log.md); the flight "
+                    "is simulated");
+    fly->add_option("--data-format", o->data_format,
+                    "format of --data: counts, increments or auto (from the header)")
+        ->check(CLI::IsMember({"auto", "counts", "increments"}));
     fly->add_flag("-q,--quiet", o->quiet, "do not print the summary");
     fly->callback([o, &action] { action = [o] { return run_fly(*o); }; });
 }

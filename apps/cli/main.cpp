@@ -14,6 +14,7 @@
 #include "io/output.hpp"
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
+#include "io/sensor_log.hpp"
 #include "sinsalign/alignment.hpp"
 #include "sinsalign/filters.hpp"
 
@@ -28,6 +29,8 @@ struct AlignOptions {
     std::string json;
     std::string csv;
     std::string plot;
+    std::string data;                 ///< raw sensor log to align on (docs/raw_log.md)
+    std::string data_format = "auto";
     bool static_only = false;
     bool quiet = false;
 };
@@ -45,6 +48,8 @@ void check_writable_targets(const AlignOptions& o) {
 int run_align(const AlignOptions& o) {
     const Scenario s = io::load_scenario(o.file);
     check_writable_targets(o);
+    if (o.static_only && !o.data.empty())
+        throw io::InputError("align: --data LOG needs the time-domain run; drop --static");
     std::vector<HistoryRow> history;
     const bool want_history = !o.csv.empty() || !o.plot.empty();
     AlignmentRun run;
@@ -54,6 +59,9 @@ int run_align(const AlignOptions& o) {
         run.truth = static_truth(site, s.alpha0_rad, s.accel, s.gyro);
         run.analytic = analytic_alignment(site, run.truth.a_1c, run.truth.omega_1c);
         run.method = method_errors(site, s.alpha0_rad, run.truth, run.analytic);
+    } else if (!o.data.empty()) {
+        run = io::align_from_log(s, o.data, io::parse_log_format(o.data_format),
+                                 want_history ? &history : nullptr);
     } else {
         run = simulate_alignment(s, want_history ? &history : nullptr);
     }
@@ -62,12 +70,13 @@ int run_align(const AlignOptions& o) {
     if (!o.quiet && o.json != "-") {
         io::print_table(std::cout, s, run, with_filter);
         if (with_filter)
-            std::cout << "time-domain run: " << s.timing.ticks_t1() << " ticks of T1 in " << elapsed
-                      << " s\n";
+            std::cout << "time-domain run: " << s.timing.ticks_t1() << " ticks of T1"
+                      << (o.data.empty() ? "" : " from " + o.data) << " in " << elapsed << " s\n";
     }
     if (!o.json.empty()) {
         auto j = io::alignment_json(s, run, with_filter);
         j["scenario_file"] = o.file;
+        if (!o.data.empty()) j["data_file"] = o.data;
         io::write_file_atomically(o.json, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
     }
     if (!o.csv.empty())
@@ -88,14 +97,22 @@ int run_align(const AlignOptions& o) {
 struct SimulateOptions {
     std::string file;
     std::string csv;
+    std::string raw;
+    std::string raw_format = "counts";
 };
 
 int run_simulate(const SimulateOptions& o) {
     const Scenario s = io::load_scenario(o.file);
+    if (o.csv.empty() && o.raw.empty())
+        throw io::InputError("simulate: give --csv OUT and/or --raw OUT");
     std::vector<HistoryRow> history;
-    simulate_alignment(s, &history);
-    if (o.csv.empty()) throw io::InputError("simulate: --csv OUT is required");
-    io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_rates_csv(os, history); });
+    std::vector<HistoryRow>* h = o.csv.empty() ? nullptr : &history;
+    if (!o.raw.empty())  // the 1 kHz stream, written while it is simulated
+        io::write_raw_log(s, o.file, o.raw, io::parse_log_format(o.raw_format), h);
+    else
+        simulate_alignment(s, h);
+    if (!o.csv.empty())
+        io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_rates_csv(os, history); });
     return 0;
 }
 
@@ -149,13 +166,25 @@ int main(int argc, char** argv) {
     align->add_option("--json", ao.json, "write the results as JSON ('-' = standard output)");
     align->add_option("--csv", ao.csv, "write the 20 Hz history of every estimate as CSV");
     align->add_option("--plot", ao.plot, "draw convergence plots into this directory");
+    align->add_option("--data", ao.data,
+                      "align on the sensor readings of this raw log instead of simulating them "
+                      "(docs/raw_log.md; '-' = standard input)");
+    align->add_option("--data-format", ao.data_format,
+                      "format of --data: counts, increments or auto (from the header)")
+        ->check(CLI::IsMember({"auto", "counts", "increments"}));
     align->add_flag("--static", ao.static_only, "only the static model and the analytic solution");
     align->add_flag("-q,--quiet", ao.quiet, "do not print the table");
 
     SimulateOptions so;
     auto* simulate = app.add_subcommand("simulate", "simulate the sensor chain: 20 Hz outputs of (9)");
     simulate->add_option("FILE", so.file, "scenario file (TOML)")->required();
-    simulate->add_option("--csv", so.csv, "CSV of the 20 Hz filtered outputs")->required();
+    simulate->add_option("--csv", so.csv, "CSV of the 20 Hz filtered outputs");
+    simulate->add_option("--raw", so.raw,
+                         "write the 1 kHz sensor stream, one row per T1 tick (docs/raw_log.md)");
+    simulate->add_option("--raw-format", so.raw_format,
+                         "rows of --raw: counts (cumulative pulses, default) or increments "
+                         "(rad, m/s per tick)")
+        ->check(CLI::IsMember({"counts", "increments"}));
 
     FiltersOptions fo;
     auto* filters = app.add_subcommand("filters", "the designed filters: coefficients and responses");

@@ -30,9 +30,8 @@ constexpr const char* kIncrementsHeader =
 constexpr const char* kCountsNames[kFields] = {"t_s",           "gyro_x_pulses",  "gyro_y_pulses",
                                                "gyro_z_pulses", "accel_x_pulses", "accel_y_pulses",
                                                "accel_z_pulses"};
-constexpr const char* kIncrementsNames[kFields] = {"t_s",          "dtheta_x_rad", "dtheta_y_rad",
-                                                   "dtheta_z_rad", "dv_x_mps",     "dv_y_mps",
-                                                   "dv_z_mps"};
+constexpr const char* kIncrementsNames[kFields] = {
+    "t_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad", "dv_x_mps", "dv_y_mps", "dv_z_mps"};
 constexpr const char* kIncrementsUnits[kFields] = {"s", "rad", "rad", "rad", "m/s", "m/s", "m/s"};
 
 /// Shortest text that reads back as the same double.
@@ -97,18 +96,24 @@ LogFormat parse_log_format(const std::string& name) {
 
 const char* log_format_name(LogFormat f) {
     switch (f) {
-        case LogFormat::counts: return "counts";
-        case LogFormat::increments: return "increments";
-        case LogFormat::automatic: break;
+        case LogFormat::counts:
+            return "counts";
+        case LogFormat::increments:
+            return "increments";
+        case LogFormat::automatic:
+            break;
     }
     return "auto";
 }
 
 const char* log_header(LogFormat f) {
     switch (f) {
-        case LogFormat::counts: return kCountsHeader;
-        case LogFormat::increments: return kIncrementsHeader;
-        case LogFormat::automatic: break;
+        case LogFormat::counts:
+            return kCountsHeader;
+        case LogFormat::increments:
+            return kIncrementsHeader;
+        case LogFormat::automatic:
+            break;
     }
     return "";
 }
@@ -125,7 +130,8 @@ LogWriter::LogWriter(std::ostream& os, LogFormat format, const Scenario& s,
         weights_[3 + i] = s.accel.quantum;
     }
     std::string name = scenario_name;
-    std::replace_if(name.begin(), name.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+    std::replace_if(
+        name.begin(), name.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
     os_ << "# sinsalign raw sensor log (docs/raw_log.md): one row per T1 tick, t_s = n*t1_s\n"
         << "# scenario = " << name << '\n'
         << "# format = " << log_format_name(format) << '\n'
@@ -272,8 +278,8 @@ void LogReader::read_header(LogFormat requested) {
     if (requested != LogFormat::automatic && requested != found)
         fail(line_, std::string("this is the header of the ") + log_format_name(found) +
                         " format: expected the " + log_format_name(requested) + " header '" +
-                        log_header(requested) + "' (format requested: " +
-                        log_format_name(requested) + ")");
+                        log_header(requested) +
+                        "' (format requested: " + log_format_name(requested) + ")");
     format_ = found;
 }
 
@@ -293,10 +299,12 @@ void LogReader::parse_row(const char* b, const char* e) {
         fail(line_, std::to_string(fields) + (fields == 1 ? " field" : " fields") +
                         ", expected 7: " + log_header(format_));
     };
-    if (b == e) fail(line_, std::string("empty line: expected a row of 7 fields ") + log_header(format_));
+    if (b == e)
+        fail(line_, std::string("empty line: expected a row of 7 fields ") + log_header(format_));
     const char* p = b;
     for (int i = 0; i < kFields; ++i) {
-        const char* fe = static_cast<const char*>(std::memchr(p, ',', static_cast<std::size_t>(e - p)));
+        const char* fe =
+            static_cast<const char*>(std::memchr(p, ',', static_cast<std::size_t>(e - p)));
         if (i < kFields - 1) {
             if (fe == nullptr) wrong_count(i + 1);
         } else {
@@ -359,8 +367,8 @@ void LogReader::check_time() {
     if (m > static_cast<double>(n_) && std::abs(t - m * t1_s_) <= tol) {
         const double missing = m - static_cast<double>(n_);
         fail(line_, "gap: t_s = " + num(t) + " is tick " + num(m) + ", " + num(missing) +
-                        (missing == 1.0 ? " tick" : " ticks") + " of T1 missing before it: " +
-                        want + where);
+                        (missing == 1.0 ? " tick" : " ticks") +
+                        " of T1 missing before it: " + want + where);
     }
     fail(line_, "t_s = " + num(t) + ": " + want + " to within 1e-6 * t1_s" + where);
 }
@@ -472,10 +480,10 @@ AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogForma
     const long ticks = s.timing.ticks_t1();
     const auto too_short = [&]() {
         r.fail(r.line() + 1,
-               "the log ends after " + std::to_string(r.tick()) + " rows (t_s = " +
-                   num(tick_time(r.tick(), s.timing.t1_s)) + "): expected " +
-                   std::to_string(ticks) + " rows, up to t_s = timing.duration_s = " +
-                   num(s.timing.duration_s) + " s");
+               "the log ends after " + std::to_string(r.tick()) +
+                   " rows (t_s = " + num(tick_time(r.tick(), s.timing.t1_s)) + "): expected " +
+                   std::to_string(ticks) +
+                   " rows, up to t_s = timing.duration_s = " + num(s.timing.duration_s) + " s");
     };
     if (r.format() == LogFormat::counts) {
         while (r.tick() < ticks) {
@@ -493,8 +501,8 @@ AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogForma
     if (r.next())
         r.fail(r.line(), "row " + std::to_string(r.tick()) + " (t_s = " + num(r.t_s()) +
                              ") is beyond the scenario's end: expected " + std::to_string(ticks) +
-                             " rows, up to t_s = timing.duration_s = " +
-                             num(s.timing.duration_s) + " s");
+                             " rows, up to t_s = timing.duration_s = " + num(s.timing.duration_s) +
+                             " s");
     run.filter = aligner.result();
     return run;
 }

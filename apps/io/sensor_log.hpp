@@ -29,7 +29,7 @@ const char* log_header(LogFormat f);
 /// as n·T1 and doubles in their shortest round-trip form (std::to_chars), so reading gives back
 /// the same doubles.
 class LogWriter {
-public:
+  public:
     /// `format` is counts or increments; `scenario_name` goes into a comment line.
     LogWriter(std::ostream& os, LogFormat format, const Scenario& s,
               const std::string& scenario_name);
@@ -44,7 +44,7 @@ public:
     void flush();
     long ticks() const noexcept { return n_; }
 
-private:
+  private:
     std::ostream& os_;
     LogFormat format_;
     double t1_s_;
@@ -68,7 +68,7 @@ struct LogMeta {
 /// or a step back is named as such), and a newline at the end of the last line (a log cut short
 /// in the middle of a row). Damage throws InputError "path:line: what: expected ...".
 class LogReader {
-public:
+  public:
     /// Opens the log, reads the comment lines and the header. `format` automatic takes the
     /// format from the header; a named format must match it.
     LogReader(const std::string& path, LogFormat format, double t1_s);
@@ -96,7 +96,7 @@ public:
     /// Throws InputError "path:line: what".
     [[noreturn]] void fail(long line, const std::string& what) const;
 
-private:
+  private:
     bool read_line(const char*& begin, const char*& end);
     void read_header(LogFormat requested);
     void parse_row(const char* b, const char* e);
@@ -122,12 +122,12 @@ private:
 /// the error stays at the rounding of one value however long the log, so the readings are those
 /// of counts × weight to a few ulps.
 class IncrementSum {
-public:
+  public:
     void add(const Array6& increment) noexcept;
     /// The cumulative readings φ_1*, W_1* (rad, m/s) after the increments added so far.
     const Array6& value() const noexcept { return value_; }
 
-private:
+  private:
     Array6 sum_ = Array6::Zero();
     Array6 comp_ = Array6::Zero();
     Array6 value_ = Array6::Zero();
