@@ -40,11 +40,14 @@ double wrap_pi(double a) noexcept {
 double gauss_markov_integral_factor(double x) {
     if (x < 0.05) {
         // g(x) = Σ_{k>=3} (−1)^{k+1} (2^{k−1} − 2) x^k / k!
-        const double x3 = x * x * x;
-        return x3 * (1.0 / 3.0 +
-                     x * (-1.0 / 4.0 +
-                          x * (7.0 / 60.0 +
-                               x * (-1.0 / 24.0 + x * (31.0 / 2520.0 + x * (-1.0 / 320.0))))));
+        // through k = 12: the first term left out is below 3e-19 of the sum for x < 0.05
+        constexpr double c[10] = {1.0 / 3.0,        -1.0 / 4.0,         7.0 / 60.0,
+                                  -1.0 / 24.0,      31.0 / 2520.0,      -1.0 / 320.0,
+                                  127.0 / 181440.0, -17.0 / 120960.0,   511.0 / 19958400.0,
+                                  -341.0 / 79833600.0};
+        double sum = 0.0;
+        for (int k = 9; k >= 0; --k) sum = c[k] + x * sum;
+        return x * x * x * sum;
     }
     return x + 2.0 * std::expm1(-x) - 0.5 * std::expm1(-2.0 * x);
 }

@@ -55,4 +55,14 @@ inline Scenario envelope_scenario(std::mt19937_64& rng, double f_lo = 0.25, doub
     return s;
 }
 
+/// Removes every sensor error and disturbance (pulse weights stay).
+inline void remove_sensor_errors(Scenario& s) {
+    s.accel.bias.setZero();
+    s.gyro.bias.setZero();
+    s.accel.scale_error.setZero();
+    s.gyro.scale_error.setZero();
+    s.accel.disturbance.setZero();
+    s.gyro.disturbance.setZero();
+}
+
 }  // namespace sinsalign::testing

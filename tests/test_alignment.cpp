@@ -83,12 +83,7 @@ TEST(Alignment, ErrorFreeStationaryRunGivesTheTruth) {
     std::mt19937_64 rng(5);
     for (int k = 0; k < 4; ++k) {
         Scenario s = sinsalign::testing::envelope_scenario(rng);
-        s.accel.bias.setZero();
-        s.gyro.bias.setZero();
-        s.accel.scale_error.setZero();
-        s.gyro.scale_error.setZero();
-        s.accel.disturbance.setZero();
-        s.gyro.disturbance.setZero();
+        sinsalign::testing::remove_sensor_errors(s);
         const AlignmentRun r = simulate_alignment(s);
         EXPECT_EIGEN_NEAR(r.analytic.beta_rad, s.alpha0_rad, 1e-9);
         EXPECT_EIGEN_NEAR(r.filter.alpha_rad / kRadPerArcmin, s.alpha0_rad / kRadPerArcmin, 0.005);
@@ -102,12 +97,7 @@ TEST(Alignment, ClosedFormLevelAndAzimuthErrorsInTheTimeDomain) {
     // One horizontal accelerometer error and one east drift, nothing else: the filter's level
     // error is Δa/g and its azimuth error ε_east / (Ω cos(φ+μ)).
     Scenario s = sinsalign::testing::seed_scenario();
-    s.accel.bias.setZero();
-    s.gyro.bias.setZero();
-    s.accel.scale_error.setZero();
-    s.gyro.scale_error.setZero();
-    s.accel.disturbance.setZero();
-    s.gyro.disturbance.setZero();
+    sinsalign::testing::remove_sensor_errors(s);
     s.accel.quantum = 1e-4;
     s.gyro.quantum = arcsec_to_rad(0.05);
     s.alpha0_rad = Vec3(0.0, 0.0, deg_to_rad(45.0));

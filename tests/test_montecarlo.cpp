@@ -16,6 +16,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "io/montecarlo_report.hpp"
 #include "io/scenario_toml.hpp"
@@ -32,6 +33,28 @@ Scenario seed_case() { return io::load_scenario(kSrc + "/scenarios/seed.toml"); 
 
 /// The relative standard error of the sample std of n normal draws.
 double std_rel_error(long n) { return 1.0 / std::sqrt(2.0 * static_cast<double>(n - 1)); }
+
+/// The same for draws of kurtosis κ (3 for a normal): Var s² ≈ (κ − 1) σ⁴ / n, so s has a
+/// relative standard error √((κ − 1) / (4 (n − 1))).
+double std_rel_error(long n, double kurtosis) {
+    return std::sqrt((kurtosis - 1.0) / (4.0 * static_cast<double>(n - 1)));
+}
+
+/// The sample kurtosis of error i (filter or analytic).
+double kurtosis(const std::vector<McRun>& runs, int i, bool analytic) {
+    const double n = static_cast<double>(runs.size());
+    double mean = 0.0;
+    for (const McRun& r : runs) mean += analytic ? r.analytic[i] : r.filter[i];
+    mean /= n;
+    double m2 = 0.0, m4 = 0.0;
+    for (const McRun& r : runs) {
+        const double d = (analytic ? r.analytic[i] : r.filter[i]) - mean;
+        m2 += d * d;
+        m4 += d * d * d * d;
+    }
+    m2 /= n;
+    return m2 > 0.0 ? m4 / n / (m2 * m2) : 3.0;
+}
 
 bool same_bits(const McRun& a, const McRun& b) {
     return a.index == b.index && a.stream_seed == b.stream_seed && (a.filter == b.filter).all() &&
@@ -52,9 +75,16 @@ std::string read_file(const std::string& path) {
 
 TEST(MonteCarlo, DispersionSampleMatchesTheLinearizedPrediction) {
     // Done-when of issue 6: 200 runs around the seed's case with accelerometer bias σ = 1e-3 m/s²
-    // and drift σ = 0.1 °/h on every axis; every error's sample std within 20 % (= 4 × 5.0 %, the
-    // relative standard error of a sample std of 200) of the prediction, for the filter and for
-    // the analytic solution, and the sample mean within 4 standard errors of the predicted mean.
+    // and drift σ = 0.1 °/h on every axis; every error's sample std agrees with the prediction,
+    // for the filter and for the analytic solution, and the sample mean with the predicted mean.
+    //
+    // The bound is 4 standard errors of the sample std. For a normally distributed error that is
+    // 4/√(2·199) = 20 %: α_x, α_y, α_z and ε_y3 are normal here (kurtosis 3.00 ± 0.01 over 2·10⁵
+    // analytic samples). Δâ_y0 − Δa_y0^Σ = |a| − g − Δa_y0 is quadratic in the horizontal
+    // accelerometer error ((Δa_h)²/2g is as large as its linear term: kurtosis 7.0) and ε_x3 has
+    // a quadratic part from the azimuth error (kurtosis 4.9); their sample std scatters more, and
+    // the bound is 4 √((κ − 1)/(4·199)) with the sample kurtosis κ (≈ 35 % and 28 %). The
+    // prediction itself is checked to 1-2 % on a large sample by the next test.
     Scenario s = seed_case();
     s.dispersion.accel_bias_sigma_mps2 = Vec3::Constant(1e-3);
     s.dispersion.gyro_drift_sigma_radps = Vec3::Constant(units::degph_to_radps(0.1));
@@ -64,25 +94,32 @@ TEST(MonteCarlo, DispersionSampleMatchesTheLinearizedPrediction) {
     o.threads = 2;
     const Campaign c = run_campaign(s, o);
     const McPrediction& p = c.prediction;
-    const double bound = 4.0 * std_rel_error(o.runs);
-    ASSERT_NEAR(bound, 0.2, 0.002);
+    ASSERT_NEAR(4.0 * std_rel_error(o.runs), 0.2, 0.002);
+    ASSERT_NEAR(std_rel_error(o.runs, 3.0), std_rel_error(o.runs), 1e-15);
     for (int i = 0; i < kMcErrorCount; ++i) {
         const auto k = static_cast<std::size_t>(i);
         const char* name = io::kMcErrorNames[i];
         const double u = io::mc_error_unit(i);
         ASSERT_GT(p.std_total[i], 0.0) << name;
         EXPECT_EQ(p.std_random[i], 0.0) << name;
+        const double kf = kurtosis(c.results, i, false), ka = kurtosis(c.results, i, true);
+        const double bound_f = 4.0 * std_rel_error(o.runs, std::max(3.0, kf));
+        const double bound_a = 4.0 * std_rel_error(o.runs, std::max(3.0, ka));
         const double rf = c.filter_stats[k].std / p.std_total[i];
         const double ra = c.analytic_stats[k].std / p.std_total[i];
         std::printf("  %-15s sample std %11.5g (analytic %11.5g), predicted %11.5g (linear %11.5g): "
-                    "ratio %.3f\n",
+                    "ratio %.3f, kurtosis %.2f, bound %.0f %%\n",
                     name, c.filter_stats[k].std * u, c.analytic_stats[k].std * u, p.std_total[i] * u,
-                    p.std_dispersion_linear[i] * u, rf);
-        EXPECT_NEAR(rf, 1.0, bound) << name;
-        EXPECT_NEAR(ra, 1.0, bound) << name;
+                    p.std_dispersion_linear[i] * u, rf, kf, 100.0 * bound_f);
+        EXPECT_NEAR(rf, 1.0, bound_f) << name;
+        EXPECT_NEAR(ra, 1.0, bound_a) << name;
         EXPECT_NEAR(c.analytic_stats[k].mean, p.mean[i], 4.0 * p.std_total[i] / std::sqrt(o.runs))
             << name;
     }
+    // The errors that are normal meet the plain 20 % bound.
+    for (int i : {kErrAlphaX, kErrAlphaY, kErrAlphaZ, kErrEps3Y})
+        EXPECT_NEAR(c.filter_stats[static_cast<std::size_t>(i)].std / p.std_total[i], 1.0, 0.2)
+            << io::kMcErrorNames[i];
     // The closed-form oracles behind the Jacobian: a level error is the horizontal accelerometer
     // error over g, so σ(α_z) ≈ σ_a / g (α_z is about the horizontal z2 axis, docs/conventions.md);
     // the azimuth error is dominated by the east drift over Ω cos(φ+μ).
@@ -90,6 +127,41 @@ TEST(MonteCarlo, DispersionSampleMatchesTheLinearizedPrediction) {
     EXPECT_NEAR(p.std_dispersion[kErrAlphaZ] / (1e-3 / site.g_mps2), 1.0, 0.05);
     const double east_only = units::degph_to_radps(0.1) / site.omega_north();
     EXPECT_NEAR(p.std_dispersion[kErrAlphaY] / east_only, 1.0, 0.1);
+}
+
+TEST(MonteCarlo, PredictionMatchesALargeSampleOfTheAnalyticSolution) {
+    // The prediction (Jacobian plus the second-order term) against 20 000 draws of the static
+    // model and the analytic solution (no time-domain run: microseconds each), the same spreads
+    // plus α(0) and scale-error spreads. Bound: 4 standard errors of the sample std with the
+    // sample kurtosis (2.0 % for a normal error) and 4 standard errors of the mean.
+    Scenario s = seed_case();
+    s.dispersion.accel_bias_sigma_mps2 = Vec3::Constant(1e-3);
+    s.dispersion.gyro_drift_sigma_radps = Vec3::Constant(units::degph_to_radps(0.1));
+    s.dispersion.accel_scale_sigma = Vec3::Constant(1e-4);
+    s.dispersion.gyro_scale_sigma = Vec3::Constant(1e-4);
+    s.dispersion.alpha0_sigma_rad = Vec3::Constant(units::arcmin_to_rad(30.0));
+    const McPrediction p = predict_monte_carlo(s);
+    const Site site = s.site();
+    const long n = 20000;
+    std::vector<McRun> runs(static_cast<std::size_t>(n));
+    for (long k = 0; k < n; ++k) {
+        Rng rng(run_stream_seed(99, static_cast<std::uint64_t>(k)));
+        const Scenario d = apply_dispersion(s, sample_dispersion(s, rng));
+        const StaticTruth t = static_truth(site, d.alpha0_rad, d.accel, d.gyro);
+        const AnalyticSolution a = analytic_alignment(site, t.a_1c, t.omega_1c);
+        runs[static_cast<std::size_t>(k)].analytic = analytic_errors(a, t, d.alpha0_rad);
+    }
+    const McStats st = error_statistics(runs, true);
+    for (int i = 0; i < kMcErrorCount; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        const double kap = kurtosis(runs, i, true);
+        const double bound = 4.0 * std_rel_error(n, std::max(3.0, kap));
+        std::printf("  %-15s std sample/predicted %.4f (linear only %.4f), kurtosis %.2f, bound %.1f %%\n",
+                    io::kMcErrorNames[i], st[k].std / p.std_total[i],
+                    st[k].std / p.std_dispersion_linear[i], kap, 100.0 * bound);
+        EXPECT_NEAR(st[k].std / p.std_total[i], 1.0, bound) << io::kMcErrorNames[i];
+        EXPECT_NEAR(st[k].mean, p.mean[i], 4.0 * p.std_total[i] / std::sqrt(n)) << io::kMcErrorNames[i];
+    }
 }
 
 TEST(MonteCarlo, NoiseEquivalentTimesAgreeWithTheClosedForms) {
@@ -154,7 +226,9 @@ TEST(MonteCarlo, AzimuthSpreadUnderWhiteGyroNoiseIsArwOverOmegaHorizontalRootTef
                 arw_deg_rth, t_az, units::rad_to_arcmin(got_az), units::rad_to_arcmin(sigma_az),
                 got_az / sigma_az);
     EXPECT_NEAR(got_az / sigma_az, 1.0, bound);
-    EXPECT_NEAR(c.prediction.std_total[kErrAlphaY] / sigma_az, 1.0, 1e-6);
+    // The prediction's Jacobian has 1/|Ω_8 horizontal| (the measured horizontal rate, which
+    // includes the nominal north drift) where the formula has Ω cos(φ+μ): 0.8 % apart here.
+    EXPECT_NEAR(c.prediction.std_total[kErrAlphaY] / sigma_az, 1.0, 0.01);
     for (int i : {kErrEps3X, kErrEps3Y}) {
         const double got = c.filter_stats[static_cast<std::size_t>(i)].std;
         std::printf("  %s: sample %.5g deg/h, predicted %.5g deg/h (ratio %.3f)\n", io::kMcErrorNames[i],

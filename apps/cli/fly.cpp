@@ -32,22 +32,12 @@ struct FlyOptions {
 
 constexpr double kHistoryPeriodS = 0.1;  // 10 Hz
 
-void check_parent_directories(const FlyOptions& o) {
-    for (const std::string* p : {&o.json, &o.csv}) {
-        if (p->empty() || *p == "-") continue;
-        const auto parent = std::filesystem::path(*p).parent_path();
-        if (!parent.empty() && !std::filesystem::is_directory(parent))
-            throw sinsalign::io::InputError(*p + ": directory " + parent.string() +
-                                            " does not exist");
-    }
-}
-
 int run_fly(const FlyOptions& o) {
     using namespace sinsalign;
     const Scenario s = io::load_scenario(o.file);
     if (!s.flight.present)
         throw io::InputError(o.file + ": no [flight] table; `fly` needs one (docs/scenario.md)");
-    check_parent_directories(o);
+    io::check_output_paths({&o.json, &o.csv});
     // the alignment from the logged stream when given; the flight's sensors are simulated
     const AlignmentRun run = o.data.empty()
                                  ? simulate_alignment(s)

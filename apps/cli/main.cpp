@@ -35,19 +35,9 @@ struct AlignOptions {
     bool quiet = false;
 };
 
-void check_writable_targets(const AlignOptions& o) {
-    // Fail before the run rather than after it.
-    for (const std::string* p : {&o.json, &o.csv}) {
-        if (p->empty() || *p == "-") continue;
-        const auto parent = std::filesystem::path(*p).parent_path();
-        if (!parent.empty() && !std::filesystem::is_directory(parent))
-            throw io::InputError(*p + ": directory " + parent.string() + " does not exist");
-    }
-}
-
 int run_align(const AlignOptions& o) {
     const Scenario s = io::load_scenario(o.file);
-    check_writable_targets(o);
+    io::check_output_paths({&o.json, &o.csv});
     if (o.static_only && !o.data.empty())
         throw io::InputError("align: --data LOG needs the time-domain run; drop --static");
     std::vector<HistoryRow> history;

@@ -46,6 +46,15 @@ void write_file_atomically(const std::string& path,
     }
 }
 
+void check_output_paths(std::initializer_list<const std::string*> paths) {
+    for (const std::string* p : paths) {
+        if (p->empty() || *p == "-") continue;
+        const auto parent = std::filesystem::path(*p).parent_path();
+        if (!parent.empty() && !std::filesystem::is_directory(parent))
+            throw InputError(*p + ": directory " + parent.string() + " does not exist");
+    }
+}
+
 void make_directory(const std::string& dir) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <initializer_list>
 #include <ostream>
 #include <string>
 
@@ -11,6 +12,10 @@ namespace sinsalign::io {
 /// Writes `path` through `writer`; "-" means standard output. Throws InputError when the file
 /// cannot be created or written; no partial file is ever left at `path`.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& writer);
+
+/// Refuses, before any work is done, an output path whose directory does not exist ("" and "-"
+/// pass). Throws InputError naming the path.
+void check_output_paths(std::initializer_list<const std::string*> paths);
 
 /// Creates a directory (and parents). Throws InputError naming it on failure.
 void make_directory(const std::string& dir);
