@@ -16,12 +16,13 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
 
 # --- core library: Eigen only, no files, no terminal -------------------------------------------
 file(GLOB SINSALIGN_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(sinsalign_core ${SINSALIGN_CORE_SOURCES})
 target_include_directories(sinsalign_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sinsalign_core PUBLIC Eigen3::Eigen)
+target_link_libraries(sinsalign_core PUBLIC Eigen3::Eigen Threads::Threads)
 
 # --- I/O library used by the CLI and the tests: TOML scenarios, JSON, CSV ----------------------
 file(GLOB SINSALIGN_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/io/*.cpp)
@@ -35,8 +36,7 @@ target_compile_definitions(sinsalign_io PUBLIC
 # --- the command-line tool ----------------------------------------------------------------------
 file(GLOB SINSALIGN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli/*.cpp)
 add_executable(sinsalign ${SINSALIGN_CLI_SOURCES})
-target_link_libraries(sinsalign PRIVATE sinsalign_io CLI11::CLI11 Threads::Threads)
-find_package(Threads REQUIRED)
+target_link_libraries(sinsalign PRIVATE sinsalign_io CLI11::CLI11)
 
 # --- tests --------------------------------------------------------------------------------------
 include(CTest)

@@ -95,12 +95,18 @@ McStats error_statistics(const std::vector<McRun>& runs, bool analytic) {
 
 const char* noise_path_name(NoisePath p) noexcept {
     switch (p) {
-        case NoisePath::level: return "level";
-        case NoisePath::vertical: return "vertical";
-        case NoisePath::azimuth: return "azimuth";
-        case NoisePath::drift: return "drift";
-        case NoisePath::level_azimuth: return "level_azimuth";
-        case NoisePath::level_drift: return "level_drift";
+        case NoisePath::level:
+            return "level";
+        case NoisePath::vertical:
+            return "vertical";
+        case NoisePath::azimuth:
+            return "azimuth";
+        case NoisePath::drift:
+            return "drift";
+        case NoisePath::level_azimuth:
+            return "level_azimuth";
+        case NoisePath::level_drift:
+            return "level_drift";
     }
     return "?";
 }
@@ -108,7 +114,6 @@ const char* noise_path_name(NoisePath p) noexcept {
 NoiseChainModel::NoiseChainModel(const Scenario& s)
     : filters_(design_seed_filters(s.filters, s.timing.t1_s, s.timing.t_s)),
       gains_(design_observer_gains(s.observer, s.site().g_mps2)),
-      design_(s.observer),
       g_(s.site().g_mps2),
       ratio_(s.timing.ratio()),
       t1_s_(s.timing.t1_s),
@@ -125,28 +130,42 @@ NoiseChainModel::NoiseChainModel(const Scenario& s)
     if (intervals_ % 2 != 0) ++intervals_;
 }
 
-double NoiseChainModel::gain_sq(NoisePath p, double f) const {
+std::complex<double> NoiseChainModel::loop_response(NoisePath p, double f) const {
     using C = std::complex<double>;
     const C s(0.0, 2.0 * std::numbers::pi * f);
+    const ObserverGains& k = gains_;
+    // second-order loops (34), (35)-(36), (38): e.g. azimuth, with u = ε_east / Ω cos(φ+μ):
+    // σ̇ = δ − u, δ̇ = ω = −(K_α̇ σ̇ + K_α σ)  =>  δ = (K_α̇ s + K_α) / (s² + K_α̇ s + K_α) u
+    const auto second = [&s](double a1, double a0) {
+        return (a1 * s + a0) / (s * s + a1 * s + a0);
+    };
+    // leveling (30)-(32): θ = −g(L_q̈ s² + L_q̇ s + L_q) / (s³ + g L_q̈ s² + g L_q̇ s + g L_q) Δa/g
+    const C level = g_ * ((k.l_qdd * s + k.l_qd) * s + k.l_q) /
+                    (((s + g_ * k.l_qdd) * s + g_ * k.l_qd) * s + g_ * k.l_q);
+    switch (p) {
+        case NoisePath::level:
+            return level;
+        case NoisePath::vertical:
+            return second(k.k_vdot, k.k_v);
+        case NoisePath::azimuth:
+            return second(k.k_alpha_rate, k.k_alpha);
+        case NoisePath::drift:
+            return second(k.k_omega, k.k_theta);
+        case NoisePath::level_azimuth:
+            return level * second(k.k_alpha_rate, k.k_alpha);
+        case NoisePath::level_drift:
+            return level * second(k.k_omega, k.k_theta);
+    }
+    return 1.0;
+}
+
+double NoiseChainModel::gain_sq(NoisePath p, double f) const {
     const double common = std::norm(frequency_response(filters_.t1, f)) *
                           std::norm(running_mean_response(ratio_, f, t1_s_)) *  // (8)
                           std::norm(frequency_response(filters_.t, f)) *
                           std::norm(frequency_response(filters_.chi, f)) *
                           std::norm(running_mean_response(n_mean_, f, t_s_));
-    const ObserverGains& k = gains_;
-    const auto second = [&s](double a1, double a0) { return (a1 * s + a0) / (s * s + a1 * s + a0); };
-    const C level = g_ * ((k.l_qdd * s + k.l_qd) * s + k.l_q) /
-                    (((s + g_ * k.l_qdd) * s + g_ * k.l_qd) * s + g_ * k.l_q);
-    C loop = 1.0;
-    switch (p) {
-        case NoisePath::level: loop = level; break;
-        case NoisePath::vertical: loop = second(k.k_vdot, k.k_v); break;
-        case NoisePath::azimuth: loop = second(k.k_alpha_rate, k.k_alpha); break;
-        case NoisePath::drift: loop = second(k.k_omega, k.k_theta); break;
-        case NoisePath::level_azimuth: loop = level * second(k.k_alpha_rate, k.k_alpha); break;
-        case NoisePath::level_drift: loop = level * second(k.k_omega, k.k_theta); break;
-    }
-    return common * std::norm(loop);
+    return common * std::norm(loop_response(p, f));
 }
 
 template <class F>
@@ -172,7 +191,8 @@ double NoiseChainModel::gauss_markov_fraction(NoisePath p, double tau) const {
         const double s = 2.0 * tau / (1.0 + (w * f) * (w * f));
         return s * (gain_sq(p, f) - 1.0);
     });
-    const double tail = (2.0 / std::numbers::pi) * (0.5 * std::numbers::pi - std::atan(w * f_max_hz_));
+    const double tail =
+        (2.0 / std::numbers::pi) * (0.5 * std::numbers::pi - std::atan(w * f_max_hz_));
     return std::max(0.0, 1.0 + 2.0 * inner - tail);
 }
 
@@ -187,10 +207,17 @@ double NoiseChainModel::loop_only_time_s(NoisePath p) const noexcept {
             u2 = a1 / (2.0 * (a1 * a2 - a0));
             break;
         }
-        case NoisePath::vertical: u2 = 1.0 / (2.0 * k.k_vdot); break;       // s/(s² + a1 s + a0)
-        case NoisePath::azimuth: u2 = 1.0 / (2.0 * k.k_alpha_rate); break;
-        case NoisePath::drift: u2 = 1.0 / (2.0 * k.k_omega); break;
-        default: return 0.0;
+        case NoisePath::vertical:  // (1 − L)/s = s/(s² + a1 s + a0): ‖·‖² = 1/(2 a1)
+            u2 = 1.0 / (2.0 * k.k_vdot);
+            break;
+        case NoisePath::azimuth:
+            u2 = 1.0 / (2.0 * k.k_alpha_rate);
+            break;
+        case NoisePath::drift:
+            u2 = 1.0 / (2.0 * k.k_omega);
+            break;
+        default:
+            return 0.0;
     }
     // ∫ (1 − h_step) dt = 0: the loops are of type 2 (3 for leveling), their step responses
     // overshoot by exactly as much as they lag.
@@ -242,14 +269,19 @@ bool noise_path_of(int i, int j, NoisePath* path) noexcept {
             if (gyro) return false;
             p = NoisePath::level;
             break;
-        case kErrAlphaY: p = gyro ? NoisePath::azimuth : NoisePath::level_azimuth; break;
+        case kErrAlphaY:
+            p = gyro ? NoisePath::azimuth : NoisePath::level_azimuth;
+            break;
         case kErrEps3X:
-        case kErrEps3Y: p = gyro ? NoisePath::drift : NoisePath::level_drift; break;
+        case kErrEps3Y:
+            p = gyro ? NoisePath::drift : NoisePath::level_drift;
+            break;
         case kErrDeltaAy0:
             if (gyro) return false;
             p = NoisePath::vertical;
             break;
-        default: return false;
+        default:
+            return false;
     }
     if (path != nullptr) *path = p;
     return true;
@@ -266,14 +298,16 @@ McPrediction predict_monte_carlo(const Scenario& s) {
     const double kStep[5] = {1e-6, 1e-11, 1e-7, 1e-7, 1e-7};  // m/s², rad/s, 1, 1, rad
     Params sigma;
     sigma << s.dispersion.accel_bias_sigma_mps2, s.dispersion.gyro_drift_sigma_radps,
-        s.dispersion.accel_scale_sigma, s.dispersion.gyro_scale_sigma, s.dispersion.alpha0_sigma_rad;
+        s.dispersion.accel_scale_sigma, s.dispersion.gyro_scale_sigma,
+        s.dispersion.alpha0_sigma_rad;
     McErrors var_d = McErrors::Zero();
     for (int j = 0; j < 15; ++j) {
         const double h = kStep[j / 3];
         Params up = p0, down = p0;
         up[j] += h;
         down[j] -= h;
-        const McErrors d = (analytic_error_at(s, site, up) - analytic_error_at(s, site, down)) / (2.0 * h);
+        const McErrors d =
+            (analytic_error_at(s, site, up) - analytic_error_at(s, site, down)) / (2.0 * h);
         pr.jacobian_dispersion.col(j) = d.matrix();
         var_d += (d * sigma[j]).square();
     }
@@ -324,24 +358,30 @@ McPrediction predict_monte_carlo(const Scenario& s) {
             a_up[j - 3] += h;
             a_dn[j - 3] -= h;
         }
-        const McErrors d =
-            (analytic_estimate_at(site, a_up, w_up) - analytic_estimate_at(site, a_dn, w_dn)) / (2.0 * h);
+        McErrors diff =
+            analytic_estimate_at(site, a_up, w_up) - analytic_estimate_at(site, a_dn, w_dn);
+        diff[kErrAlphaY] = wrap_pi(diff[kErrAlphaY]);  // β_y is an azimuth: it may sit at ±π
+        const McErrors d = diff / (2.0 * h);
         pr.jacobian_reading.col(j) = d.matrix();
     }
     const NoiseChainModel model(s);
     pr.window_s = model.window_s();
     for (int k = 0; k < kNoisePathCount; ++k) {
-        pr.t_eff_s[static_cast<std::size_t>(k)] = model.noise_equivalent_time_s(static_cast<NoisePath>(k));
-        pr.t_loop_only_s[static_cast<std::size_t>(k)] = model.loop_only_time_s(static_cast<NoisePath>(k));
+        pr.t_eff_s[static_cast<std::size_t>(k)] =
+            model.noise_equivalent_time_s(static_cast<NoisePath>(k));
+        pr.t_loop_only_s[static_cast<std::size_t>(k)] =
+            model.loop_only_time_s(static_cast<NoisePath>(k));
     }
     const RandomErrors& r = s.random;
     std::array<double, kNoisePathCount> gm_gyro{}, gm_accel{};
     for (int k = 0; k < kNoisePathCount; ++k) {
         const auto path = static_cast<NoisePath>(k);
         if (r.gyro_bias_instability_radps > 0.0)
-            gm_gyro[static_cast<std::size_t>(k)] = model.gauss_markov_fraction(path, r.gyro_bias_correlation_s);
+            gm_gyro[static_cast<std::size_t>(k)] =
+                model.gauss_markov_fraction(path, r.gyro_bias_correlation_s);
         if (r.accel_bias_instability_mps2 > 0.0)
-            gm_accel[static_cast<std::size_t>(k)] = model.gauss_markov_fraction(path, r.accel_bias_correlation_s);
+            gm_accel[static_cast<std::size_t>(k)] =
+                model.gauss_markov_fraction(path, r.accel_bias_correlation_s);
     }
     McErrors var_r = McErrors::Zero();
     for (int i = 0; i < kMcErrorCount; ++i) {
@@ -422,7 +462,9 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
     std::exception_ptr progress_error;
     {
         std::unique_lock<std::mutex> lock(mutex);
-        const auto finished = [&] { return done.load(std::memory_order_acquire) >= o.runs || stop.load(); };
+        const auto finished = [&] {
+            return done.load(std::memory_order_acquire) >= o.runs || stop.load();
+        };
         long reported = -1;
         while (!finished()) {
             cv.wait_for(lock, std::chrono::milliseconds(200), finished);

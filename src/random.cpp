@@ -41,9 +41,9 @@ double gauss_markov_integral_factor(double x) {
     if (x < 0.05) {
         // g(x) = Σ_{k>=3} (−1)^{k+1} (2^{k−1} − 2) x^k / k!
         // through k = 12: the first term left out is below 3e-19 of the sum for x < 0.05
-        constexpr double c[10] = {1.0 / 3.0,        -1.0 / 4.0,         7.0 / 60.0,
-                                  -1.0 / 24.0,      31.0 / 2520.0,      -1.0 / 320.0,
-                                  127.0 / 181440.0, -17.0 / 120960.0,   511.0 / 19958400.0,
+        constexpr double c[10] = {1.0 / 3.0,          -1.0 / 4.0,       7.0 / 60.0,
+                                  -1.0 / 24.0,        31.0 / 2520.0,    -1.0 / 320.0,
+                                  127.0 / 181440.0,   -17.0 / 120960.0, 511.0 / 19958400.0,
                                   -341.0 / 79833600.0};
         double sum = 0.0;
         for (int k = 9; k >= 0; --k) sum = c[k] + x * sum;
@@ -94,8 +94,9 @@ RandomSensorErrors::RandomSensorErrors(const RandomErrors& r, double t1_s, Rng& 
             // Cov(w1, w2) / sqrt(Var w1) = σ τ (1 − φ)² / sqrt(1 − φ²)
             c.i_from_n1 = sigma * tau * one_minus_phi * one_minus_phi / std::sqrt(one_minus_phi2);
             // Var w2 − Cov²/Var w1 = σ²τ² [2 g(x) − (1 − φ)³ / (1 + φ)]
-            const double rest = 2.0 * gauss_markov_integral_factor(x) -
-                                one_minus_phi * one_minus_phi * one_minus_phi / (2.0 - one_minus_phi);
+            const double rest =
+                2.0 * gauss_markov_integral_factor(x) -
+                one_minus_phi * one_minus_phi * one_minus_phi / (2.0 - one_minus_phi);
             c.i_from_n2 = sigma * tau * std::sqrt(rest > 0.0 ? rest : 0.0);
         }
         active_ = active_ || c.white || c.markov;
@@ -104,7 +105,8 @@ RandomSensorErrors::RandomSensorErrors(const RandomErrors& r, double t1_s, Rng& 
     for (int i = 0; i < 6; ++i) {
         Channel& c = ch_[static_cast<std::size_t>(i)];
         if (c.markov) {
-            const double sigma = i < 3 ? r.gyro_bias_instability_radps : r.accel_bias_instability_mps2;
+            const double sigma =
+                i < 3 ? r.gyro_bias_instability_radps : r.accel_bias_instability_mps2;
             c.b = sigma * rng_->normal();
         }
     }

@@ -11,9 +11,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -21,6 +23,7 @@
 #include "io/montecarlo_report.hpp"
 #include "io/scenario_toml.hpp"
 #include "sinsalign/montecarlo.hpp"
+#include "sinsalign/observers.hpp"
 #include "sinsalign/units.hpp"
 
 using namespace sinsalign;
@@ -107,10 +110,11 @@ TEST(MonteCarlo, DispersionSampleMatchesTheLinearizedPrediction) {
         const double bound_a = 4.0 * std_rel_error(o.runs, std::max(3.0, ka));
         const double rf = c.filter_stats[k].std / p.std_total[i];
         const double ra = c.analytic_stats[k].std / p.std_total[i];
-        std::printf("  %-15s sample std %11.5g (analytic %11.5g), predicted %11.5g (linear %11.5g): "
-                    "ratio %.3f, kurtosis %.2f, bound %.0f %%\n",
-                    name, c.filter_stats[k].std * u, c.analytic_stats[k].std * u, p.std_total[i] * u,
-                    p.std_dispersion_linear[i] * u, rf, kf, 100.0 * bound_f);
+        std::printf(
+            "  %-15s sample std %11.5g (analytic %11.5g), predicted %11.5g (linear %11.5g): "
+            "ratio %.3f, kurtosis %.2f, bound %.0f %%\n",
+            name, c.filter_stats[k].std * u, c.analytic_stats[k].std * u, p.std_total[i] * u,
+            p.std_dispersion_linear[i] * u, rf, kf, 100.0 * bound_f);
         EXPECT_NEAR(rf, 1.0, bound_f) << name;
         EXPECT_NEAR(ra, 1.0, bound_a) << name;
         EXPECT_NEAR(c.analytic_stats[k].mean, p.mean[i], 4.0 * p.std_total[i] / std::sqrt(o.runs))
@@ -156,11 +160,13 @@ TEST(MonteCarlo, PredictionMatchesALargeSampleOfTheAnalyticSolution) {
         const auto k = static_cast<std::size_t>(i);
         const double kap = kurtosis(runs, i, true);
         const double bound = 4.0 * std_rel_error(n, std::max(3.0, kap));
-        std::printf("  %-15s std sample/predicted %.4f (linear only %.4f), kurtosis %.2f, bound %.1f %%\n",
-                    io::kMcErrorNames[i], st[k].std / p.std_total[i],
-                    st[k].std / p.std_dispersion_linear[i], kap, 100.0 * bound);
+        std::printf(
+            "  %-15s std sample/predicted %.4f (linear only %.4f), kurtosis %.2f, bound %.1f %%\n",
+            io::kMcErrorNames[i], st[k].std / p.std_total[i],
+            st[k].std / p.std_dispersion_linear[i], kap, 100.0 * bound);
         EXPECT_NEAR(st[k].std / p.std_total[i], 1.0, bound) << io::kMcErrorNames[i];
-        EXPECT_NEAR(st[k].mean, p.mean[i], 4.0 * p.std_total[i] / std::sqrt(n)) << io::kMcErrorNames[i];
+        EXPECT_NEAR(st[k].mean, p.mean[i], 4.0 * p.std_total[i] / std::sqrt(n))
+            << io::kMcErrorNames[i];
     }
 }
 
@@ -180,11 +186,12 @@ TEST(MonteCarlo, NoiseEquivalentTimesAgreeWithTheClosedForms) {
     const double lev = tw * tw / (tw + 2.0 / (3.0 * d.leveling_bandwidth_radps));
     EXPECT_NEAR(wide.loop_only_time_s(NoisePath::azimuth), az, 1e-9);
     EXPECT_NEAR(wide.loop_only_time_s(NoisePath::level), lev, 1e-9);
-    for (NoisePath p : {NoisePath::level, NoisePath::vertical, NoisePath::azimuth, NoisePath::drift}) {
+    for (NoisePath p :
+         {NoisePath::level, NoisePath::vertical, NoisePath::azimuth, NoisePath::drift}) {
         const double numeric = wide.noise_equivalent_time_s(p);
         const double closed = wide.loop_only_time_s(p);
-        std::printf("  %-9s T_eff numeric %.3f s, closed form %.3f s\n", noise_path_name(p), numeric,
-                    closed);
+        std::printf("  %-9s T_eff numeric %.3f s, closed form %.3f s\n", noise_path_name(p),
+                    numeric, closed);
         EXPECT_NEAR(numeric / closed, 1.0, 0.005) << noise_path_name(p);
     }
     // The seed's design: the T filter and the χ filter shorten T_eff by a few per cent.
@@ -195,7 +202,58 @@ TEST(MonteCarlo, NoiseEquivalentTimesAgreeWithTheClosedForms) {
     // Gauss-Markov limits: a constant bias passes whole; a fast one is white noise of PSD 2σ²τ.
     EXPECT_NEAR(seed.gauss_markov_fraction(NoisePath::azimuth, 1e9), 1.0, 1e-5);
     const double tau = 0.05;
-    EXPECT_NEAR(seed.gauss_markov_fraction(NoisePath::azimuth, tau) / (2.0 * tau / t_az), 1.0, 0.01);
+    EXPECT_NEAR(seed.gauss_markov_fraction(NoisePath::azimuth, tau) / (2.0 * tau / t_az), 1.0,
+                0.01);
+}
+
+TEST(MonteCarlo, AzimuthAndDriftLoopResponsesAreTheImplementedOnes) {
+    // The chain model's loops against the observer code itself: a sinusoidal east (north) rate
+    // error of frequency f fed to AzimuthObserver; the azimuth (north drift estimate) settles to
+    // Re(H(f) e^{j2πft}) × the input (over Ω cos(φ+μ) for the azimuth). At f = 0.005 Hz, just
+    // below ω_A/2π, the implemented (K_α̇ s + K_α)/(s² + K_α̇ s + K_α) peaks at |H| = 1.245 while
+    // a plain ω²/(s² + 2ζω s + ω²) would give 0.930, so this tells the two apart; the tolerance
+    // covers the Euler steps at T (ωT = 0.0025).
+    const Scenario s = seed_case();
+    const Site site = s.site();
+    const ObserverGains k = design_observer_gains(s.observer, site.g_mps2);
+    const NoiseChainModel model(s);
+    const double f = 0.005, t = s.timing.t_s, w = 2.0 * std::numbers::pi * f;
+    const double amp = 1e-8;  // rad/s: 0.002 °/h, a linear-range azimuth swing of 0.3′
+    const double alpha_y = s.alpha0_rad.y();
+    for (int channel : {2, 0}) {  // 2: east (azimuth), 0: north (drift estimate)
+        AzimuthObserver obs;
+        obs.start(site, turn_y(alpha_y), Eigen::Vector2d::Zero());
+        const long steps = static_cast<long>(std::lround(3000.0 / t));
+        const long from = steps - static_cast<long>(std::lround(1000.0 / t));  // 5 whole periods
+        double c_sum = 0.0, s_sum = 0.0;
+        for (long n = 1; n <= steps; ++n) {
+            const double tn = static_cast<double>(n) * t;
+            Vec3 omega_3 = site.omega_3;
+            omega_3[channel] += amp * std::sin(w * tn);
+            // the body is frame 2 (P = identity): Ω_2 = S̃_N ∘ Ω_4 ∘ S_N, Ω_4 = Ỹ(α_y) ∘ Ω_3 ∘
+            // Y(α_y)
+            const Vec3 omega_2 = to_turned(site.q_3_0, to_turned(turn_y(alpha_y), omega_3));
+            obs.step(omega_2, Quat::Identity(), k, t);
+            if (n > from) {
+                const double out = channel == 2
+                                       ? wrap_pi(obs.azimuth() - alpha_y) * site.omega_north()
+                                       : obs.eps5().x();
+                // the estimate after step n answers the input of step n: project on sin, cos
+                s_sum += out * std::sin(w * tn);
+                c_sum += out * std::cos(w * tn);
+            }
+        }
+        const double m = static_cast<double>(steps - from);
+        const std::complex<double> measured(2.0 * s_sum / m / amp, 2.0 * c_sum / m / amp);
+        const std::complex<double> h =
+            model.loop_response(channel == 2 ? NoisePath::azimuth : NoisePath::drift, f);
+        std::printf("  %s loop at %.3f Hz: observer %.4f at %.4f rad, model %.4f at %.4f rad\n",
+                    channel == 2 ? "azimuth" : "drift", f, std::abs(measured), std::arg(measured),
+                    std::abs(h), std::arg(h));
+        EXPECT_NEAR(std::abs(measured) / std::abs(h), 1.0, 0.01);
+        EXPECT_NEAR(std::arg(measured), std::arg(h), 0.02);
+    }
+    EXPECT_NEAR(std::abs(model.loop_response(NoisePath::azimuth, f)), 1.245, 0.002);
 }
 
 TEST(MonteCarlo, AzimuthSpreadUnderWhiteGyroNoiseIsArwOverOmegaHorizontalRootTeff) {
@@ -221,18 +279,20 @@ TEST(MonteCarlo, AzimuthSpreadUnderWhiteGyroNoiseIsArwOverOmegaHorizontalRootTef
     const double sigma_eps = n / std::sqrt(t_drift);
     const double bound = 4.0 * std_rel_error(o.runs);
     const double got_az = c.filter_stats[kErrAlphaY].std;
-    std::printf("  ARW %.4g deg/sqrt(h), T_eff %.2f s: sigma(alpha_y) sample %.4f', predicted %.4f' "
-                "(ratio %.3f)\n",
-                arw_deg_rth, t_az, units::rad_to_arcmin(got_az), units::rad_to_arcmin(sigma_az),
-                got_az / sigma_az);
+    std::printf(
+        "  ARW %.4g deg/sqrt(h), T_eff %.2f s: sigma(alpha_y) sample %.4f', predicted %.4f' "
+        "(ratio %.3f)\n",
+        arw_deg_rth, t_az, units::rad_to_arcmin(got_az), units::rad_to_arcmin(sigma_az),
+        got_az / sigma_az);
     EXPECT_NEAR(got_az / sigma_az, 1.0, bound);
     // The prediction's Jacobian has 1/|Ω_8 horizontal| (the measured horizontal rate, which
     // includes the nominal north drift) where the formula has Ω cos(φ+μ): 0.8 % apart here.
     EXPECT_NEAR(c.prediction.std_total[kErrAlphaY] / sigma_az, 1.0, 0.01);
     for (int i : {kErrEps3X, kErrEps3Y}) {
         const double got = c.filter_stats[static_cast<std::size_t>(i)].std;
-        std::printf("  %s: sample %.5g deg/h, predicted %.5g deg/h (ratio %.3f)\n", io::kMcErrorNames[i],
-                    units::radps_to_degph(got), units::radps_to_degph(sigma_eps), got / sigma_eps);
+        std::printf("  %s: sample %.5g deg/h, predicted %.5g deg/h (ratio %.3f)\n",
+                    io::kMcErrorNames[i], units::radps_to_degph(got),
+                    units::radps_to_degph(sigma_eps), got / sigma_eps);
         EXPECT_NEAR(got / sigma_eps, 1.0, bound);
     }
     for (int i : {kErrAlphaX, kErrAlphaZ, kErrDeltaAy0})
@@ -260,9 +320,11 @@ TEST(MonteCarlo, ThreadCountNeverChangesANumberAndRunsAreIndependent) {
     io::write_montecarlo_csv(csv2, c2);
     EXPECT_EQ(csv1.str(), csv2.str());
     for (long k = 0; k < o.runs; ++k) {
-        EXPECT_TRUE(same_bits(c1.results[static_cast<std::size_t>(k)], c2.results[static_cast<std::size_t>(k)]));
+        EXPECT_TRUE(same_bits(c1.results[static_cast<std::size_t>(k)],
+                              c2.results[static_cast<std::size_t>(k)]));
         // run k is a function of (S, k) alone
-        EXPECT_TRUE(same_bits(c1.results[static_cast<std::size_t>(k)], run_monte_carlo_one(s, o.seed, k)));
+        EXPECT_TRUE(
+            same_bits(c1.results[static_cast<std::size_t>(k)], run_monte_carlo_one(s, o.seed, k)));
     }
     // every run differs from the first, in what it drew and in its errors
     for (long k = 1; k < o.runs; ++k) {
@@ -335,7 +397,8 @@ TEST(MonteCarlo, ReportsHaveTheDocumentedShape) {
     for (const char* name : io::kMcErrorNames) {
         for (const char* section : {"errors", "analytic_errors"})
             for (const char* stat : {"mean", "std", "rms", "max_abs"})
-                EXPECT_TRUE(j[section][name][stat].is_number()) << section << '.' << name << '.' << stat;
+                EXPECT_TRUE(j[section][name][stat].is_number())
+                    << section << '.' << name << '.' << stat;
         EXPECT_TRUE(j["predicted_std"][name].is_number()) << name;
     }
     EXPECT_NEAR(j["errors"]["alpha_y_arcmin"]["mean"].get<double>(),
@@ -348,7 +411,8 @@ TEST(MonteCarlo, ReportsHaveTheDocumentedShape) {
     int lines = 0;
     std::size_t columns = 0;
     while (std::getline(in, line)) {
-        const std::size_t n = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+        const std::size_t n =
+            static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
         if (lines == 0) {
             columns = n;
             EXPECT_EQ(line.rfind("index,stream_seed,accel_bias_x_mps2", 0), 0u);
@@ -365,7 +429,8 @@ TEST(MonteCarloCli, SameSeedSameJsonWithOneOrTwoThreadsAndBadInputExits2) {
     const std::string cli = SINSALIGN_CLI;
     const std::string scen = kSrc + "/scenarios/seed_montecarlo.toml";
     const std::string dir = ::testing::TempDir();
-    const std::string j1 = dir + "/mc_t1.json", j2 = dir + "/mc_t2.json", csv = dir + "/mc_runs.csv";
+    const std::string j1 = dir + "/mc_t1.json", j2 = dir + "/mc_t2.json",
+                      csv = dir + "/mc_runs.csv";
     std::remove(j1.c_str());
     std::remove(j2.c_str());
     const auto run = [&](const std::string& args) {
@@ -373,7 +438,9 @@ TEST(MonteCarloCli, SameSeedSameJsonWithOneOrTwoThreadsAndBadInputExits2) {
         const int rc = std::system(cmd.c_str());
         return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
     };
-    ASSERT_EQ(run("'" + scen + "' --runs 4 --seed 3 --threads 1 --json '" + j1 + "' --csv '" + csv + "'"), 0);
+    ASSERT_EQ(
+        run("'" + scen + "' --runs 4 --seed 3 --threads 1 --json '" + j1 + "' --csv '" + csv + "'"),
+        0);
     ASSERT_EQ(run("'" + scen + "' --runs 4 --seed 3 --threads 2 --json '" + j2 + "'"), 0);
     const std::string a = read_file(j1), b = read_file(j2);
     EXPECT_FALSE(a.empty());
@@ -385,6 +452,7 @@ TEST(MonteCarloCli, SameSeedSameJsonWithOneOrTwoThreadsAndBadInputExits2) {
     std::remove(bad.c_str());
     EXPECT_EQ(run("'" + scen + "' --runs 2 --seed -1 --json '" + bad + "'"), 2);
     EXPECT_EQ(run("'" + scen + "' --runs 0 --seed 1 --json '" + bad + "'"), 2);
-    EXPECT_EQ(run("'" + kSrc + "/scenarios/nosuch.toml' --runs 2 --seed 1 --json '" + bad + "'"), 2);
+    EXPECT_EQ(run("'" + kSrc + "/scenarios/nosuch.toml' --runs 2 --seed 1 --json '" + bad + "'"),
+              2);
     EXPECT_FALSE(std::ifstream(bad).good());
 }

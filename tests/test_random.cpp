@@ -138,14 +138,17 @@ TEST(Random, WrapPi) {
 
 TEST(Random, GaussMarkovIntegralFactor) {
     // closed form for moderate x, and the series and the closed form agree at the switch
-    const auto closed = [](double x) { return x + 2.0 * std::expm1(-x) - 0.5 * std::expm1(-2.0 * x); };
-    EXPECT_NEAR(gauss_markov_integral_factor(1.0), 1.0 - 2.0 * (1.0 - std::exp(-1.0)) +
-                                                       0.5 * (1.0 - std::exp(-2.0)), 1e-15);
+    const auto closed = [](double x) {
+        return x + 2.0 * std::expm1(-x) - 0.5 * std::expm1(-2.0 * x);
+    };
+    EXPECT_NEAR(gauss_markov_integral_factor(1.0),
+                1.0 - 2.0 * (1.0 - std::exp(-1.0)) + 0.5 * (1.0 - std::exp(-2.0)), 1e-15);
     EXPECT_NEAR(gauss_markov_integral_factor(0.05) / closed(0.05), 1.0, 1e-11);
     EXPECT_NEAR(gauss_markov_integral_factor(0.0499999999) / closed(0.0499999999), 1.0, 1e-11);
     // small x: x³/3 − x⁴/4
     const double x = 1e-4;
-    EXPECT_NEAR(gauss_markov_integral_factor(x) / (x * x * x / 3.0 - x * x * x * x / 4.0), 1.0, 1e-8);
+    EXPECT_NEAR(gauss_markov_integral_factor(x) / (x * x * x / 3.0 - x * x * x * x / 4.0), 1.0,
+                1e-8);
     EXPECT_GT(gauss_markov_integral_factor(1e-9), 0.0);
     // large x: Var ∫ b → 2σ²τ T (a white noise of PSD 2σ²τ)
     EXPECT_NEAR(gauss_markov_integral_factor(1e4) / 1e4, 1.0, 2e-4);
@@ -251,7 +254,8 @@ TEST(RandomSensorErrors, GaussMarkovIsStationaryAndItsIntegralHasTheExactVarianc
         // E[b(0) b(t)] = σ² e^{−t/τ}; the product of two unit normals with correlation ρ has
         // variance 1 + ρ², so the standard error of its mean is σ²√((1 + ρ²)/n)
         const double rho = std::exp(-t / tau);
-        EXPECT_NEAR(moments(prod[c]).mean / (sigma * sigma), rho, 5.0 * std::sqrt((1 + rho * rho) / paths))
+        EXPECT_NEAR(moments(prod[c]).mean / (sigma * sigma), rho,
+                    5.0 * std::sqrt((1 + rho * rho) / paths))
             << c;
         const double var_i = 2.0 * sigma * sigma * tau * tau * (t / tau - 1.0 + std::exp(-t / tau));
         EXPECT_NEAR(moments(integral[c]).var / var_i, 1.0, tol) << c;

@@ -20,7 +20,8 @@
 
 using namespace sinsalign;
 
-void add_fly_command(CLI::App& app, std::function<int()>& action);  // apps/cli/fly.cpp
+void add_fly_command(CLI::App& app, std::function<int()>& action);         // apps/cli/fly.cpp
+void add_montecarlo_command(CLI::App& app, std::function<int()>& action);  // apps/cli/montecarlo.cpp
 
 namespace {
 
@@ -182,8 +183,10 @@ int main(int argc, char** argv) {
     filters->add_option("--csv", fo.csv_dir, "write the frequency responses as CSV into this directory");
     filters->add_option("--plot", fo.plot_dir, "write CSV and draw the responses into this directory");
 
-    std::function<int()> fly_action;
-    add_fly_command(app, fly_action);
+    // Subcommands defined in their own files store their action here; only one is ever parsed.
+    std::function<int()> action;
+    add_fly_command(app, action);
+    add_montecarlo_command(app, action);
 
     try {
         app.parse(argc, argv);
@@ -194,7 +197,7 @@ int main(int argc, char** argv) {
         if (*align) return run_align(ao);
         if (*simulate) return run_simulate(so);
         if (*filters) return run_filters(fo);
-        if (fly_action) return fly_action();
+        if (action) return action();
     } catch (const io::InputError& e) {
         std::cerr << "sinsalign: error: " << e.what() << '\n';
         return 2;

@@ -1,15 +1,13 @@
-// `sinsalign montecarlo FILE --runs N --seed S [--threads K] [--json OUT] [--csv RUNS] [--plot DIR]`
-// (issue 6): a Monte Carlo campaign of the scenario's [dispersion] and random sensor errors.
-// main.cpp registers it with add_montecarlo_command() and calls the returned function when the
-// subcommand was given; input problems are thrown as io::InputError / std::invalid_argument for
-// main to report (exit status 2).
+// `sinsalign montecarlo FILE --runs N --seed S [--threads K] [--json OUT] [--csv RUNS] [--plot
+// DIR]` (issue 6): a Monte Carlo campaign of the scenario's [dispersion] and random sensor errors
+// (docs/montecarlo.md). Registered from main.cpp by add_montecarlo_command; the action it stores
+// runs inside main's error handling (InputError, std::invalid_argument -> exit 2).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -19,11 +17,10 @@
 #include "io/montecarlo_report.hpp"
 #include "io/output.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/montecarlo.hpp"
-
-namespace sinsalign::cli {
 
 namespace {
+
+using namespace sinsalign;
 
 struct MonteCarloOptions {
     std::string file;
@@ -47,23 +44,16 @@ std::uint64_t parse_seed(const std::string& text) {
     return v;
 }
 
-void check_parent_directory(const std::string& path) {
-    if (path.empty() || path == "-") return;
-    const auto parent = std::filesystem::path(path).parent_path();
-    if (!parent.empty() && !std::filesystem::is_directory(parent))
-        throw io::InputError(path + ": directory " + parent.string() + " does not exist");
-}
-
 int run_montecarlo(const MonteCarloOptions& o) {
     const Scenario s = io::load_scenario(o.file);
     const std::uint64_t seed = parse_seed(o.seed);
     if (o.runs < 1 || o.runs > 10000000)
-        throw io::InputError("montecarlo: --runs " + std::to_string(o.runs) + ": must be in [1, 10000000]");
+        throw io::InputError("montecarlo: --runs " + std::to_string(o.runs) +
+                             ": must be in [1, 10000000]");
     if (o.threads < 0 || o.threads > 1024)
         throw io::InputError("montecarlo: --threads " + std::to_string(o.threads) +
                              ": must be in [0, 1024] (0 = all cores)");
-    check_parent_directory(o.json);
-    check_parent_directory(o.csv);
+    io::check_output_paths({&o.json, &o.csv});
     if (!o.plot.empty()) io::make_directory(o.plot);
 
     const bool tty = ::isatty(STDERR_FILENO) != 0;
@@ -97,9 +87,11 @@ int run_montecarlo(const MonteCarloOptions& o) {
                     static_cast<double>(c.runs) / elapsed);
     }
     if (!o.json.empty())
-        io::write_file_atomically(o.json, [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
+        io::write_file_atomically(o.json,
+                                  [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
     if (!o.csv.empty())
-        io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
+        io::write_file_atomically(o.csv,
+                                  [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
     if (!o.plot.empty()) {
         const std::string csv = o.plot + "/runs.csv";
         const std::string js = o.plot + "/summary.json";
@@ -112,13 +104,13 @@ int run_montecarlo(const MonteCarloOptions& o) {
 
 }  // namespace
 
-/// Registers `montecarlo` on `app`; the returned function runs it (call it when
-/// app.got_subcommand("montecarlo")). It throws io::InputError / std::invalid_argument on bad
-/// input.
-std::function<int()> add_montecarlo_command(CLI::App& app) {
+/// Registers `montecarlo` on `app`; when it is the parsed subcommand, `action` becomes the
+/// function that runs it (it throws io::InputError / std::invalid_argument on bad input).
+void add_montecarlo_command(CLI::App& app, std::function<int()>& action) {
     auto o = std::make_shared<MonteCarloOptions>();
     auto* mc = app.add_subcommand(
-        "montecarlo", "Monte Carlo campaign: dispersion and random sensor errors, error statistics");
+        "montecarlo",
+        "Monte Carlo campaign: dispersion and random sensor errors, error statistics");
     mc->add_option("FILE", o->file, "scenario file (TOML) with a [dispersion] table")->required();
     mc->add_option("--runs", o->runs, "number of runs N (1 to 10^7)")->required();
     mc->add_option("--seed", o->seed, "campaign seed S (0 to 2^64-1); run k depends on (S, k) only")
@@ -128,7 +120,5 @@ std::function<int()> add_montecarlo_command(CLI::App& app) {
     mc->add_option("--csv", o->csv, "write one row per run as CSV");
     mc->add_option("--plot", o->plot, "draw histograms and scatter plots into this directory");
     mc->add_flag("-q,--quiet", o->quiet, "do not print the table");
-    return [o]() { return run_montecarlo(*o); };
+    mc->callback([o, &action] { action = [o] { return run_montecarlo(*o); }; });
 }
-
-}  // namespace sinsalign::cli

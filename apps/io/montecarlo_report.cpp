@@ -17,10 +17,13 @@ double mc_error_unit(int i) noexcept {
     switch (i) {
         case kErrAlphaX:
         case kErrAlphaY:
-        case kErrAlphaZ: return 1.0 / kRadPerArcmin;
+        case kErrAlphaZ:
+            return 1.0 / kRadPerArcmin;
         case kErrEps3X:
-        case kErrEps3Y: return 1.0 / kRadpsPerDegph;
-        default: return 1.0;
+        case kErrEps3Y:
+            return 1.0 / kRadpsPerDegph;
+        default:
+            return 1.0;
     }
 }
 
@@ -35,7 +38,9 @@ ordered_json stats_json(const McStats& st) {
     for (int i = 0; i < kMcErrorCount; ++i) {
         const ErrorStats& e = st[static_cast<std::size_t>(i)];
         const double u = mc_error_unit(i);
-        j[kMcErrorNames[i]] = {{"mean", e.mean * u}, {"std", e.std * u}, {"rms", e.rms * u},
+        j[kMcErrorNames[i]] = {{"mean", e.mean * u},
+                               {"std", e.std * u},
+                               {"rms", e.rms * u},
                                {"max_abs", e.max_abs * u}};
     }
     return j;
@@ -62,13 +67,12 @@ ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
                        {"alpha0_sigma_arcmin", vec_json(d.alpha0_sigma_rad, kArcmin)},
                        {"phase_uniform", d.phase_uniform}};
     const RandomErrors& r = s.random;
-    j["random_errors"] = {
-        {"gyro_arw_deg_rth", r.gyro_arw_radprs * 60.0 * kDeg},
-        {"gyro_bias_instability_degph", r.gyro_bias_instability_radps * kDegph},
-        {"gyro_bias_correlation_s", r.gyro_bias_correlation_s},
-        {"accel_vrw_mps_rth", r.accel_vrw_mpsprs * 60.0},
-        {"accel_bias_instability_mps2", r.accel_bias_instability_mps2},
-        {"accel_bias_correlation_s", r.accel_bias_correlation_s}};
+    j["random_errors"] = {{"gyro_arw_deg_rth", r.gyro_arw_radprs * 60.0 * kDeg},
+                          {"gyro_bias_instability_degph", r.gyro_bias_instability_radps * kDegph},
+                          {"gyro_bias_correlation_s", r.gyro_bias_correlation_s},
+                          {"accel_vrw_mps_rth", r.accel_vrw_mpsprs * 60.0},
+                          {"accel_bias_instability_mps2", r.accel_bias_instability_mps2},
+                          {"accel_bias_correlation_s", r.accel_bias_correlation_s}};
     j["errors"] = stats_json(c.filter_stats);
     j["analytic_errors"] = stats_json(c.analytic_stats);
     j["predicted_std"] = per_error(p.std_total);
@@ -136,8 +140,9 @@ void write_montecarlo_csv(std::ostream& os, const Campaign& c) {
 
 void print_montecarlo_table(std::ostream& os, const Campaign& c) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "Monte Carlo: %ld runs, seed %" PRIu64 " (errors = estimate - truth)\n",
-                  c.runs, c.seed);
+    std::snprintf(buf, sizeof buf,
+                  "Monte Carlo: %ld runs, seed %" PRIu64 " (errors = estimate - truth)\n", c.runs,
+                  c.seed);
     os << buf;
     std::snprintf(buf, sizeof buf, "%-16s %13s %12s %13s %12s %12s %7s\n", "error", "filter mean",
                   "filter std", "analytic mean", "analytic std", "predicted", "ratio");

@@ -10,9 +10,9 @@
 namespace sinsalign::io {
 
 /// The error names of the JSON and CSV, in the order of McErrorIndex, with their units.
-inline constexpr const char* kMcErrorNames[kMcErrorCount] = {
-    "alpha_x_arcmin", "alpha_y_arcmin", "alpha_z_arcmin",
-    "eps3_x_degph",   "eps3_y_degph",   "delta_ay0_mps2"};
+inline constexpr const char* kMcErrorNames[kMcErrorCount] = {"alpha_x_arcmin", "alpha_y_arcmin",
+                                                             "alpha_z_arcmin", "eps3_x_degph",
+                                                             "eps3_y_degph",   "delta_ay0_mps2"};
 
 /// Factor from SI (rad, rad/s, m/s²) to the unit of error i.
 double mc_error_unit(int i) noexcept;

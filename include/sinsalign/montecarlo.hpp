@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <complex>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -31,7 +32,8 @@ enum McErrorIndex : int { kErrAlphaX, kErrAlphaY, kErrAlphaZ, kErrEps3X, kErrEps
 /// The time-domain (filter) solution's errors; `alpha0_rad` is the run's true α(0).
 McErrors filter_errors(const FilterResult& f, const StaticTruth& truth, const Vec3& alpha0_rad);
 /// The analytic solution's errors (section 3) against the same truth.
-McErrors analytic_errors(const AnalyticSolution& a, const StaticTruth& truth, const Vec3& alpha0_rad);
+McErrors analytic_errors(const AnalyticSolution& a, const StaticTruth& truth,
+                         const Vec3& alpha0_rad);
 
 /// One run of a campaign.
 struct McRun {
@@ -75,11 +77,14 @@ const char* noise_path_name(NoisePath p) noexcept;
 /// closed loops of docs/observers.md (their Euler steps at T differ by O(ωT) = 0.3 %), the
 /// filters and the mean their exact discrete responses.
 class NoiseChainModel {
-public:
+  public:
     explicit NoiseChainModel(const Scenario& s);
 
     /// |H(f)|² of a path (1 at f = 0).
     double gain_sq(NoisePath p, double f_hz) const;
+    /// The loop part of a path alone (complex, 1 at f = 0): for the azimuth loop, the estimate's
+    /// error over the east rate error / Ω cos(φ+μ), (K_α̇ s + K_α) / (s² + K_α̇ s + K_α).
+    std::complex<double> loop_response(NoisePath p, double f_hz) const;
     /// The noise-equivalent averaging time T_eff = 1 / ∫_{−∞}^{∞} |H(f)|² df: white noise of PSD
     /// N² at the input leaves a standard deviation N/√T_eff at the output (T_eff = T_w, the
     /// window, for the running mean alone). Simpson's rule on [0, f_max].
@@ -96,10 +101,9 @@ public:
     /// Defined for level, vertical, azimuth and drift; 0 for the two-loop paths.
     double loop_only_time_s(NoisePath p) const noexcept;
 
-private:
+  private:
     SeedFilters filters_;
     ObserverGains gains_;
-    ObserverDesign design_;
     double g_ = 9.8;
     int ratio_ = 50;
     double t1_s_ = 0.001, t_s_ = 0.05;
@@ -113,14 +117,14 @@ private:
 
 /// The linearized prediction of the campaign's statistics.
 struct McPrediction {
-    McErrors nominal_error = McErrors::Zero();   ///< analytic error of the nominal scenario
-    McErrors mean = McErrors::Zero();            ///< nominal + the second-order shift ½ tr(HΣ)
+    McErrors nominal_error = McErrors::Zero();  ///< analytic error of the nominal scenario
+    McErrors mean = McErrors::Zero();           ///< nominal + the second-order shift ½ tr(HΣ)
     /// From the [dispersion] spreads: the linear term Σ (J_j σ_j)² and the second-order term
     /// ½ Σ (H_jk σ_j σ_k)² (H the Hessian of the analytic error, by central differences).
     McErrors std_dispersion = McErrors::Zero();
     McErrors std_dispersion_linear = McErrors::Zero();  ///< the linear term alone
-    McErrors std_random = McErrors::Zero();      ///< from the random sensor errors
-    McErrors std_total = McErrors::Zero();       ///< √(dispersion² + random²)
+    McErrors std_random = McErrors::Zero();             ///< from the random sensor errors
+    McErrors std_total = McErrors::Zero();              ///< √(dispersion² + random²)
     /// ∂ analytic error / ∂ (Δa_1, ε_1, δK_m^W, δK_m^φ, α(0)), each x, y, z: 15 columns, central
     /// differences on static_truth + analytic_alignment.
     Eigen::Matrix<double, kMcErrorCount, 15> jacobian_dispersion;
@@ -142,9 +146,9 @@ bool noise_path_of(int error_index, int channel, NoisePath* path) noexcept;
 McPrediction predict_monte_carlo(const Scenario& nominal);
 
 struct CampaignOptions {
-    long runs = 100;          ///< >= 1
-    std::uint64_t seed = 1;   ///< the campaign seed S
-    int threads = 0;          ///< worker threads; 0 = all cores
+    long runs = 100;         ///< >= 1
+    std::uint64_t seed = 1;  ///< the campaign seed S
+    int threads = 0;         ///< worker threads; 0 = all cores
 };
 
 /// Called on the calling thread while the workers run (about every 0.2 s) and once at the end.
@@ -153,8 +157,8 @@ using ProgressCallback = std::function<void(long done, long total)>;
 struct Campaign {
     long runs = 0;
     std::uint64_t seed = 0;
-    int threads = 0;              ///< workers used (not part of any result)
-    std::vector<McRun> results;   ///< by index
+    int threads = 0;             ///< workers used (not part of any result)
+    std::vector<McRun> results;  ///< by index
     McStats filter_stats{};
     McStats analytic_stats{};
     McPrediction prediction;

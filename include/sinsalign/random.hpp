@@ -37,7 +37,7 @@ constexpr std::uint64_t run_stream_seed(std::uint64_t campaign_seed, std::uint64
 /// A deterministic random stream: std::mt19937_64 with our own uniform and normal samplers.
 /// Per draw: no allocation, no exception.
 class Rng {
-public:
+  public:
     explicit Rng(std::uint64_t seed) : engine_(seed) {}
 
     /// The engine's next raw 64-bit output.
@@ -51,7 +51,7 @@ public:
     /// kept for the next call.
     double normal() noexcept;
 
-private:
+  private:
     std::mt19937_64 engine_;
     double spare_ = 0.0;
     bool has_spare_ = false;
@@ -76,7 +76,7 @@ double gauss_markov_integral_factor(double x);
 /// per tick, per channel 0..5: the white normal (if N > 0), then the two Gauss-Markov normals (if
 /// σ > 0). Channels whose parameters are zero draw nothing. Per tick: no allocation, no exception.
 class RandomSensorErrors final : public NoiseSource {
-public:
+  public:
     /// Throws std::invalid_argument for a negative or non-finite parameter, a Gauss-Markov σ > 0
     /// with τ <= 0, or t1_s <= 0. Draws the Gauss-Markov initial states from `rng`.
     RandomSensorErrors(const RandomErrors& r, double t1_s, Rng& rng);
@@ -90,17 +90,17 @@ public:
     /// True when some channel draws numbers (any parameter > 0).
     bool active() const noexcept { return active_; }
 
-private:
+  private:
     struct Channel {
-        double white_step = 0.0;   ///< N √T1
-        double phi = 1.0;          ///< e^{−T1/τ}
-        double b_gain = 0.0;       ///< σ √(1 − φ²): w1 = b_gain n1
-        double i_from_b = 0.0;     ///< τ (1 − φ)
-        double i_from_n1 = 0.0;    ///< Cov / b_gain
-        double i_from_n2 = 0.0;    ///< √(Var w2 − Cov²/Var w1)
-        double walk = 0.0;         ///< W, the random walk of the white noise
-        double integral = 0.0;     ///< I, the integral of the Gauss-Markov bias
-        double b = 0.0;            ///< the Gauss-Markov bias
+        double white_step = 0.0;  ///< N √T1
+        double phi = 1.0;         ///< e^{−T1/τ}
+        double b_gain = 0.0;      ///< σ √(1 − φ²): w1 = b_gain n1
+        double i_from_b = 0.0;    ///< τ (1 − φ)
+        double i_from_n1 = 0.0;   ///< Cov / b_gain
+        double i_from_n2 = 0.0;   ///< √(Var w2 − Cov²/Var w1)
+        double walk = 0.0;        ///< W, the random walk of the white noise
+        double integral = 0.0;    ///< I, the integral of the Gauss-Markov bias
+        double b = 0.0;           ///< the Gauss-Markov bias
         bool white = false;
         bool markov = false;
     };
@@ -116,7 +116,7 @@ struct DispersedValues {
     Vec3 accel_scale_error = Vec3::Zero();  ///< δK_m^W
     Vec3 gyro_scale_error = Vec3::Zero();   ///< δK_m^φ
     Vec3 alpha0_rad = Vec3::Zero();         ///< α(0), α_y wrapped to (−π, π]
-    Vec3 phase_rad = Vec3::Zero();          ///< Φ: uniform in [−π, π) when phase_uniform, else nominal
+    Vec3 phase_rad = Vec3::Zero();  ///< Φ: uniform in [−π, π) when phase_uniform, else nominal
 };
 
 /// Draws one run's values from `rng` around the nominal scenario with its [dispersion] spreads:
