@@ -56,9 +56,13 @@ TEST(Alignment, EnvelopeSampleReachesTheAnalyticLimit) {
     Diff worst{0, 0, 0, 0};
     const int n = 48;
     for (int k = 0; k < n; ++k) {
-        // a third of the sample at the hardest, in-band low frequencies
-        const Scenario s = k % 3 == 0 ? sinsalign::testing::envelope_scenario(rng, 0.25, 1.0)
-                                      : sinsalign::testing::envelope_scenario(rng);
+        // a third of the sample at the hardest, in-band low frequencies (0.25-4 Hz)
+        Scenario s = k % 3 == 0 ? sinsalign::testing::envelope_scenario(rng, 0.25, 4.0)
+                                : sinsalign::testing::envelope_scenario(rng);
+        if (k % 2 == 0) {  // half of the sample at the full amplitudes of the seed on every axis
+            s.accel.disturbance = Vec3::Constant(2.934);
+            s.gyro.disturbance = Vec3::Constant(degph_to_radps(4.512));
+        }
         const AlignmentRun r = simulate_alignment(s);
         const Diff d = filter_minus_analytic(r);
         EXPECT_LT(d.level_arcmin, 0.05) << "case " << k;

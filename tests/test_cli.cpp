@@ -76,6 +76,11 @@ TEST(Cli, SeedCaseWritesTheJsonContract) {
     EXPECT_DOUBLE_EQ(j["filter"]["eps3_degph"][2].get<double>(), 0.0);
     EXPECT_NEAR(j["analytic"]["beta_arcmin"][1].get<double>(), 579.829, 5e-4);
     EXPECT_NEAR(j["filter"]["alpha_arcmin"][1].get<double>(), 579.829, 0.05);
+    // the methodical errors as the seed's table and SEED-NOTES report them
+    const auto& me = j["analytic"]["method_error"];
+    EXPECT_NEAR(me["alpha_arcmin"][0].get<double>(), 0.5649, 5e-5);
+    EXPECT_NEAR(me["alpha_arcmin"][1].get<double>(), -39.83, 5e-3);
+    EXPECT_NEAR(me["eps3_degph"][0].get<double>(), -0.00138, 1e-5);
 }
 
 TEST(Cli, BadInputGivesOneLineNonZeroExitAndNoOutput) {

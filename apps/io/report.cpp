@@ -60,13 +60,15 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
     an["delta_ay0_mps2"] = a.delta_ay0_mps2;
     an["eps3_degph"] = vec_json(a.eps3_radps, kDegph);
     an["quaternion"] = {a.q_0_1.w(), a.q_0_1.x(), a.q_0_1.y(), a.q_0_1.z()};
+    // The methodical errors as the seed's table reports them (δα̂ = α(0) − β, δε̂_3 = ε_3^Σ − ε̂_3^c,
+    // "determined according to (20), (26), (29)"), then what each formula predicts.
     an["method_error"] = {
-        {"alpha_arcmin", vec_json(m.alpha_rad, kArcmin)},
-        {"alpha_actual_arcmin", vec_json(m.alpha_actual_rad, kArcmin)},
+        {"alpha_arcmin", vec_json(m.alpha_actual_rad, kArcmin)},
+        {"alpha_formula_arcmin", vec_json(m.alpha_rad, kArcmin)},
         {"alpha3_arcmin", vec_json(m.alpha3_rad, kArcmin)},
-        {"eps3_degph", vec_json(m.eps3_radps, kDegph)},
-        {"eps3_exact_degph", vec_json(m.eps3_exact_radps, kDegph)},
-        {"eps3_actual_degph", vec_json(m.eps3_actual_radps, kDegph)}};
+        {"eps3_degph", vec_json(m.eps3_actual_radps, kDegph)},
+        {"eps3_formula_degph", vec_json(m.eps3_radps, kDegph)},
+        {"eps3_exact_degph", vec_json(m.eps3_exact_radps, kDegph)}};
     j["analytic"] = an;
     if (with_filter) {
         const FilterResult& f = run.filter;
