@@ -5,12 +5,6 @@
 namespace sinsalign {
 
 namespace {
-/// Angle wrapped into (−π, π].
-double wrap_pi(double a) {
-    constexpr double kTwoPi = 6.283185307179586476925286766559;
-    return a - kTwoPi * std::ceil((a - 3.14159265358979323846) / kTwoPi);
-}
-
 long step_at(double t_s, double step_s) {
     return std::lround(std::ceil(t_s / step_s - 1e-9));
 }

@@ -29,14 +29,6 @@ double Rng::normal() noexcept {
     return u * m;
 }
 
-double wrap_pi(double a) noexcept {
-    constexpr double pi = std::numbers::pi;
-    if (a > -pi && a <= pi) return a;
-    double r = std::remainder(a, 2.0 * pi);  // in [−π, π]
-    if (r <= -pi) r += 2.0 * pi;
-    return r;
-}
-
 double gauss_markov_integral_factor(double x) {
     if (x < 0.05) {
         // g(x) = Σ_{k>=3} (−1)^{k+1} (2^{k−1} − 2) x^k / k!

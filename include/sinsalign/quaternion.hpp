@@ -63,6 +63,15 @@ Quat from_rotation_vector(const Vec3& theta_rad);
 /// Angle of the turn that takes q1 to q2 (rad, in [0, π]); q and -q are the same turn.
 double turn_angle_between(const Quat& q1, const Quat& q2);
 
+/// An angle wrapped into (−π, π] (values already there come back unchanged, bit for bit).
+inline double wrap_pi(double a) noexcept {
+    constexpr double pi = 3.14159265358979323846;
+    if (a > -pi && a <= pi) return a;
+    double r = std::remainder(a, 2.0 * pi);  // in [−π, π]
+    if (r <= -pi) r += 2.0 * pi;
+    return r;
+}
+
 /// Scalar-first array [q0, q1, q2, q3].
 inline Eigen::Vector4d scalar_first(const Quat& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 

@@ -132,7 +132,4 @@ Scenario apply_dispersion(const Scenario& nominal, const DispersedValues& v);
 /// The nominal values as a DispersedValues (what a run with all spreads zero draws).
 DispersedValues nominal_values(const Scenario& s);
 
-/// a wrapped to (−π, π].
-double wrap_pi(double a) noexcept;
-
 }  // namespace sinsalign
