@@ -21,26 +21,27 @@ namespace sinsalign {
 // ---------------------------------------------------------------------------------------------
 // Errors of one run
 
-McErrors filter_errors(const FilterResult& f, const StaticTruth& t, const Vec3& alpha0) {
+namespace {
+/// Estimate minus truth of one solution (the filter's or the analytic one).
+McErrors estimate_errors(const Vec3& alpha, const Vec3& eps3, double delta_ay0,
+                         const StaticTruth& t, const Vec3& alpha0) {
     McErrors e;
-    e[kErrAlphaX] = f.alpha_rad.x() - alpha0.x();
-    e[kErrAlphaY] = wrap_pi(f.alpha_rad.y() - alpha0.y());
-    e[kErrAlphaZ] = f.alpha_rad.z() - alpha0.z();
-    e[kErrEps3X] = f.eps3_radps.x() - t.eps3_sigma.x();
-    e[kErrEps3Y] = f.eps3_radps.y() - t.eps3_sigma.y();
-    e[kErrDeltaAy0] = f.delta_ay0_mps2 - t.delta_a0_sigma.y();
+    e[kErrAlphaX] = alpha.x() - alpha0.x();
+    e[kErrAlphaY] = wrap_pi(alpha.y() - alpha0.y());
+    e[kErrAlphaZ] = alpha.z() - alpha0.z();
+    e[kErrEps3X] = eps3.x() - t.eps3_sigma.x();
+    e[kErrEps3Y] = eps3.y() - t.eps3_sigma.y();
+    e[kErrDeltaAy0] = delta_ay0 - t.delta_a0_sigma.y();
     return e;
+}
+}  // namespace
+
+McErrors filter_errors(const FilterResult& f, const StaticTruth& t, const Vec3& alpha0) {
+    return estimate_errors(f.alpha_rad, f.eps3_radps, f.delta_ay0_mps2, t, alpha0);
 }
 
 McErrors analytic_errors(const AnalyticSolution& a, const StaticTruth& t, const Vec3& alpha0) {
-    McErrors e;
-    e[kErrAlphaX] = a.beta_rad.x() - alpha0.x();
-    e[kErrAlphaY] = wrap_pi(a.beta_rad.y() - alpha0.y());
-    e[kErrAlphaZ] = a.beta_rad.z() - alpha0.z();
-    e[kErrEps3X] = a.eps3_radps.x() - t.eps3_sigma.x();
-    e[kErrEps3Y] = a.eps3_radps.y() - t.eps3_sigma.y();
-    e[kErrDeltaAy0] = a.delta_ay0_mps2 - t.delta_a0_sigma.y();
-    return e;
+    return estimate_errors(a.beta_rad, a.eps3_radps, a.delta_ay0_mps2, t, alpha0);
 }
 
 McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, long index) {
