@@ -39,7 +39,6 @@ def main():
         result = json.load(f)
     t = np.array([float(r["t_s"]) for r in rows])
     obs = np.array([r["observing"] == "1" for r in rows])
-    avg_from = t[obs][0] if obs.any() else 0.0
     fig, axes = plt.subplots(3, 2, figsize=(13, 11), sharex=True)
     fig2, axes2 = plt.subplots(3, 2, figsize=(13, 11), sharex=True)
     for k, (col, label, an_spec, tr_spec, tol) in enumerate(NAMES):

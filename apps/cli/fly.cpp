@@ -55,19 +55,15 @@ int run_fly(const FlyOptions& o) {
     if (!o.csv.empty())
         io::write_file_atomically(o.csv,
                                   [&](std::ostream& os) { io::write_flight_csv(os, history); });
-    if (!o.plot.empty()) {
-        io::make_directory(o.plot);
-        const std::string csv = o.plot + "/flight.csv";
-        io::write_file_atomically(csv,
-                                  [&](std::ostream& os) { io::write_flight_csv(os, history); });
-        const std::string js = o.plot + "/flight.json";
-        io::write_file_atomically(js, [&](std::ostream& os) {
-            auto j = io::flight_json(s, run, f);
-            j["scenario_file"] = o.file;
-            os << j.dump(2) << '\n';
-        });
-        io::run_plot_tool("plot_flight.py", "'" + csv + "' '" + js + "' '" + o.plot + "'");
-    }
+    if (!o.plot.empty())
+        io::plot_with_tool(
+            "plot_flight.py", o.plot, "flight.csv",
+            [&](std::ostream& os) { io::write_flight_csv(os, history); }, "flight.json",
+            [&](std::ostream& os) {
+                auto j = io::flight_json(s, run, f);
+                j["scenario_file"] = o.file;
+                os << j.dump(2) << '\n';
+            });
     return 0;
 }
 

@@ -72,16 +72,11 @@ int run_align(const AlignOptions& o) {
     }
     if (!o.csv.empty())
         io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_history_csv(os, history); });
-    if (!o.plot.empty()) {
-        io::make_directory(o.plot);
-        const std::string csv = o.plot + "/history.csv";
-        io::write_file_atomically(csv, [&](std::ostream& os) { io::write_history_csv(os, history); });
-        const std::string js = o.plot + "/result.json";
-        io::write_file_atomically(js, [&](std::ostream& os) {
-            os << io::alignment_json(s, run, with_filter).dump(2) << '\n';
-        });
-        io::run_plot_tool("plot_convergence.py", "'" + csv + "' '" + js + "' '" + o.plot + "'");
-    }
+    if (!o.plot.empty())
+        io::plot_with_tool(
+            "plot_convergence.py", o.plot, "history.csv",
+            [&](std::ostream& os) { io::write_history_csv(os, history); }, "result.json",
+            [&](std::ostream& os) { os << io::alignment_json(s, run, with_filter).dump(2) << '\n'; });
     return 0;
 }
 

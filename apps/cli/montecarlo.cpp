@@ -92,13 +92,11 @@ int run_montecarlo(const MonteCarloOptions& o) {
     if (!o.csv.empty())
         io::write_file_atomically(o.csv,
                                   [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
-    if (!o.plot.empty()) {
-        const std::string csv = o.plot + "/runs.csv";
-        const std::string js = o.plot + "/summary.json";
-        io::write_file_atomically(csv, [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
-        io::write_file_atomically(js, [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
-        io::run_plot_tool("plot_montecarlo.py", "'" + csv + "' '" + js + "' '" + o.plot + "'");
-    }
+    if (!o.plot.empty())
+        io::plot_with_tool(
+            "plot_montecarlo.py", o.plot, "runs.csv",
+            [&](std::ostream& os) { io::write_montecarlo_csv(os, c); }, "summary.json",
+            [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
     return 0;
 }
 

@@ -62,6 +62,17 @@ void make_directory(const std::string& dir) {
         throw InputError(dir + ": cannot create directory" + (ec ? " (" + ec.message() + ")" : ""));
 }
 
+void plot_with_tool(const std::string& script, const std::string& dir, const std::string& csv_name,
+                    const std::function<void(std::ostream&)>& csv, const std::string& json_name,
+                    const std::function<void(std::ostream&)>& json) {
+    make_directory(dir);
+    const std::string csv_path = dir + "/" + csv_name;
+    const std::string json_path = dir + "/" + json_name;
+    write_file_atomically(csv_path, csv);
+    write_file_atomically(json_path, json);
+    run_plot_tool(script, "'" + csv_path + "' '" + json_path + "' '" + dir + "'");
+}
+
 void run_plot_tool(const std::string& script, const std::string& args) {
     const char* env = std::getenv("SINSALIGN_TOOLS");
     const std::string tools = env != nullptr ? env : SINSALIGN_TOOLS_DIR;
