@@ -3,7 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "io/scenario_toml.hpp"
-#include "sinsalign/alignment.hpp"
+#include "sinsalign/simulation.hpp"
 
 using namespace sinsalign;
 

@@ -20,10 +20,10 @@ Scenario bench_scenario() {
                         units::arcmin_to_rad(2820.0));
     s.accel.bias = Vec3::Constant(1e-3);
     s.accel.scale_error = Vec3::Constant(2e-4);
-    s.accel.quantum = 1e-3;
+    s.pulses.accel_mps = 1e-3;
     s.gyro.bias = Vec3::Constant(units::degph_to_radps(0.134));
     s.gyro.scale_error = Vec3::Constant(2e-4);
-    s.gyro.quantum = units::arcsec_to_rad(0.1);
+    s.pulses.gyro_rad = units::arcsec_to_rad(0.1);
     s.flight.present = true;
     s.flight.thrust_mps2 = 30.0;
     s.flight.pitch_rate_radps = units::deg_to_rad(0.5);

@@ -36,7 +36,7 @@ McErrors estimate_errors(const Vec3& alpha, const Vec3& eps3, double delta_ay0,
 }
 }  // namespace
 
-McErrors filter_errors(const FilterResult& f, const StaticTruth& t, const Vec3& alpha0) {
+McErrors filter_errors(const AlignmentEstimate& f, const StaticTruth& t, const Vec3& alpha0) {
     return estimate_errors(f.alpha_rad, f.eps3_radps, f.delta_ay0_mps2, t, alpha0);
 }
 
@@ -44,16 +44,16 @@ McErrors analytic_errors(const AnalyticSolution& a, const StaticTruth& t, const 
     return estimate_errors(a.beta_rad, a.eps3_radps, a.delta_ay0_mps2, t, alpha0);
 }
 
-McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, long index) {
+McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, long index,
+                          const RunOptions& options) {
     McRun r;
     r.index = index;
     r.stream_seed = run_stream_seed(campaign_seed, static_cast<std::uint64_t>(index));
     Rng rng(r.stream_seed);
     r.values = sample_dispersion(nominal, rng);  // first the dispersed values, ...
     const Scenario s = apply_dispersion(nominal, r.values);
-    std::optional<RandomSensorErrors> noise;  // ... then the sensor noise, from the same stream
-    if (s.random.any()) noise.emplace(s.random, s.timing.t1_s, rng);
-    const AlignmentRun run = simulate_alignment(s, nullptr, noise ? &*noise : nullptr);
+    // ... then the sensor noise, from the same stream (simulation.hpp: noise_stream)
+    const AlignmentRun run = simulate_alignment(s, options, rng);
     r.filter = filter_errors(run.filter, run.truth, s.alpha0_rad);
     r.analytic = analytic_errors(run.analytic, run.truth, s.alpha0_rad);
     return r;
@@ -423,6 +423,8 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
     threads = static_cast<int>(std::min<long>(threads, o.runs));
     c.threads = threads;
     c.results.resize(static_cast<std::size_t>(o.runs));
+    RunOptions run_opts;
+    run_opts.method = o.method;
 
     std::atomic<long> next{0};
     std::atomic<long> done{0};
@@ -436,7 +438,7 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
             const long i = next.fetch_add(1, std::memory_order_relaxed);
             if (i >= o.runs) break;
             try {
-                c.results[static_cast<std::size_t>(i)] = run_monte_carlo_one(nominal, o.seed, i);
+                c.results[static_cast<std::size_t>(i)] = run_monte_carlo_one(nominal, o.seed, i, run_opts);
             } catch (...) {
                 std::lock_guard<std::mutex> lock(mutex);
                 if (!error) error = std::current_exception();

@@ -168,14 +168,14 @@ SensorSimulator make_flight_sensors(const Scenario& s, const FlightTruth& truth)
     StaticTruth st;  // SensorSimulator reads the true rates Ω_1S, a_1S only
     st.omega_1s = truth.body_rate_1() + s.gyro.bias;
     st.a_1s = truth.specific_force_1() + s.accel.bias;
-    return SensorSimulator(sc, st);
+    return SensorSimulator(sc.config(), sc.truth(), st);
 }
 
 // --- first-order error budget -----------------------------------------------------------------
 
 ErrorBudget::ErrorBudget(const GravityModel& gravity, const FlightTruth& truth,
                          const std::array<ErrorSource, kBudgetTerms>& sources, double t1_s) noexcept
-    : g_(gravity), truth_(&truth), src_(sources), t1_s_(t1_s) {
+    : g_(gravity), truth_(truth), src_(sources), t1_s_(t1_s) {
     for (size_t k = 0; k < terms_.size(); ++k) terms_[k].attitude_rad = src_[k].psi0_rad;
 }
 
@@ -201,11 +201,11 @@ State9 error_rate(const State9& x, const ErrorSource& src, const Kinematics& k,
 void ErrorBudget::step(const Vec3& p_truth_i) noexcept {
     const double h = t1_s_;
     const double t = static_cast<double>(n_) * h;
-    const Kinematics k0{truth_->attitude_at(t).toRotationMatrix(), truth_->specific_force_i(t)};
-    const Kinematics km{truth_->attitude_at(t + 0.5 * h).toRotationMatrix(),
-                        truth_->specific_force_i(t + 0.5 * h)};
-    const Kinematics k1{truth_->attitude_at(t + h).toRotationMatrix(),
-                        truth_->specific_force_i(t + h)};
+    const Kinematics k0{truth_.attitude_at(t).toRotationMatrix(), truth_.specific_force_i(t)};
+    const Kinematics km{truth_.attitude_at(t + 0.5 * h).toRotationMatrix(),
+                        truth_.specific_force_i(t + 0.5 * h)};
+    const Kinematics k1{truth_.attitude_at(t + h).toRotationMatrix(),
+                        truth_.specific_force_i(t + h)};
     const Mat3 grad = g_.gradient(p_truth_i);
     for (size_t j = 0; j < terms_.size(); ++j) {
         ErrorTerm& e = terms_[j];
@@ -247,7 +247,7 @@ ErrorTerm difference(const NavState& nav, const NavState& truth) {
 
 FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
                              std::vector<FlightSample>* history, double history_period_s,
-                             NoiseSource* noise) {
+                             const Rng* noise_stream) {
     FlightResult r;
     r.flight = s.flight;
     const Site site = s.site();
@@ -265,7 +265,7 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
     aligned_start.q_i_1 = run.filter.q_0_1;  // M_α
     Strapdown aligned(gravity, aligned_start, t1);
     SensorSimulator sensors = make_flight_sensors(s, truth);
-    sensors.set_noise(noise);
+    if (noise_stream != nullptr) sensors.add_random_errors(s.random, *noise_stream);
     ReadingCompensator compensate(sensors.nominal_weights(), run.filter.eps1_radps, t1);
 
     // Sources of the budget (reading = (true + bias)/(1 + δK); compensated gyro: − ε̂_1).
@@ -280,7 +280,7 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
     r.sources[kGyroScaleTerm].dw_1 =
         -s.gyro.scale_error.cwiseQuotient(kg).cwiseProduct(truth.body_rate_1());
     ErrorBudget budget(gravity, truth, r.sources, t1);
-    r.velocity_quantum_mps = s.accel.quantum;
+    r.velocity_quantum_mps = s.pulses.accel_mps;
     r.truth_start = truth.state();
 
     // The second-order remainder of the attitude term: M·ΔV(t) and M·∫ΔV dt.

@@ -24,8 +24,7 @@ ObserverGains design_observer_gains(const ObserverDesign& d, double g) {
     return k;
 }
 
-void LevelingObserver::start(const Site& site, const Quat& p_2_1, double delta_ay0) noexcept {
-    site_ = &site;
+void LevelingObserver::start(const Quat& p_2_1, double delta_ay0) noexcept {
     p_ = p_2_1;
     dv_.setZero();
     q_.setZero();
@@ -38,8 +37,8 @@ Eigen::Vector2d LevelingObserver::tilt() const noexcept {
     return tilt_from_vertical(to_turned(p_, Vec3::UnitY()));
 }
 
-void LevelingObserver::step(const Vec3& a_1, const ObserverGains& k, double t_s) noexcept {
-    const Site& s = *site_;
+void LevelingObserver::step(const Site& s, const Vec3& a_1, const ObserverGains& k,
+                            double t_s) noexcept {
     // (31): absolute acceleration from the accelerometers, in frame 2 (read: a_2 = P ∘ a_1 ∘ P̃).
     const Vec3 a_2 = to_base(p_, a_1) - Vec3(0.0, delta_ay0_, 0.0);
     const Vec3 vdot_abs = a_2 + s.gravitation_0;
@@ -64,9 +63,7 @@ void LevelingObserver::step(const Vec3& a_1, const ObserverGains& k, double t_s)
     p_.normalize();
 }
 
-void AzimuthObserver::start(const Site& site, const Quat& lambda_3_4,
-                            const Eigen::Vector2d& eps5) noexcept {
-    site_ = &site;
+void AzimuthObserver::start(const Quat& lambda_3_4, const Eigen::Vector2d& eps5) noexcept {
     lambda_ = lambda_3_4;
     sigma_.setZero();
     theta_.setZero();
@@ -82,9 +79,8 @@ double AzimuthObserver::azimuth() const noexcept {
     return std::atan2(r13, r11);
 }
 
-void AzimuthObserver::step(const Vec3& omega_1, const Quat& p_2_1, const ObserverGains& k,
-                           double t_s) noexcept {
-    const Site& s = *site_;
+void AzimuthObserver::step(const Site& s, const Vec3& omega_1, const Quat& p_2_1,
+                           const ObserverGains& k, double t_s) noexcept {
     // (36): Ω_2 = P ∘ Ω_1 ∘ P̃, Ω_4 = S_N ∘ Ω_2 ∘ S̃_N, Ω_5 = Λ ∘ Ω_4 ∘ Λ̃ − ε̂_5 (frame 3)
     const Vec3 omega_2 = to_base(p_2_1, omega_1);
     const Vec3 omega_4 = to_base(s.q_3_0, omega_2);

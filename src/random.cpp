@@ -1,7 +1,7 @@
 #include "sinsalign/random.hpp"
 
 #include <cmath>
-#include <numbers>
+#include <utility>
 #include <stdexcept>
 #include <string>
 
@@ -52,7 +52,8 @@ void check_nonnegative(const char* name, double v) {
 }
 }  // namespace
 
-RandomSensorErrors::RandomSensorErrors(const RandomErrors& r, double t1_s, Rng& rng) : rng_(&rng) {
+RandomSensorErrors::RandomSensorErrors(const RandomErrors& r, double t1_s, Rng rng)
+    : rng_(std::move(rng)) {
     if (!(std::isfinite(t1_s) && t1_s > 0.0))
         throw std::invalid_argument("RandomSensorErrors: t1_s = " + std::to_string(t1_s) +
                                     " must be finite and > 0");
@@ -99,18 +100,18 @@ RandomSensorErrors::RandomSensorErrors(const RandomErrors& r, double t1_s, Rng& 
         if (c.markov) {
             const double sigma =
                 i < 3 ? r.gyro_bias_instability_radps : r.accel_bias_instability_mps2;
-            c.b = sigma * rng_->normal();
+            c.b = sigma * rng_.normal();
         }
     }
 }
 
-void RandomSensorErrors::add(Array6& x) noexcept {
+void RandomSensorErrors::add(Eigen::Array<double, 6, 1>& x) noexcept {
     for (int i = 0; i < 6; ++i) {
         Channel& c = ch_[static_cast<std::size_t>(i)];
-        if (c.white) c.walk += c.white_step * rng_->normal();
+        if (c.white) c.walk += c.white_step * rng_.normal();
         if (c.markov) {
-            const double n1 = rng_->normal();
-            const double n2 = rng_->normal();
+            const double n1 = rng_.normal();
+            const double n2 = rng_.normal();
             c.integral += c.i_from_b * c.b + c.i_from_n1 * n1 + c.i_from_n2 * n2;
             c.b = c.phi * c.b + c.b_gain * n1;
         }
@@ -118,63 +119,10 @@ void RandomSensorErrors::add(Array6& x) noexcept {
     }
 }
 
-Array6 RandomSensorErrors::offset() const noexcept {
-    Array6 o;
-    for (int i = 0; i < 6; ++i) {
-        const Channel& c = ch_[static_cast<std::size_t>(i)];
-        o[i] = c.walk + c.integral;
-    }
-    return o;
-}
-
-Array6 RandomSensorErrors::bias() const noexcept {
-    Array6 b;
+Eigen::Array<double, 6, 1> RandomSensorErrors::bias() const noexcept {
+    Eigen::Array<double, 6, 1> b;
     for (int i = 0; i < 6; ++i) b[i] = ch_[static_cast<std::size_t>(i)].b;
     return b;
-}
-
-DispersedValues nominal_values(const Scenario& s) {
-    DispersedValues v;
-    v.accel_bias_mps2 = s.accel.bias;
-    v.gyro_drift_radps = s.gyro.bias;
-    v.accel_scale_error = s.accel.scale_error;
-    v.gyro_scale_error = s.gyro.scale_error;
-    v.alpha0_rad = s.alpha0_rad;
-    v.phase_rad = s.disturbance_phase_rad;
-    return v;
-}
-
-DispersedValues sample_dispersion(const Scenario& s, Rng& rng) noexcept {
-    const Dispersion& d = s.dispersion;
-    DispersedValues v = nominal_values(s);
-    const auto spread = [&rng](Vec3& value, const Vec3& sigma) {
-        for (int i = 0; i < 3; ++i) {
-            const double n = rng.normal();  // drawn even when σ = 0: a fixed number of draws
-            if (sigma[i] > 0.0) value[i] += sigma[i] * n;
-        }
-    };
-    spread(v.accel_bias_mps2, d.accel_bias_sigma_mps2);
-    spread(v.gyro_drift_radps, d.gyro_drift_sigma_radps);
-    spread(v.accel_scale_error, d.accel_scale_sigma);
-    spread(v.gyro_scale_error, d.gyro_scale_sigma);
-    spread(v.alpha0_rad, d.alpha0_sigma_rad);
-    if (d.alpha0_sigma_rad.y() > 0.0) v.alpha0_rad.y() = wrap_pi(v.alpha0_rad.y());
-    for (int i = 0; i < 3; ++i) {
-        const double u = rng.uniform(-std::numbers::pi, std::numbers::pi);
-        if (d.phase_uniform) v.phase_rad[i] = u;
-    }
-    return v;
-}
-
-Scenario apply_dispersion(const Scenario& nominal, const DispersedValues& v) {
-    Scenario s = nominal;
-    s.accel.bias = v.accel_bias_mps2;
-    s.gyro.bias = v.gyro_drift_radps;
-    s.accel.scale_error = v.accel_scale_error;
-    s.gyro.scale_error = v.gyro_scale_error;
-    s.alpha0_rad = v.alpha0_rad;
-    s.disturbance_phase_rad = v.phase_rad;
-    return s;
 }
 
 }  // namespace sinsalign

@@ -18,11 +18,11 @@ inline Scenario seed_scenario() {
     s.alpha0_rad = Vec3(arcmin_to_rad(360), arcmin_to_rad(540), arcmin_to_rad(2820));
     s.accel.bias = Vec3::Constant(0.001);
     s.accel.scale_error = Vec3::Constant(2e-4);
-    s.accel.quantum = 1e-3;
+    s.pulses.accel_mps = 1e-3;
     s.accel.disturbance = Vec3::Constant(2.934);
     s.gyro.bias = Vec3::Constant(degph_to_radps(0.134));
     s.gyro.scale_error = Vec3::Constant(2e-4);
-    s.gyro.quantum = arcsec_to_rad(0.1);
+    s.pulses.gyro_rad = arcsec_to_rad(0.1);
     s.gyro.disturbance = Vec3::Constant(degph_to_radps(4.512));
     s.disturbance_frequency_hz = 0.25;
     return s;
@@ -50,8 +50,8 @@ inline Scenario envelope_scenario(std::mt19937_64& rng, double f_lo = 0.25, doub
         s.disturbance_phase_rad[i] = U(-kPi, kPi);
     }
     s.disturbance_frequency_hz = std::exp(U(std::log(f_lo), std::log(f_hi)));
-    s.accel.quantum = U(1e-4, 1e-3);
-    s.gyro.quantum = arcsec_to_rad(U(0.05, 0.1));
+    s.pulses.accel_mps = U(1e-4, 1e-3);
+    s.pulses.gyro_rad = arcsec_to_rad(U(0.05, 0.1));
     return s;
 }
 

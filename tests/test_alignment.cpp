@@ -8,7 +8,7 @@
 
 #include "envelope.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/alignment.hpp"
+#include "sinsalign/simulation.hpp"
 #include "sinsalign/units.hpp"
 #include "test_helpers.hpp"
 
@@ -102,8 +102,8 @@ TEST(Alignment, ClosedFormLevelAndAzimuthErrorsInTheTimeDomain) {
     // error is Δa/g and its azimuth error ε_east / (Ω cos(φ+μ)).
     Scenario s = sinsalign::testing::seed_scenario();
     sinsalign::testing::remove_sensor_errors(s);
-    s.accel.quantum = 1e-4;
-    s.gyro.quantum = arcsec_to_rad(0.05);
+    s.pulses.accel_mps = 1e-4;
+    s.pulses.gyro_rad = arcsec_to_rad(0.05);
     s.alpha0_rad = Vec3(0.0, 0.0, deg_to_rad(45.0));
     const Site site = s.site();
     // frame 2 = frame 0 here (α_y = 0); the body is frame 2 turned by Z(45°)

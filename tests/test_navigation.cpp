@@ -17,7 +17,7 @@
 
 #include "io/flight_report.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/alignment.hpp"
+#include "sinsalign/simulation.hpp"
 #include "sinsalign/navigation.hpp"
 #include "sinsalign/units.hpp"
 #include "test_helpers.hpp"
@@ -116,9 +116,9 @@ TEST(FlightSensors, PulsesOfTheTrueCumulativePlusBias) {
         const Array6 x = truth.true_cumulative_at(t);
         for (int i = 0; i < 3; ++i) {
             const double gyro =
-                (x[i] + s.gyro.bias[i] * t) / ((1.0 + s.gyro.scale_error[i]) * s.gyro.quantum);
+                (x[i] + s.gyro.bias[i] * t) / ((1.0 + s.gyro.scale_error[i]) * s.pulses.gyro_rad);
             const double acc = (x[3 + i] + s.accel.bias[i] * t) /
-                               ((1.0 + s.accel.scale_error[i]) * s.accel.quantum);
+                               ((1.0 + s.accel.scale_error[i]) * s.pulses.accel_mps);
             EXPECT_EQ(c[static_cast<size_t>(i)], static_cast<std::int64_t>(std::floor(gyro))) << n;
             EXPECT_EQ(c[static_cast<size_t>(3 + i)], static_cast<std::int64_t>(std::floor(acc)))
                 << n;

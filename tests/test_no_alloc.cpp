@@ -6,7 +6,7 @@
 #include <new>
 
 #include "envelope.hpp"
-#include "sinsalign/alignment.hpp"
+#include "sinsalign/simulation.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};

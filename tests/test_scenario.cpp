@@ -116,8 +116,8 @@ TEST(ScenarioToml, SeedLoadsToSiValues) {
         EXPECT_DOUBLE_EQ(s.gyro.disturbance[i], 4.512 * pi / 180 / 3600);
         EXPECT_EQ(s.disturbance_phase_rad[i], 0.0);
     }
-    EXPECT_DOUBLE_EQ(s.accel.quantum, 1e-3);
-    EXPECT_DOUBLE_EQ(s.gyro.quantum, 0.1 * pi / 180 / 3600);  // 0.1″ -> rad
+    EXPECT_DOUBLE_EQ(s.pulses.accel_mps, 1e-3);
+    EXPECT_DOUBLE_EQ(s.pulses.gyro_rad, 0.1 * pi / 180 / 3600);  // 0.1″ -> rad
     EXPECT_DOUBLE_EQ(s.disturbance_frequency_hz, 0.25);
     EXPECT_DOUBLE_EQ(s.timing.t1_s, 0.001);
     EXPECT_DOUBLE_EQ(s.timing.t_s, 0.05);

@@ -5,8 +5,8 @@
 #include <cstring>
 
 #include "envelope.hpp"
-#include "sinsalign/alignment.hpp"
-#include "sinsalign/sensor_chain.hpp"
+#include "sinsalign/simulation.hpp"
+#include "sinsalign/sensor_sim.hpp"
 #include "sinsalign/units.hpp"
 #include "test_helpers.hpp"
 
@@ -55,8 +55,8 @@ TEST(SensorChain, QuantizationErrorStaysBelowOnePulse) {
     SensorSimulator sim(s, truth);
     Array6 weight;
     for (int i = 0; i < 3; ++i) {
-        weight[i] = (1.0 + s.gyro.scale_error[i]) * s.gyro.quantum;
-        weight[3 + i] = (1.0 + s.accel.scale_error[i]) * s.accel.quantum;
+        weight[i] = (1.0 + s.gyro.scale_error[i]) * s.pulses.gyro_rad;
+        weight[3 + i] = (1.0 + s.accel.scale_error[i]) * s.pulses.accel_mps;
     }
     double worst = 0.0;
     for (long j = 0; j < 600000; ++j) {

@@ -10,13 +10,16 @@
 #include <string>
 #include <vector>
 
+#include "common.hpp"
 #include "io/errors.hpp"
 #include "io/flight_report.hpp"
 #include "io/output.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
-#include "sinsalign/alignment.hpp"
+#include "sinsalign/simulation.hpp"
 #include "sinsalign/navigation.hpp"
+
+namespace sinsalign::cli {
 
 namespace {
 
@@ -28,24 +31,26 @@ struct FlyOptions {
     std::string data;  ///< raw sensor log of the alignment (docs/raw_log.md)
     std::string data_format = "auto";
     bool quiet = false;
+    RunChoice run;
 };
 
 constexpr double kHistoryPeriodS = 0.1;  // 10 Hz
 
 int run_fly(const FlyOptions& o) {
-    using namespace sinsalign;
-    const Scenario s = io::load_scenario(o.file);
+    Scenario s = io::load_scenario(o.file);
     if (!s.flight.present)
         throw io::InputError(o.file + ": no [flight] table; `fly` needs one (docs/scenario.md)");
     io::check_output_paths({&o.json, &o.csv});
     // the alignment from the logged stream when given; the flight's sensors are simulated
-    const AlignmentRun run = o.data.empty()
-                                 ? simulate_alignment(s)
-                                 : io::align_from_log(s, o.data, io::parse_log_format(o.data_format));
+    const RunOptions ro = run_options(o.run, s, false);
+    const AlignmentRun run =
+        o.data.empty() ? simulate_alignment(s, ro)
+                       : io::align_from_log(s, o.data, io::parse_log_format(o.data_format), ro);
     std::vector<FlightSample> history;
     const bool want_history = !o.csv.empty() || !o.plot.empty();
-    const FlightResult f =
-        simulate_flight(s, run, want_history ? &history : nullptr, kHistoryPeriodS);
+    const Rng flight_noise = flight_stream(ro.seed, ro.run_index);
+    const FlightResult f = simulate_flight(s, run, want_history ? &history : nullptr,
+                                           kHistoryPeriodS, &flight_noise);
     if (!o.quiet && o.json != "-" && o.csv != "-") io::print_flight_summary(std::cout, f);
     if (!o.json.empty()) {
         auto j = io::flight_json(s, run, f);
@@ -87,5 +92,8 @@ void add_fly_command(CLI::App& app, std::function<int()>& action) {
                     "format of --data: counts, increments or auto (from the header)")
         ->check(CLI::IsMember({"auto", "counts", "increments"}));
     fly->add_flag("-q,--quiet", o->quiet, "do not print the summary");
+    add_run_options(fly, o->run, true, true);
     fly->callback([o, &action] { action = [o] { return run_fly(*o); }; });
 }
+
+}  // namespace sinsalign::cli

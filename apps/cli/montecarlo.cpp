@@ -13,14 +13,16 @@
 #include <memory>
 #include <string>
 
+#include "common.hpp"
 #include "io/errors.hpp"
 #include "io/montecarlo_report.hpp"
 #include "io/output.hpp"
 #include "io/scenario_toml.hpp"
+#include "sinsalign/methods/registry.hpp"
+
+namespace sinsalign::cli {
 
 namespace {
-
-using namespace sinsalign;
 
 struct MonteCarloOptions {
     std::string file;
@@ -31,22 +33,12 @@ struct MonteCarloOptions {
     std::string csv;
     std::string plot;
     bool quiet = false;
+    std::string method = "luenberger";
 };
-
-/// The campaign seed: a decimal integer in [0, 2^64 − 1], nothing else (no sign, no wrap-around).
-std::uint64_t parse_seed(const std::string& text) {
-    std::uint64_t v = 0;
-    const char* end = text.data() + text.size();
-    const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-    if (text.empty() || ec != std::errc() || ptr != end)
-        throw io::InputError("montecarlo: --seed " + text +
-                             ": must be a decimal integer in [0, 18446744073709551615]");
-    return v;
-}
 
 int run_montecarlo(const MonteCarloOptions& o) {
     const Scenario s = io::load_scenario(o.file);
-    const std::uint64_t seed = parse_seed(o.seed);
+    const std::uint64_t seed = parse_seed(o.seed, "montecarlo: --seed");
     if (o.runs < 1 || o.runs > 10000000)
         throw io::InputError("montecarlo: --runs " + std::to_string(o.runs) +
                              ": must be in [1, 10000000]");
@@ -73,6 +65,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
     co.runs = o.runs;
     co.seed = seed;
     co.threads = o.threads;
+    co.method = o.method;
     const Campaign c = run_campaign(s, co, progress);
     const double elapsed = seconds();
 
@@ -104,7 +97,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
 
 /// Registers `montecarlo` on `app`; when it is the parsed subcommand, `action` becomes the
 /// function that runs it (it throws io::InputError / std::invalid_argument on bad input).
-void add_montecarlo_command(CLI::App& app, std::function<int()>& action) {
+void add_montecarlo_command(CLI::App& app, Action& action) {
     auto o = std::make_shared<MonteCarloOptions>();
     auto* mc = app.add_subcommand(
         "montecarlo",
@@ -118,5 +111,10 @@ void add_montecarlo_command(CLI::App& app, std::function<int()>& action) {
     mc->add_option("--csv", o->csv, "write one row per run as CSV");
     mc->add_option("--plot", o->plot, "draw histograms and scatter plots into this directory");
     mc->add_flag("-q,--quiet", o->quiet, "do not print the table");
+    mc->add_option("--method", o->method,
+                   "alignment method of every run (docs/methods.md); default luenberger")
+        ->check(CLI::IsMember(method_names()));
     mc->callback([o, &action] { action = [o] { return run_montecarlo(*o); }; });
 }
+
+}  // namespace sinsalign::cli

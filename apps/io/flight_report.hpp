@@ -7,7 +7,7 @@
 #include <ostream>
 #include <vector>
 
-#include "sinsalign/alignment.hpp"
+#include "sinsalign/simulation.hpp"
 #include "sinsalign/navigation.hpp"
 
 namespace sinsalign::io {

@@ -71,7 +71,7 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
         {"eps3_exact_degph", vec_json(m.eps3_exact_radps, kDegph)}};
     j["analytic"] = an;
     if (with_filter) {
-        const FilterResult& f = run.filter;
+        const AlignmentEstimate& f = run.filter;
         ordered_json fj;
         fj["alpha_arcmin"] = vec_json(f.alpha_rad, kArcmin);
         fj["delta_ay0_mps2"] = f.delta_ay0_mps2;
@@ -114,7 +114,7 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     row(os, "alpha(0), arcmin", "(2)", fmt3("%.3f", s.alpha0_rad, kArcmin));
     row(os, "beta, arcmin", "(17),(24)", fmt3("%.3f", a.beta_rad, kArcmin));
     if (with_filter) {
-        const FilterResult& f = run.filter;
+        const AlignmentEstimate& f = run.filter;
         row(os, "alpha^, arcmin", "(44)", fmt3("%.3f", f.alpha_rad, kArcmin),
             fmt3("%+.4f", f.alpha_rad - a.beta_rad, kArcmin));
     }
@@ -125,7 +125,7 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     row(os, "Delta a_3^Sigma, m/s^2", "(12)", fmt3("%.4e", t.delta_a3_sigma));
     row(os, "Delta a^_y0^c, m/s^2", "(19)", fmt("%.6e", a.delta_ay0_mps2));
     if (with_filter) {
-        const FilterResult& f = run.filter;
+        const AlignmentEstimate& f = run.filter;
         row(os, "Delta a^_y0, m/s^2", "(34)", fmt("%.6e", f.delta_ay0_mps2),
             fmt("%+.3e", f.delta_ay0_mps2 - a.delta_ay0_mps2));
     }
@@ -133,7 +133,7 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     row(os, "eps_3^Sigma, deg/h", "(12)", fmt3("%.5f", t.eps3_sigma, kDegph));
     row(os, "eps^_3^c, deg/h", "(27)", fmt3("%.5f", a.eps3_radps, kDegph));
     if (with_filter) {
-        const FilterResult& f = run.filter;
+        const AlignmentEstimate& f = run.filter;
         row(os, "eps^_3^Sigma, deg/h", "(45)", fmt3("%.5f", f.eps3_radps, kDegph),
             fmt3("%+.6f", f.eps3_radps - a.eps3_radps, kDegph));
         row(os, "eps^_1, deg/h", "(45)", fmt3("%.5f", f.eps1_radps, kDegph));

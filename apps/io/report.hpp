@@ -6,7 +6,7 @@
 #include <ostream>
 #include <vector>
 
-#include "sinsalign/alignment.hpp"
+#include "sinsalign/simulation.hpp"
 
 namespace sinsalign::io {
 

@@ -94,7 +94,7 @@ const std::vector<TableSpec>& schema() {
              req_vec("scale_error", "dK_m^W, 3 numbers, |.| < 0.1", "1",
                      [](Scenario& s, const Vec3& v) { s.accel.scale_error = v; }),
              req_num("quantum_mps", "Delta W_H1, velocity pulse weight, m/s, in (0, 1)", "m/s",
-                     [](Scenario& s, double v) { s.accel.quantum = v; }),
+                     [](Scenario& s, double v) { s.pulses.accel_mps = v; }),
              req_vec("disturbance_mps2", "A, 3 numbers, m/s^2, >= 0", "m/s^2",
                      [](Scenario& s, const Vec3& v) { s.accel.disturbance = v; }),
              opt_num(
@@ -113,7 +113,7 @@ const std::vector<TableSpec>& schema() {
              req_vec("scale_error", "dK_m^phi, 3 numbers, |.| < 0.1", "1",
                      [](Scenario& s, const Vec3& v) { s.gyro.scale_error = v; }),
              req_num("quantum_arcsec", "Delta phi_H1, angle pulse weight, arcsec, in (0, 100)",
-                     "arcsec", [](Scenario& s, double v) { s.gyro.quantum = arcsec_to_rad(v); }),
+                     "arcsec", [](Scenario& s, double v) { s.pulses.gyro_rad = arcsec_to_rad(v); }),
              req_vec(
                  "disturbance_degph", "B, 3 numbers, deg/h, >= 0", "deg/h",
                  [](Scenario& s, const Vec3& v) { s.gyro.disturbance = map3(v, degph_to_radps); }),
@@ -474,22 +474,6 @@ long violation_line(const std::map<std::string, long>& key_lines, const std::str
     return 0;
 }
 
-/// The observers' time line defaults (60 s start, 2 s filter and coarse start) suit the seed's
-/// ten-minute run; for a shorter run whose averaging window starts before 150 s they shrink with
-/// it (start at 40 % of average_from_s, the filter and the coarse mean at 1/30 of that), so a
-/// valid short scenario is not refused for a default it never wrote. Keys written in the file
-/// are kept as written.
-void adapt_observer_time_line(Scenario& s, const std::map<std::string, long>& key_lines) {
-    const auto written = [&](const char* k) { return key_lines.count(k) > 0; };
-    ObserverDesign& o = s.observer;
-    if (!written("observer.start_s") && std::isfinite(s.timing.average_from_s) &&
-        s.timing.average_from_s < 2.5 * o.start_s) {
-        o.start_s = 0.4 * s.timing.average_from_s;
-        if (!written("observer.coarse_from_s")) o.coarse_from_s = o.start_s / 30.0;
-        if (!written("observer.filter_start_s")) o.filter_start_s = o.start_s / 30.0;
-    }
-}
-
 }  // namespace
 
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name) {
@@ -506,7 +490,6 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
     Reader reader;
     reader.read(root);
     if (!reader.problems.empty()) throw_problems(source_name, std::move(reader.problems));
-    adapt_observer_time_line(reader.scenario, reader.key_lines);
 
     const std::vector<Violation> violations = validate(reader.scenario);
     if (!violations.empty()) {

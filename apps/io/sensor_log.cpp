@@ -126,8 +126,8 @@ LogWriter::LogWriter(std::ostream& os, LogFormat format, const Scenario& s,
     if (format != LogFormat::counts && format != LogFormat::increments)
         throw InputError("raw log format: expected counts or increments");
     for (int i = 0; i < 3; ++i) {
-        weights_[i] = s.gyro.quantum;
-        weights_[3 + i] = s.accel.quantum;
+        weights_[i] = s.pulses.gyro_rad;
+        weights_[3 + i] = s.pulses.accel_mps;
     }
     std::string name = scenario_name;
     std::replace_if(
@@ -136,8 +136,8 @@ LogWriter::LogWriter(std::ostream& os, LogFormat format, const Scenario& s,
         << "# scenario = " << name << '\n'
         << "# format = " << log_format_name(format) << '\n'
         << "# t1_s = " << num(s.timing.t1_s) << '\n'
-        << "# gyro_pulse_rad = " << num(s.gyro.quantum) << '\n'
-        << "# accel_pulse_mps = " << num(s.accel.quantum) << '\n'
+        << "# gyro_pulse_rad = " << num(s.pulses.gyro_rad) << '\n'
+        << "# accel_pulse_mps = " << num(s.pulses.accel_mps) << '\n'
         << "# ticks = " << s.timing.ticks_t1() << '\n'
         << log_header(format) << '\n';
 }
@@ -389,44 +389,47 @@ void IncrementSum::add(const Array6& increment) noexcept {
     }
 }
 
-// --- runs -------------------------------------------------------------------------------------
+// --- runs: every one through run_pipeline (pipeline.hpp) -------------------------------------
 
-AlignmentRun static_run(const Scenario& s) {
-    AlignmentRun run;
-    const Site site = s.site();
-    run.truth = static_truth(site, s.alpha0_rad, s.accel, s.gyro);
-    run.analytic = analytic_alignment(site, run.truth.a_1c, run.truth.omega_1c);
-    run.method = method_errors(site, s.alpha0_rad, run.truth, run.analytic);
-    return run;
-}
+namespace {
 
-AlignmentRun simulate_with_log(const Scenario& s, LogWriter& log, std::vector<HistoryRow>* history,
-                               NoiseSource* noise) {
-    AlignmentRun run = static_run(s);
-    SensorSimulator sim(s, run.truth);
-    sim.set_noise(noise);
-    Aligner aligner(s);
-    aligner.record_history(history);
-    const long ticks = s.timing.ticks_t1();
-    for (long i = 0; i < ticks; ++i) {
-        const PulseCounts& c = sim.next();
-        log.write(c);
-        aligner.tick(c);
+/// The simulated sensors, each tick's counts also written to the log.
+class LoggedSimulation final : public ReadingSource {
+  public:
+    LoggedSimulation(SensorSimulator sim, LogWriter& log) : sim_(std::move(sim)), log_(log) {}
+    bool next(Array6& cumulative) override {
+        log_.write(sim_.next());
+        sim_.reading(cumulative);
+        return true;
     }
+
+  private:
+    SensorSimulator sim_;
+    LogWriter& log_;  ///< outlives this source (both live in simulate_with_log's caller's scope)
+};
+
+}  // namespace
+
+AlignmentRun simulate_with_log(const Scenario& s, LogWriter& log, const RunOptions& o) {
+    AlignmentRun run = static_run(s);
+    LoggedSimulation source(make_sensors(s, run.truth, noise_stream(s, o.seed, o.run_index)), log);
+    Aligner aligner(s.config(), o.method);
+    if (o.keep_history) aligner.keep_history();
+    run_pipeline(aligner, source, s.timing.ticks_t1());
     log.flush();
     run.filter = aligner.result();
+    run.history = aligner.take_history();
     return run;
 }
 
 AlignmentRun write_raw_log(const Scenario& s, const std::string& scenario_name,
-                           const std::string& out, LogFormat format,
-                           std::vector<HistoryRow>* history, NoiseSource* noise) {
+                           const std::string& out, LogFormat format, const RunOptions& o) {
     if (format != LogFormat::counts && format != LogFormat::increments)
         throw InputError(out + ": raw log format: expected counts or increments");
     AlignmentRun run;
     write_file_atomically(out, [&](std::ostream& os) {
         LogWriter w(os, format, s, scenario_name);
-        run = simulate_with_log(s, w, history, noise);
+        run = simulate_with_log(s, w, o);
         if (!os) throw InputError(out + ": write failed");
     });
     return run;
@@ -450,9 +453,9 @@ void check_metadata(const LogReader& r, const Scenario& s) {
         if (m.key == "t1_s") {
             check(m, s.timing.t1_s, "timing.t1_s", "s");
         } else if (m.key == "gyro_pulse_rad" && r.format() == LogFormat::counts) {
-            check(m, s.gyro.quantum, "gyro.quantum_arcsec", "rad");
+            check(m, s.pulses.gyro_rad, "gyro.quantum_arcsec", "rad");
         } else if (m.key == "accel_pulse_mps" && r.format() == LogFormat::counts) {
-            check(m, s.accel.quantum, "accel.quantum_mps", "m/s");
+            check(m, s.pulses.accel_mps, "accel.quantum_mps", "m/s");
         } else if (m.key == "ticks") {
             const long want = s.timing.ticks_t1();
             if (m.value != std::to_string(want))
@@ -470,40 +473,51 @@ void check_metadata(const LogReader& r, const Scenario& s) {
 
 }  // namespace
 
+LogSource::LogSource(LogReader& reader, const AlignmentConfig& c)
+    : r_(reader), t1_s_(c.timing.t1_s), duration_s_(c.timing.duration_s), ticks_(c.timing.ticks_t1()) {
+    for (int i = 0; i < 3; ++i) {
+        weights_[i] = c.pulses.gyro_rad;
+        weights_[3 + i] = c.pulses.accel_mps;
+    }
+}
+
+bool LogSource::next(Array6& cumulative) {
+    if (r_.tick() >= ticks_) {
+        if (r_.next())
+            r_.fail(r_.line(), "row " + std::to_string(r_.tick()) + " (t_s = " + num(r_.t_s()) +
+                                   ") is beyond the scenario's end: expected " +
+                                   std::to_string(ticks_) +
+                                   " rows, up to t_s = timing.duration_s = " + num(duration_s_) +
+                                   " s");
+        return false;
+    }
+    if (!r_.next())
+        r_.fail(r_.line() + 1,
+                "the log ends after " + std::to_string(r_.tick()) + " rows (t_s = " +
+                    num(tick_time(r_.tick(), t1_s_)) + "): expected " + std::to_string(ticks_) +
+                    " rows, up to t_s = timing.duration_s = " + num(duration_s_) + " s");
+    if (r_.format() == LogFormat::counts) {
+        const PulseCounts& c = r_.counts();
+        for (int i = 0; i < 6; ++i)
+            cumulative[i] = static_cast<double>(c[static_cast<std::size_t>(i)]) * weights_[i];
+    } else {
+        sum_.add(r_.increments());
+        cumulative = sum_.value();
+    }
+    return true;
+}
+
 AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogFormat format,
-                            std::vector<HistoryRow>* history) {
+                            const RunOptions& o) {
     AlignmentRun run = static_run(s);
     LogReader r(path, format, s.timing.t1_s);
     check_metadata(r, s);
-    Aligner aligner(s);
-    aligner.record_history(history);
-    const long ticks = s.timing.ticks_t1();
-    const auto too_short = [&]() {
-        r.fail(r.line() + 1,
-               "the log ends after " + std::to_string(r.tick()) +
-                   " rows (t_s = " + num(tick_time(r.tick(), s.timing.t1_s)) + "): expected " +
-                   std::to_string(ticks) +
-                   " rows, up to t_s = timing.duration_s = " + num(s.timing.duration_s) + " s");
-    };
-    if (r.format() == LogFormat::counts) {
-        while (r.tick() < ticks) {
-            if (!r.next()) too_short();
-            aligner.tick(r.counts());
-        }
-    } else {
-        IncrementSum sum;
-        while (r.tick() < ticks) {
-            if (!r.next()) too_short();
-            sum.add(r.increments());
-            aligner.tick(sum.value());
-        }
-    }
-    if (r.next())
-        r.fail(r.line(), "row " + std::to_string(r.tick()) + " (t_s = " + num(r.t_s()) +
-                             ") is beyond the scenario's end: expected " + std::to_string(ticks) +
-                             " rows, up to t_s = timing.duration_s = " + num(s.timing.duration_s) +
-                             " s");
+    LogSource source(r, s.config());
+    Aligner aligner(s.config(), o.method);
+    if (o.keep_history) aligner.keep_history();
+    run_pipeline(aligner, source, -1);
     run.filter = aligner.result();
+    run.history = aligner.take_history();
     return run;
 }
 

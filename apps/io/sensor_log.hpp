@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "io/errors.hpp"
-#include "sinsalign/alignment.hpp"
+#include "sinsalign/simulation.hpp"
 
 namespace sinsalign::io {
 
@@ -133,22 +133,31 @@ class IncrementSum {
     Array6 value_ = Array6::Zero();
 };
 
-/// The static part of a run from the scenario: truth, analytic solution and methodical errors,
-/// as simulate_alignment() fills them.
-AlignmentRun static_run(const Scenario& s);
+/// The one run path's source for a log (pipeline.hpp: run_pipeline): each row as cumulative
+/// readings (counts × the configuration's nominal weights, or the increments summed). The log
+/// must hold exactly the configuration's ticks_t1() rows: a short log or a row beyond the end
+/// throws InputError naming the line.
+class LogSource final : public ReadingSource {
+  public:
+    LogSource(LogReader& reader, const AlignmentConfig& config);
+    bool next(Array6& cumulative) override;
+
+  private:
+    LogReader& r_;  ///< outlives this source (the caller holds both)
+    double t1_s_, duration_s_;
+    long ticks_;
+    Array6 weights_;
+    IncrementSum sum_;
+};
 
 /// Simulates the scenario like simulate_alignment() (the same numbers, bit for bit) and writes
 /// every tick's counts to `log` as they are produced.
-AlignmentRun simulate_with_log(const Scenario& s, LogWriter& log,
-                               std::vector<HistoryRow>* history = nullptr,
-                               NoiseSource* noise = nullptr);
+AlignmentRun simulate_with_log(const Scenario& s, LogWriter& log, const RunOptions& o = {});
 
 /// `sinsalign simulate --raw OUT`: writes the raw log of the scenario to `out` atomically (no
 /// file on failure; "-" is standard output) while simulating, and returns the run.
 AlignmentRun write_raw_log(const Scenario& s, const std::string& scenario_name,
-                           const std::string& out, LogFormat format,
-                           std::vector<HistoryRow>* history = nullptr,
-                           NoiseSource* noise = nullptr);
+                           const std::string& out, LogFormat format, const RunOptions& o = {});
 
 /// Aligns on a logged stream: the site, timing and pulse weights come from the scenario, the
 /// readings from the log at `path`; truth and analytic solution from the scenario as in
@@ -156,6 +165,6 @@ AlignmentRun write_raw_log(const Scenario& s, const std::string& scenario_name,
 /// metadata lines t1_s, gyro_pulse_rad, accel_pulse_mps, when present, must match the scenario.
 /// Throws InputError at the first damage, before anything is returned.
 AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogFormat format,
-                            std::vector<HistoryRow>* history = nullptr);
+                            const RunOptions& o = {});
 
 }  // namespace sinsalign::io

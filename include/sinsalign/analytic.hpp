@@ -1,9 +1,9 @@
-// Section 3 of the seed: the analytic (noise-free) alignment (14)-(27) and its methodical errors
-// (20), (26), (28)-(29). It is the accuracy limit the observers of sections 4-5 are judged by.
+// Section 3 of the seed: the analytic (noise-free) alignment (14)-(27) from mean readings. It is
+// the accuracy limit the methods are judged by, and the coarse start of the pipeline. Its
+// methodical errors (20), (26), (28)-(29) need the truth: methodical_errors.hpp.
 #pragma once
 
 #include "sinsalign/earth.hpp"
-#include "sinsalign/sensor.hpp"
 
 namespace sinsalign {
 
@@ -20,18 +20,5 @@ struct AnalyticSolution {
 /// Eqs (14)-(27) from mean body-frame readings a_1^c (m/s²) and Ω_1^c (rad/s). Exact for an
 /// error-free stationary body: β = α(0) for |α_x|, |α_z| < 90° and any α_y.
 AnalyticSolution analytic_alignment(const Site& site, const Vec3& a_1c, const Vec3& omega_1c);
-
-/// Methodical errors of the analytic solution: formulas of the seed next to the actual errors.
-struct MethodErrors {
-    Vec3 alpha_rad;        ///< δα = α(0) − β predicted: x, z by (20), y by (26)
-    Vec3 alpha_actual_rad; ///< α(0) − β, actual
-    Vec3 alpha3_rad;       ///< δα_3: the attitude error as a small rotation in frame 3, (29)
-    Vec3 eps3_exact_radps; ///< δε̂_3 by the exact projection formula (28) (z component 0)
-    Vec3 eps3_radps;       ///< δε̂_3 = ε_3^Σ − ε̂_3^c predicted by (29) (z component 0)
-    Vec3 eps3_actual_radps;///< ε_3^Σ − ε̂_3^c, actual (z component 0)
-};
-
-MethodErrors method_errors(const Site& site, const Vec3& alpha0_rad, const StaticTruth& truth,
-                           const AnalyticSolution& sol);
 
 }  // namespace sinsalign

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "sinsalign/scenario.hpp"
+#include "sinsalign/config.hpp"
 
 namespace sinsalign {
 

@@ -14,12 +14,9 @@
 
 #include "sinsalign/analytic.hpp"
 #include "sinsalign/earth.hpp"
+#include "sinsalign/readings.hpp"
 
 namespace sinsalign {
-
-/// Six channels in a fixed order: gyro x, y, z (rad or rad/s), then accelerometer x, y, z
-/// (m/s or m/s²), all in the instrument (body) frame 1.
-using Array6 = Eigen::Array<double, 6, 1>;
 
 /// One sample of the 20 Hz stream (every T).
 struct RateSample {

@@ -15,8 +15,9 @@
 #include <functional>
 #include <vector>
 
-#include "sinsalign/alignment.hpp"
-#include "sinsalign/random.hpp"
+#include "sinsalign/simulation.hpp"
+#include "sinsalign/dispersion.hpp"
+#include "sinsalign/observers.hpp"
 
 namespace sinsalign {
 
@@ -30,7 +31,7 @@ using McErrors = Eigen::Array<double, kMcErrorCount, 1>;
 enum McErrorIndex : int { kErrAlphaX, kErrAlphaY, kErrAlphaZ, kErrEps3X, kErrEps3Y, kErrDeltaAy0 };
 
 /// The time-domain (filter) solution's errors; `alpha0_rad` is the run's true α(0).
-McErrors filter_errors(const FilterResult& f, const StaticTruth& truth, const Vec3& alpha0_rad);
+McErrors filter_errors(const AlignmentEstimate& f, const StaticTruth& truth, const Vec3& alpha0_rad);
 /// The analytic solution's errors (section 3) against the same truth.
 McErrors analytic_errors(const AnalyticSolution& a, const StaticTruth& truth,
                          const Vec3& alpha0_rad);
@@ -45,7 +46,8 @@ struct McRun {
 };
 
 /// Run `index` of the campaign seeded with `campaign_seed`: a pure function of its arguments.
-McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, long index);
+McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, long index,
+                          const RunOptions& options = {});
 
 /// Sample statistics of one error over the runs: mean, standard deviation (n − 1; 0 for one run),
 /// root mean square and the largest magnitude.
@@ -149,6 +151,7 @@ struct CampaignOptions {
     long runs = 100;         ///< >= 1
     std::uint64_t seed = 1;  ///< the campaign seed S
     int threads = 0;         ///< worker threads; 0 = all cores
+    std::string method = "luenberger";  ///< the alignment method of every run
 };
 
 /// Called on the calling thread while the workers run (about every 0.2 s) and once at the end.

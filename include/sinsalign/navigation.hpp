@@ -18,10 +18,10 @@
 #include <cmath>
 #include <vector>
 
-#include "sinsalign/alignment.hpp"
+#include "sinsalign/simulation.hpp"
 #include "sinsalign/quaternion.hpp"
 #include "sinsalign/scenario.hpp"
-#include "sinsalign/sensor_chain.hpp"
+#include "sinsalign/sensor_sim.hpp"
 
 namespace sinsalign {
 
@@ -203,7 +203,7 @@ class ErrorBudget {
     using State = Eigen::Matrix<double, 9, 1>;
     State deriv(const State& x, const ErrorSource& src, double t, const Mat3& grad) const noexcept;
     GravityModel g_;
-    const FlightTruth* truth_;
+    FlightTruth truth_;  ///< a copy: its attitude and force are functions of time alone
     std::array<ErrorSource, kBudgetTerms> src_;
     std::array<ErrorTerm, kBudgetTerms> terms_;
     double t1_s_;
@@ -252,9 +252,11 @@ struct FlightResult {
 /// Flies the scenario's [flight] from the end of the alignment `run`: frame i fixed at the end of
 /// the alignment, truth from the true α(0) (run.truth.q_0_1), the aligned navigator from M_α and
 /// ε̂_1 (run.filter), the ideal navigator from the truth with exact increments. Records a sample
-/// every `history_period_s` (and at 0 and the end) into `history` when given.
+/// every `history_period_s` (and at 0 and the end) into `history` when given. The flight's sensors
+/// draw the scenario's random errors from `noise_stream` when given (flight_stream()).
 FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
                              std::vector<FlightSample>* history = nullptr,
-                             double history_period_s = 0.1, NoiseSource* noise = nullptr);
+                             double history_period_s = 0.1,
+                             const Rng* noise_stream = nullptr);
 
 }  // namespace sinsalign

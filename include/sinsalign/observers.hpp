@@ -9,7 +9,7 @@
 
 #include "sinsalign/earth.hpp"
 #include "sinsalign/quaternion.hpp"
-#include "sinsalign/scenario.hpp"
+#include "sinsalign/config.hpp"
 
 namespace sinsalign {
 
@@ -30,25 +30,24 @@ struct ObserverGains {
 /// Gains from the closed-loop design; g is the site's gravity.
 ObserverGains design_observer_gains(const ObserverDesign& d, double g_mps2);
 
-/// Leveling (30)-(33) and vertical accelerometer error (34).
+/// Leveling (30)-(33) and vertical accelerometer error (34). A value type: the site and the gains
+/// are passed to every step, so a copy is as good as the original.
 class LevelingObserver {
 public:
     LevelingObserver() = default;
     /// Starts from the tilt quaternion p_2_1 (from identity or a coarse solution) and an initial
     /// vertical error estimate.
-    void start(const Site& site, const Quat& p_2_1, double delta_ay0_mps2) noexcept;
+    void start(const Quat& p_2_1, double delta_ay0_mps2) noexcept;
     /// One step of length T with the filtered specific force a_1^Φ (body, m/s²).
-    void step(const Vec3& a_1, const ObserverGains& k, double t_s) noexcept;
+    void step(const Site& site, const Vec3& a_1, const ObserverGains& k, double t_s) noexcept;
 
     const Quat& p() const noexcept { return p_; }
     /// (33): α̂_x, α̂_z from P's vertical, exact for the turn order of body_turn().
     Eigen::Vector2d tilt() const noexcept;
     double delta_ay0() const noexcept { return delta_ay0_; }  ///< Δâ_y0 (34)
     const Vec3& delta_v() const noexcept { return dv_; }      ///< ΔV_0 = V_0 − V_0^H
-    const Vec3& vdot() const noexcept { return vdot_; }       ///< V̇_0
 
 private:
-    const Site* site_ = nullptr;
     Quat p_ = Quat::Identity();
     Vec3 dv_ = Vec3::Zero();
     Vec3 q_ = Vec3::Zero();
@@ -60,17 +59,16 @@ private:
 class AzimuthObserver {
 public:
     AzimuthObserver() = default;
-    void start(const Site& site, const Quat& lambda_3_4, const Eigen::Vector2d& eps5_radps) noexcept;
+    void start(const Quat& lambda_3_4, const Eigen::Vector2d& eps5_radps) noexcept;
     /// One step with the filtered rate Ω_1^Φ (body, rad/s) and the current tilt P.
-    void step(const Vec3& omega_1, const Quat& p_2_1, const ObserverGains& k, double t_s) noexcept;
+    void step(const Site& site, const Vec3& omega_1, const Quat& p_2_1, const ObserverGains& k,
+              double t_s) noexcept;
 
     const Quat& lambda() const noexcept { return lambda_; }
     double azimuth() const noexcept;                              ///< α̂_y (37)
     const Eigen::Vector2d& eps5() const noexcept { return eps5_; } ///< ε̂_x5, ε̂_y5 (38), rad/s
-    const Vec3& omega5() const noexcept { return omega5_; }        ///< Ω_5, rad/s
 
 private:
-    const Site* site_ = nullptr;
     Quat lambda_ = Quat::Identity();
     Vec3 sigma_ = Vec3::Zero();
     Eigen::Vector2d theta_ = Eigen::Vector2d::Zero();

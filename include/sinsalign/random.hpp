@@ -1,6 +1,6 @@
-// Random numbers that repeat bit for bit, random sensor errors (white noise and first-order
-// Gauss-Markov biases) as a NoiseSource of the sensor chain, and the sampling of the Monte Carlo
-// dispersions of a scenario (issue 6). docs/montecarlo.md derives the discretization.
+// Random numbers that repeat bit for bit and the random sensor errors (white noise and
+// first-order Gauss-Markov biases) the simulator adds to the true readings. Simulation side.
+// docs/montecarlo.md derives the discretization; the dispersions are in dispersion.hpp.
 //
 // Why our own sampler: std::normal_distribution (and std::uniform_real_distribution) are not
 // specified algorithmically, so libstdc++ and libc++ give different numbers from the same engine.
@@ -13,8 +13,9 @@
 #include <cstdint>
 #include <random>
 
-#include "sinsalign/scenario.hpp"
-#include "sinsalign/sensor_chain.hpp"
+#include <Eigen/Core>
+
+#include "sinsalign/truth.hpp"
 
 namespace sinsalign {
 
@@ -62,8 +63,8 @@ class Rng {
 /// cancels; a series is used there). Var ∫_0^T b dt (given b(0)) = 2σ²τ² g(T/τ).
 double gauss_markov_integral_factor(double x);
 
-/// Random errors of the six sensors (gyro x, y, z, accelerometer x, y, z, instrument frame 1) as
-/// the NoiseSource of SensorSimulator: per T1 tick it adds to the six true cumulative values
+/// Random errors of the six sensors (gyro x, y, z, accelerometer x, y, z, instrument frame 1),
+/// owned by SensorSimulator: per T1 tick it adds to the six true cumulative values
 /// φ_1, W_1 (rad, m/s)
 ///  * white rate noise of PSD N² (N = ARW in rad/√s or VRW in (m/s)/√s): a random walk of the
 ///    cumulative value, W[k+1] = W[k] + N √T1 n;
@@ -72,21 +73,21 @@ double gauss_markov_integral_factor(double x);
 ///      b[k+1] = φ b[k] + w1,   I[k+1] = I[k] + τ(1 − φ) b[k] + w2,
 ///    (w1, w2) zero-mean normal with Var w1 = σ²(1 − φ²), Cov = σ²τ(1 − φ)²,
 ///    Var w2 = 2σ²τ² g(T1/τ) (docs/montecarlo.md), drawn from two normals by Cholesky.
-/// Draws come from the caller's stream `rng` (which must outlive this object), in a fixed order:
+/// Draws come from the stream `rng`, which this object owns (a copy of the caller's stream at the
+/// point of construction; copying the object copies the stream), in a fixed order:
 /// per tick, per channel 0..5: the white normal (if N > 0), then the two Gauss-Markov normals (if
 /// σ > 0). Channels whose parameters are zero draw nothing. Per tick: no allocation, no exception.
-class RandomSensorErrors final : public NoiseSource {
+class RandomSensorErrors {
   public:
     /// Throws std::invalid_argument for a negative or non-finite parameter, a Gauss-Markov σ > 0
     /// with τ <= 0, or t1_s <= 0. Draws the Gauss-Markov initial states from `rng`.
-    RandomSensorErrors(const RandomErrors& r, double t1_s, Rng& rng);
+    RandomSensorErrors(const RandomErrors& r, double t1_s, Rng rng);
 
-    void add(Array6& cumulative_true) noexcept override;
+    /// Adds this tick's random errors to the six true cumulative values.
+    void add(Eigen::Array<double, 6, 1>& cumulative_true) noexcept;
 
-    /// The total random error added at the last tick (rad, m/s): W + I per channel.
-    Array6 offset() const noexcept;
     /// The current Gauss-Markov biases (rad/s, m/s²).
-    Array6 bias() const noexcept;
+    Eigen::Array<double, 6, 1> bias() const noexcept;
     /// True when some channel draws numbers (any parameter > 0).
     bool active() const noexcept { return active_; }
 
@@ -104,32 +105,9 @@ class RandomSensorErrors final : public NoiseSource {
         bool white = false;
         bool markov = false;
     };
-    Rng* rng_;
+    Rng rng_;
     std::array<Channel, 6> ch_{};
     bool active_ = false;
 };
-
-/// The values one Monte Carlo run draws (SI, radians): the nominal plus the dispersion.
-struct DispersedValues {
-    Vec3 accel_bias_mps2 = Vec3::Zero();    ///< Δa_1
-    Vec3 gyro_drift_radps = Vec3::Zero();   ///< ε_1
-    Vec3 accel_scale_error = Vec3::Zero();  ///< δK_m^W
-    Vec3 gyro_scale_error = Vec3::Zero();   ///< δK_m^φ
-    Vec3 alpha0_rad = Vec3::Zero();         ///< α(0), α_y wrapped to (−π, π]
-    Vec3 phase_rad = Vec3::Zero();  ///< Φ: uniform in [−π, π) when phase_uniform, else nominal
-};
-
-/// Draws one run's values from `rng` around the nominal scenario with its [dispersion] spreads:
-/// always 15 normals (accel bias x, y, z, gyro drift, accel scale, gyro scale, α(0), in that
-/// order) and 3 uniforms (the phases), whether or not a spread is zero or phase_uniform is set, so
-/// the draws that follow (the random sensor errors) never depend on which spreads are on. A zero
-/// spread gives exactly the nominal value.
-DispersedValues sample_dispersion(const Scenario& nominal, Rng& rng) noexcept;
-
-/// The nominal scenario with the drawn values in place of the nominal ones.
-Scenario apply_dispersion(const Scenario& nominal, const DispersedValues& v);
-
-/// The nominal values as a DispersedValues (what a run with all spreads zero draws).
-DispersedValues nominal_values(const Scenario& s);
 
 }  // namespace sinsalign

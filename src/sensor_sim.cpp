@@ -1,4 +1,4 @@
-#include "sinsalign/sensor_chain.hpp"
+#include "sinsalign/sensor_sim.hpp"
 
 #include <cmath>
 
@@ -16,8 +16,9 @@ void cos_sin_cycles(double cycles, double& c, double& s) {
 }
 }  // namespace
 
-SensorSimulator::SensorSimulator(const Scenario& sc, const StaticTruth& truth)
-    : t1_s_(sc.timing.t1_s) {
+SensorSimulator::SensorSimulator(const AlignmentConfig& cfg, const SimulationTruth& sc,
+                                 const StaticTruth& truth)
+    : t1_s_(cfg.timing.t1_s) {
     const double f = sc.disturbance_frequency_hz;
     const double w = kTwoPi * f;
     for (int i = 0; i < 3; ++i) {
@@ -36,14 +37,18 @@ SensorSimulator::SensorSimulator(const Scenario& sc, const StaticTruth& truth)
             rate_[i] += amp_g * std::sin(ph);
             rate_[3 + i] += amp_a * std::sin(ph);
         }
-        nominal_[i] = sc.gyro.quantum;
-        nominal_[3 + i] = sc.accel.quantum;
-        weight_[i] = (1.0 + sc.gyro.scale_error[i]) * sc.gyro.quantum;
-        weight_[3 + i] = (1.0 + sc.accel.scale_error[i]) * sc.accel.quantum;
+        nominal_[i] = cfg.pulses.gyro_rad;
+        nominal_[3 + i] = cfg.pulses.accel_mps;
+        weight_[i] = (1.0 + sc.gyro.scale_error[i]) * cfg.pulses.gyro_rad;
+        weight_[3 + i] = (1.0 + sc.accel.scale_error[i]) * cfg.pulses.accel_mps;
     }
     f_t1_ = f * t1_s_;
     cos_sin_cycles(f_t1_, cos_step_, sin_step_);
-    resync_every_ = sc.timing.ratio() > 0 ? sc.timing.ratio() : 50;
+    resync_every_ = cfg.timing.ratio() > 0 ? cfg.timing.ratio() : 50;
+}
+
+void SensorSimulator::add_random_errors(const RandomErrors& r, const Rng& rng) {
+    if (r.any()) noise_.emplace(r, t1_s_, rng);
 }
 
 Array6 SensorSimulator::true_cumulative_at(double t_s) const {
@@ -65,33 +70,11 @@ const PulseCounts& SensorSimulator::next() noexcept {
     }
     const double t = static_cast<double>(n_) * t1_s_;
     x_ = rate_ * t + amp_cos_ * (1.0 - c_) + amp_sin_ * s_;
-    if (noise_ != nullptr) noise_->add(x_);
+    if (noise_) noise_->add(x_);
     for (int i = 0; i < 6; ++i) {
         counts_[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(std::floor(x_[i] / weight_[i]));
     }
     return counts_;
-}
-
-Prefilter::Prefilter(const SeedFilters& filters, const Timing& timing, double t_filter_start_s)
-    : f_t1_(filters.t1), f_t_(filters.t), ratio_(timing.ratio()), t_s_(timing.t_s) {
-    start_step_ = std::lround(std::ceil(t_filter_start_s / timing.t_s - 1e-9));
-    if (start_step_ < 1) start_step_ = 1;
-}
-
-bool Prefilter::tick(const Array6& cumulative) noexcept {
-    const Array6& y = f_t1_.step(cumulative);  // (6)
-    if (++k_ < ratio_) return false;
-    k_ = 0;
-    ++n_t_;
-    raw_ = (y - y_prev_) / t_s_;  // (8)
-    y_prev_ = y;
-    if (n_t_ < start_step_) {
-        out_ = raw_;
-    } else {
-        if (n_t_ == start_step_) f_t_.reset(raw_);
-        out_ = f_t_.step(raw_);  // (9)
-    }
-    return true;
 }
 
 }  // namespace sinsalign

@@ -1,0 +1,92 @@
+// `sinsalign align FILE`: one alignment, simulated or on a recorded log (--data), with the
+// chosen method; the seed's table, JSON, the 20 Hz history and its plots.
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "common.hpp"
+#include "io/errors.hpp"
+#include "io/output.hpp"
+#include "io/report.hpp"
+#include "io/scenario_toml.hpp"
+#include "io/sensor_log.hpp"
+
+namespace sinsalign::cli {
+
+namespace {
+
+struct AlignOptions {
+    std::string file;
+    std::string json;
+    std::string csv;
+    std::string plot;
+    std::string data;                 ///< raw sensor log to align on (docs/raw_log.md)
+    std::string data_format = "auto";
+    bool static_only = false;
+    bool quiet = false;
+    RunChoice run;
+};
+
+int run_align(const AlignOptions& o) {
+    Scenario s = io::load_scenario(o.file);
+    io::check_output_paths({&o.json, &o.csv});
+    if (o.static_only && !o.data.empty())
+        throw io::InputError("align: --data LOG needs the time-domain run; drop --static");
+    const bool want_history = !o.csv.empty() || !o.plot.empty();
+    const RunOptions ro = run_options(o.run, s, want_history);
+    AlignmentRun run;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (o.static_only) {
+        run = static_run(s);
+    } else if (!o.data.empty()) {
+        run = io::align_from_log(s, o.data, io::parse_log_format(o.data_format), ro);
+    } else {
+        run = simulate_alignment(s, ro);
+    }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const bool with_filter = !o.static_only;
+    if (!o.quiet && o.json != "-") {
+        io::print_table(std::cout, s, run, with_filter);
+        if (with_filter)
+            std::cout << "time-domain run: " << s.timing.ticks_t1() << " ticks of T1"
+                      << (o.data.empty() ? "" : " from " + o.data) << " in " << elapsed << " s\n";
+    }
+    if (!o.json.empty()) {
+        auto j = io::alignment_json(s, run, with_filter);
+        j["scenario_file"] = o.file;
+        if (!o.data.empty()) j["data_file"] = o.data;
+        io::write_file_atomically(o.json, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+    }
+    if (!o.csv.empty())
+        io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_history_csv(os, run.history); });
+    if (!o.plot.empty())
+        io::plot_with_tool(
+            "plot_convergence.py", o.plot, "history.csv",
+            [&](std::ostream& os) { io::write_history_csv(os, run.history); }, "result.json",
+            [&](std::ostream& os) { os << io::alignment_json(s, run, with_filter).dump(2) << '\n'; });
+    return 0;
+}
+
+}  // namespace
+
+void add_align_command(CLI::App& app, Action& action) {
+    auto o = std::make_shared<AlignOptions>();
+    auto* align = app.add_subcommand("align", "align on a scenario: the seed's table, JSON, history");
+    align->add_option("FILE", o->file, "scenario file (TOML)")->required();
+    align->add_option("--json", o->json, "write the results as JSON ('-' = standard output)");
+    align->add_option("--csv", o->csv, "write the 20 Hz history of every estimate as CSV");
+    align->add_option("--plot", o->plot, "draw convergence plots into this directory");
+    align->add_option("--data", o->data,
+                      "align on the sensor readings of this raw log instead of simulating them "
+                      "(docs/raw_log.md; '-' = standard input)");
+    align->add_option("--data-format", o->data_format,
+                      "format of --data: counts, increments or auto (from the header)")
+        ->check(CLI::IsMember({"auto", "counts", "increments"}));
+    align->add_flag("--static", o->static_only, "only the static model and the analytic solution");
+    align->add_flag("-q,--quiet", o->quiet, "do not print the table");
+    add_run_options(align, o->run, true, true);
+    align->callback([o, &action] { action = [o] { return run_align(*o); }; });
+}
+
+}  // namespace sinsalign::cli

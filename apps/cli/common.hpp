@@ -1,0 +1,40 @@
+// What the subcommands share: the options that pick a run (--method, --seed, --run) and their
+// parsing. Each subcommand lives in its own file and registers itself from main.cpp.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "sinsalign/scenario.hpp"
+#include "sinsalign/simulation.hpp"
+
+namespace sinsalign::cli {
+
+/// The options every simulating command has.
+struct RunChoice {
+    std::string method = "luenberger";
+    std::string seed = "0";
+    long run = -1;  ///< -1: not given
+};
+
+/// Adds --seed (and --run and --method where asked) to a subcommand.
+void add_run_options(CLI::App* sub, RunChoice& c, bool with_method, bool with_run);
+
+/// A seed: a decimal integer in [0, 2^64 − 1], nothing else (no sign, no wrap-around); `what`
+/// names the option in the message.
+std::uint64_t parse_seed(const std::string& text, const std::string& what);
+
+/// The run options of a choice; with --run K the scenario is replaced by run K's dispersed
+/// values (a replay of Monte Carlo run K of campaign --seed).
+RunOptions run_options(const RunChoice& c, Scenario& s, bool keep_history);
+
+using Action = std::function<int()>;
+void add_align_command(CLI::App& app, Action& action);       // align.cpp
+void add_simulate_command(CLI::App& app, Action& action);    // simulate.cpp
+void add_filters_command(CLI::App& app, Action& action);     // filters.cpp
+void add_fly_command(CLI::App& app, Action& action);         // fly.cpp
+void add_montecarlo_command(CLI::App& app, Action& action);  // montecarlo.cpp
+
+}  // namespace sinsalign::cli

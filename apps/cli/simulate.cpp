@@ -1,0 +1,57 @@
+// `sinsalign simulate FILE`: the simulated sensors: the 20 Hz outputs of (9) and the 1 kHz pulse
+// stream (docs/raw_log.md), with the file's random errors drawn from --seed.
+#include <memory>
+#include <string>
+
+#include "common.hpp"
+#include "io/errors.hpp"
+#include "io/output.hpp"
+#include "io/report.hpp"
+#include "io/scenario_toml.hpp"
+#include "io/sensor_log.hpp"
+
+namespace sinsalign::cli {
+
+namespace {
+
+struct SimulateOptions {
+    std::string file;
+    std::string csv;
+    std::string raw;
+    std::string raw_format = "counts";
+    RunChoice run;
+};
+
+int run_simulate(const SimulateOptions& o) {
+    Scenario s = io::load_scenario(o.file);
+    if (o.csv.empty() && o.raw.empty())
+        throw io::InputError("simulate: give --csv OUT and/or --raw OUT");
+    const RunOptions ro = run_options(o.run, s, !o.csv.empty());
+    AlignmentRun run;
+    if (!o.raw.empty())  // the 1 kHz stream, written while it is simulated
+        run = io::write_raw_log(s, o.file, o.raw, io::parse_log_format(o.raw_format), ro);
+    else
+        run = simulate_alignment(s, ro);
+    if (!o.csv.empty())
+        io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_rates_csv(os, run.history); });
+    return 0;
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app, Action& action) {
+    auto o = std::make_shared<SimulateOptions>();
+    auto* simulate = app.add_subcommand("simulate", "simulate the sensor chain: 20 Hz outputs of (9)");
+    simulate->add_option("FILE", o->file, "scenario file (TOML)")->required();
+    simulate->add_option("--csv", o->csv, "CSV of the 20 Hz filtered outputs");
+    simulate->add_option("--raw", o->raw,
+                         "write the 1 kHz sensor stream, one row per T1 tick (docs/raw_log.md)");
+    simulate->add_option("--raw-format", o->raw_format,
+                         "rows of --raw: counts (cumulative pulses, default) or increments "
+                         "(rad, m/s per tick)")
+        ->check(CLI::IsMember({"counts", "increments"}));
+    add_run_options(simulate, o->run, false, true);
+    simulate->callback([o, &action] { action = [o] { return run_simulate(*o); }; });
+}
+
+}  // namespace sinsalign::cli

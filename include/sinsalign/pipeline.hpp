@@ -1,0 +1,123 @@
+// The alignment pipeline (docs/architecture.md): 1 kHz readings → prefilter (6)-(10) → the
+// 20 Hz stream of rates and accelerations → a method (method.hpp) → its estimate → the time
+// line: the coarse start (the analytic solution (14)-(27) of the mean rates), and for the seed's
+// observers the smoothing (39)-(41), the running mean (42)-(43) and the result (44)-(45).
+//
+// Estimator side: built from an AlignmentConfig alone; it never sees the simulation's truth.
+// Per tick: no allocation (the history, when kept, is reserved for the whole run up front), no
+// exception, fixed work.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "sinsalign/analytic.hpp"
+#include "sinsalign/config.hpp"
+#include "sinsalign/filters.hpp"
+#include "sinsalign/method.hpp"
+#include "sinsalign/prefilter.hpp"
+#include "sinsalign/readings.hpp"
+
+namespace sinsalign {
+
+/// χ of (39), extended by a sixth component: (α̂_x, α̂_y, α̂_z, ε̂_x5, ε̂_y5, Δâ_y0). The seed
+/// smooths and averages five; Δâ_y0 gets the same treatment (docs/observers.md).
+using Chi = Eigen::Array<double, 6, 1>;
+
+/// One row of the 20 Hz history.
+struct HistoryRow {
+    double t_s = 0.0;
+    Array6 rate;  ///< (9) outputs: Ω_1^Φ (rad/s), a_1^Φ (m/s²)
+    Chi chi;      ///< the method's raw estimates (39)
+    Chi chi_f;    ///< smoothed (40) (= chi for a method that is not averaged)
+    Chi mean;     ///< running mean (42); zero before the window (= chi when not averaged)
+    Eigen::Array<double, 6, 1> sigma = Eigen::Array<double, 6, 1>::Zero();  ///< √diag P, if any
+    bool observing = false;
+};
+
+/// A method's result at the end of the record: (44)-(45) for the seed's observers.
+struct AlignmentEstimate {
+    std::string method;      ///< the method's name
+    Vec3 alpha_rad;          ///< α̂(0) = (m_χ1, m_χ2, m_χ3) (44)
+    Quat q_0_1;              ///< M_α = M_αy ∘ M_αz ∘ M_αx (44; printed order reversed)
+    Vec3 eps3_radps;         ///< ε̂_3 = (m_χ4, m_χ5, 0) (45)
+    Vec3 eps0_radps;         ///< ε̂_0 (45)
+    Vec3 eps1_radps;         ///< ε̂_1 = M̃_α ∘ ε̂_0 ∘ M_α (45)
+    double delta_ay0_mps2 = 0.0;  ///< Δâ_y0, averaged like χ (34)
+    AnalyticSolution coarse; ///< the coarse start of the method
+    long averaged_steps = 0; ///< T steps in the running mean (0 for a last-estimate method)
+    bool has_covariance = false;
+    Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  ///< see MethodEstimate
+};
+
+/// The pipeline on any source of per-tick cumulative readings. Copyable (the method is cloned)
+/// and movable; nothing in it points into another object.
+class Aligner {
+public:
+    /// The pipeline with the method registered under `method` (methods/registry.hpp); throws
+    /// std::invalid_argument for an unknown name.
+    explicit Aligner(const AlignmentConfig& config, std::string_view method = "luenberger");
+    /// The pipeline with a method built by the caller.
+    Aligner(const AlignmentConfig& config, std::unique_ptr<AlignmentMethod> method);
+    Aligner(const Aligner& other);
+    Aligner& operator=(const Aligner& other);
+    Aligner(Aligner&&) noexcept = default;
+    Aligner& operator=(Aligner&&) noexcept = default;
+    ~Aligner() = default;
+
+    /// Feeds the cumulative readings (φ_1*, W_1* in rad and m/s, = counts × nominal weights) at
+    /// the end of T1 tick n (n = 1, 2, ...). Returns true when a T step completed.
+    bool tick(const Array6& cumulative) noexcept;
+    /// Feeds cumulative pulse counts (converted with the nominal weights).
+    bool tick(const PulseCounts& counts) noexcept;
+
+    /// After the last tick: the result.
+    AlignmentEstimate result() const;
+    /// Keeps the 20 Hz history from now on (reserved here for the whole run; not per tick).
+    void keep_history();
+    const std::vector<HistoryRow>& history() const noexcept { return history_; }
+    std::vector<HistoryRow> take_history() noexcept { return std::move(history_); }
+
+    const AlignmentConfig& config() const noexcept { return config_; }
+    const Site& site() const noexcept { return site_; }
+    const SeedFilters& filters() const noexcept { return filters_; }
+    const Prefilter& prefilter() const noexcept { return pre_; }
+    const AlignmentMethod& method() const noexcept { return *method_; }
+    const ResolvedTimeLine& time_line() const noexcept { return time_line_; }
+    long steps() const noexcept { return pre_.steps(); }
+    long ticks() const noexcept { return ticks_; }
+
+private:
+    void t_step() noexcept;
+    void start_method() noexcept;
+
+    AlignmentConfig config_;
+    Site site_;
+    ResolvedTimeLine time_line_;
+    SeedFilters filters_;
+    Prefilter pre_;
+    std::unique_ptr<AlignmentMethod> method_;
+    bool averaged_ = true;
+    bool increments_ = false;
+    IirFilter<6> f_chi_;
+    RunningMean<6> coarse_mean_;
+    RunningMean<6> mean_;
+    Array6 weights_;
+    Array6 previous_ = Array6::Zero();
+    long coarse_from_step_ = 0, start_step_ = 0, average_from_step_ = 0;
+    long ticks_ = 0;
+    bool observing_ = false;
+    AnalyticSolution coarse_{};
+    Chi chi_ = Chi::Zero();
+    MethodEstimate last_{};
+    bool keep_history_ = false;
+    std::vector<HistoryRow> history_;
+};
+
+/// The one run path: feeds `source` to `aligner` until the source ends or `max_ticks` ticks are
+/// read (max_ticks < 0: no limit). Returns the number of ticks read.
+long run_pipeline(Aligner& aligner, ReadingSource& source, long max_ticks);
+
+}  // namespace sinsalign

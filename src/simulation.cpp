@@ -1,0 +1,43 @@
+#include "sinsalign/simulation.hpp"
+
+#include "sinsalign/dispersion.hpp"
+
+namespace sinsalign {
+
+AlignmentRun static_run(const Scenario& s) {
+    AlignmentRun run;
+    const Site site = s.site();
+    run.truth = static_truth(site, s.alpha0_rad, s.accel, s.gyro);
+    run.analytic = analytic_alignment(site, run.truth.a_1c, run.truth.omega_1c);
+    run.method = method_errors(site, s.alpha0_rad, run.truth, run.analytic);
+    return run;
+}
+
+SensorSimulator make_sensors(const Scenario& s, const StaticTruth& truth, const Rng& stream) {
+    SensorSimulator sim(s.config(), s.truth(), truth);
+    sim.add_random_errors(s.random, stream);
+    return sim;
+}
+
+Rng noise_stream(const Scenario& s, std::uint64_t seed, long run_index) {
+    Rng rng(run_stream_seed(seed, static_cast<std::uint64_t>(run_index)));
+    (void)sample_dispersion(s, rng);
+    return rng;
+}
+
+AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o) {
+    return simulate_alignment(s, o, noise_stream(s, o.seed, o.run_index));
+}
+
+AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o, const Rng& stream) {
+    AlignmentRun run = static_run(s);
+    SimulatedSource source(make_sensors(s, run.truth, stream));
+    Aligner aligner(s.config(), o.method);
+    if (o.keep_history) aligner.keep_history();
+    run_pipeline(aligner, source, s.timing.ticks_t1());
+    run.filter = aligner.result();
+    run.history = aligner.take_history();
+    return run;
+}
+
+}  // namespace sinsalign
