@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "io/scenario_toml.hpp"
+#include "sinsalign/observers.hpp"
 #include "sinsalign/simulation.hpp"
 
 using namespace sinsalign;
@@ -14,9 +15,9 @@ Scenario seed() { return io::load_scenario(std::string(SINSALIGN_SOURCE_DIR) + "
 static void BM_SensorAndFilterTick(benchmark::State& state) {
     const Scenario s = seed();
     const StaticTruth truth = static_truth(s);
-    SensorSimulator sim(s, truth);
+    SensorSimulator sim(s, s, truth);
     const SeedFilters f = design_seed_filters(s.filters, s.timing.t1_s, s.timing.t_s);
-    Prefilter pre(f, s.timing, s.observer.filter_start_s);
+    Prefilter pre(f, s.timing, resolve_time_line(s.observer, s.timing).filter_start_s);
     const Array6& w = sim.nominal_weights();
     for (auto _ : state) {
         const PulseCounts& c = sim.next();
@@ -34,12 +35,12 @@ static void BM_ObserverStep(benchmark::State& state) {
     const StaticTruth t = static_truth(s);
     const ObserverGains k = design_observer_gains(s.observer, site.g_mps2);
     LevelingObserver lv;
-    lv.start(site, turn_z(s.alpha0_rad.z()) * turn_x(s.alpha0_rad.x()), 0.0);
+    lv.start(turn_z(s.alpha0_rad.z()) * turn_x(s.alpha0_rad.x()), 0.0);
     AzimuthObserver az;
-    az.start(site, turn_y(s.alpha0_rad.y()), Eigen::Vector2d::Zero());
+    az.start(turn_y(s.alpha0_rad.y()), Eigen::Vector2d::Zero());
     for (auto _ : state) {
-        lv.step(t.a_1c, k, s.timing.t_s);
-        az.step(t.omega_1c, lv.p(), k, s.timing.t_s);
+        lv.step(site, t.a_1c, k, s.timing.t_s);
+        az.step(site, t.omega_1c, lv.p(), k, s.timing.t_s);
         benchmark::DoNotOptimize(az.lambda());
     }
 }

@@ -144,8 +144,7 @@ void check_count_range(Checker& c, const char* key, double quantum, double to_fi
 }
 
 // --- [accel], [gyro] (2), (3), (5)
-void check_sensors(Checker& c, const Scenario& s, bool timing_ok) {
-    const std::size_t before = c.out.size();
+void check_sensors(Checker& c, const Scenario& s) {
     for (int i = 0; i < 3; ++i) {
         c.abs_below(idx("accel.bias_mps2", i), s.accel.bias[i], 1.0, "m/s^2", 0.5, false);
         c.abs_below(idx("accel.scale_error", i), s.accel.scale_error[i], 1.0, "1", 0.1, false);
@@ -160,7 +159,11 @@ void check_sensors(Checker& c, const Scenario& s, bool timing_ok) {
     c.range("accel.quantum_mps", s.pulses.accel_mps, 1.0, "m/s", 0.0, false, 1.0, false);
     c.range("gyro.quantum_arcsec", s.pulses.gyro_rad, to_arcsec, "arcsec", 0.0, false,
             arcsec_to_rad(100.0), false);
-    if (c.out.size() != before || !timing_ok) return;  // the bound needs sane values
+}
+
+/// Every count of the run fits (check_count_range), for sane sensor values and timing.
+void check_counts(Checker& c, const Scenario& s) {
+    const std::size_t before = c.out.size();
     const double g_max = 2.0 * s.earth.g_equator_mps2;  // with the centripetal term and beta
     for (int i = 0; i < 3; ++i) {
         check_count_range(c, "accel.quantum_mps", s.pulses.accel_mps, 1.0, "m/s",
@@ -411,29 +414,27 @@ void check_flight(Checker& c, const Flight& f, const Timing& t, bool t1_ok) {
 
 std::vector<Violation> validate(const Scenario& s) {
     Checker c;
-    bool t1_ok = false, t_ok = false;
-    const bool avg_ok = check_timing(c, s.timing, t1_ok, t_ok);
     check_site(c, s);
-    check_earth(c, s.earth);
-    check_filters(c, s.filters, s.timing, t1_ok, t_ok);
-    check_observer(c, s.observer, s.timing, t_ok, avg_ok);
-    check_kalman(c, s.kalman);
     if (s.has_truth) {
         check_body(c, s);
+        check_sensors(c, s);
         check_random(c, s.random);
         check_disturbance(c, s);
         check_sway(c, s.sway, s.timing);
-        check_dispersion(c, s.dispersion);
     } else {
         c.range("accel.quantum_mps", s.pulses.accel_mps, 1.0, "m/s", 0.0, false, 1.0, false);
         c.range("gyro.quantum_arcsec", s.pulses.gyro_rad, to_arcsec, "arcsec", 0.0, false,
                 arcsec_to_rad(100.0), false);
     }
+    bool t1_ok = false, t_ok = false;
+    const bool avg_ok = check_timing(c, s.timing, t1_ok, t_ok);
+    check_filters(c, s.filters, s.timing, t1_ok, t_ok);
+    check_observer(c, s.observer, s.timing, t_ok, avg_ok);
+    check_kalman(c, s.kalman);
+    if (s.has_truth) check_dispersion(c, s.dispersion);
+    check_earth(c, s.earth);
     check_flight(c, s.flight, s.timing, t1_ok);
-    if (s.has_truth) {
-        const bool duration_ok = std::isfinite(s.timing.duration_s) && s.timing.duration_s > 0.0;
-        check_sensors(c, s, t1_ok && duration_ok);
-    }
+    if (s.has_truth && c.out.empty()) check_counts(c, s);  // the bound needs sane values
     return c.out;
 }
 

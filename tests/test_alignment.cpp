@@ -137,8 +137,10 @@ TEST(Alignment, ShortRunAdaptsTheObserverTimeLine) {
     text.replace(text.find("duration_s = 600.0"), 18, "duration_s = 120.0");
     text.replace(text.find("average_from_s = 450.0"), 22, "average_from_s = 90.0");
     const Scenario s = io::parse_scenario(text, "short.toml");
-    EXPECT_NEAR(s.observer.start_s, 36.0, 1e-12);
-    EXPECT_LT(s.observer.coarse_from_s, s.observer.start_s);
+    const ResolvedTimeLine tl = resolve_time_line(s.observer, s.timing);
+    EXPECT_NEAR(tl.start_s, 36.0, 1e-12);
+    EXPECT_NEAR(tl.coarse_from_s, 1.2, 1e-12);
+    EXPECT_NEAR(tl.filter_start_s, 1.2, 1e-12);
     const AlignmentRun r = simulate_alignment(s);
     EXPECT_EQ(r.filter.averaged_steps, 600);
     EXPECT_TRUE(r.filter.alpha_rad.allFinite());

@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "sinsalign/analytic.hpp"
+#include "sinsalign/methodical_errors.hpp"
 #include "sinsalign/units.hpp"
 #include "test_helpers.hpp"
 

@@ -6,7 +6,16 @@
 #include <Eigen/Core>
 #include <sstream>
 
+#include "sinsalign/simulation.hpp"
+
 namespace sinsalign::testing {
+
+/// Run options that keep the 20 Hz history.
+inline RunOptions with_history() {
+    RunOptions o;
+    o.keep_history = true;
+    return o;
+}
 
 /// EXPECT that two Eigen objects agree element-wise within tol, printing both sides.
 template <typename A, typename B>

@@ -222,7 +222,7 @@ TEST(MonteCarlo, AzimuthAndDriftLoopResponsesAreTheImplementedOnes) {
     const double alpha_y = s.alpha0_rad.y();
     for (int channel : {2, 0}) {  // 2: east (azimuth), 0: north (drift estimate)
         AzimuthObserver obs;
-        obs.start(site, turn_y(alpha_y), Eigen::Vector2d::Zero());
+        obs.start(turn_y(alpha_y), Eigen::Vector2d::Zero());
         const long steps = static_cast<long>(std::lround(3000.0 / t));
         const long from = steps - static_cast<long>(std::lround(1000.0 / t));  // 5 whole periods
         double c_sum = 0.0, s_sum = 0.0;
@@ -233,7 +233,7 @@ TEST(MonteCarlo, AzimuthAndDriftLoopResponsesAreTheImplementedOnes) {
             // the body is frame 2 (P = identity): Ω_2 = S̃_N ∘ Ω_4 ∘ S_N, Ω_4 = Ỹ(α_y) ∘ Ω_3 ∘
             // Y(α_y)
             const Vec3 omega_2 = to_turned(site.q_3_0, to_turned(turn_y(alpha_y), omega_3));
-            obs.step(omega_2, Quat::Identity(), k, t);
+            obs.step(site, omega_2, Quat::Identity(), k, t);
             if (n > from) {
                 const double out = channel == 2
                                        ? wrap_pi(obs.azimuth() - alpha_y) * site.omega_north()

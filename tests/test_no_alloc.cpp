@@ -26,16 +26,15 @@ TEST(NoAllocation, PerTickPathAllocatesNothing) {
     std::mt19937_64 rng(17);
     const Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 10.0);
     const StaticTruth truth = static_truth(s);
-    SensorSimulator sim(s, truth);
+    SimulatedSource source(SensorSimulator(s, s, truth));
     Aligner aligner(s);
-    std::vector<HistoryRow> history;
-    aligner.record_history(&history);  // reserves the whole run here, before the loop
+    aligner.keep_history();  // reserves the whole run here, before the loop
     const long before = g_allocations.load();
     const long ticks = s.timing.ticks_t1();
-    for (long i = 0; i < ticks; ++i) aligner.tick(sim.next());
+    EXPECT_EQ(run_pipeline(aligner, source, ticks), ticks);
     const long after = g_allocations.load();
     EXPECT_EQ(after - before, 0);
-    EXPECT_EQ(static_cast<long>(history.size()), s.timing.ticks_t());
+    EXPECT_EQ(static_cast<long>(aligner.history().size()), s.timing.ticks_t());
     EXPECT_TRUE(aligner.result().alpha_rad.allFinite());
 }
 

@@ -6,7 +6,7 @@
 #include <algorithm>
 
 #include "envelope.hpp"
-#include "sinsalign/analytic.hpp"
+#include "sinsalign/methodical_errors.hpp"
 #include "sinsalign/observers.hpp"
 #include "sinsalign/units.hpp"
 #include "test_helpers.hpp"
@@ -59,8 +59,8 @@ TEST(Observers, StationaryAlignedErrorFreeKeepsVelocityZero) {
     const Vec3 a_1 = to_turned(q_0_1, site.a_0);
     const ObserverGains k = design_observer_gains(s.observer, site.g_mps2);
     LevelingObserver lv;
-    lv.start(site, turn_z(s.alpha0_rad.z()) * turn_x(s.alpha0_rad.x()), 0.0);
-    for (int n = 0; n < 12000; ++n) lv.step(a_1, k, 0.05);
+    lv.start(turn_z(s.alpha0_rad.z()) * turn_x(s.alpha0_rad.x()), 0.0);
+    for (int n = 0; n < 12000; ++n) lv.step(site, a_1, k, 0.05);
     EXPECT_LT(lv.delta_v().norm(), 1e-12);
     EXPECT_NEAR(lv.delta_ay0(), 0.0, 1e-13);
     EXPECT_NEAR(lv.tilt()[0], s.alpha0_rad.x(), 1e-12);
@@ -80,13 +80,13 @@ TEST(Observers, ConvergeFromASmallErrorToTheExactSolution) {
         const ObserverGains k = design_observer_gains(s.observer, site.g_mps2);
         const double off = deg_to_rad(0.5);
         LevelingObserver lv;
-        lv.start(site, turn_y(off) * turn_z(s.alpha0_rad.z() + off) * turn_x(s.alpha0_rad.x() - off), 1e-3);
+        lv.start(turn_y(off) * turn_z(s.alpha0_rad.z() + off) * turn_x(s.alpha0_rad.x() - off), 1e-3);
         AzimuthObserver az;
-        az.start(site, turn_y(s.alpha0_rad.y() + off) * turn_x(0.3 * off),
+        az.start(turn_y(s.alpha0_rad.y() + off) * turn_x(0.3 * off),
                  Eigen::Vector2d(degph_to_radps(0.1), -degph_to_radps(0.1)));
         for (int n = 0; n < 12000; ++n) {
-            lv.step(a_1, k, 0.05);
-            az.step(w_1, lv.p(), k, 0.05);
+            lv.step(site, a_1, k, 0.05);
+            az.step(site, w_1, lv.p(), k, 0.05);
         }
         EXPECT_NEAR(lv.tilt()[0], s.alpha0_rad.x(), 1e-9);
         EXPECT_NEAR(lv.tilt()[1], s.alpha0_rad.z(), 1e-9);
@@ -112,12 +112,12 @@ TEST(Observers, ConvergeToTheAnalyticSolutionWithSensorErrors) {
         const AnalyticSolution a = analytic_alignment(site, t.a_1c, t.omega_1c);
         const ObserverGains k = design_observer_gains(s.observer, site.g_mps2);
         LevelingObserver lv;
-        lv.start(site, turn_z(s.alpha0_rad.z()) * turn_x(s.alpha0_rad.x()), 0.0);
+        lv.start(turn_z(s.alpha0_rad.z()) * turn_x(s.alpha0_rad.x()), 0.0);
         AzimuthObserver az;
-        az.start(site, turn_y(s.alpha0_rad.y()), Eigen::Vector2d::Zero());
+        az.start(turn_y(s.alpha0_rad.y()), Eigen::Vector2d::Zero());
         for (int n = 0; n < 12000; ++n) {
-            lv.step(t.a_1c, k, 0.05);
-            az.step(t.omega_1c, lv.p(), k, 0.05);
+            lv.step(site, t.a_1c, k, 0.05);
+            az.step(site, t.omega_1c, lv.p(), k, 0.05);
         }
         EXPECT_NEAR(lv.tilt()[0], a.beta_rad.x(), 1e-9);
         EXPECT_NEAR(lv.tilt()[1], a.beta_rad.z(), 1e-9);

@@ -11,7 +11,8 @@
 #include <set>
 #include <vector>
 
-#include "sinsalign/random.hpp"
+#include "sinsalign/dispersion.hpp"
+#include "sinsalign/readings.hpp"
 #include "sinsalign/units.hpp"
 
 using namespace sinsalign;
@@ -192,7 +193,7 @@ TEST(RandomSensorErrors, WhiteNoiseIsARandomWalkOfTheCumulativeValue) {
     std::vector<double> half_cross;  // W(K/2) · (W(K) − W(K/2)): independent increments
     Rng r(99);
     for (int p = 0; p < paths; ++p) {
-        RandomSensorErrors n(e, t1, r);
+        RandomSensorErrors n(e, t1, Rng(r.bits()));  // each path its own stream (the object owns it)
         Array6 w_half = Array6::Zero();
         for (int k = 1; k <= ticks; ++k) {
             Array6 x = Array6::Zero();
@@ -228,7 +229,7 @@ TEST(RandomSensorErrors, GaussMarkovIsStationaryAndItsIntegralHasTheExactVarianc
     std::vector<double> b0[2], b_end[2], prod[2], integral[2];
     Rng r(123);
     for (int p = 0; p < paths; ++p) {
-        RandomSensorErrors n(e, t1, r);
+        RandomSensorErrors n(e, t1, Rng(r.bits()));  // each path its own stream
         const Array6 start = n.bias();
         Array6 x = Array6::Zero();
         for (int k = 0; k < ticks; ++k) {

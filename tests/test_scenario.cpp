@@ -372,14 +372,15 @@ TEST(ScenarioToml, TiltsAndSensorLimits) {
     EXPECT_HAS(expect_rejected("drift_degph", "gyro.drift_degph[0]", "[-150, 0, 0]", "-150"),
                "must be in (-100, 100) (deg/h)");
     EXPECT_HAS(expect_rejected("disturbance_mps2", "accel.disturbance_mps2[0]", "[-1, 0, 0]", "-1"),
-               "must be >= 0");
+               "must be in [0, 1000] (m/s^2)");
 }
 
 TEST(ScenarioToml, DefaultThatViolatesIsNamedAsDefault) {
     // observer.start_s is written, observer.coarse_from_s is not; its default must come before
     // the start.
     char coarse[32];
-    std::snprintf(coarse, sizeof coarse, "%.12g", Scenario{}.observer.coarse_from_s);
+    std::snprintf(coarse, sizeof coarse, "%.12g",
+                  sinsalign::resolve_time_line(Scenario{}.observer, Scenario{}.timing).coarse_from_s);
     const std::string m = error_of(seed_text() + "[observer]\nstart_s = 1.5\n");
     EXPECT_HAS(m, std::string("scen.toml: observer.coarse_from_s = ") + coarse +
                       " (default): must be < observer.start_s = 1.5 (s)");
@@ -388,8 +389,13 @@ TEST(ScenarioToml, DefaultThatViolatesIsNamedAsDefault) {
 TEST(ScenarioToml, ShortRunShrinksTheUnwrittenObserverTimeLine) {
     const Scenario s = sinsalign::io::parse_scenario(
         with_line(seed_text(), "average_from_s =", "average_from_s = 1.0"), "scen.toml");
-    EXPECT_NEAR(s.observer.start_s, 0.4, 1e-12);
-    EXPECT_LT(s.observer.coarse_from_s, s.observer.start_s);
+    const sinsalign::ResolvedTimeLine tl = sinsalign::resolve_time_line(s.observer, s.timing);
+    EXPECT_NEAR(tl.start_s, 0.4, 1e-12);
+    EXPECT_NEAR(tl.coarse_from_s, 0.4 / 30.0, 1e-15);
+    // a Scenario built in code follows the same rule as one read from a file
+    sinsalign::Scenario c;
+    c.timing.average_from_s = 1.0;
+    EXPECT_EQ(sinsalign::resolve_time_line(c.observer, c.timing).start_s, tl.start_s);
 }
 
 TEST(ScenarioToml, FlightDurationMustBeWholeT1Ticks) {
@@ -403,7 +409,7 @@ TEST(ScenarioToml, FlightDurationMustBeWholeT1Ticks) {
 TEST(ScenarioToml, CorrelationTimeNeededWithInstability) {
     const std::string text = with_line(
         seed_text(), "quantum_arcsec =", "quantum_arcsec = 0.1\nbias_instability_degph = 0.01");
-    EXPECT_HAS(error_of(text), "scen.toml: gyro.bias_correlation_s = 0 (default): must be > 0");
+    EXPECT_HAS(error_of(text), "scen.toml: gyro.bias_correlation_s = 0 (default): must be in (0, 1000000000] (s)");
 }
 
 TEST(ScenarioToml, SeveralViolationsReportedTogether) {

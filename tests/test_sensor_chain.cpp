@@ -18,7 +18,7 @@ TEST(SensorChain, ClosedFormIntegrationMatchesQuadrature) {
     for (int k = 0; k < 10; ++k) {
         const Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 50.0);
         const StaticTruth truth = static_truth(s);
-        SensorSimulator sim(s, truth);
+        SensorSimulator sim(s, s, truth);
         const double w = 2.0 * kPi * s.disturbance_frequency_hz;
         Array6 rate0, amp;
         for (int i = 0; i < 3; ++i) {
@@ -52,7 +52,7 @@ TEST(SensorChain, QuantizationErrorStaysBelowOnePulse) {
     std::mt19937_64 rng(4);
     Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 500.0);
     const StaticTruth truth = static_truth(s);
-    SensorSimulator sim(s, truth);
+    SensorSimulator sim(s, s, truth);
     Array6 weight;
     for (int i = 0; i < 3; ++i) {
         weight[i] = (1.0 + s.gyro.scale_error[i]) * s.pulses.gyro_rad;
@@ -81,8 +81,8 @@ TEST(SensorChain, FilteredOutputsAverageToTheStaticModel) {
             s.accel.disturbance[i] = 2.934;
             s.gyro.disturbance[i] = degph_to_radps(4.512);
         }
-        std::vector<HistoryRow> h;
-        const AlignmentRun r = simulate_alignment(s, &h);
+        const AlignmentRun r = simulate_alignment(s, sinsalign::testing::with_history());
+        const std::vector<HistoryRow>& h = r.history;
         Array6 mean = Array6::Zero();
         long n = 0;
         for (const HistoryRow& row : h)
@@ -102,9 +102,8 @@ TEST(SensorChain, FilteredOutputsAverageToTheStaticModel) {
 TEST(SensorChain, SameInputsSameBits) {
     std::mt19937_64 rng(8);
     const Scenario s = sinsalign::testing::envelope_scenario(rng);
-    std::vector<HistoryRow> a, b;
-    simulate_alignment(s, &a);
-    simulate_alignment(s, &b);
+    const std::vector<HistoryRow> a = simulate_alignment(s, sinsalign::testing::with_history()).history;
+    const std::vector<HistoryRow> b = simulate_alignment(s, sinsalign::testing::with_history()).history;
     ASSERT_EQ(a.size(), b.size());
     for (size_t i = 0; i < a.size(); ++i)
         ASSERT_EQ(0, std::memcmp(a[i].rate.data(), b[i].rate.data(), sizeof(double) * 6));

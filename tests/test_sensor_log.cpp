@@ -28,6 +28,7 @@
 #include "io/sensor_log.hpp"
 #include "sinsalign/simulation.hpp"
 
+#include "test_helpers.hpp"
 using namespace sinsalign;
 using io::LogFormat;
 namespace fs = std::filesystem;
@@ -199,18 +200,18 @@ void expect_same_history(const std::vector<HistoryRow>& a, const std::vector<His
 
 /// simulate --raw, then align on the log: counts bit for bit, increments to 1e-9.
 void round_trip(const Scenario& s, const TempDir& tmp) {
-    std::vector<HistoryRow> h_sim;
-    const AlignmentRun sim = simulate_alignment(s, &h_sim);
+    const AlignmentRun sim = simulate_alignment(s, sinsalign::testing::with_history());
+    const std::vector<HistoryRow>& h_sim = sim.history;
     const auto j_sim = json_of(s, sim);
     for (LogFormat f : {LogFormat::counts, LogFormat::increments}) {
         SCOPED_TRACE(io::log_format_name(f));
         const std::string p = tmp.path(std::string("raw_") + io::log_format_name(f) + ".csv");
-        std::vector<HistoryRow> h_w;
-        const AlignmentRun written = io::write_raw_log(s, "test", p, f, &h_w);
+        const AlignmentRun written = io::write_raw_log(s, "test", p, f, sinsalign::testing::with_history());
+        const std::vector<HistoryRow>& h_w = written.history;
         expect_same_numbers(j_sim, json_of(s, written), 0.0);  // writing changes nothing
         expect_same_history(h_sim, h_w);
-        std::vector<HistoryRow> h_log;
-        const AlignmentRun from_log = io::align_from_log(s, p, LogFormat::automatic, &h_log);
+        const AlignmentRun from_log = io::align_from_log(s, p, LogFormat::automatic, sinsalign::testing::with_history());
+        const std::vector<HistoryRow>& h_log = from_log.history;
         if (f == LogFormat::counts) {
             expect_same_numbers(j_sim, json_of(s, from_log), 0.0);
             expect_same_history(h_sim, h_log);
