@@ -19,7 +19,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 
 # --- core library: Eigen only, no files, no terminal -------------------------------------------
-file(GLOB SINSALIGN_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB SINSALIGN_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/methods/*.cpp)
 add_library(sinsalign_core ${SINSALIGN_CORE_SOURCES})
 target_include_directories(sinsalign_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sinsalign_core PUBLIC Eigen3::Eigen Threads::Threads)
