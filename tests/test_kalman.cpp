@@ -118,3 +118,100 @@ TEST(Kalman, EnvelopeSampleReachesTheAnalyticLimit) {
     std::printf("worst over %d envelope cases (600 s): ", n);
     print("kalman", worst);
 }
+
+namespace {
+
+/// A campaign of noisy runs of the seed's case: the errors against the analytic limit, the
+/// filter's reported covariance, and the NEES of each run.
+struct Campaign {
+    std::vector<Estimate6> err;
+    std::vector<Matrix6> cov;
+    std::vector<double> nees;
+};
+
+Campaign noisy_campaign(const Scenario& s, int runs, std::uint64_t seed) {
+    Campaign c;
+    for (int k = 0; k < runs; ++k) {
+        Rng rng(run_stream_seed(seed, static_cast<std::uint64_t>(k)));
+        RandomSensorErrors noise(s.random, s.timing.t1_s, rng);
+        const MethodRun r = run_kalman(s, &noise);
+        Estimate6 e;
+        e << r.estimate.alpha_rad.x() - r.analytic.beta_rad.x(),
+            wrap_pi(r.estimate.alpha_rad.y() - r.analytic.beta_rad.y()),
+            r.estimate.alpha_rad.z() - r.analytic.beta_rad.z(),
+            r.estimate.eps3_radps.x() - r.analytic.eps3_radps.x(),
+            r.estimate.eps3_radps.y() - r.analytic.eps3_radps.y(),
+            r.estimate.delta_ay0_mps2 - r.analytic.delta_ay0_mps2;
+        // NEES in the normalised (correlation) form, which is well conditioned
+        const Estimate6 sd = r.estimate.covariance.diagonal().cwiseSqrt();
+        const Matrix6 corr = sd.cwiseInverse().asDiagonal() * r.estimate.covariance *
+                             sd.cwiseInverse().asDiagonal();
+        const Estimate6 z = e.cwiseQuotient(sd);
+        c.nees.push_back(z.dot(corr.ldlt().solve(z)));
+        c.err.push_back(e);
+        c.cov.push_back(r.estimate.covariance);
+    }
+    return c;
+}
+
+double sample_std(const std::vector<Estimate6>& v, int i) {
+    double m = 0;
+    for (const auto& e : v) m += e[i];
+    m /= static_cast<double>(v.size());
+    double s = 0;
+    for (const auto& e : v) s += (e[i] - m) * (e[i] - m);
+    return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+}  // namespace
+
+TEST(Kalman, WhiteNoiseSpreadNearTheBoundAndConsistent) {
+    // The seed's case (disturbance, biases, quantization) with white noise: ARW 0.01 °/√h,
+    // VRW 0.1 m/s/√h. 200 runs.
+    Scenario s = seed_file();
+    s.random.gyro_arw_radprs = deg_rth_to_rad_rts(0.01);
+    s.random.accel_vrw_mpsprs = mps_rth_to_mps_rts(0.1);
+    const int runs = 200;
+    const Campaign c = noisy_campaign(s, runs, 7);
+    const Site site = s.site();
+    // the record the filter sees: from the start (60 s) to the end (600 s)
+    const double record = s.timing.duration_s - s.observer.start_s;
+    const InformationBound b540 =
+        information_bound(site, s.alpha0_rad, s.random.gyro_arw_radprs, s.random.accel_vrw_mpsprs,
+                          record);
+    const InformationBound b590 = information_bound(site, s.random.gyro_arw_radprs,
+                                                    s.random.accel_vrw_mpsprs, 590.0);
+    const double sd_az = rad_to_arcmin(sample_std(c.err, 1));
+    double rep_az = 0;
+    for (const auto& p : c.cov) rep_az += p(1, 1);
+    rep_az = rad_to_arcmin(std::sqrt(rep_az / runs));
+    std::printf("azimuth sigma: sample %.3f', reported %.3f', bound(540 s) %.3f', bound(590 s) %.3f'\n",
+                sd_az, rep_az, rad_to_arcmin(b540.azimuth_rad), rad_to_arcmin(b590.azimuth_rad));
+    EXPECT_NEAR(rad_to_arcmin(b590.azimuth_rad), 8.0, 0.05);  // METHODS-NOTES' figure
+    EXPECT_LE(sd_az, 9.2);                                   // within 15 % of the 590 s bound
+    EXPECT_LE(sd_az, 1.10 * rad_to_arcmin(b540.azimuth_rad));  // and of its own record's
+    // every component: the sample spread matches the reported σ — not above it by more than the
+    // 95 % sampling interval of σ for 200 runs of a normal (+9.8 %), and not below it by more
+    // than 15 %: the reported covariance carries the sway model's share (docs/methods.md), which
+    // for the actual sinusoid is a small fixed error, not a spread — and the reported σ is
+    // within 10 % of the bound of the record
+    const Estimate6 bound = b540.covariance.diagonal().cwiseSqrt();
+    for (int i = 0; i < 6; ++i) {
+        double rep = 0;
+        for (const auto& p : c.cov) rep += p(i, i);
+        rep = std::sqrt(rep / runs);
+        const double sd = sample_std(c.err, i);
+        std::printf("  component %d: sample %.4e reported %.4e bound %.4e\n", i, sd, rep, bound[i]);
+        EXPECT_LT(sd / rep, 1.098) << "component " << i;
+        EXPECT_GT(sd / rep, 0.85) << "component " << i;
+        EXPECT_LE(rep, 1.10 * bound[i]) << "component " << i;
+        EXPECT_GE(rep, 0.999 * bound[i]) << "component " << i;  // nothing beats the bound
+    }
+    // NEES: the mean of 200 χ²(6) lies in [χ²_0.025(1200), χ²_0.975(1200)]/200 = [5.53, 6.49]
+    double nees = 0;
+    for (double v : c.nees) nees += v;
+    nees /= runs;
+    std::printf("mean NEES %.3f (95%% interval [5.53, 6.49] for 200 runs of 6 dof)\n", nees);
+    EXPECT_GT(nees, 5.53);
+    EXPECT_LT(nees, 6.49);
+}

@@ -55,7 +55,7 @@ struct KalmanDesign {
     double disturbance_gyro_radps = 2.1875e-5;  ///< B: the seed's 4.512 °/h
     double disturbance_accel_mps2 = 2.934;      ///< A: the seed's
     double disturbance_min_frequency_hz = 0.25; ///< ω0 = 2π f_lo of the disturbance model
-    double disturbance_damping = 1.0;           ///< ζ of the disturbance model
+    double disturbance_damping = 0.5;           ///< ζ of the disturbance model
     // quantization of the cumulative readings (the nominal pulse weights)
     double gyro_quantum_rad = 4.8481368110953599e-7;  ///< Δφ_H1 (0.1″)
     double accel_quantum_mps = 1e-3;                  ///< ΔW_H1
