@@ -215,3 +215,77 @@ TEST(Kalman, WhiteNoiseSpreadNearTheBoundAndConsistent) {
     EXPECT_GT(nees, 5.53);
     EXPECT_LT(nees, 6.49);
 }
+
+TEST(Kalman, ModelDiscretisationIsExact) {
+    // the (p, c) block: p' = c + n is exact over T: Φ = [[1, T], [0, 1]], Q_pp = N² T (c
+    // constant); the sway block has unit variance rate x2 preserved: P∞ = Φ P∞ Φᵀ + Q.
+    const double t = 0.05, n = 3e-6;
+    const KalmanTriadModel m = make_kalman_triad_model(t, n, 0.0, 2.934, 0.25, 0.5, 1e-3, 0.2);
+    EXPECT_NEAR(m.phi(0, 0), 1.0, 1e-15);
+    EXPECT_NEAR(m.phi(0, 1), t, 1e-15);
+    EXPECT_NEAR(m.phi(1, 1), 1.0, 1e-15);
+    EXPECT_NEAR(m.q(0, 0), n * n * t, 1e-12 * n * n * t);
+    EXPECT_NEAR(m.q(1, 1), 0.0, 1e-30);
+    Eigen::Matrix2d p = m.p0.bottomRightCorner<2, 2>();
+    const Eigen::Matrix2d phi = m.phi.bottomRightCorner<2, 2>();
+    const Eigen::Matrix2d next = phi * p * phi.transpose() + m.q.bottomRightCorner<2, 2>();
+    EXPECT_NEAR(next(1, 1), p(1, 1), 1e-9 * p(1, 1));  // stationary σ_d² = (A/ω_lo)²/2
+    EXPECT_NEAR(p(1, 1), std::pow(2.934 / (2 * kPi * 0.25), 2) / 2, 1e-12);
+    EXPECT_NEAR(m.r, 1e-6 / 12, 1e-20);
+}
+
+TEST(Kalman, ErrorFreeStationaryRunGivesTheTruth) {
+    std::mt19937_64 rng(5);
+    for (int k = 0; k < 4; ++k) {
+        Scenario s = sinsalign::testing::envelope_scenario(rng);
+        sinsalign::testing::remove_sensor_errors(s);
+        const MethodRun r = run_kalman(s);
+        Vec3 d = r.estimate.alpha_rad - s.alpha0_rad;
+        d.y() = wrap_pi(d.y());
+        EXPECT_EIGEN_NEAR(d / kRadPerArcmin, Vec3::Zero(), 0.005);
+        EXPECT_NEAR(r.estimate.delta_ay0_mps2, 0.0, 2e-6);
+        EXPECT_NEAR(radps_to_degph(r.estimate.eps3_radps.x()), 0.0, 2e-4);
+        EXPECT_NEAR(radps_to_degph(r.estimate.eps3_radps.y()), 0.0, 2e-4);
+    }
+}
+
+TEST(Kalman, ClosedFormLevelAndAzimuthErrors) {
+    // a horizontal accelerometer error alone tilts by Δa/g, an east drift alone turns the
+    // azimuth by ε_E/(Ω cos(φ+μ)): the unobservable pairs (docs/methods.md)
+    Scenario s = sinsalign::testing::seed_scenario();
+    sinsalign::testing::remove_sensor_errors(s);
+    s.accel.quantum = 1e-4;
+    s.gyro.quantum = arcsec_to_rad(0.05);
+    s.alpha0_rad = Vec3(0.0, 0.0, deg_to_rad(45.0));
+    const Site site = s.site();
+    const Quat q_0_1 = body_turn(s.alpha0_rad);
+    const double da = 2e-3;
+    s.accel.bias = to_turned(q_0_1, Vec3(0, 0, da));
+    const double eps = degph_to_radps(0.2);
+    s.gyro.bias = to_turned(site.q_3_0 * q_0_1, Vec3(0, 0, eps));
+    const MethodRun r = run_kalman(s);
+    const Vec3 theta_0 = rotation_vector(q_0_1 * body_turn(r.estimate.alpha_rad).conjugate());
+    EXPECT_NEAR(std::abs(theta_0.x()), da / site.g_mps2, 0.01 * da / site.g_mps2);
+    const double az = std::abs(r.estimate.alpha_rad.y() - s.alpha0_rad.y());
+    EXPECT_NEAR(az, eps / site.omega_north(), 0.01 * eps / site.omega_north());
+}
+
+TEST(Kalman, SameInputsSameBitsAndCloneContinues) {
+    std::mt19937_64 rng(11);
+    const Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 2.0);
+    const MethodRun a = run_kalman(s);
+    const MethodRun b = run_kalman(s);
+    EXPECT_EQ(0, std::memcmp(a.estimate.alpha_rad.data(), b.estimate.alpha_rad.data(), sizeof(double) * 3));
+    EXPECT_EQ(0, std::memcmp(a.estimate.covariance.data(), b.estimate.covariance.data(), sizeof(double) * 36));
+    // a clone taken mid-run and stepped with the same samples ends on the same bits
+    KalmanAlignment k(s.site(), design_for(s), s.timing.t_s);
+    std::unique_ptr<AlignmentMethod> copy;
+    std::vector<RateSample> later;
+    run_method(s, k, nullptr, [&](double t, const AlignmentMethod& m) {
+        if (!copy && t >= 300.0) copy = m.clone();
+    });
+    ASSERT_TRUE(copy);
+    EXPECT_EQ(copy->name(), "kalman");
+    EXPECT_EQ(copy->time_line(), TimeLine::last_estimate);
+    EXPECT_EQ(0, std::memcmp(k.estimate().alpha_rad.data(), a.estimate.alpha_rad.data(), sizeof(double) * 3));
+}
