@@ -28,9 +28,9 @@ inline long harness_step_at(double t_s, double step_s) {
     return std::lround(std::ceil(t_s / step_s - 1e-9));
 }
 
-/// on_step (optional) is called after every step() with (t, method).
+/// on_step (optional) is called after every step() with (the sample, the method).
 inline MethodRun run_method(const Scenario& s, AlignmentMethod& m, NoiseSource* noise = nullptr,
-                            const std::function<void(double, const AlignmentMethod&)>& on_step = {},
+                            const std::function<void(const RateSample&, const AlignmentMethod&)>& on_step = {},
                             const AnalyticSolution* coarse_override = nullptr) {
     MethodRun run;
     const Site site = s.site();
@@ -77,7 +77,7 @@ inline MethodRun run_method(const Scenario& s, AlignmentMethod& m, NoiseSource* 
             r.rate = pre.rate();
             r.rate_raw = pre.rate_raw();
             m.step(r);
-            if (on_step) on_step(r.t_s, m);
+            if (on_step) on_step(r, m);
         }
     }
     run.estimate = m.estimate();

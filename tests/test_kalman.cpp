@@ -281,11 +281,60 @@ TEST(Kalman, SameInputsSameBitsAndCloneContinues) {
     KalmanAlignment k(s.site(), design_for(s), s.timing.t_s);
     std::unique_ptr<AlignmentMethod> copy;
     std::vector<RateSample> later;
-    run_method(s, k, nullptr, [&](double t, const AlignmentMethod& m) {
-        if (!copy && t >= 300.0) copy = m.clone();
+    later.reserve(static_cast<size_t>(s.timing.ticks_t()));
+    run_method(s, k, nullptr, [&](const RateSample& r, const AlignmentMethod& m) {
+        if (copy) later.push_back(r);
+        if (!copy && r.t_s >= 300.0) copy = m.clone();
     });
     ASSERT_TRUE(copy);
+    EXPECT_GT(later.size(), 5000u);
+    for (const RateSample& r : later) copy->step(r);
     EXPECT_EQ(copy->name(), "kalman");
     EXPECT_EQ(copy->time_line(), TimeLine::last_estimate);
     EXPECT_EQ(0, std::memcmp(k.estimate().alpha_rad.data(), a.estimate.alpha_rad.data(), sizeof(double) * 3));
+    EXPECT_EQ(0, std::memcmp(copy->estimate().alpha_rad.data(), a.estimate.alpha_rad.data(), sizeof(double) * 3));
+    EXPECT_EQ(0, std::memcmp(copy->estimate().covariance.data(), a.estimate.covariance.data(), sizeof(double) * 36));
+}
+
+namespace {
+
+/// A record of `duration` seconds with the Kalman filter started at `start` (the coarse mean of
+/// (8) over [2 s, start)).
+Scenario with_record(Scenario s, double duration, double start) {
+    s.timing.duration_s = duration;
+    s.timing.average_from_s = 0.75 * duration;
+    s.observer.start_s = start;
+    s.observer.coarse_from_s = std::min(2.0, 0.5 * start);
+    s.observer.filter_start_s = s.observer.coarse_from_s;
+    return s;
+}
+
+}  // namespace
+
+TEST(Kalman, MoonshotSeedCaseIn180Seconds) {
+    // 180 s, the filter started at 10 s: the 600 s targets
+    const Scenario s = with_record(seed_file(), 180.0, 10.0);
+    const Diff d = minus_analytic(run_kalman(s));
+    print("kalman seed 180 s (start 10 s)", d);
+    EXPECT_LT(d.level_arcmin, 0.02);
+    EXPECT_LT(d.azimuth_arcmin, 0.05);
+    EXPECT_LT(d.drift_degph, 0.001);
+    EXPECT_LT(d.vertical_mps2, 1e-5);
+}
+
+TEST(Kalman, MoonshotEnvelopeIn180Seconds) {
+    std::mt19937_64 rng(20261214);
+    Diff worst{0, 0, 0, 0};
+    const int n = 24;
+    for (int k = 0; k < n; ++k) {
+        const Scenario s = with_record(envelope_case(rng, k), 180.0, 10.0);
+        const Diff d = minus_analytic(run_kalman(s));
+        EXPECT_LT(d.level_arcmin, 0.05) << "case " << k << " f " << s.disturbance_frequency_hz;
+        EXPECT_LT(d.azimuth_arcmin, 0.2) << "case " << k << " f " << s.disturbance_frequency_hz;
+        EXPECT_LT(d.drift_degph, 0.002) << "case " << k << " f " << s.disturbance_frequency_hz;
+        EXPECT_LT(d.vertical_mps2, 2e-5) << "case " << k << " f " << s.disturbance_frequency_hz;
+        worst = worst_of(worst, d);
+    }
+    std::printf("worst over %d envelope cases (180 s): ", n);
+    print("kalman", worst);
 }

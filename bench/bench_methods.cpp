@@ -1,0 +1,76 @@
+// One step of the alignment methods of issue 11: a Kalman step (two 4×4 covariance updates and
+// six state updates), a Kalman estimate() (the analytic solution and its Jacobian), an i0 T1
+// increment.
+#include <benchmark/benchmark.h>
+
+#include "sinsalign/analytic.hpp"
+#include "sinsalign/methods/i0.hpp"
+#include "sinsalign/methods/kalman.hpp"
+#include "sinsalign/sensor.hpp"
+#include "sinsalign/units.hpp"
+
+using namespace sinsalign;
+using namespace sinsalign::units;
+
+namespace {
+
+Scenario bench_scenario() {
+    Scenario s;
+    s.latitude_rad = deg_to_rad(45.0);
+    s.azimuth_rad = deg_to_rad(45.0);
+    s.alpha0_rad = Vec3(arcmin_to_rad(360), arcmin_to_rad(540), arcmin_to_rad(2820));
+    return s;
+}
+
+RateSample sample_of(const StaticTruth& t) {
+    RateSample r;
+    r.rate_raw.head<3>() = t.omega_1c.array();
+    r.rate_raw.tail<3>() = t.a_1c.array();
+    r.rate = r.rate_raw;
+    return r;
+}
+
+}  // namespace
+
+static void BM_KalmanStep(benchmark::State& state) {
+    const Scenario s = bench_scenario();
+    const Site site = s.site();
+    const StaticTruth t = static_truth(s);
+    KalmanAlignment k(site, KalmanDesign{}, 0.05);
+    k.start(analytic_alignment(site, t.a_1c, t.omega_1c));
+    RateSample r = sample_of(t);
+    for (auto _ : state) {
+        ++r.step;
+        r.rate_raw[4] += 1e-9;  // a changing input
+        k.step(r);
+        benchmark::DoNotOptimize(k);
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_KalmanStep);
+
+static void BM_KalmanEstimate(benchmark::State& state) {
+    const Scenario s = bench_scenario();
+    const Site site = s.site();
+    const StaticTruth t = static_truth(s);
+    KalmanAlignment k(site, KalmanDesign{}, 0.05);
+    k.start(analytic_alignment(site, t.a_1c, t.omega_1c));
+    RateSample r = sample_of(t);
+    for (int i = 0; i < 1000; ++i) k.step(r);
+    for (auto _ : state) benchmark::DoNotOptimize(k.estimate());
+}
+BENCHMARK(BM_KalmanEstimate);
+
+static void BM_I0Increment(benchmark::State& state) {
+    const Scenario s = bench_scenario();
+    const StaticTruth t = static_truth(s);
+    I0Alignment m(s.site(), 0.001);
+    Array6 d;
+    d.head<3>() = t.omega_1c.array() * 0.001;
+    d.tail<3>() = t.a_1c.array() * 0.001;
+    for (auto _ : state) {
+        m.increment(d);
+        benchmark::DoNotOptimize(m);
+    }
+}
+BENCHMARK(BM_I0Increment);
