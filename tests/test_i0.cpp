@@ -48,7 +48,9 @@ TEST(I0, GravityIntegralIsTheIntegralOfTheRotatingSpecificForce) {
         const Vec3 f = (m.gravity_integral_i0(t + h) - m.gravity_integral_i0(t - h)) / (2 * h);
         EXPECT_NEAR(f.norm(), site.g_mps2, 1e-9);
         EXPECT_NEAR(f.dot(site.omega_3.normalized()), site.g_mps2 * std::sin(std::atan2(site.omega_up(), site.omega_north())), 1e-9);
-        if (t == 0.0) EXPECT_EIGEN_NEAR(f, Vec3(0, site.g_mps2, 0), 1e-9);
+        if (t == 0.0) {
+            EXPECT_EIGEN_NEAR(f, Vec3(0, site.g_mps2, 0), 1e-9);
+        }
         // turned about the Earth axis by Ωt
         const Quat q = from_rotation_vector(site.omega_3 * t);
         EXPECT_EIGEN_NEAR(f, q * Vec3(0, site.g_mps2, 0), 1e-9);
