@@ -40,16 +40,33 @@ struct ObserverDesign {
     std::optional<double> start_s;         ///< the method starts here from the coarse solution (60 s)
 };
 
-/// Design of the Kalman fine alignment (methods/kalman.hpp, docs/methods.md): the noise
-/// densities it assumes. An onboard system takes them from the sensors' data sheet; a scenario
-/// without [kalman] keys uses its random-error keys (when present) and the floors below.
+/// Design parameters of the Kalman alignment, SI. The noise densities come from the scenario's
+/// random-error keys ([gyro] arw, [accel] vrw, bias instabilities); where they are zero the floors
+/// apply. The disturbance model needs only a lower bound of the sway frequency and an upper bound
+/// of the amplitudes, not the frequency itself.
 struct KalmanDesign {
-    double gyro_arw_radprs = 0.0;            ///< angle random walk assumed, rad/√s
-    double accel_vrw_mpsprs = 0.0;           ///< velocity random walk assumed, (m/s)/√s
-    double gyro_bias_instability_radps = 0.0;
-    double gyro_bias_correlation_s = 0.0;
-    double accel_bias_instability_mps2 = 0.0;
-    double accel_bias_correlation_s = 0.0;
+    // sensor noise (the scenario's random-error keys)
+    double gyro_arw_radprs = 0.0;               ///< angle random walk N_g, rad/√s
+    double accel_vrw_mpsprs = 0.0;              ///< velocity random walk N_a, (m/s)/√s
+    double gyro_bias_instability_radps = 0.0;   ///< Gauss-Markov σ of the drift, rad/s
+    double gyro_bias_correlation_s = 0.0;       ///< its τ, s
+    double accel_bias_instability_mps2 = 0.0;   ///< Gauss-Markov σ of the bias, m/s²
+    double accel_bias_correlation_s = 0.0;      ///< its τ, s
+    // floors of the random-walk densities (used where the keys are smaller): they set how long
+    // the filter smooths the ends of the record when the sensors are quiet (docs/methods.md)
+    double gyro_arw_floor_radprs = 1e-8;        ///< ≈ 3.4e-5 °/√h
+    double accel_vrw_floor_mpsprs = 1e-5;       ///< ≈ 6e-4 m/s/√h
+    // the disturbance (3): amplitudes (upper bounds) and the lowest frequency
+    double disturbance_gyro_radps = 2.1875e-5;  ///< B: the seed's 4.512 °/h
+    double disturbance_accel_mps2 = 2.934;      ///< A: the seed's
+    double disturbance_min_frequency_hz = 0.25; ///< ω0 = 2π f_lo of the disturbance model
+    double disturbance_damping = 0.5;           ///< ζ of the disturbance model
+    // quantization of the cumulative readings (the nominal pulse weights)
+    double gyro_quantum_rad = 4.8481368110953599e-7;  ///< Δφ_H1 (0.1″)
+    double accel_quantum_mps = 1e-3;                  ///< ΔW_H1
+    // prior spread of the mean readings around the coarse solution's
+    double prior_gyro_radps = 1e-5;             ///< ≈ 2 °/h
+    double prior_accel_mps2 = 0.2;
 };
 
 struct Timing {

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "sinsalign/methods/i0.hpp"
+#include "sinsalign/methods/kalman.hpp"
 #include "sinsalign/methods/luenberger.hpp"
 
 namespace sinsalign {
@@ -18,9 +20,22 @@ std::unique_ptr<AlignmentMethod> make(const AlignmentConfig& c, const Site& s) {
     return std::make_unique<M>(c, s);
 }
 
+std::unique_ptr<AlignmentMethod> make_kalman(const AlignmentConfig& c, const Site& s) {
+    KalmanDesign d = c.kalman;
+    d.gyro_quantum_rad = c.pulses.gyro_rad;  // the quantization the readings carry
+    d.accel_quantum_mps = c.pulses.accel_mps;
+    return std::make_unique<KalmanAlignment>(s, d, c.timing.t_s);
+}
+
+std::unique_ptr<AlignmentMethod> make_i0(const AlignmentConfig& c, const Site& s) {
+    return std::make_unique<I0Alignment>(s, c.timing.t1_s);
+}
+
 // One line per method; the first is the default.
 constexpr Entry kMethods[] = {
     {"luenberger", &make<LuenbergerAlignment>},
+    {"kalman", &make_kalman},
+    {"i0", &make_i0},
 };
 }  // namespace
 
