@@ -53,7 +53,10 @@ McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, 
     r.values = sample_dispersion(nominal, rng);  // first the dispersed values, ...
     const Scenario s = apply_dispersion(nominal, r.values);
     // ... then the sensor noise, from the same stream (simulation.hpp: noise_stream)
-    const AlignmentRun run = simulate_alignment(s, options, rng);
+    RunOptions o = options;
+    o.seed = campaign_seed;
+    o.run_index = index;
+    const AlignmentRun run = simulate_alignment(s, o);
     r.filter = filter_errors(run.filter, run.truth, s.alpha0_rad);
     r.analytic = analytic_errors(run.analytic, run.truth, s.alpha0_rad);
     return r;

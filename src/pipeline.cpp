@@ -27,6 +27,11 @@ Aligner::Aligner(const AlignmentConfig& s, std::unique_ptr<AlignmentMethod> meth
     coarse_from_step_ = step_at(time_line_.coarse_from_s, t);
     start_step_ = step_at(time_line_.start_s, t);
     average_from_step_ = step_at(s.timing.average_from_s, t);
+    if (s.compensate_sway) {
+        SwayCompensatorParams p;
+        p.mean_from_s = s.timing.average_from_s;
+        compensator_.emplace(p, s.timing.t1_s);
+    }
 }
 
 Aligner::Aligner(const Aligner& o)
@@ -52,7 +57,9 @@ Aligner::Aligner(const Aligner& o)
       chi_(o.chi_),
       last_(o.last_),
       keep_history_(o.keep_history_),
-      history_(o.history_) {}
+      history_(o.history_),
+      compensator_(o.compensator_),
+      raw_previous_(o.raw_previous_) {}
 
 Aligner& Aligner::operator=(const Aligner& o) {
     if (this != &o) {
@@ -73,8 +80,15 @@ bool Aligner::tick(const PulseCounts& counts) noexcept {
     return tick(cum);
 }
 
-bool Aligner::tick(const Array6& cumulative) noexcept {
+bool Aligner::tick(const Array6& reading) noexcept {
     ++ticks_;
+    const Array6* in = &reading;
+    if (compensator_) {  // the readings in D from here on
+        const Array6 increment = reading - raw_previous_;
+        raw_previous_ = reading;
+        in = &compensator_->tick(increment);
+    }
+    const Array6& cumulative = *in;
     if (increments_) {
         method_->increment(cumulative - previous_);
         previous_ = cumulative;
@@ -141,6 +155,11 @@ AlignmentEstimate Aligner::result() const {
     f.eps3_radps = Vec3(m[3], m[4], 0.0);
     f.eps0_radps = to_turned(site_.q_3_0, f.eps3_radps);  // (45): frame 3 -> frame 0
     f.eps1_radps = to_turned(f.q_0_1, f.eps0_radps);      // (45): frame 0 -> frame 1
+    if (compensator_) {  // D's attitude -> the body's mean attitude (docs/sway.md)
+        f.q_0_1 = compensator_->mean_body_attitude(f.q_0_1);
+        f.alpha_rad = body_angles(f.q_0_1);
+        f.eps1_radps = to_turned(f.q_0_1, f.eps0_radps);
+    }
     f.delta_ay0_mps2 = m[5];
     f.coarse = coarse_;
     f.averaged_steps = averaged_ ? mean_.count() : 0;

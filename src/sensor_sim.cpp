@@ -51,6 +51,11 @@ void SensorSimulator::add_random_errors(const RandomErrors& r, const Rng& rng) {
     if (r.any()) noise_.emplace(r, t1_s_, rng);
 }
 
+void SensorSimulator::add_sway(const SwayParams& p, const Site& site, const Quat& q_0_1_mean,
+                               std::uint64_t seed) {
+    if (p.any()) sway_.emplace(p, site, q_0_1_mean, t1_s_, seed);
+}
+
 Array6 SensorSimulator::true_cumulative_at(double t_s) const {
     double c, s;
     cos_sin_cycles(f_t1_ / t1_s_ * t_s, c, s);
@@ -70,6 +75,7 @@ const PulseCounts& SensorSimulator::next() noexcept {
     }
     const double t = static_cast<double>(n_) * t1_s_;
     x_ = rate_ * t + amp_cos_ * (1.0 - c_) + amp_sin_ * s_;
+    if (sway_) x_ += sway_->next();
     if (noise_) noise_->add(x_);
     for (int i = 0; i < 6; ++i) {
         counts_[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(std::floor(x_[i] / weight_[i]));

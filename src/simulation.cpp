@@ -13,9 +13,11 @@ AlignmentRun static_run(const Scenario& s) {
     return run;
 }
 
-SensorSimulator make_sensors(const Scenario& s, const StaticTruth& truth, const Rng& stream) {
+SensorSimulator make_sensors(const Scenario& s, const StaticTruth& truth, std::uint64_t seed,
+                             long run_index) {
     SensorSimulator sim(s.config(), s.truth(), truth);
-    sim.add_random_errors(s.random, stream);
+    if (s.random.any()) sim.add_random_errors(s.random, noise_stream(s, seed, run_index));
+    if (s.sway.any()) sim.add_sway(s.sway, s.site(), truth.q_0_1, sway_seed(seed, run_index));
     return sim;
 }
 
@@ -26,12 +28,8 @@ Rng noise_stream(const Scenario& s, std::uint64_t seed, long run_index) {
 }
 
 AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o) {
-    return simulate_alignment(s, o, noise_stream(s, o.seed, o.run_index));
-}
-
-AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o, const Rng& stream) {
     AlignmentRun run = static_run(s);
-    SimulatedSource source(make_sensors(s, run.truth, stream));
+    SimulatedSource source(make_sensors(s, run.truth, o.seed, o.run_index));
     Aligner aligner(s.config(), o.method);
     if (o.keep_history) aligner.keep_history();
     run_pipeline(aligner, source, s.timing.ticks_t1());

@@ -412,7 +412,7 @@ class LoggedSimulation final : public ReadingSource {
 
 AlignmentRun simulate_with_log(const Scenario& s, LogWriter& log, const RunOptions& o) {
     AlignmentRun run = static_run(s);
-    LoggedSimulation source(make_sensors(s, run.truth, noise_stream(s, o.seed, o.run_index)), log);
+    LoggedSimulation source(make_sensors(s, run.truth, o.seed, o.run_index), log);
     Aligner aligner(s.config(), o.method);
     if (o.keep_history) aligner.keep_history();
     run_pipeline(aligner, source, s.timing.ticks_t1());

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "sinsalign/method.hpp"
 #include "sinsalign/prefilter.hpp"
 #include "sinsalign/readings.hpp"
+#include "sinsalign/sway_compensation.hpp"
 
 namespace sinsalign {
 
@@ -114,6 +116,10 @@ private:
     MethodEstimate last_{};
     bool keep_history_ = false;
     std::vector<HistoryRow> history_;
+    /// The compensated chain (config.compensate_sway, docs/sway.md): the readings turned into
+    /// the frame D before everything else; the result turned back to the mean body attitude.
+    std::optional<SwayCompensator> compensator_;
+    Array6 raw_previous_ = Array6::Zero();
 };
 
 /// The one run path: feeds `source` to `aligner` until the source ends or `max_ticks` ticks are

@@ -53,6 +53,14 @@ inline Eigen::Vector2d tilt_from_vertical(const Vec3& u_1) {
     return {ax, az};
 }
 
+/// The inverse of body_turn: (α_x, α_y, α_z) of S_α = Y(α_y) ∘ Z(α_z) ∘ X(α_x), for |α_x|,
+/// |α_z| < 90°: the tilt from the vertical in body axes (17), then α_y from what is left.
+inline Vec3 body_angles(const Quat& q_0_1) {
+    const Eigen::Vector2d tilt = tilt_from_vertical(q_0_1.conjugate() * Vec3::UnitY());
+    const Quat y = q_0_1 * (turn_z(tilt[1]) * turn_x(tilt[0])).conjugate();  // = Y(α_y)
+    return {tilt[0], std::atan2(2.0 * y.y() * y.w(), y.w() * y.w() - y.y() * y.y()), tilt[1]};
+}
+
 /// Rotation vector (axis times angle, rad) of a unit quaternion, taking the shorter of q, -q.
 Vec3 rotation_vector(const Quat& q);
 
@@ -72,7 +80,5 @@ inline double wrap_pi(double a) noexcept {
     return r;
 }
 
-/// Scalar-first array [q0, q1, q2, q3].
-inline Eigen::Vector4d scalar_first(const Quat& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 
 }  // namespace sinsalign

@@ -9,6 +9,7 @@
 #include "sinsalign/random.hpp"
 #include "sinsalign/readings.hpp"
 #include "sinsalign/sensor.hpp"
+#include "sinsalign/sway.hpp"
 #include "sinsalign/truth.hpp"
 
 namespace sinsalign {
@@ -28,6 +29,10 @@ public:
     /// Adds the random errors (random.hpp), drawn from `rng` (copied: the simulator owns its
     /// stream). Nothing is added, and no number drawn, when `r.any()` is false.
     void add_random_errors(const RandomErrors& r, const Rng& rng);
+    /// Adds the launcher's physical sway (sway.hpp): the body turns about the pivot around its
+    /// mean attitude q_0_1_mean; the random part draws from `seed`. Nothing when !p.any().
+    void add_sway(const SwayParams& p, const Site& site, const Quat& q_0_1_mean,
+                  std::uint64_t seed);
 
     /// Advances one T1 tick and returns the cumulative counts at its end (t = n·T1, n >= 1).
     const PulseCounts& next() noexcept;
@@ -60,6 +65,7 @@ private:
     Array6 x_ = Array6::Zero();
     PulseCounts counts_{};
     std::optional<RandomSensorErrors> noise_;
+    std::optional<SwayMotion> sway_;
 };
 
 }  // namespace sinsalign

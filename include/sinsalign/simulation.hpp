@@ -38,9 +38,10 @@ struct RunOptions {
 /// readings and its methodical errors.
 AlignmentRun static_run(const Scenario& s);
 
-/// The sensors of a scenario with its random errors drawn from `stream` (the stream after the
-/// run's dispersion draws).
-SensorSimulator make_sensors(const Scenario& s, const StaticTruth& truth, const Rng& stream);
+/// The sensors of run `run_index` of campaign `seed`: the random errors drawn from
+/// noise_stream(), the random sway from a stream of its own (sway_seed()).
+SensorSimulator make_sensors(const Scenario& s, const StaticTruth& truth, std::uint64_t seed,
+                             long run_index);
 
 /// The random stream of a run after its dispersion draws (which sample_dispersion makes, 18
 /// numbers, whether or not a spread is set): what the sensors' random errors draw from.
@@ -52,6 +53,12 @@ Rng noise_stream(const Scenario& s, std::uint64_t seed, long run_index);
 inline Rng flight_stream(std::uint64_t seed, long run_index) {
     return Rng(splitmix64(run_stream_seed(seed, static_cast<std::uint64_t>(run_index)) ^
                           0x6a09e667f3bcc909ULL));
+}
+
+/// The seed of the random sway of a run: its own stream, so the sway never shifts the noise.
+inline std::uint64_t sway_seed(std::uint64_t seed, long run_index) {
+    return splitmix64(run_stream_seed(seed, static_cast<std::uint64_t>(run_index)) ^
+                      0xbb67ae8584caa73bULL);
 }
 
 /// A ReadingSource of simulated pulses: the counts of SensorSimulator times the nominal weights.
@@ -73,7 +80,5 @@ private:
 /// whole run and aligns on them with the chosen method. The scenario's values are used as they
 /// are (a Monte Carlo run passes its dispersed scenario and its stream).
 AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o = {});
-/// The same with the sensors' random errors drawn from `stream`.
-AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o, const Rng& stream);
 
 }  // namespace sinsalign

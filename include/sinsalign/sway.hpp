@@ -30,26 +30,14 @@
 #include "sinsalign/earth.hpp"
 #include "sinsalign/quaternion.hpp"
 #include "sinsalign/random.hpp"
+#include "sinsalign/readings.hpp"
+#include "sinsalign/sway_params.hpp"
 
 namespace sinsalign {
 
 /// Six channels: gyro x, y, z (rad), accelerometer x, y, z (m/s), body axes (the same alias as in
 /// sensor_chain.hpp).
-using Array6 = Eigen::Array<double, 6, 1>;
 
-/// Parameters of the sway (SI, radians).
-struct SwayParams {
-    Vec3 amplitude_rad = Vec3::Zero();   ///< a_i, harmonic amplitudes about body axes x1, y1, z1
-    double frequency_hz = 0.0;           ///< f (0: θ is the constant a_i sin φ_i)
-    Vec3 phase_rad = Vec3::Zero();       ///< φ_i
-    Vec3 lever_arm_m = Vec3::Zero();     ///< r: the sensors' position from the pivot, body axes
-    Vec3 random_rms_rad = Vec3::Zero();  ///< stationary RMS of the random (wind) sway per axis
-    double random_frequency_hz = 0.0;    ///< natural frequency f_n of the 2nd-order system
-    double random_damping = 0.0;         ///< its damping ratio ζ (> 0)
-    /// True when the body moves at all (some amplitude or random RMS non-zero). A lever arm alone
-    /// moves nothing.
-    bool any() const noexcept;
-};
 
 /// Exact discretization of the unit-variance 2nd-order process x = [θ, θ̇] over one step h:
 /// x[k+1] = phi x[k] + w, Cov w = q; stationary covariance diag(1, ω_n²)
