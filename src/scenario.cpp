@@ -361,10 +361,26 @@ void check_kalman(Checker& c, const KalmanDesign& k) {
             "deg/h", 0.0, true, degph_to_radps(100.0), true);
     c.range("kalman.accel_bias_instability_mps2", k.accel_bias_instability_mps2, 1.0, "m/s^2",
             0.0, true, 0.5, true);
-    c.range("kalman.gyro_bias_correlation_s", k.gyro_bias_correlation_s, 1.0, "s", 0.0, true,
-            1e9, true);
-    c.range("kalman.accel_bias_correlation_s", k.accel_bias_correlation_s, 1.0, "s", 0.0, true,
-            1e9, true);
+    if (k.gyro_bias_instability_radps > 0.0) {
+        c.range("kalman.gyro_bias_correlation_s", k.gyro_bias_correlation_s, 1.0, "s", 0.0, false,
+                1e9, true);
+    } else {
+        c.range("kalman.gyro_bias_correlation_s", k.gyro_bias_correlation_s, 1.0, "s", 0.0, true,
+                1e9, true);
+    }
+    if (k.accel_bias_instability_mps2 > 0.0) {
+        c.range("kalman.accel_bias_correlation_s", k.accel_bias_correlation_s, 1.0, "s", 0.0,
+                false, 1e9, true);
+    } else {
+        c.range("kalman.accel_bias_correlation_s", k.accel_bias_correlation_s, 1.0, "s", 0.0, true,
+                1e9, true);
+    }
+    c.range("kalman.disturbance_gyro_degph", k.disturbance_gyro_radps, to_degph, "deg/h", 0.0,
+            false, degph_to_radps(1e7), true);
+    c.range("kalman.disturbance_accel_mps2", k.disturbance_accel_mps2, 1.0, "m/s^2", 0.0, false,
+            1000.0, true);
+    c.range("kalman.disturbance_min_frequency_hz", k.disturbance_min_frequency_hz, 1.0, "Hz",
+            0.001, true, 1000.0, true);
 }
 
 // --- [dispersion]

@@ -176,6 +176,10 @@ const std::vector<TableSpec>& schema() {
                      [](Scenario& s, double v) { s.filters.chi.edge_hz = v; }),
              opt_num("chi_ripple_db", "ripple of the chi filter, dB", "dB",
                      [](Scenario& s, double v) { s.filters.chi.ripple_db = v; }),
+             opt_flag("compensate_sway",
+                      "true or false: turn the readings into a frame that follows the mean "
+                      "attitude before the filters (docs/sway.md)",
+                      [](Scenario& s, bool v) { s.compensate_sway = v; }),
          }},
         {"observer",
          false,
@@ -219,6 +223,49 @@ const std::vector<TableSpec>& schema() {
                      }),
              opt_flag("phase_uniform", "true or false",
                       [](Scenario& s, bool v) { s.dispersion.phase_uniform = v; }),
+         }},
+        {"sway",
+         false,
+         {
+             opt_vec("amplitude_arcsec", "a = (a_x, a_y, a_z), harmonic sway about the body axes, arcsec",
+                     "arcsec",
+                     [](Scenario& s, const Vec3& v) { s.sway.amplitude_rad = map3(v, arcsec_to_rad); }),
+             opt_num("frequency_hz", "f, Hz", "Hz",
+                     [](Scenario& s, double v) { s.sway.frequency_hz = v; }),
+             opt_vec("phase_deg", "phases of the three axes, deg", "deg",
+                     [](Scenario& s, const Vec3& v) { s.sway.phase_rad = map3(v, deg_to_rad); }),
+             opt_vec("lever_arm_m", "the sensors' position from the pivot, body axes, m", "m",
+                     [](Scenario& s, const Vec3& v) { s.sway.lever_arm_m = v; }),
+             opt_vec("random_rms_arcsec", "RMS of the random (wind) sway per axis, arcsec", "arcsec",
+                     [](Scenario& s, const Vec3& v) { s.sway.random_rms_rad = map3(v, arcsec_to_rad); }),
+             opt_num("random_frequency_hz", "natural frequency of the wind response, Hz", "Hz",
+                     [](Scenario& s, double v) { s.sway.random_frequency_hz = v; }),
+             opt_num("random_damping", "damping ratio of the wind response", "1",
+                     [](Scenario& s, double v) { s.sway.random_damping = v; }),
+         }},
+        {"kalman",
+         false,
+         {
+             opt_num("gyro_arw_deg_rth", "angle random walk assumed, deg/sqrt(h)", "deg/sqrt(h)",
+                     [](Scenario& s, double v) { s.kalman.gyro_arw_radprs = deg_rth_to_rad_rts(v); }),
+             opt_num("accel_vrw_mps_rth", "velocity random walk assumed, m/s/sqrt(h)", "m/s/sqrt(h)",
+                     [](Scenario& s, double v) { s.kalman.accel_vrw_mpsprs = mps_rth_to_mps_rts(v); }),
+             opt_num("gyro_bias_instability_degph", "Gauss-Markov sigma assumed, deg/h", "deg/h",
+                     [](Scenario& s, double v) {
+                         s.kalman.gyro_bias_instability_radps = degph_to_radps(v);
+                     }),
+             opt_num("gyro_bias_correlation_s", "its tau, s", "s",
+                     [](Scenario& s, double v) { s.kalman.gyro_bias_correlation_s = v; }),
+             opt_num("accel_bias_instability_mps2", "Gauss-Markov sigma assumed, m/s^2", "m/s^2",
+                     [](Scenario& s, double v) { s.kalman.accel_bias_instability_mps2 = v; }),
+             opt_num("accel_bias_correlation_s", "its tau, s", "s",
+                     [](Scenario& s, double v) { s.kalman.accel_bias_correlation_s = v; }),
+             opt_num("disturbance_gyro_degph", "upper bound of the rate disturbance, deg/h", "deg/h",
+                     [](Scenario& s, double v) { s.kalman.disturbance_gyro_radps = degph_to_radps(v); }),
+             opt_num("disturbance_accel_mps2", "upper bound of the acceleration disturbance, m/s^2",
+                     "m/s^2", [](Scenario& s, double v) { s.kalman.disturbance_accel_mps2 = v; }),
+             opt_num("disturbance_min_frequency_hz", "lowest disturbance frequency, Hz", "Hz",
+                     [](Scenario& s, double v) { s.kalman.disturbance_min_frequency_hz = v; }),
          }},
         {"flight",
          false,
@@ -474,6 +521,24 @@ long violation_line(const std::map<std::string, long>& key_lines, const std::str
     return 0;
 }
 
+/// The Kalman filter's assumed noise densities: a [kalman] key as written, otherwise the sensors'
+/// random-error key (the data sheet the simulation draws from).
+void kalman_defaults_from_random_keys(Scenario& s, const std::map<std::string, long>& key_lines) {
+    const auto written = [&](const char* k) { return key_lines.count(k) > 0; };
+    KalmanDesign& k = s.kalman;
+    const RandomErrors& r = s.random;
+    if (!written("kalman.gyro_arw_deg_rth")) k.gyro_arw_radprs = r.gyro_arw_radprs;
+    if (!written("kalman.accel_vrw_mps_rth")) k.accel_vrw_mpsprs = r.accel_vrw_mpsprs;
+    if (!written("kalman.gyro_bias_instability_degph"))
+        k.gyro_bias_instability_radps = r.gyro_bias_instability_radps;
+    if (!written("kalman.gyro_bias_correlation_s"))
+        k.gyro_bias_correlation_s = r.gyro_bias_correlation_s;
+    if (!written("kalman.accel_bias_instability_mps2"))
+        k.accel_bias_instability_mps2 = r.accel_bias_instability_mps2;
+    if (!written("kalman.accel_bias_correlation_s"))
+        k.accel_bias_correlation_s = r.accel_bias_correlation_s;
+}
+
 }  // namespace
 
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name) {
@@ -490,6 +555,7 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
     Reader reader;
     reader.read(root);
     if (!reader.problems.empty()) throw_problems(source_name, std::move(reader.problems));
+    kalman_defaults_from_random_keys(reader.scenario, reader.key_lines);
 
     const std::vector<Violation> violations = validate(reader.scenario);
     if (!violations.empty()) {
