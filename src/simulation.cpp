@@ -38,4 +38,19 @@ AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o) {
     return run;
 }
 
+ComparisonRun compare_methods(const Scenario& s, const std::vector<std::string>& methods,
+                              const RunOptions& o) {
+    ComparisonRun c;
+    c.truth = static_run(s);
+    SimulatedSource source(make_sensors(s, c.truth.truth, o.seed, o.run_index));
+    Aligner aligner(s.config(), methods);
+    if (o.keep_history) aligner.keep_history();
+    run_pipeline(aligner, source, s.timing.ticks_t1());
+    for (std::size_t i = 0; i < aligner.method_count(); ++i) {
+        c.estimates.push_back(aligner.result(i));
+        if (o.keep_history) c.histories.push_back(aligner.take_history(i));
+    }
+    return c;
+}
+
 }  // namespace sinsalign

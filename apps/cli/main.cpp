@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
     cli::add_filters_command(app, action);
     cli::add_fly_command(app, action);
     cli::add_montecarlo_command(app, action);
+    cli::add_compare_command(app, action);
 
     try {
         app.parse(argc, argv);

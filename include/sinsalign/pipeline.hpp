@@ -54,13 +54,17 @@ struct AlignmentEstimate {
     Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  ///< see MethodEstimate
 };
 
-/// The pipeline on any source of per-tick cumulative readings. Copyable (the method is cloned)
-/// and movable; nothing in it points into another object.
+/// The pipeline on any source of per-tick cumulative readings. It runs one method, or several
+/// side by side on the same readings (`compare`): the prefilter (6)-(10), the compensated chain
+/// and the coarse start are shared; each method has its own time line state (a *track*).
+/// Copyable (the methods are cloned) and movable; nothing in it points into another object.
 class Aligner {
 public:
     /// The pipeline with the method registered under `method` (methods/registry.hpp); throws
     /// std::invalid_argument for an unknown name.
     explicit Aligner(const AlignmentConfig& config, std::string_view method = "luenberger");
+    /// Several registered methods on the same readings (at least one).
+    Aligner(const AlignmentConfig& config, const std::vector<std::string>& methods);
     /// The pipeline with a method built by the caller.
     Aligner(const AlignmentConfig& config, std::unique_ptr<AlignmentMethod> method);
     Aligner(const Aligner& other);
@@ -75,47 +79,59 @@ public:
     /// Feeds cumulative pulse counts (converted with the nominal weights).
     bool tick(const PulseCounts& counts) noexcept;
 
-    /// After the last tick: the result.
-    AlignmentEstimate result() const;
-    /// Keeps the 20 Hz history from now on (reserved here for the whole run; not per tick).
+    /// After the last tick: the result of method `i` (0 = the first).
+    AlignmentEstimate result(std::size_t i = 0) const;
+    std::size_t method_count() const noexcept { return tracks_.size(); }
+    /// Keeps the 20 Hz history of every method from now on (reserved here for the whole run).
     void keep_history();
-    const std::vector<HistoryRow>& history() const noexcept { return history_; }
-    std::vector<HistoryRow> take_history() noexcept { return std::move(history_); }
+    const std::vector<HistoryRow>& history(std::size_t i = 0) const noexcept {
+        return tracks_[i].history;
+    }
+    std::vector<HistoryRow> take_history(std::size_t i = 0) noexcept {
+        return std::move(tracks_[i].history);
+    }
 
     const AlignmentConfig& config() const noexcept { return config_; }
     const Site& site() const noexcept { return site_; }
     const SeedFilters& filters() const noexcept { return filters_; }
     const Prefilter& prefilter() const noexcept { return pre_; }
-    const AlignmentMethod& method() const noexcept { return *method_; }
+    const AlignmentMethod& method(std::size_t i = 0) const noexcept { return *tracks_[i].method; }
     const ResolvedTimeLine& time_line() const noexcept { return time_line_; }
     long steps() const noexcept { return pre_.steps(); }
     long ticks() const noexcept { return ticks_; }
 
 private:
+    /// One method's time line: smoothing (40)-(41) and the running mean (42)-(43) of its χ.
+    struct Track {
+        std::unique_ptr<AlignmentMethod> method;
+        bool averaged = true;
+        IirFilter<6> f_chi;
+        RunningMean<6> mean;
+        Chi chi = Chi::Zero();
+        MethodEstimate last{};
+        std::vector<HistoryRow> history;
+    };
+
+    void add_track(std::unique_ptr<AlignmentMethod> method);
     void t_step() noexcept;
-    void start_method() noexcept;
+    void step_track(Track& k, const RateSample& sample) noexcept;
+    void record(Track& k, const Array6& rate) noexcept;
 
     AlignmentConfig config_;
     Site site_;
     ResolvedTimeLine time_line_;
     SeedFilters filters_;
     Prefilter pre_;
-    std::unique_ptr<AlignmentMethod> method_;
-    bool averaged_ = true;
-    bool increments_ = false;
-    IirFilter<6> f_chi_;
+    std::vector<Track> tracks_;  ///< fixed after construction
+    bool increments_ = false;    ///< some method wants the 1 kHz increments
     RunningMean<6> coarse_mean_;
-    RunningMean<6> mean_;
     Array6 weights_;
     Array6 previous_ = Array6::Zero();
     long coarse_from_step_ = 0, start_step_ = 0, average_from_step_ = 0;
     long ticks_ = 0;
     bool observing_ = false;
     AnalyticSolution coarse_{};
-    Chi chi_ = Chi::Zero();
-    MethodEstimate last_{};
     bool keep_history_ = false;
-    std::vector<HistoryRow> history_;
     /// The compensated chain (config.compensate_sway, docs/sway.md): the readings turned into
     /// the frame D before everything else; the result turned back to the mean body attitude.
     std::optional<SwayCompensator> compensator_;

@@ -81,4 +81,14 @@ private:
 /// are (a Monte Carlo run passes its dispersed scenario and its stream).
 AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o = {});
 
+/// Every method on the same simulated pulses (`sinsalign compare`): one simulation, one shared
+/// prefilter and coarse start, a track per method.
+struct ComparisonRun {
+    AlignmentRun truth;                          ///< truth, analytic limit (no filter)
+    std::vector<AlignmentEstimate> estimates;    ///< one per method, in `methods` order
+    std::vector<std::vector<HistoryRow>> histories;  ///< when o.keep_history
+};
+ComparisonRun compare_methods(const Scenario& s, const std::vector<std::string>& methods,
+                              const RunOptions& o = {});
+
 }  // namespace sinsalign
