@@ -66,3 +66,36 @@ if(benchmark_FOUND)
       SINSALIGN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
 endif()
+
+# --- Python module `sinsalign` (issue 14, docs/python.md) --------------------------------------
+# Debian's pybind11 and Python (always /usr/bin/python3, never a pyenv one on the PATH). The
+# module links the same static libraries as the CLI, so they are built position-independent.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.6 CONFIG QUIET)
+include(CMakeDependentOption)
+cmake_dependent_option(SINSALIGN_PYTHON "build the Python module sinsalign (pybind11)" ON
+                       "pybind11_FOUND" OFF)
+if(SINSALIGN_PYTHON)
+  set_target_properties(sinsalign_core sinsalign_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  pybind11_add_module(sinsalign_python MODULE ${CMAKE_CURRENT_SOURCE_DIR}/python/sinsalign_module.cpp)
+  set_target_properties(sinsalign_python PROPERTIES OUTPUT_NAME sinsalign
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  target_link_libraries(sinsalign_python PRIVATE sinsalign_io)
+  target_compile_definitions(sinsalign_python PRIVATE SINSALIGN_VERSION="${PROJECT_VERSION}")
+  # `cmake --install build` puts the module where Debian's python3 finds it (setup.sh symlinks
+  # the built file instead, so that a rebuild is picked up without installing again).
+  set(SINSALIGN_PYTHON_SITE "/usr/lib/python3/dist-packages" CACHE PATH
+      "where `cmake --install` puts the Python module")
+  install(TARGETS sinsalign_python LIBRARY DESTINATION ${SINSALIGN_PYTHON_SITE})
+  if(BUILD_TESTING)
+    add_test(NAME python_tests
+             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/tests
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(python_tests PROPERTIES TIMEOUT 900
+      ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};SINSALIGN_CLI=$<TARGET_FILE:sinsalign>;SINSALIGN_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};MPLBACKEND=Agg")
+  endif()
+endif()

@@ -1,0 +1,76 @@
+"""simulate() and align_increments(): the raw log of `simulate --raw-format increments` and
+`align --data` on it."""
+import numpy as np
+import pytest
+
+import sinsalign
+from conftest import assert_same, cli_json, run_cli
+
+
+def read_log(path):
+    """The rows of a raw log of the increments format: t_s, dtheta (N, 3), dv (N, 3)."""
+    with open(path) as f:
+        skip = sum(1 for line in f if line.startswith("#")) + 1  # comments, then the header
+    data = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2)
+    return data[:, 0], data[:, 1:4], data[:, 4:7]
+
+
+@pytest.fixture
+def logged(short, tmp_path):
+    path, d = short
+    log = tmp_path / "raw.csv"
+    run_cli("simulate", path, "--raw", log, "--raw-format", "increments", "--seed", 11)
+    return path, d, log
+
+
+def test_simulate_equals_raw_log(logged):
+    path, _, log = logged
+    s = sinsalign.simulate(path, seed=11)
+    t, dth, dv = read_log(log)
+    assert s["t_s"].shape == (120000,) and s["dtheta_rad"].shape == (120000, 3)
+    assert np.array_equal(s["t_s"], t)
+    assert np.array_equal(s["dtheta_rad"], dth)
+    assert np.array_equal(s["dv_mps"], dv)
+
+
+def test_align_increments_equals_align_data(logged, tmp_path):
+    path, d, log = logged
+    want = cli_json("align", path, "--data", log, out=tmp_path / "a.json")
+    s = sinsalign.simulate(d, seed=11)
+    got = sinsalign.align_increments(path, s["t_s"], s["dtheta_rad"], s["dv_mps"])
+    del want["data_file"]
+    assert_same(got, want, 1e-9)
+    # and with the simulation itself: the same readings, so the same numbers
+    assert_same(got["filter"], sinsalign.align(path, seed=11)["filter"], 1e-9)
+
+
+def test_align_increments_kalman_and_lists(logged, tmp_path):
+    path, d, log = logged
+    want = cli_json("align", path, "--data", log, "--method", "kalman", out=tmp_path / "a.json")
+    t, dth, dv = read_log(log)
+    # lists, and a Fortran-ordered array: converted, the same numbers
+    got = sinsalign.align_increments(d, list(t), dth.tolist(), np.asfortranarray(dv),
+                                     method="kalman")
+    assert_same(got["filter"], want["filter"], 1e-9)
+
+
+def test_align_increments_bad_arrays(short):
+    path, _ = short
+    s = sinsalign.simulate(path)
+    t, a, v = s["t_s"], s["dtheta_rad"], s["dv_mps"]
+    with pytest.raises(ValueError, match=r"the arrays hold 119999 rows: expected 120000 rows"):
+        sinsalign.align_increments(path, t[:-1], a[:-1], v[:-1])
+    with pytest.raises(ValueError, match=r"dv_mps has shape \(120000, 2\): expected \(N, 3\)"):
+        sinsalign.align_increments(path, t, a, v[:, :2])
+    with pytest.raises(ValueError, match=r"t_s has shape \(120000, 1\): expected \(N,\)"):
+        sinsalign.align_increments(path, t[:, None], a, v)
+    t2 = t.copy()
+    t2[500] += 1e-3
+    with pytest.raises(ValueError, match=r"^t_s\[500\] = 0.502: expected t_s = 0.501 = 501 \* t1_s"):
+        sinsalign.align_increments(path, t2, a, v)
+    a2 = a.copy()
+    a2[7, 2] = np.nan
+    with pytest.raises(ValueError, match=r"^dtheta_rad\[7, 2\] = nan: must be finite \(rad, row 8\)"):
+        sinsalign.align_increments(path, t, a2, v)
+    with pytest.raises(ValueError, match="arrays of numbers"):
+        sinsalign.align_increments(path, ["x"] * len(t), a, v)
