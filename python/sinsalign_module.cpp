@@ -593,6 +593,25 @@ py::dict compare(py::handle scenario, py::handle seed, py::handle run, bool hist
     return d;
 }
 
+/// For the overhead measurement (python/bench_overhead.py): the seconds of each of `repeats`
+/// plain C++ alignments of a scenario file as the CLI does them (load_scenario,
+/// simulate_alignment, alignment_json, dump), with the GIL released.
+std::vector<double> cpp_align_seconds(const std::string& path, int repeats) {
+    py::gil_scoped_release release;
+    std::vector<double> out;
+    for (int i = 0; i < repeats; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const Scenario s = io::load_scenario(path);
+        AlignmentRun run = simulate_alignment(s);
+        auto j = io::alignment_json(s, run, true);
+        j["scenario_file"] = path;
+        const std::string text = j.dump();
+        out.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        if (text.empty()) out.back() = -1.0;
+    }
+    return out;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(sinsalign, m) {
@@ -612,6 +631,9 @@ PYBIND11_MODULE(sinsalign, m) {
             PyErr_SetString(PyExc_ValueError, e.what());
         }
     });
+
+    m.def("_cpp_align_seconds", &cpp_align_seconds, py::arg("path"), py::arg("repeats"),
+          "internal: timings of the plain C++ alignment of a file (python/bench_overhead.py)");
 
     m.def("methods", [] { return method_names(); },
           "methods() -> list[str]\n\n"
