@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(sinsalign VERSION 0.1.0 LANGUAGES CXX)
+project(sinsalign VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -37,6 +37,7 @@ target_compile_definitions(sinsalign_io PUBLIC
 file(GLOB SINSALIGN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli/*.cpp)
 add_executable(sinsalign ${SINSALIGN_CLI_SOURCES})
 target_link_libraries(sinsalign PRIVATE sinsalign_io CLI11::CLI11)
+target_compile_definitions(sinsalign PRIVATE SINSALIGN_VERSION="${PROJECT_VERSION}")
 
 # --- tests --------------------------------------------------------------------------------------
 include(CTest)

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <stdexcept>
+#include <string>
 
 #include "common.hpp"
 #include "io/errors.hpp"
@@ -13,7 +14,7 @@ int main(int argc, char** argv) {
     using namespace sinsalign;
     CLI::App app{"sinsalign: initial alignment of a strapdown INS on an inclined launcher"};
     app.require_subcommand(1);
-    app.set_version_flag("--version", "sinsalign 0.2.0");
+    app.set_version_flag("--version", std::string("sinsalign ") + SINSALIGN_VERSION);
 
     // Each subcommand stores its action here; only one is ever parsed.
     cli::Action action;
