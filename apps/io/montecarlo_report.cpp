@@ -57,6 +57,7 @@ ordered_json per_error(const McErrors& v) {
 ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
     const McPrediction& p = c.prediction;
     ordered_json j;
+    add_document_header(j);
     j["runs"] = c.runs;
     j["seed"] = c.seed;
     const Dispersion& d = s.dispersion;

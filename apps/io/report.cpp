@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "sinsalign/ned.hpp"
 #include "sinsalign/units.hpp"
 
 namespace sinsalign::io {
@@ -26,7 +27,7 @@ std::string fmt3(const char* f, const Vec3& v, double scale = 1.0) {
 void row(std::ostream& os, const std::string& name, const std::string& eq, const std::string& value,
          const std::string& note = "") {
     char buf[512];
-    std::snprintf(buf, sizeof buf, "%-34s %-10s %-46s %s\n", name.c_str(), eq.c_str(), value.c_str(),
+    std::snprintf(buf, sizeof buf, "%-50s %-26s %-46s %s\n", name.c_str(), eq.c_str(), value.c_str(),
                   note.c_str());
     os << buf;
 }
@@ -36,12 +37,44 @@ ordered_json vec_json(const Vec3& v, double scale) {
     return ordered_json::array({v.x() * scale, v.y() * scale, v.z() * scale});
 }
 
+void add_document_header(ordered_json& j) {
+    j["tool_version"] = SINSALIGN_VERSION;
+    j["schema_version"] = kSchemaVersion;
+}
+
+ordered_json ned_json(const Site& site, const Quat& q_0_1) {
+    constexpr double kDeg = 1.0 / kRadPerDeg;
+    const Quat q = q_ned_body(site, q_0_1);
+    const Vec3 e = euler_ned_rad(q);
+    const RocketAxis r = rocket_axis(q);
+    ordered_json j;
+    j["q_ned_body"] = {q.w(), q.x(), q.y(), q.z()};
+    j["euler_ned_deg"] = {{"yaw", e[0] * kDeg}, {"pitch", e[1] * kDeg}, {"roll", e[2] * kDeg}};
+    j["rocket_axis_deg"] = {{"elevation", r.elevation_rad * kDeg},
+                            {"azimuth", r.azimuth_rad * kDeg},
+                            {"roll", r.roll_rad * kDeg}};
+    return j;
+}
+
+void add_ned_keys(ordered_json& j, const Scenario& s, const AlignmentRun& run) {
+    const Site site = s.site();
+    const auto add = [&](const char* part, const Quat& q_0_1) {
+        if (!j.contains(part) || !j[part].is_object()) return;
+        const ordered_json ned = ned_json(site, q_0_1);
+        for (const auto& [k, v] : ned.items()) j[part][k] = v;
+    };
+    add("truth", run.truth.q_0_1);
+    add("analytic", run.analytic.q_0_1);
+    add("filter", run.filter.q_0_1);
+}
+
 ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool with_filter) {
     const StaticTruth& t = run.truth;
     const AnalyticSolution& a = run.analytic;
     const MethodErrors& m = run.method;
     const Site site = s.site();
     ordered_json j;
+    add_document_header(j);
     j["site"] = {{"latitude_deg", rad_to_deg(s.latitude_rad)},
                  {"azimuth_deg", rad_to_deg(s.azimuth_rad)},
                  {"g_mps2", site.g_mps2},
@@ -93,6 +126,7 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
         fj["averaged_steps"] = f.averaged_steps;
         j["filter"] = fj;
     }
+    add_ned_keys(j, s, run);
     return j;
 }
 
@@ -101,47 +135,66 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     const AnalyticSolution& a = run.analytic;
     const MethodErrors& m = run.method;
     os << "Results of the alignment (the seed's section 7 table; angles in arcmin, drifts in deg/h)\n";
-    row(os, "quantity", "eq.", "value", with_filter ? "filter - analytic" : "");
-    row(os, "phi, N, deg", "(1)",
+    row(os, "quantity", "symbol (eq.)", "value", with_filter ? "filter - analytic" : "");
+    row(os, "launch latitude, launch azimuth, deg", "phi, N (1)",
         fmt("%.4f", rad_to_deg(s.latitude_rad)) + ", " + fmt("%.4f", rad_to_deg(s.azimuth_rad)));
-    row(os, "f, Hz", "(3)", fmt("%.6g", s.disturbance_frequency_hz));
-    row(os, "Delta a_1, m/s^2", "(2)", fmt3("%.6g", s.accel.bias));
-    row(os, "eps_1, deg/h", "(2)", fmt3("%.6g", s.gyro.bias, kDegph));
-    row(os, "A, m/s^2", "(3)", fmt3("%.6g", s.accel.disturbance));
-    row(os, "B, deg/h", "(3)", fmt3("%.6g", s.gyro.disturbance, kDegph));
-    row(os, "dK_m^W", "(5)", fmt3("%.6g", s.accel.scale_error));
-    row(os, "dK_m^phi", "(5)", fmt3("%.6g", s.gyro.scale_error));
-    row(os, "alpha(0), arcmin", "(2)", fmt3("%.3f", s.alpha0_rad, kArcmin));
-    row(os, "beta, arcmin", "(17),(24)", fmt3("%.3f", a.beta_rad, kArcmin));
+    row(os, "disturbance frequency, Hz", "f (3)", fmt("%.6g", s.disturbance_frequency_hz));
+    row(os, "accelerometer biases, body axes, m/s^2", "Delta a_1 (2)", fmt3("%.6g", s.accel.bias));
+    row(os, "gyro drifts, body axes, deg/h", "eps_1 (2)", fmt3("%.6g", s.gyro.bias, kDegph));
+    row(os, "accelerometer disturbance amplitudes, m/s^2", "A (3)", fmt3("%.6g", s.accel.disturbance));
+    row(os, "gyro disturbance amplitudes, deg/h", "B (3)", fmt3("%.6g", s.gyro.disturbance, kDegph));
+    row(os, "accelerometer scale errors", "dK_m^W (5)", fmt3("%.6g", s.accel.scale_error));
+    row(os, "gyro scale errors", "dK_m^phi (5)", fmt3("%.6g", s.gyro.scale_error));
+    row(os, "true attitude: tilt, azimuth, inclination, arcmin", "alpha(0) (2)", fmt3("%.3f", s.alpha0_rad, kArcmin));
+    row(os, "attitude, analytic solution, arcmin", "beta (17),(24)", fmt3("%.3f", a.beta_rad, kArcmin));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
-        row(os, "alpha^, arcmin", "(44)", fmt3("%.3f", f.alpha_rad, kArcmin),
+        row(os, "attitude, filter, arcmin", "alpha^ (44)", fmt3("%.3f", f.alpha_rad, kArcmin),
             fmt3("%+.4f", f.alpha_rad - a.beta_rad, kArcmin));
     }
-    row(os, "d alpha_3(0), arcmin", "(29)", fmt3("%.3f", m.alpha3_rad, kArcmin));
-    row(os, "d alpha(0) = alpha - beta, arcmin", "(20),(26)", fmt3("%.4f", m.alpha_actual_rad, kArcmin),
+    row(os, "attitude error, north/up/east axes, arcmin", "d alpha_3(0) (29)", fmt3("%.3f", m.alpha3_rad, kArcmin));
+    row(os, "method error of the analytic attitude, arcmin", "alpha - beta (20),(26)", fmt3("%.4f", m.alpha_actual_rad, kArcmin),
         "formula " + fmt3("%.4f", m.alpha_rad, kArcmin));
-    row(os, "Delta a_0^Sigma, m/s^2", "(12)", fmt3("%.4e", t.delta_a0_sigma));
-    row(os, "Delta a_3^Sigma, m/s^2", "(12)", fmt3("%.4e", t.delta_a3_sigma));
-    row(os, "Delta a^_y0^c, m/s^2", "(19)", fmt("%.6e", a.delta_ay0_mps2));
+    row(os, "total accelerometer error, launch frame, m/s^2", "Delta a_0^Sigma (12)", fmt3("%.4e", t.delta_a0_sigma));
+    row(os, "total accelerometer error, north/up/east, m/s^2", "Delta a_3^Sigma (12)", fmt3("%.4e", t.delta_a3_sigma));
+    row(os, "vertical accelerometer error, analytic, m/s^2", "Delta a^_y0^c (19)", fmt("%.6e", a.delta_ay0_mps2));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
-        row(os, "Delta a^_y0, m/s^2", "(34)", fmt("%.6e", f.delta_ay0_mps2),
+        row(os, "vertical accelerometer error, filter, m/s^2", "Delta a^_y0 (34)", fmt("%.6e", f.delta_ay0_mps2),
             fmt("%+.3e", f.delta_ay0_mps2 - a.delta_ay0_mps2));
     }
-    row(os, "eps_3, deg/h", "(4)", fmt3("%.5f", t.eps3, kDegph));
-    row(os, "eps_3^Sigma, deg/h", "(12)", fmt3("%.5f", t.eps3_sigma, kDegph));
-    row(os, "eps^_3^c, deg/h", "(27)", fmt3("%.5f", a.eps3_radps, kDegph));
+    row(os, "gyro drift, north/up/east, deg/h", "eps_3 (4)", fmt3("%.5f", t.eps3, kDegph));
+    row(os, "total gyro error, north/up/east, deg/h", "eps_3^Sigma (12)", fmt3("%.5f", t.eps3_sigma, kDegph));
+    row(os, "drift estimate, analytic, north/up/east, deg/h", "eps^_3^c (27)", fmt3("%.5f", a.eps3_radps, kDegph));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
-        row(os, "eps^_3^Sigma, deg/h", "(45)", fmt3("%.5f", f.eps3_radps, kDegph),
+        row(os, "drift estimate, filter, north/up/east, deg/h", "eps^_3^Sigma (45)", fmt3("%.5f", f.eps3_radps, kDegph),
             fmt3("%+.6f", f.eps3_radps - a.eps3_radps, kDegph));
-        row(os, "eps^_1, deg/h", "(45)", fmt3("%.5f", f.eps1_radps, kDegph));
+        row(os, "drift estimate, filter, body axes, deg/h", "eps^_1 (45)", fmt3("%.5f", f.eps1_radps, kDegph));
     }
-    row(os, "d eps_3 = eps_3^S - eps^_3, deg/h", "(28),(29)",
+    row(os, "method error of the analytic drift estimate, deg/h", "eps_3^S - eps^_3 (28),(29)",
         fmt3("%.5f", m.eps3_actual_radps, kDegph),
         "(28) " + fmt3("%.5f", m.eps3_exact_radps, kDegph) + " (29) " +
             fmt3("%.5f", m.eps3_radps, kDegph));
+    print_ned_rows(os, s, run, with_filter);
+}
+
+void print_ned_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run, bool with_filter) {
+    constexpr double kDeg = 1.0 / kRadPerDeg;
+    const Site site = s.site();
+    os << "Attitude in NED, deg (yaw, pitch, roll of the body axes, ZYX; rocket axis y1: elevation, "
+          "azimuth, roll about y1; docs/cli.md)\n";
+    const auto put = [&](const char* who, const Quat& q_0_1) {
+        const Quat q = q_ned_body(site, q_0_1);
+        const RocketAxis r = rocket_axis(q);
+        row(os, std::string("yaw, pitch, roll, ") + who, "euler_ned_deg",
+            fmt3("%.4f", euler_ned_rad(q), kDeg));
+        row(os, std::string("rocket axis: elevation, azimuth, roll, ") + who, "rocket_axis_deg",
+            fmt3("%.4f", Vec3(r.elevation_rad, r.azimuth_rad, r.roll_rad), kDeg));
+    };
+    if (s.has_truth) put("truth", run.truth.q_0_1);
+    put("analytic", run.analytic.q_0_1);
+    if (with_filter) put("filter", run.filter.q_0_1);
 }
 
 void write_history_csv(std::ostream& os, const std::vector<HistoryRow>& rows) {

@@ -22,6 +22,24 @@ void write_history_csv(std::ostream& os, const std::vector<HistoryRow>& rows);
 /// The 20 Hz filtered sensor outputs of (9) (and the raw rates of (8)) as CSV.
 void write_rates_csv(std::ostream& os, const std::vector<HistoryRow>& rows);
 
+/// The version keys every JSON document of the tool starts with: `tool_version` (the CMake
+/// project version) and `schema_version` (kSchemaVersion).
+inline constexpr int kSchemaVersion = 2;
+void add_document_header(nlohmann::ordered_json& j);
+
+/// The attitude in engineers' terms (sinsalign/ned.hpp) of a body turned from the launch frame
+/// by q_0_1: `q_ned_body` [w, x, y, z], `euler_ned_deg` {yaw, pitch, roll} and `rocket_axis_deg`
+/// {elevation, azimuth, roll}.
+nlohmann::ordered_json ned_json(const Site& site, const Quat& q_0_1);
+
+/// Adds ned_json's keys to `truth`, `analytic` and `filter` of an alignment document, where
+/// those parts are present.
+void add_ned_keys(nlohmann::ordered_json& j, const Scenario& s, const AlignmentRun& run);
+
+/// The attitude rows of the text table in engineers' terms (yaw/pitch/roll, rocket axis), in
+/// degrees, for the truth, the analytic solution and (with_filter) the filter.
+void print_ned_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run, bool with_filter);
+
 /// JSON array [x, y, z] helper.
 nlohmann::ordered_json vec_json(const Vec3& v, double scale = 1.0);
 
