@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(sinsalign VERSION 0.1.0 LANGUAGES CXX)
+project(sinsalign VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -30,13 +30,26 @@ add_library(sinsalign_io ${SINSALIGN_IO_SOURCES})
 target_include_directories(sinsalign_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
 target_link_libraries(sinsalign_io PUBLIC sinsalign_core tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json)
+include(GNUInstallDirs)
+# The plot tools: installed beside the binary as <prefix>/share/sinsalign/tools; the binary finds
+# them relative to its own location (apps/io/tools_dir.cpp), falling back to the source tree.
+set(SINSALIGN_INSTALL_TOOLS_DIR ${CMAKE_INSTALL_DATADIR}/sinsalign/tools)
+file(RELATIVE_PATH SINSALIGN_TOOLS_FROM_BIN
+     ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/sinsalign/tools)
 target_compile_definitions(sinsalign_io PUBLIC
-  SINSALIGN_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
+  SINSALIGN_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools"
+  SINSALIGN_TOOLS_FROM_BIN="${SINSALIGN_TOOLS_FROM_BIN}"
+  SINSALIGN_VERSION="${PROJECT_VERSION}")
 
 # --- the command-line tool ----------------------------------------------------------------------
 file(GLOB SINSALIGN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli/*.cpp)
 add_executable(sinsalign ${SINSALIGN_CLI_SOURCES})
 target_link_libraries(sinsalign PRIVATE sinsalign_io CLI11::CLI11)
+
+# --- install: the binary and its plot tools ---------------------------------------------------
+install(TARGETS sinsalign RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY tools/ DESTINATION ${SINSALIGN_INSTALL_TOOLS_DIR}
+        FILES_MATCHING PATTERN "*.py")
 
 # --- tests --------------------------------------------------------------------------------------
 include(CTest)
