@@ -6,6 +6,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "plot_options.hpp"
 #include "io/errors.hpp"
 #include "io/output.hpp"
 #include "io/report.hpp"
@@ -23,6 +24,7 @@ struct AlignOptions {
     std::string plot;
     std::string data;                 ///< raw sensor log to align on (docs/raw_log.md)
     std::string data_format = "auto";
+    io::PlotStyle plot_style;
     bool static_only = false;
     bool quiet = false;
     RunChoice run;
@@ -61,10 +63,11 @@ int run_align(const AlignOptions& o) {
     if (!o.csv.empty())
         io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_history_csv(os, run.history); });
     if (!o.plot.empty())
-        io::plot_with_tool(
+        io::plot_with_tool_styled(
             "plot_convergence.py", o.plot, "history.csv",
             [&](std::ostream& os) { io::write_history_csv(os, run.history); }, "result.json",
-            [&](std::ostream& os) { os << io::alignment_json(s, run, with_filter).dump(2) << '\n'; });
+            [&](std::ostream& os) { os << io::alignment_json(s, run, with_filter).dump(2) << '\n'; },
+            {o.plot_style.format, io::scenario_title(o.file)});
     return 0;
 }
 
@@ -83,6 +86,7 @@ void add_align_command(CLI::App& app, Action& action) {
     align->add_option("--data-format", o->data_format,
                       "format of --data: counts, increments or auto (from the header)")
         ->check(CLI::IsMember({"auto", "counts", "increments"}));
+    add_plot_format_option(align, o->plot_style);
     align->add_flag("--static", o->static_only, "only the static model and the analytic solution");
     align->add_flag("-q,--quiet", o->quiet, "do not print the table");
     add_run_options(align, o->run, true, true);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "plot_options.hpp"
 #include "io/errors.hpp"
 #include "io/output.hpp"
 #include "io/scenario_toml.hpp"
@@ -18,6 +19,7 @@ struct FiltersOptions {
     std::string file;
     std::string csv_dir;
     std::string plot_dir;
+    io::PlotStyle plot_style;
 };
 
 int run_filters(const FiltersOptions& o) {
@@ -47,7 +49,12 @@ int run_filters(const FiltersOptions& o) {
     write("filter_t.csv", tabulate_response(f.t, 1e-4, nyq * 0.999, 800));
     write("filter_chi.csv", tabulate_response(f.chi, 1e-4, nyq * 0.999, 800));
     write("running_mean.csv", tabulate_running_mean(n_mean, s.timing.t_s, 1e-4, nyq * 0.999, 4000));
-    if (!o.plot_dir.empty()) io::run_plot_tool("plot_filters.py", "'" + dir + "'");
+    if (!o.plot_dir.empty()) {
+        io::PlotStyle style = o.plot_style;
+        style.title = o.file.empty() ? "default design" : io::scenario_title(o.file);
+        io::run_plot_tool("plot_filters.py", "'" + dir + "' '--out' '" + o.plot_dir + "'" +
+                                                  io::plot_style_args(style));
+    }
     return 0;
 }
 
@@ -59,7 +66,7 @@ void add_filters_command(CLI::App& app, Action& action) {
     filters->add_option("FILE", o->file, "scenario file (TOML); defaults when omitted");
     filters->add_option("--csv", o->csv_dir, "write the frequency responses as CSV into this directory");
     filters->add_option("--plot", o->plot_dir, "write CSV and draw the responses into this directory");
-
+    add_plot_format_option(filters, o->plot_style);
     filters->callback([o, &action] { action = [o] { return run_filters(*o); }; });
 }
 

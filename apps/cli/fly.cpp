@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "plot_options.hpp"
 #include "io/errors.hpp"
 #include "io/flight_report.hpp"
 #include "io/output.hpp"
@@ -30,6 +31,7 @@ struct FlyOptions {
     std::string plot;
     std::string data;  ///< raw sensor log of the alignment (docs/raw_log.md)
     std::string data_format = "auto";
+    io::PlotStyle plot_style;
     bool quiet = false;
     RunChoice run;
 };
@@ -61,14 +63,15 @@ int run_fly(const FlyOptions& o) {
         io::write_file_atomically(o.csv,
                                   [&](std::ostream& os) { io::write_flight_csv(os, history); });
     if (!o.plot.empty())
-        io::plot_with_tool(
+        io::plot_with_tool_styled(
             "plot_flight.py", o.plot, "flight.csv",
             [&](std::ostream& os) { io::write_flight_csv(os, history); }, "flight.json",
             [&](std::ostream& os) {
                 auto j = io::flight_json(s, run, f);
                 j["scenario_file"] = o.file;
                 os << j.dump(2) << '\n';
-            });
+            },
+            {o.plot_style.format, io::scenario_title(o.file)});
     return 0;
 }
 
@@ -91,6 +94,7 @@ void add_fly_command(CLI::App& app, std::function<int()>& action) {
     fly->add_option("--data-format", o->data_format,
                     "format of --data: counts, increments or auto (from the header)")
         ->check(CLI::IsMember({"auto", "counts", "increments"}));
+    add_plot_format_option(fly, o->plot_style);
     fly->add_flag("-q,--quiet", o->quiet, "do not print the summary");
     add_run_options(fly, o->run, true, true);
     fly->callback([o, &action] { action = [o] { return run_fly(*o); }; });

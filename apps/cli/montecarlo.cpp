@@ -14,6 +14,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "plot_options.hpp"
 #include "io/errors.hpp"
 #include "io/montecarlo_report.hpp"
 #include "io/output.hpp"
@@ -32,6 +33,7 @@ struct MonteCarloOptions {
     std::string json;
     std::string csv;
     std::string plot;
+    io::PlotStyle plot_style;
     bool quiet = false;
     std::string method = "luenberger";
 };
@@ -86,10 +88,11 @@ int run_montecarlo(const MonteCarloOptions& o) {
         io::write_file_atomically(o.csv,
                                   [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
     if (!o.plot.empty())
-        io::plot_with_tool(
+        io::plot_with_tool_styled(
             "plot_montecarlo.py", o.plot, "runs.csv",
             [&](std::ostream& os) { io::write_montecarlo_csv(os, c); }, "summary.json",
-            [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
+            [&](std::ostream& os) { os << summary().dump(2) << '\n'; },
+            {o.plot_style.format, io::scenario_title(o.file)});
     return 0;
 }
 
@@ -110,6 +113,7 @@ void add_montecarlo_command(CLI::App& app, Action& action) {
     mc->add_option("--json", o->json, "write the summary as JSON ('-' = standard output)");
     mc->add_option("--csv", o->csv, "write one row per run as CSV");
     mc->add_option("--plot", o->plot, "draw histograms and scatter plots into this directory");
+    add_plot_format_option(mc, o->plot_style);
     mc->add_flag("-q,--quiet", o->quiet, "do not print the table");
     mc->add_option("--method", o->method,
                    "alignment method of every run (docs/methods.md); default luenberger")
