@@ -36,5 +36,7 @@ void add_simulate_command(CLI::App& app, Action& action);    // simulate.cpp
 void add_filters_command(CLI::App& app, Action& action);     // filters.cpp
 void add_fly_command(CLI::App& app, Action& action);         // fly.cpp
 void add_montecarlo_command(CLI::App& app, Action& action);  // montecarlo.cpp
+void add_init_command(CLI::App& app, Action& action);        // init.cpp
+void add_check_command(CLI::App& app, Action& action);       // check.cpp
 
 }  // namespace sinsalign::cli

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
     cli::add_filters_command(app, action);
     cli::add_fly_command(app, action);
     cli::add_montecarlo_command(app, action);
+    cli::add_init_command(app, action);
+    cli::add_check_command(app, action);
 
     try {
         app.parse(argc, argv);

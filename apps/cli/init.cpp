@@ -1,0 +1,132 @@
+// `sinsalign init [--seed-case|--real-log] [OUT]`: writes a commented scenario template (to
+// standard output without OUT). --seed-case (the default): the seed's case, the contents of
+// scenarios/seed.toml with its comments. --real-log: a configuration for aligning a recorded log
+// (site, timing, pulse weights, filter and observer design; no simulated truth).
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "common.hpp"
+#include "io/errors.hpp"
+#include "io/output.hpp"
+
+namespace sinsalign::cli {
+
+namespace {
+
+// The seed's case. Keep in step with scenarios/seed.toml (test InitSeedTemplateIsTheSeedCase).
+constexpr const char* kSeedTemplate = R"(# sinsalign scenario: the seed's case (Kalnoguz et al. (2010), section 7), written by
+# `sinsalign init --seed-case`. Every key is documented in docs/scenario.md; equation numbers
+# refer to the seed. Check it with `sinsalign check FILE`, run it with `sinsalign align FILE`.
+# Optional tables not written here (defaults apply): [earth], [filters], [observer], [kalman],
+# [dispersion] (Monte Carlo), [sway], [flight] (`sinsalign fly`); random sensor errors in
+# [accel]/[gyro] (vrw_mps_rth, arw_deg_rth, bias_instability_*, bias_correlation_s).
+
+[site]
+latitude_deg = 45.0   # φ, geocentric latitude, deg, |φ| ≤ 80 (seed: 45°)
+azimuth_deg = 45.0    # N, launch azimuth from north towards east, deg (seed: 45°)
+
+[body]
+# The true attitude on the launcher, arcmin: α(0) = (α_x, α_y, α_z); the body frame 1 is the
+# launch frame 0 turned by Y(α_y), then Z(α_z) (the launcher's inclination), then X(α_x).
+# seed: (360, 540, 2820)′ = (6°, 9°, 47°)
+alpha0_arcmin = [360.0, 540.0, 2820.0]
+
+[accel]
+bias_mps2 = [0.001, 0.001, 0.001]  # Δa_1, accelerometer null offsets, body axes, m/s² (seed)
+scale_error = [2e-4, 2e-4, 2e-4]   # δK_m^W, pulse-weight errors (seed)
+quantum_mps = 1e-3                 # ΔW_H1, velocity pulse weight, m/s (not in the seed: typical)
+disturbance_mps2 = [2.934, 2.934, 2.934]  # A, harmonic disturbance amplitudes, m/s² (seed)
+
+[gyro]
+drift_degph = [0.134, 0.134, 0.134]  # ε_1, gyro drifts, body axes, °/h (seed)
+scale_error = [2e-4, 2e-4, 2e-4]     # δK_m^φ, pulse-weight errors (seed)
+quantum_arcsec = 0.1                 # Δφ_H1, angle pulse weight, arcsec (not in the seed: typical)
+disturbance_degph = [4.512, 4.512, 4.512]  # B, harmonic disturbance amplitudes, °/h (seed)
+
+[disturbance]
+frequency_hz = 0.25          # f, Hz (seed)
+phase_deg = [0.0, 0.0, 0.0]  # Φ per axis, deg (not in the seed: zero)
+
+[timing]
+t1_s = 0.001            # T1, sensor sampling, s (seed)
+t_s = 0.05              # T, alignment step, s, a whole multiple of t1_s (seed)
+duration_s = 600.0      # the whole alignment, s (seed: 10 min)
+average_from_s = 450.0  # start of the averaging window, s (seed: 9000 steps of T)
+)";
+
+// A configuration for a recorded log: only what an onboard system knows.
+constexpr const char* kRealLogTemplate = R"(# sinsalign configuration for aligning a recorded sensor log, written by
+# `sinsalign init --real-log`. Use it as `sinsalign align FILE --data LOG` (docs/raw_log.md).
+# It holds what the onboard system knows before the first pulse: the site, the timing, the
+# nominal pulse weights and the design of the filters and observers; no simulated truth
+# (no [body], no sensor errors, no [disturbance]). Every key: docs/scenario.md.
+
+[site]
+latitude_deg = 45.0   # φ, geocentric latitude of the launch point, deg, |φ| ≤ 80
+azimuth_deg = 45.0    # N, launch azimuth from north towards east, deg
+
+[accel]
+quantum_mps = 1e-3    # ΔW_H1, nominal velocity pulse weight (data sheet), m/s
+
+[gyro]
+quantum_arcsec = 0.1  # Δφ_H1, nominal angle pulse weight (data sheet), arcsec
+
+[timing]
+t1_s = 0.001            # T1, the log's sampling period, s
+t_s = 0.05              # T, alignment step, s, a whole multiple of t1_s
+duration_s = 600.0      # length of the alignment, s (the log must hold at least this much)
+average_from_s = 450.0  # start of the averaging window, s
+
+# The design: the defaults are written out; docs/filters.md and docs/observers.md justify them.
+[filters]
+t1_edge_hz = 1.0      # pass-band edge of the filter at T1, Hz
+t1_ripple_db = 0.5
+t_edge_hz = 0.02      # pass-band edge of the filter at T, Hz
+t_ripple_db = 0.5
+chi_edge_hz = 0.05    # pass-band edge of the filter of the estimates, Hz
+chi_ripple_db = 0.5
+compensate_sway = false  # true: turn the readings into a frame following the mean attitude (docs/sway.md)
+
+[observer]
+leveling_bandwidth_radps = 0.06
+vertical_bandwidth_radps = 0.06
+vertical_damping = 0.7071067811865476
+azimuth_bandwidth_radps = 0.05
+azimuth_damping = 0.7071067811865476
+drift_bandwidth_radps = 0.05
+drift_damping = 0.7071067811865476
+start_s = 60.0        # the observers start here from the coarse (analytic) solution, s
+)";
+
+struct InitOptions {
+    bool seed_case = false;
+    bool real_log = false;
+    std::string out;
+};
+
+int run_init(const InitOptions& o) {
+    if (o.seed_case && o.real_log)
+        throw io::InputError("init: give --seed-case or --real-log, not both");
+    const char* text = o.real_log ? kRealLogTemplate : kSeedTemplate;
+    const std::string out = o.out.empty() ? "-" : o.out;
+    io::check_output_paths({&out});
+    io::write_file_atomically(out, [&](std::ostream& os) { os << text; });
+    if (out != "-") std::cout << out << ": written (" << (o.real_log ? "real-log" : "seed-case")
+                              << " template; check it with `sinsalign check " << out << "`)\n";
+    return 0;
+}
+
+}  // namespace
+
+void add_init_command(CLI::App& app, Action& action) {
+    auto o = std::make_shared<InitOptions>();
+    auto* init = app.add_subcommand("init", "write a commented scenario template");
+    init->add_flag("--seed-case", o->seed_case, "the seed's case (default): scenarios/seed.toml");
+    init->add_flag("--real-log", o->real_log,
+                   "a configuration for aligning a recorded log: site, timing, pulse weights, design");
+    init->add_option("OUT", o->out, "file to write (default: standard output)");
+    init->callback([o, &action] { action = [o] { return run_init(*o); }; });
+}
+
+}  // namespace sinsalign::cli
