@@ -1,47 +1,79 @@
-#!/usr/bin/env python3
-"""Convergence plots of an alignment: every estimate against the analytic limit and the truth.
+#!/usr/bin/python3
+"""Convergence plots of an alignment: every estimate against the analytic solution and the truth.
 
-usage: plot_convergence.py HISTORY.csv RESULT.json OUTDIR
-Writes OUTDIR/convergence.png (estimates over time) and OUTDIR/error_vs_analytic.png
-(|smoothed estimate - analytic| on a log scale with the accuracy targets of issue 4).
+usage: plot_convergence.py HISTORY.csv RESULT.json OUTDIR [--format png|pdf|svg] [--title NAME]
+Writes OUTDIR/convergence.FMT (the estimates over time) and OUTDIR/error_vs_analytic.FMT
+(distance of the smoothed estimate and of the running mean from the analytic solution, on a log
+scale, with the accuracy targets). PNG at 300 dpi.
 """
+import argparse
 import csv
 import json
-import sys
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import plot_common
 
+# column, plain name, symbol and unit, analytic value, truth value, accuracy target
 NAMES = [
-    ("alpha_x_arcmin", "α̂_x(0), arcmin", ("analytic", "beta_arcmin", 0), ("truth", "alpha0_arcmin", 0), 0.02),
-    ("alpha_y_arcmin", "α̂_y(0), arcmin", ("analytic", "beta_arcmin", 1), ("truth", "alpha0_arcmin", 1), 0.05),
-    ("alpha_z_arcmin", "α̂_z(0), arcmin", ("analytic", "beta_arcmin", 2), ("truth", "alpha0_arcmin", 2), 0.02),
-    ("eps3_x_degph", "ε̂_x3, °/h", ("analytic", "eps3_degph", 0), ("truth", "eps3_sigma_degph", 0), 0.001),
-    ("eps3_y_degph", "ε̂_y3, °/h", ("analytic", "eps3_degph", 1), ("truth", "eps3_sigma_degph", 1), 0.001),
-    ("delta_ay0_mps2", "Δâ_y0, m/s²", ("analytic", "delta_ay0_mps2", None), ("truth", "delta_a0_sigma_mps2", 1), 1e-5),
+    ("alpha_x_arcmin", "tilt about x1", "α_x, arcmin", ("analytic", "beta_arcmin", 0),
+     ("truth", "alpha0_arcmin", 0), 0.02),
+    ("alpha_y_arcmin", "azimuth", "α_y, arcmin", ("analytic", "beta_arcmin", 1),
+     ("truth", "alpha0_arcmin", 1), 0.05),
+    ("alpha_z_arcmin", "inclination", "α_z, arcmin", ("analytic", "beta_arcmin", 2),
+     ("truth", "alpha0_arcmin", 2), 0.02),
+    ("eps3_x_degph", "north gyro drift", "ε_x3, °/h", ("analytic", "eps3_degph", 0),
+     ("truth", "eps3_sigma_degph", 0), 0.001),
+    ("eps3_y_degph", "vertical gyro drift", "ε_y3, °/h", ("analytic", "eps3_degph", 1),
+     ("truth", "eps3_sigma_degph", 1), 0.001),
+    ("delta_ay0_mps2", "vertical accelerometer error", "Δa_y0, m/s²",
+     ("analytic", "delta_ay0_mps2", None), ("truth", "delta_a0_sigma_mps2", 1), 1e-5),
 ]
 
 
 def pick(result, spec):
     section, key, idx = spec
-    v = result[section][key]
+    part = result.get(section)
+    if not part or key not in part:
+        return None
+    v = part[key]
     return v if idx is None else v[idx]
 
 
+def converged_range(values, an, tol):
+    """A y-range around the converged part: the values given, the analytic one, at least 8 targets."""
+    pts = [v for v in values if np.isfinite(v)] + [an]
+    lo, hi = min(pts), max(pts)
+    span = max(hi - lo, 8.0 * tol)
+    mid = 0.5 * (lo + hi)
+    return mid - 0.65 * span, mid + 0.65 * span
+
+
 def main():
-    hist_path, result_path, outdir = sys.argv[1:4]
-    with open(hist_path) as f:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("history")
+    ap.add_argument("result")
+    ap.add_argument("outdir")
+    plot_common.add_style_arguments(ap)
+    args = ap.parse_args()
+    plot_common.setup()
+    import matplotlib.pyplot as plt
+
+    with open(args.history) as f:
         rows = list(csv.DictReader(f))
-    with open(result_path) as f:
+    with open(args.result) as f:
         result = json.load(f)
+    if not rows:
+        raise SystemExit(f"plot_convergence.py: {args.history} has no rows")
     t = np.array([float(r["t_s"]) for r in rows])
     obs = np.array([r["observing"] == "1" for r in rows])
-    fig, axes = plt.subplots(3, 2, figsize=(13, 11), sharex=True)
-    fig2, axes2 = plt.subplots(3, 2, figsize=(13, 11), sharex=True)
-    for k, (col, label, an_spec, tr_spec, tol) in enumerate(NAMES):
+    t_obs = t[obs]
+    t0, t1 = (t_obs[0], t_obs[-1]) if t_obs.size else (t[0], t[-1])
+    late = obs & (t >= t0 + 0.5 * (t1 - t0))  # the converged half of the observing time
+
+    fig, axes = plt.subplots(3, 2, figsize=(7.5, 7.2), sharex=True)
+    fig2, axes2 = plt.subplots(3, 2, figsize=(7.5, 7.2), sharex=True)
+    for k, (col, name, sym, an_spec, tr_spec, tol) in enumerate(NAMES):
         ax = axes[k % 3][k // 3]
         ax2 = axes2[k % 3][k // 3]
         raw = np.array([float(r[col]) for r in rows])
@@ -49,34 +81,54 @@ def main():
         mean = np.array([float(r[col + "_mean"]) for r in rows])
         an = pick(result, an_spec)
         tr = pick(result, tr_spec)
-        m = obs
-        ax.plot(t[m], raw[m], lw=0.5, color="0.6", label="observer (39)")
-        ax.plot(t[m], sm[m], lw=1.2, color="C0", label="smoothed (40)")
-        nz = m & (mean != 0.0)
-        ax.plot(t[nz], mean[nz], lw=1.5, color="C3", label="running mean (42)")
-        ax.axhline(an, color="k", ls="--", lw=1, label="analytic (section 3)")
-        ax.axhline(tr, color="C2", ls=":", lw=1.2, label="truth")
-        span = max(abs(an - tr) * 3, 20 * tol)
-        ax.set_ylim(an - span, an + span)
-        ax.set_title(label)
-        ax.grid(True, alpha=0.3)
-        err = np.abs(sm[m] - an)
-        ax2.semilogy(t[m], np.maximum(err, 1e-12), lw=0.8, label="|smoothed − analytic|")
-        errm = np.abs(mean[nz] - an)
-        ax2.semilogy(t[nz], np.maximum(errm, 1e-12), lw=1.5, color="C3", label="|mean − analytic|")
-        ax2.axhline(tol, color="r", ls="--", lw=1, label="target (issue 4)")
-        ax2.set_title(label + ": distance from the analytic limit")
+        nz = obs & (mean != 0.0)
+        ax.plot(t[obs], raw[obs], lw=0.4, color="0.65", label="observer estimate")
+        ax.plot(t[obs], sm[obs], lw=1.0, color="C0", label="smoothed estimate")
+        ax.plot(t[nz], mean[nz], lw=1.4, color="C3", label="running mean (averaging window)")
+        if an is not None:
+            ax.axhline(an, color="k", ls="--", lw=0.9, label="analytic solution (accuracy limit)")
+            lo, hi = converged_range(list(sm[late]) + list(mean[nz]), an, tol)
+            if tr is not None:
+                if lo - 2 * (hi - lo) <= tr <= hi + 2 * (hi - lo):
+                    lo, hi = min(lo, tr - 0.1 * (hi - lo)), max(hi, tr + 0.1 * (hi - lo))
+                else:
+                    ax.text(0.02, 0.04, f"truth {tr:.6g}, outside this range", transform=ax.transAxes,
+                            fontsize=6.5, color="C2")
+            ax.set_ylim(lo, hi)
+        if tr is not None:
+            ax.axhline(tr, color="C2", ls=":", lw=1.2, label="truth")
+        ax.set_title(f"{name} ({sym.split(',')[0]})")
+        ax.set_ylabel(sym)
+        ax.ticklabel_format(axis="y", useOffset=False, style="sci", scilimits=(-3, 5))
+
+        if an is not None:
+            err = np.abs(sm[obs] - an)
+            errm = np.abs(mean[nz] - an)
+            ax2.semilogy(t[obs], np.maximum(err, 1e-12), lw=0.8, color="C0",
+                         label="smoothed estimate − analytic")
+            if errm.size:
+                ax2.semilogy(t[nz], np.maximum(errm, 1e-12), lw=1.4, color="C3",
+                             label="running mean − analytic")
+            ax2.axhline(tol, color="r", ls="--", lw=0.9, label="accuracy target")
+            settled = np.abs(sm[late] - an)
+            floor = min([v for v in list(settled) + list(errm) + [tol] if v > 0] or [tol])
+            top = max(np.max(err[t_obs >= t0 + 0.1 * (t1 - t0)]) if err.size else tol, tol)
+            ax2.set_ylim(max(floor / 5.0, 1e-12), top * 3.0)
+        ax2.set_title(f"{name} ({sym.split(',')[0]}): distance from the analytic solution")
+        ax2.set_ylabel("|estimate − analytic|, " + sym.split(", ")[1])
         ax2.grid(True, which="both", alpha=0.3)
     for ax in list(axes[2]) + list(axes2[2]):
-        ax.set_xlabel("t, s")
-    axes[0][0].legend(fontsize=8, loc="upper right")
-    axes2[0][0].legend(fontsize=8, loc="upper right")
-    fig.suptitle("Luenberger alignment: convergence of the estimates")
-    fig2.suptitle("Distance of the estimates from the analytic solution")
-    fig.tight_layout()
-    fig2.tight_layout()
-    fig.savefig(f"{outdir}/convergence.png", dpi=110)
-    fig2.savefig(f"{outdir}/error_vs_analytic.png", dpi=110)
+        ax.set_xlabel("time, s")
+    h, lab = axes[0][0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=3, frameon=False)
+    h, lab = axes2[0][0].get_legend_handles_labels()
+    fig2.legend(h, lab, loc="lower center", ncol=3, frameon=False)
+    fig.suptitle(plot_common.titled(args.title, "convergence of the alignment estimates"))
+    fig2.suptitle(plot_common.titled(args.title, "distance of the estimates from the analytic solution"))
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    fig2.tight_layout(rect=(0, 0.05, 1, 1))
+    plot_common.save(fig, args.outdir, "convergence", args.format)
+    plot_common.save(fig2, args.outdir, "error_vs_analytic", args.format)
 
 
 if __name__ == "__main__":

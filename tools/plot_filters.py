@@ -1,12 +1,13 @@
 #!/usr/bin/python3
-"""Frequency-response plots of the seed's filters, like its figures 2-5.
+"""Frequency-response plots of the alignment's filters, like the seed's figures 2-5.
 
     /usr/bin/python3 tools/plot_filters.py DIR [--out OUTDIR] [--edge NAME=HZ ...]
+                                           [--format png|pdf|svg] [--title NAME]
 
 reads DIR/filter_t1.csv, DIR/filter_t.csv, DIR/filter_chi.csv and DIR/running_mean.csv
 (columns f_hz,gain,gain_db,phase_deg, as written by sinsalign::response_csv) and writes
-OUTDIR/filter_t1.png, filter_t.png, filter_chi.png and running_mean.png (OUTDIR defaults to
-DIR): gain in dB against a logarithmic frequency axis, the pass-band edge as a dashed line and
+OUTDIR/filter_t1.FMT, filter_t.FMT, filter_chi.FMT and running_mean.FMT (OUTDIR defaults to
+DIR; PNG at 300 dpi): gain in dB against a logarithmic frequency axis, the pass-band edge as a dashed line and
 the stop-band points of docs/filters.md labelled with their attenuation. A missing CSV is
 skipped with a note; the exit status is 1 if none was found.
 """
@@ -16,21 +17,21 @@ import math
 import os
 import sys
 
-import matplotlib
+import plot_common
 
-matplotlib.use("Agg")
+plot_common.setup()
 import matplotlib.pyplot as plt  # noqa: E402
 
 # name -> (title, default edge in Hz, stop-band points in Hz, lowest dB shown, edge label)
 FIGURES = {
-    "filter_t1": ("Chebyshev filter (7) at T1 = 0.001 s (seed fig. 2)", 1.0,
-                  [3.7, 10.0, 20.0, 40.0, 480.0], -320.0, "edge"),
-    "filter_t": ("Chebyshev filter (10) at T = 0.05 s (seed fig. 3)", 0.02,
-                 [0.25, 1.0, 5.0], -320.0, "edge"),
-    "filter_chi": ("Chebyshev filter (41) at T = 0.05 s (seed fig. 4)", 0.05,
-                   [0.25, 1.0, 5.0], -320.0, "edge"),
+    "filter_t1": ("prefilter of the increments at the sensor period T1", 1.0,
+                  [3.7, 10.0, 20.0, 40.0, 480.0], -320.0, "pass-band edge"),
+    "filter_t": ("filter of the rates and accelerations at the alignment step T", 0.02,
+                 [0.25, 1.0, 5.0], -320.0, "pass-band edge"),
+    "filter_chi": ("smoothing filter of the estimates at the alignment step T", 0.05,
+                   [0.25, 1.0, 5.0], -320.0, "pass-band edge"),
     # the running mean's first zero 1/(nT) = 1/150 s plays the edge
-    "running_mean": ("Running mean (43), n = 3000 at T = 0.05 s (seed fig. 5)", 1.0 / 150.0,
+    "running_mean": ("running mean over the averaging window", 1.0 / 150.0,
                      [0.01, 0.25, 1.0], -120.0, "first zero"),
 }
 
@@ -58,30 +59,30 @@ def interp_log(f_hz, gain_db, f):
     return gain_db[-1]
 
 
-def plot(f_hz, gain_db, title, edge_hz, points, lowest_db, edge_label, out_path):
-    fig, ax = plt.subplots(figsize=(8.0, 4.8), dpi=120)
-    ax.semilogx(f_hz, gain_db, color="tab:blue", linewidth=1.4, label="|H|")
+def plot(f_hz, gain_db, title, edge_hz, points, lowest_db, edge_label, out_dir, stem, style):
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    ax.semilogx(f_hz, gain_db, color="tab:blue", linewidth=1.3, label="gain of the filter")
     floor = max(min(gain_db), lowest_db)
     ax.set_ylim(floor - 10.0, max(10.0, max(gain_db) + 5.0))
     ax.set_xlim(f_hz[0], f_hz[-1])
     if f_hz[0] <= edge_hz <= f_hz[-1]:
         ax.axvline(edge_hz, color="tab:green", linestyle="--", linewidth=1.0,
-                   label=f"{edge_label} {edge_hz:.4g} Hz")
+                   label=f"{edge_label}: {edge_hz:.4g} Hz")
     for f in points:
         g = interp_log(f_hz, gain_db, f)
         if g is None:
             continue
-        ax.plot([f], [g], "o", color="tab:red", markersize=4)
+        ax.plot([f], [g], "o", color="tab:red", markersize=3.5,
+                label="attenuation at a disturbance frequency" if f == points[0] else None)
         ax.annotate(f"{f:g} Hz\n{g:.1f} dB", (f, g), textcoords="offset points", xytext=(6, 6),
                     fontsize=8, color="tab:red")
     ax.set_xlabel("frequency, Hz")
     ax.set_ylabel("gain, dB")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(plot_common.titled(style.title, title))
     ax.grid(True, which="both", linewidth=0.3)
-    ax.legend(loc="lower left", fontsize=8)
+    ax.legend(loc="lower left")
     fig.tight_layout()
-    fig.savefig(out_path)
-    plt.close(fig)
+    return plot_common.save(fig, out_dir, stem, style.format)
 
 
 def main(argv):
@@ -90,6 +91,7 @@ def main(argv):
     ap.add_argument("--out", help="directory for the PNG files (default: DIR)")
     ap.add_argument("--edge", action="append", default=[], metavar="NAME=HZ",
                     help="override the marked edge, e.g. filter_t1=0.8 (repeatable)")
+    plot_common.add_style_arguments(ap)
     args = ap.parse_args(argv)
     out_dir = args.out or args.dir
     os.makedirs(out_dir, exist_ok=True)
@@ -106,9 +108,7 @@ def main(argv):
             print(f"plot_filters: {path} not found, skipped", file=sys.stderr)
             continue
         f_hz, gain_db = read_csv(path)
-        out_path = os.path.join(out_dir, name + ".png")
-        plot(f_hz, gain_db, title, edges[name], points, lowest_db, edge_label, out_path)
-        print(out_path)
+        plot(f_hz, gain_db, title, edges[name], points, lowest_db, edge_label, out_dir, name, args)
         found += 1
     return 0 if found else 1
 

@@ -1,25 +1,22 @@
 #!/usr/bin/python3
-"""Error growth over a flight with the alignment's result (issue 5, docs/navigation.md).
+"""Error growth over a flight with the alignment's result (docs/navigation.md).
 
-    /usr/bin/python3 tools/plot_flight.py FLIGHT_CSV [FLIGHT_JSON] OUTDIR
+    /usr/bin/python3 tools/plot_flight.py FLIGHT_CSV [FLIGHT_JSON] OUTDIR [--format png|pdf|svg] [--title NAME]
 
 reads the history written by `sinsalign fly --csv` (columns t_s, truth_v*, truth_p*, then
 {ideal,aligned,predicted}_{dv,dp,psi}{x,y,z}) and the JSON of `sinsalign fly --json`, and writes
-OUTDIR/flight_velocity_error.png (aligned navigator minus truth against the prediction of the
-error budget, per axis of frame i), OUTDIR/flight_position_error.png (the same for the position)
-and OUTDIR/flight_ideal_error.png (the integrator's own error with error-free increments, on a
-logarithmic scale). The JSON is optional: without it the titles carry no numbers.
+OUTDIR/flight_velocity_error.FMT (aligned navigator minus truth against the prediction of the
+error budget, per axis of frame i), OUTDIR/flight_position_error.FMT (the same for the position)
+and OUTDIR/flight_ideal_error.FMT (the integrator's own error with error-free increments, on a
+logarithmic scale). The JSON is optional: without it the titles carry no numbers. PNG at 300 dpi.
 """
+import argparse
 import csv
 import json
 import math
-import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import plot_common
 
 AXES = ("x", "y", "z")
 COLORS = ("tab:blue", "tab:orange", "tab:green")
@@ -30,8 +27,7 @@ def read_history(path):
         rows = list(csv.DictReader(fh))
     if not rows:
         raise SystemExit(f"{path}: no rows")
-    cols = {k: [float(r[k]) for r in rows] for k in rows[0]}
-    return cols
+    return {k: [float(r[k]) for r in rows] for k in rows[0]}
 
 
 def read_json(path):
@@ -48,66 +44,71 @@ def vector_norm(cols, stem, unit):
     return [math.sqrt(sum(cols[k][i] ** 2 for k in keys)) for i in range(len(cols["t_s"]))]
 
 
-def plot_aligned(cols, flight, what, unit, label, outpath):
+def plot_aligned(plt, cols, flight, what, unit, label, name):
     t = cols["t_s"]
-    fig, (ax, res) = plt.subplots(2, 1, figsize=(8.5, 7.0), sharex=True,
+    fig, (ax, res) = plt.subplots(2, 1, figsize=(6.5, 5.4), sharex=True,
                                   gridspec_kw={"height_ratios": [2.2, 1.0]})
     unit_text = unit.replace("mps", "m/s")
     for a, c in zip(AXES, COLORS):
         aligned = cols[f"aligned_d{what}{a}_{unit}"]
         predicted = cols[f"predicted_d{what}{a}_{unit}"]
-        ax.plot(t, aligned, color=c, lw=1.8, label=f"aligned, {a}_i")
-        ax.plot(t, predicted, color="k", lw=0.9, ls="--", label="error budget" if a == "x" else None)
-        res.plot(t, [u - v for u, v in zip(aligned, predicted)], color=c, lw=1.0, label=f"{a}_i")
-    ax.set_ylabel(f"{label}: navigator minus truth, {unit_text}")
-    title = f"{label.capitalize()} error of the flight with the alignment's result"
+        ax.plot(t, aligned, color=c, lw=1.6, label=f"navigator with the alignment's result, axis {a}_i")
+        ax.plot(t, predicted, color="k", lw=0.8, ls="--",
+                label="prediction of the error budget" if a == "x" else None)
+        res.plot(t, [u - v for u, v in zip(aligned, predicted)], color=c, lw=0.9, label=f"axis {a}_i")
+    ax.set_ylabel(f"{label} error (navigator − truth), {unit_text}")
+    title = f"{label} error of the flight with the alignment's result"
     aligned = flight.get("aligned", {})
     phi = aligned.get("attitude_error_arcmin")
     if phi:
-        title += "\ninitial attitude error φ = (" + ", ".join(f"{v:.2f}" for v in phi) + ")′"
-    ax.set_title(title, fontsize=10)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    res.set_ylabel(f"aligned minus budget, {unit_text}")
-    res.set_xlabel("time since the end of the alignment, s")
-    res.grid(True, alpha=0.3)
-    res.legend(fontsize=8, loc="best")
+        title += "\ninitial attitude error (true − estimate) = (" + ", ".join(f"{v:.2f}" for v in phi) + ")′"
+    ax.set_title(plot_common.titled(name, title))
+    ax.legend(loc="best")
+    res.set_ylabel(f"navigator − prediction, {unit_text}")
+    res.set_xlabel("time since the end of the alignment, s (axes of the launch frame at that time)")
+    res.legend(loc="best", ncol=3)
     fig.tight_layout()
-    fig.savefig(outpath, dpi=130)
-    plt.close(fig)
+    return fig
 
 
-def plot_ideal(cols, outpath):
+def plot_ideal(plt, cols, name):
     t = cols["t_s"]
     dv = vector_norm(cols, "ideal_dv", "mps")
     dp = vector_norm(cols, "ideal_dp", "m")
-    fig, ax = plt.subplots(figsize=(8.5, 5.0))
+    fig, ax = plt.subplots(figsize=(6.5, 3.8))
     floor = 1e-16
-    ax.semilogy(t, [max(v, floor) for v in dv], label="|δV|, m/s")
-    ax.semilogy(t, [max(v, floor) for v in dp], label="|δp|, m")
+    ax.semilogy(t, [max(v, floor) for v in dv], label="velocity error magnitude, m/s")
+    ax.semilogy(t, [max(v, floor) for v in dp], label="position error magnitude, m")
     ax.set_xlabel("time since the end of the alignment, s")
-    ax.set_ylabel("integrator's own error")
-    ax.set_title("Error-free increments and exact start: the strapdown integration's error", fontsize=10)
+    ax.set_ylabel("error of the integration alone (m/s, m)")
+    ax.set_title(plot_common.titled(name, "error-free increments and exact start: the strapdown "
+                                    "integration's own error"))
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend()
     fig.tight_layout()
-    fig.savefig(outpath, dpi=130)
-    plt.close(fig)
+    return fig
 
 
 def main(argv):
-    if len(argv) not in (3, 4):
-        print(__doc__, file=sys.stderr)
-        return 2
-    cols = read_history(argv[1])
-    flight = read_json(argv[2]) if len(argv) == 4 else {}
-    out = argv[-1]
-    os.makedirs(out, exist_ok=True)
-    plot_aligned(cols, flight, "v", "mps", "velocity", os.path.join(out, "flight_velocity_error.png"))
-    plot_aligned(cols, flight, "p", "m", "position", os.path.join(out, "flight_position_error.png"))
-    plot_ideal(cols, os.path.join(out, "flight_ideal_error.png"))
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("paths", nargs="+", metavar="FLIGHT_CSV [FLIGHT_JSON] OUTDIR")
+    plot_common.add_style_arguments(ap)
+    args = ap.parse_args(argv)
+    if len(args.paths) not in (2, 3):
+        ap.error("expected FLIGHT_CSV [FLIGHT_JSON] OUTDIR")
+    plot_common.setup()
+    import matplotlib.pyplot as plt
+
+    cols = read_history(args.paths[0])
+    flight = read_json(args.paths[1]) if len(args.paths) == 3 else {}
+    out = args.paths[-1]
+    plot_common.save(plot_aligned(plt, cols, flight, "v", "mps", "velocity", args.title), out,
+                     "flight_velocity_error", args.format)
+    plot_common.save(plot_aligned(plt, cols, flight, "p", "m", "position", args.title), out,
+                     "flight_position_error", args.format)
+    plot_common.save(plot_ideal(plt, cols, args.title), out, "flight_ideal_error", args.format)
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    sys.exit(main(sys.argv[1:]))

@@ -1,30 +1,29 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Plots of a Monte Carlo campaign (sinsalign montecarlo ... --plot DIR).
 
-usage: plot_montecarlo.py RUNS.csv SUMMARY.json OUTDIR
-Writes OUTDIR/histograms.png (each error of the filter, the analytic solution's as an outline,
-the linearized prediction's normal density and its mean +/- 3 sigma) and OUTDIR/scatter.png
-(pairs of errors with the predicted +/- 3 sigma box and the sample's).
+usage: plot_montecarlo.py RUNS.csv SUMMARY.json OUTDIR [--format png|pdf|svg] [--title NAME]
+Writes OUTDIR/histograms.FMT (each error of the filter as counts of runs, the analytic
+solution's as an outline, the predicted normal density, the predicted and the sample mean ± 3σ)
+and OUTDIR/scatter.FMT (pairs of errors with the 1σ, 2σ and 3σ ellipses of the sample
+covariance and the predicted ± 3σ box). PNG at 300 dpi.
 Needs numpy and matplotlib (Debian: python3-numpy, python3-matplotlib for /usr/bin/python3).
 """
+import argparse
 import csv
 import json
 import math
-import sys
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import plot_common
 
 ERRORS = [
-    ("alpha_x_arcmin", "α̂_x − α_x, arcmin"),
-    ("alpha_y_arcmin", "α̂_y − α_y, arcmin"),
-    ("alpha_z_arcmin", "α̂_z − α_z, arcmin"),
-    ("eps3_x_degph", "ε̂_x3 − ε_x3^Σ, °/h"),
-    ("eps3_y_degph", "ε̂_y3 − ε_y3^Σ, °/h"),
-    ("delta_ay0_mps2", "Δâ_y0 − Δa_y0^Σ, m/s²"),
+    ("alpha_x_arcmin", "tilt about x1 error (α_x), arcmin"),
+    ("alpha_y_arcmin", "azimuth error (α_y), arcmin"),
+    ("alpha_z_arcmin", "inclination error (α_z), arcmin"),
+    ("eps3_x_degph", "north drift estimate error (ε_x3), °/h"),
+    ("eps3_y_degph", "vertical drift estimate error (ε_y3), °/h"),
+    ("delta_ay0_mps2", "vertical accelerometer error estimate (Δa_y0), m/s²"),
 ]
 PAIRS = [
     ("alpha_x_arcmin", "alpha_z_arcmin"),
@@ -42,20 +41,37 @@ def load(csv_path):
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
+def ellipse(mean, cov, k, n=200):
+    """Points of the k-sigma ellipse {x: (x − m)ᵀ C⁻¹ (x − m) = k²} of a 2×2 covariance."""
+    w, v = np.linalg.eigh(cov)
+    w = np.maximum(w, 0.0)
+    a = np.linspace(0.0, 2.0 * math.pi, n)
+    circle = np.vstack([np.cos(a), np.sin(a)])
+    pts = v @ (k * np.sqrt(w)[:, None] * circle)
+    return mean[0] + pts[0], mean[1] + pts[1]
+
+
 def main():
-    if len(sys.argv) != 4:
-        raise SystemExit(__doc__)
-    csv_path, json_path, outdir = sys.argv[1:4]
-    runs = load(csv_path)
-    with open(json_path) as f:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs_csv")
+    ap.add_argument("summary_json")
+    ap.add_argument("outdir")
+    plot_common.add_style_arguments(ap)
+    args = ap.parse_args()
+    plot_common.setup()
+    import matplotlib.pyplot as plt
+
+    runs = load(args.runs_csv)
+    with open(args.summary_json) as f:
         summary = json.load(f)
     pred_mean = summary["predicted_mean"]
     pred_std = summary["predicted_std"]
     sample = summary["errors"]
     n = summary["runs"]
+    label = dict(ERRORS)
 
-    fig, axes = plt.subplots(2, 3, figsize=(15, 8.5))
-    for ax, (name, label) in zip(axes.flat, ERRORS):
+    fig, axes = plt.subplots(2, 3, figsize=(9.0, 5.6))
+    for ax, (name, text) in zip(axes.flat, ERRORS):
         v = runs[name]
         va = runs["analytic_" + name]
         lo, hi = min(v.min(), va.min()), max(v.max(), va.max())
@@ -65,48 +81,56 @@ def main():
         if hi <= lo:
             lo, hi = lo - 0.5 * max(abs(lo), 1e-12), hi + 0.5 * max(abs(hi), 1e-12)
         bins = np.linspace(lo, hi, max(10, min(60, int(2 * math.sqrt(len(v))))))
-        ax.hist(v, bins=bins, color="C0", alpha=0.6, label="filter (44)–(45)")
-        ax.hist(va, bins=bins, histtype="step", color="k", lw=1.0, label="analytic (17)–(27)")
+        ax.hist(v, bins=bins, color="C0", alpha=0.6, label="filter")
+        ax.hist(va, bins=bins, histtype="step", color="k", lw=0.9, label="analytic solution")
         if sd > 0:
             x = np.linspace(lo, hi, 400)
             width = bins[1] - bins[0]
             pdf = len(v) * width * np.exp(-0.5 * ((x - mu) / sd) ** 2) / (sd * math.sqrt(2 * math.pi))
-            ax.plot(x, pdf, color="C3", lw=1.2, label="predicted N(μ, σ²)")
+            ax.plot(x, pdf, color="C3", lw=1.1, label="predicted normal density")
             for s in (-3, 3):
-                ax.axvline(mu + s * sd, color="C3", ls="--", lw=1.0)
+                ax.axvline(mu + s * sd, color="C3", ls="--", lw=0.9,
+                           label="predicted mean ± 3σ" if s < 0 else None)
         m, s_ = sample[name]["mean"], sample[name]["std"]
         for s in (-3, 3):
-            ax.axvline(m + s * s_, color="C0", ls=":", lw=1.2)
+            ax.axvline(m + s * s_, color="C0", ls=":", lw=1.1, label="sample mean ± 3σ" if s < 0 else None)
         ratio = summary["std_ratio"][name]
-        title = label if ratio is None else "%s\nsample/predicted σ = %.3f" % (label, ratio)
-        ax.set_title(title, fontsize=10)
+        if ratio is not None:
+            ax.set_title("sample σ / predicted σ = %.3f" % ratio)
+        ax.set_xlabel(text)
+        ax.set_ylabel("runs (count)")
         ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
-        ax.grid(alpha=0.3)
-    axes.flat[0].legend(fontsize=8, loc="upper left")
-    fig.suptitle("Monte Carlo: %d runs, seed %s — dashed: predicted mean ± 3σ, dotted: sample ± 3σ"
-                 % (n, summary["seed"]))
-    fig.tight_layout()
-    fig.savefig(outdir + "/histograms.png", dpi=110)
+    h, lab = axes.flat[0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=5, frameon=False)
+    fig.suptitle(plot_common.titled(args.title, "Monte Carlo errors (estimate − truth), %d runs, seed %s"
+                                    % (n, summary["seed"])))
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    plot_common.save(fig, args.outdir, "histograms", args.format)
 
-    fig, axes = plt.subplots(2, 2, figsize=(12, 10))
+    fig, axes = plt.subplots(2, 2, figsize=(7.5, 6.6))
     for ax, (a, b) in zip(axes.flat, PAIRS):
-        ax.plot(runs[a], runs[b], ".", ms=3, color="C0", alpha=0.6, label="filter")
-        for (mu_a, sd_a, mu_b, sd_b, style, color, lab) in (
-            (pred_mean[a], pred_std[a], pred_mean[b], pred_std[b], "--", "C3", "predicted ±3σ"),
-            (sample[a]["mean"], sample[a]["std"], sample[b]["mean"], sample[b]["std"], ":", "C0",
-             "sample ±3σ"),
-        ):
+        x, y = runs[a], runs[b]
+        ax.plot(x, y, ".", ms=2.5, color="C0", alpha=0.6, label="runs (filter)")
+        if len(x) >= 3:
+            mean = np.array([x.mean(), y.mean()])
+            cov = np.cov(np.vstack([x, y]))
+            for k, ls in ((1, "-"), (2, "--"), (3, ":")):
+                ex, ey = ellipse(mean, cov, k)
+                ax.plot(ex, ey, color="k", ls=ls, lw=0.9, label=f"sample covariance, {k}σ")
+        mu_a, sd_a, mu_b, sd_b = pred_mean[a], pred_std[a], pred_mean[b], pred_std[b]
+        if sd_a > 0 and sd_b > 0:
             xs = [mu_a - 3 * sd_a, mu_a + 3 * sd_a, mu_a + 3 * sd_a, mu_a - 3 * sd_a, mu_a - 3 * sd_a]
             ys = [mu_b - 3 * sd_b, mu_b - 3 * sd_b, mu_b + 3 * sd_b, mu_b + 3 * sd_b, mu_b - 3 * sd_b]
-            ax.plot(xs, ys, ls=style, color=color, lw=1.2, label=lab)
-        ax.set_xlabel(dict(ERRORS)[a])
-        ax.set_ylabel(dict(ERRORS)[b])
+            ax.plot(xs, ys, ls="--", color="C3", lw=0.9, label="predicted ± 3σ per axis")
+        ax.set_xlabel(label[a])
+        ax.set_ylabel(label[b])
         ax.ticklabel_format(style="sci", scilimits=(-3, 4))
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle("Monte Carlo: %d runs — error pairs with ±3σ bounds" % n)
-    fig.tight_layout()
-    fig.savefig(outdir + "/scatter.png", dpi=110)
+    h, lab = axes.flat[0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=3, frameon=False)
+    fig.suptitle(plot_common.titled(args.title, "Monte Carlo error pairs, %d runs: sample covariance "
+                                    "ellipses and the prediction" % n))
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    plot_common.save(fig, args.outdir, "scatter", args.format)
 
 
 if __name__ == "__main__":

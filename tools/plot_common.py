@@ -1,0 +1,58 @@
+#!/usr/bin/python3
+"""What the sinsalign plot tools share: the --format/--title arguments, the style, saving.
+
+Every tools/plot_*.py takes its positional arguments first, then
+    --format png|pdf|svg   (png at 300 dpi; default png)
+    --title NAME           (the scenario's name, put in front of every title)
+as `sinsalign ... --plot DIR --plot-format FMT` passes them.
+"""
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+FORMATS = ("png", "pdf", "svg")
+DPI = 300
+
+
+def add_style_arguments(parser):
+    parser.add_argument("--format", choices=FORMATS, default="png",
+                        help="figure file format (png at 300 dpi, pdf, svg); default png")
+    parser.add_argument("--title", default="", help="scenario name shown in every title")
+
+
+def setup():
+    """A compact style that stays legible at report size."""
+    plt.rcParams.update({
+        "font.size": 8,
+        "axes.titlesize": 8.5,
+        "axes.labelsize": 8,
+        "legend.fontsize": 7,
+        "xtick.labelsize": 7,
+        "ytick.labelsize": 7,
+        "figure.titlesize": 10,
+        "lines.linewidth": 1.0,
+        "axes.grid": True,
+        "grid.alpha": 0.3,
+        "savefig.bbox": "tight",
+        "savefig.pad_inches": 0.05,
+    })
+
+
+def titled(name, text):
+    """The scenario's name in front of a title."""
+    return f"{name}: {text}" if name else text
+
+
+def save(fig, outdir, stem, fmt):
+    """Writes OUTDIR/STEM.FMT (300 dpi for png) and closes the figure; returns the path."""
+    os.makedirs(outdir, exist_ok=True)
+    path = os.path.join(outdir, f"{stem}.{fmt}")
+    kwargs = {"dpi": DPI} if fmt == "png" else {}
+    if fmt == "png":
+        kwargs["pil_kwargs"] = {"optimize": True}
+    fig.savefig(path, format=fmt, **kwargs)
+    plt.close(fig)
+    return path
