@@ -51,8 +51,22 @@ def save(fig, outdir, stem, fmt):
     os.makedirs(outdir, exist_ok=True)
     path = os.path.join(outdir, f"{stem}.{fmt}")
     kwargs = {"dpi": DPI} if fmt == "png" else {}
-    if fmt == "png":
-        kwargs["pil_kwargs"] = {"optimize": True}
     fig.savefig(path, format=fmt, **kwargs)
     plt.close(fig)
+    if fmt == "png":
+        shrink_png(path)
     return path
+
+
+def shrink_png(path):
+    """Re-encodes a PNG with an adaptive 256-colour palette (a third of the size for line plots),
+    keeping its 300 dpi; left as it is when Pillow is missing."""
+    try:
+        from PIL import Image
+    except ImportError:
+        return
+    with Image.open(path) as im:
+        small = im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT
+                                           if hasattr(Image, "Quantize") else 0)
+        small.load()
+    small.save(path, optimize=True, dpi=(DPI, DPI))

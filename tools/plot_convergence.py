@@ -82,7 +82,7 @@ def main():
         an = pick(result, an_spec)
         tr = pick(result, tr_spec)
         nz = obs & (mean != 0.0)
-        ax.plot(t[obs], raw[obs], lw=0.4, color="0.65", label="observer estimate")
+        ax.plot(t[obs], raw[obs], lw=0.3, color="0.75", label="observer estimate")
         ax.plot(t[obs], sm[obs], lw=1.0, color="C0", label="smoothed estimate")
         ax.plot(t[nz], mean[nz], lw=1.4, color="C3", label="running mean (averaging window)")
         if an is not None:
@@ -99,7 +99,7 @@ def main():
             ax.axhline(tr, color="C2", ls=":", lw=1.2, label="truth")
         ax.set_title(f"{name} ({sym.split(',')[0]})")
         ax.set_ylabel(sym)
-        ax.ticklabel_format(axis="y", useOffset=False, style="sci", scilimits=(-3, 5))
+        ax.ticklabel_format(axis="y", useOffset=False, style="plain")
 
         if an is not None:
             err = np.abs(sm[obs] - an)
@@ -114,9 +114,9 @@ def main():
             floor = min([v for v in list(settled) + list(errm) + [tol] if v > 0] or [tol])
             top = max(np.max(err[t_obs >= t0 + 0.1 * (t1 - t0)]) if err.size else tol, tol)
             ax2.set_ylim(max(floor / 5.0, 1e-12), top * 3.0)
-        ax2.set_title(f"{name} ({sym.split(',')[0]}): distance from the analytic solution")
+        ax2.set_title(f"{name} ({sym.split(',')[0]})")
         ax2.set_ylabel("|estimate − analytic|, " + sym.split(", ")[1])
-        ax2.grid(True, which="both", alpha=0.3)
+        ax2.grid(True, which="major", alpha=0.3)
     for ax in list(axes[2]) + list(axes2[2]):
         ax.set_xlabel("time, s")
     h, lab = axes[0][0].get_legend_handles_labels()

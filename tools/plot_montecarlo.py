@@ -25,6 +25,15 @@ ERRORS = [
     ("eps3_y_degph", "vertical drift estimate error (ε_y3), °/h"),
     ("delta_ay0_mps2", "vertical accelerometer error estimate (Δa_y0), m/s²"),
 ]
+# histogram panels: the plain name as title, the unit on the axis
+SHORT = {
+    "alpha_x_arcmin": ("tilt about x1 (α_x)", "estimate − truth, arcmin"),
+    "alpha_y_arcmin": ("azimuth (α_y)", "estimate − truth, arcmin"),
+    "alpha_z_arcmin": ("inclination (α_z)", "estimate − truth, arcmin"),
+    "eps3_x_degph": ("north gyro drift (ε_x3)", "estimate − truth, °/h"),
+    "eps3_y_degph": ("vertical gyro drift (ε_y3)", "estimate − truth, °/h"),
+    "delta_ay0_mps2": ("vertical accelerometer error (Δa_y0)", "estimate − truth, m/s²"),
+}
 PAIRS = [
     ("alpha_x_arcmin", "alpha_z_arcmin"),
     ("eps3_x_degph", "eps3_y_degph"),
@@ -70,7 +79,7 @@ def main():
     n = summary["runs"]
     label = dict(ERRORS)
 
-    fig, axes = plt.subplots(2, 3, figsize=(9.0, 5.6))
+    fig, axes = plt.subplots(2, 3, figsize=(9.0, 6.0))
     for ax, (name, text) in zip(axes.flat, ERRORS):
         v = runs[name]
         va = runs["analytic_" + name]
@@ -95,9 +104,9 @@ def main():
         for s in (-3, 3):
             ax.axvline(m + s * s_, color="C0", ls=":", lw=1.1, label="sample mean ± 3σ" if s < 0 else None)
         ratio = summary["std_ratio"][name]
-        if ratio is not None:
-            ax.set_title("sample σ / predicted σ = %.3f" % ratio)
-        ax.set_xlabel(text)
+        head, unit = SHORT[name]
+        ax.set_title(head if ratio is None else "%s\nsample σ / predicted σ = %.3f" % (head, ratio))
+        ax.set_xlabel(unit)
         ax.set_ylabel("runs (count)")
         ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
     h, lab = axes.flat[0].get_legend_handles_labels()
