@@ -172,3 +172,15 @@ TEST(Ned, RocketAxisRollSign) {
         EXPECT_NEAR(rad_to_deg(r.azimuth_rad), 45.0 - 9.0 + 180.0, 1e-12);
     }
 }
+
+TEST(Ned, SeedTurnIsAnExactEulerSequence) {
+    // X(−90°) ∘ Y(b) = Z(−b) ∘ X(−90°), X(−90°) ∘ Z(a) = Y(a) ∘ X(−90°): for S_α,
+    // yaw = N − α_y, pitch = α_z, roll = α_x − 90° (|α_z| < 90°)
+    for (double n : {-120.0, 0.0, 45.0, 170.0})
+        for (const Vec3& a : {deg3(6, 9, 47), deg3(-20, -150, 10), deg3(25, 100, 60), deg3(0, 0, 0)}) {
+            const Vec3 e = euler_ned_rad(q_ned_body(site(30.0, n), body_turn(a)));
+            EXPECT_NEAR(wrap_pi(e[0] - (deg_to_rad(n) - a.y())), 0.0, 1e-12) << n << " " << a.transpose();
+            EXPECT_NEAR(e[1], a.z(), 1e-12);
+            EXPECT_NEAR(wrap_pi(e[2] - (a.x() - deg_to_rad(90.0))), 0.0, 1e-12);
+        }
+}
