@@ -49,6 +49,18 @@ def converged_range(values, an, tol):
     return mid - 0.65 * span, mid + 0.65 * span
 
 
+def envelope(t, v, bins=120):
+    """The range (min, max) of v over about `bins` consecutive stretches: the fast oscillation of
+    the raw estimate drawn as a band, light in any file format."""
+    if t.size <= 2 * bins:
+        return t, v, v
+    k = int(np.ceil(t.size / bins))
+    n = (t.size // k) * k
+    tt = t[:n].reshape(-1, k).mean(axis=1)
+    vv = v[:n].reshape(-1, k)
+    return tt, vv.min(axis=1), vv.max(axis=1)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("history")
@@ -82,7 +94,8 @@ def main():
         an = pick(result, an_spec)
         tr = pick(result, tr_spec)
         nz = obs & (mean != 0.0)
-        ax.plot(t[obs], raw[obs], lw=0.3, color="0.75", label="observer estimate")
+        env_t, env_lo, env_hi = envelope(t[obs], raw[obs])
+        ax.fill_between(env_t, env_lo, env_hi, color="0.82", lw=0, label="observer estimate (its range)")
         ax.plot(t[obs], sm[obs], lw=1.0, color="C0", label="smoothed estimate")
         ax.plot(t[nz], mean[nz], lw=1.4, color="C3", label="running mean (averaging window)")
         if an is not None:
