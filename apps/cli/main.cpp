@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
     cli::add_fly_command(app, action);
     cli::add_montecarlo_command(app, action);
     cli::add_compare_command(app, action);
+    cli::add_init_command(app, action);
+    cli::add_check_command(app, action);
 
     try {
         app.parse(argc, argv);
