@@ -428,9 +428,32 @@ void check_flight(Checker& c, const Flight& f, const Timing& t, bool t1_ok) {
 
 }  // namespace
 
+int ImuAxes::determinant() const {
+    int m[3][3] = {};
+    for (int i = 0; i < 3; ++i) {
+        if (axis[static_cast<std::size_t>(i)] < 0 || axis[static_cast<std::size_t>(i)] > 2) return 0;
+        m[i][axis[static_cast<std::size_t>(i)]] = sign[static_cast<std::size_t>(i)] < 0 ? -1 : 1;
+    }
+    return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+           m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+}
+
 std::vector<Violation> validate(const Scenario& s) {
     Checker c;
     check_site(c, s);
+    if (const int det = s.imu.determinant(); det != 1) {
+        std::string v = "[";
+        for (int i = 0; i < 3; ++i) {
+            const auto k = static_cast<std::size_t>(i);
+            v += std::string(i ? ", " : "") + "\"" + (s.imu.sign[k] < 0 ? "-" : "") +
+                 (s.imu.axis[k] >= 0 && s.imu.axis[k] <= 2 ? "xyz"[s.imu.axis[k]] : '?') + "\"";
+        }
+        c.out.push_back({"imu.axes", v + "]",
+                         det == 0 ? "must name each IMU axis x, y, z exactly once"
+                                  : "must be a rotation (right-handed): this mapping is a "
+                                    "reflection (determinant -1); flip the sign of one axis"});
+    }
     if (s.has_truth) {
         check_body(c, s);
         check_sensors(c, s);

@@ -5,6 +5,7 @@
 // (docs/scenario.md) into this struct; validate() checks the physics envelope.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -31,12 +32,28 @@ struct Flight {
     double duration_s = 60.0;
 };
 
+/// How a foreign IMU's rows map onto the body frame 1 ([imu], docs/scenario.md): body axis i is
+/// sign[i] times the IMU's axis axis[i] (0 = x, 1 = y, 2 = z), the same for both triads. A
+/// rotation: a signed permutation with determinant +1 (validate() refuses a left-handed one).
+/// Only the imu-text log format (docs/raw_log.md) uses it.
+struct ImuAxes {
+    std::array<int, 3> axis{0, 1, 2};
+    std::array<int, 3> sign{1, 1, 1};
+    /// Rows of the imu-text format: per-tick increments (rad, m/s) or rates (rad/s, m/s²), the
+    /// rates multiplied by T1.
+    bool rates = false;
+    bool present = false;  ///< the [imu] table was given
+    /// +1 for a rotation, -1 for a reflection, 0 when an axis is repeated.
+    int determinant() const;
+};
+
 /// The configuration (a) and the truth (b) side by side. The estimator is built from
 /// config() alone; the simulator from config() and truth(). has_truth is false for a
 /// configuration that only aligns recorded logs.
 struct Scenario : AlignmentConfig, SimulationTruth {
     Dispersion dispersion;
     Flight flight;
+    ImuAxes imu;
     bool has_truth = true;
 
     const AlignmentConfig& config() const noexcept { return *this; }
