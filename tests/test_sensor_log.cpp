@@ -275,7 +275,7 @@ TEST(RawLog, WriterStreamsRowsAsTheyAreSimulated) {
     const AlignmentRun r = io::simulate_with_log(s, w);
     EXPECT_EQ(w.ticks(), s.timing.ticks_t1());
     EXPECT_EQ(sink.newlines,
-              static_cast<std::size_t>(s.timing.ticks_t1()) + 8);  // 7 comments + header
+              static_cast<std::size_t>(s.timing.ticks_t1()) + 10);  // 9 comments + header
     EXPECT_GT(sink.writes, 50u);  // many blocks of at most 256 KiB, not one at the end
     expect_same_numbers(json_of(s, simulate_alignment(s)), json_of(s, r), 0.0);
 }
@@ -607,12 +607,14 @@ TEST(RawLogCli, SimulateRawThenAlignOnItGivesTheSameJson) {
         const Exec w =
             run_cli("simulate '" + scen + "' --raw '" + raw + "' --raw-format " + f, tmp);
         ASSERT_EQ(w.status, 0) << w.err;
-        EXPECT_EQ(static_cast<long>(read_lines(raw).size()), s.timing.ticks_t1() + 8);
+        EXPECT_EQ(static_cast<long>(read_lines(raw).size()), s.timing.ticks_t1() + 10);
         const Exec a =
             run_cli("align '" + scen + "' -q --data '" + raw + "' --json '" + js + "'", tmp);
         ASSERT_EQ(a.status, 0) << a.err;
-        const auto log = read_json(js);
+        auto log = read_json(js);
         EXPECT_EQ(log["data_file"], raw);
+        EXPECT_TRUE(log["log_checks"]["findings"].empty()) << log["log_checks"].dump();
+        log.erase("log_checks");  // only a run on a log has it (tests/test_real_logs.cpp)
         expect_same_numbers(sim, log, std::string(f) == "counts" ? 0.0 : 1e-9);
     }
 }
@@ -634,7 +636,7 @@ TEST(RawLogCli, DamagedLogIsRefusedAndNothingIsWritten) {
         long line;
         const char* what;
     };
-    const long first = 9;  // 7 comment lines, the header, then row 1
+    const long first = 11;  // 9 comment lines, the header, then row 1
     const std::vector<Case> cases = {
         {"not a number", [](auto& l) { l[60] = "0.053,0,0,-1,37x,318,-53"; }, 61,
          "accel_x_pulses = '37x': expected an integer"},

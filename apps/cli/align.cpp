@@ -7,6 +7,7 @@
 
 #include "common.hpp"
 #include "io/errors.hpp"
+#include "io/log_checks.hpp"
 #include "io/output.hpp"
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
@@ -25,6 +26,7 @@ struct AlignOptions {
     std::string data_format = "auto";
     bool static_only = false;
     bool quiet = false;
+    bool force = false;               ///< metadata and physics mismatches of --data: warnings
     RunChoice run;
 };
 
@@ -33,14 +35,22 @@ int run_align(const AlignOptions& o) {
     io::check_output_paths({&o.json, &o.csv});
     if (o.static_only && !o.data.empty())
         throw io::InputError("align: --data LOG needs the time-domain run; drop --static");
+    if (o.data.empty()) io::require_truth(s, o.file, "be simulated (align without --data)");
+    if (o.force && o.data.empty())
+        throw io::InputError("align: --force applies to a log; give --data LOG");
     const bool want_history = !o.csv.empty() || !o.plot.empty();
     const RunOptions ro = run_options(o.run, s, want_history);
     AlignmentRun run;
+    io::LogReport log;
     const auto t0 = std::chrono::steady_clock::now();
     if (o.static_only) {
         run = static_run(s);
     } else if (!o.data.empty()) {
-        run = io::align_from_log(s, o.data, io::parse_log_format(o.data_format), ro);
+        io::LogOptions lo;
+        lo.format = io::parse_log_format(o.data_format);
+        lo.force = o.force;
+        run = io::align_from_log(s, o.data, lo, ro, &log);
+        for (const std::string& w : log.warnings) std::cerr << "sinsalign: warning: " << w << '\n';
     } else {
         run = simulate_alignment(s, ro);
     }
@@ -55,7 +65,10 @@ int run_align(const AlignOptions& o) {
     if (!o.json.empty()) {
         auto j = io::alignment_json(s, run, with_filter);
         j["scenario_file"] = o.file;
-        if (!o.data.empty()) j["data_file"] = o.data;
+        if (!o.data.empty()) {
+            j["data_file"] = o.data;
+            j["log_checks"] = io::log_checks_json(s, log);
+        }
         io::write_file_atomically(o.json, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
     }
     if (!o.csv.empty())
@@ -81,8 +94,13 @@ void add_align_command(CLI::App& app, Action& action) {
                       "align on the sensor readings of this raw log instead of simulating them "
                       "(docs/raw_log.md; '-' = standard input)");
     align->add_option("--data-format", o->data_format,
-                      "format of --data: counts, increments or auto (from the header)")
-        ->check(CLI::IsMember({"auto", "counts", "increments"}));
+                      "format of --data: counts, increments or auto (from the header), or "
+                      "imu-text (rows 'time dtheta dv' of a foreign IMU, axes by [imu])")
+        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text"}));
+    align->add_flag(
+        "--force", o->force,
+        "align --data LOG even when its metadata or its physics disagree with the "
+        "configuration (not a static pad at the site): warnings instead of refusals");
     align->add_flag("--static", o->static_only, "only the static model and the analytic solution");
     align->add_flag("-q,--quiet", o->quiet, "do not print the table");
     add_run_options(align, o->run, true, true);

@@ -31,6 +31,7 @@ struct FlyOptions {
     std::string data;  ///< raw sensor log of the alignment (docs/raw_log.md)
     std::string data_format = "auto";
     bool quiet = false;
+    bool force = false;  ///< metadata and physics mismatches of --data: warnings
     RunChoice run;
 };
 
@@ -38,14 +39,25 @@ constexpr double kHistoryPeriodS = 0.1;  // 10 Hz
 
 int run_fly(const FlyOptions& o) {
     Scenario s = io::load_scenario(o.file);
+    io::require_truth(s, o.file, "fly (the flight's sensors are simulated from the truth)");
     if (!s.flight.present)
         throw io::InputError(o.file + ": no [flight] table; `fly` needs one (docs/scenario.md)");
     io::check_output_paths({&o.json, &o.csv});
     // the alignment from the logged stream when given; the flight's sensors are simulated
     const RunOptions ro = run_options(o.run, s, false);
-    const AlignmentRun run =
-        o.data.empty() ? simulate_alignment(s, ro)
-                       : io::align_from_log(s, o.data, io::parse_log_format(o.data_format), ro);
+    if (o.force && o.data.empty())
+        throw io::InputError("fly: --force applies to a log; give --data LOG");
+    AlignmentRun run;
+    if (o.data.empty()) {
+        run = simulate_alignment(s, ro);
+    } else {
+        io::LogOptions lo;
+        lo.format = io::parse_log_format(o.data_format);
+        lo.force = o.force;
+        io::LogReport log;
+        run = io::align_from_log(s, o.data, lo, ro, &log);
+        for (const std::string& w : log.warnings) std::cerr << "sinsalign: warning: " << w << '\n';
+    }
     std::vector<FlightSample> history;
     const bool want_history = !o.csv.empty() || !o.plot.empty();
     const Rng flight_noise = flight_stream(ro.seed, ro.run_index);
@@ -89,8 +101,11 @@ void add_fly_command(CLI::App& app, std::function<int()>& action) {
                     "align on the sensor readings of this raw log (docs/raw_log.md); the flight "
                     "is simulated");
     fly->add_option("--data-format", o->data_format,
-                    "format of --data: counts, increments or auto (from the header)")
-        ->check(CLI::IsMember({"auto", "counts", "increments"}));
+                    "format of --data: counts, increments, auto (from the header) or imu-text")
+        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text"}));
+    fly->add_flag("--force", o->force,
+                  "fly from --data LOG even when its metadata or physics disagree with the "
+                  "scenario: warnings instead of refusals");
     fly->add_flag("-q,--quiet", o->quiet, "do not print the summary");
     add_run_options(fly, o->run, true, true);
     fly->callback([o, &action] { action = [o] { return run_fly(*o); }; });

@@ -38,6 +38,7 @@ struct MonteCarloOptions {
 
 int run_montecarlo(const MonteCarloOptions& o) {
     const Scenario s = io::load_scenario(o.file);
+    io::require_truth(s, o.file, "montecarlo");
     const std::uint64_t seed = parse_seed(o.seed, "montecarlo: --seed");
     if (o.runs < 1 || o.runs > 10000000)
         throw io::InputError("montecarlo: --runs " + std::to_string(o.runs) +

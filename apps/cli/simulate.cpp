@@ -24,6 +24,7 @@ struct SimulateOptions {
 
 int run_simulate(const SimulateOptions& o) {
     Scenario s = io::load_scenario(o.file);
+    io::require_truth(s, o.file, "simulate");
     if (o.csv.empty() && o.raw.empty())
         throw io::InputError("simulate: give --csv OUT and/or --raw OUT");
     const RunOptions ro = run_options(o.run, s, !o.csv.empty());

@@ -54,7 +54,7 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
     truth["delta_a0_sigma_mps2"] = vec_json(t.delta_a0_sigma);
     truth["delta_a3_sigma_mps2"] = vec_json(t.delta_a3_sigma);
     truth["delta_a1_sigma_mps2"] = vec_json(t.delta_a1_sigma);
-    j["truth"] = truth;
+    if (s.has_truth) j["truth"] = truth;  // a configuration has none: no truth, no minus_truth
     ordered_json an;
     an["beta_arcmin"] = vec_json(a.beta_rad, kArcmin);
     an["delta_ay0_mps2"] = a.delta_ay0_mps2;
@@ -62,6 +62,7 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
     an["quaternion"] = {a.q_0_1.w(), a.q_0_1.x(), a.q_0_1.y(), a.q_0_1.z()};
     // The methodical errors as the seed's table reports them (δα̂ = α(0) − β, δε̂_3 = ε_3^Σ − ε̂_3^c,
     // "determined according to (20), (26), (29)"), then what each formula predicts.
+    if (s.has_truth)
     an["method_error"] = {
         {"alpha_arcmin", vec_json(m.alpha_actual_rad, kArcmin)},
         {"alpha_formula_arcmin", vec_json(m.alpha_rad, kArcmin)},
@@ -83,6 +84,7 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
             {"alpha_arcmin", vec_json(f.alpha_rad - a.beta_rad, kArcmin)},
             {"eps3_degph", vec_json(f.eps3_radps - a.eps3_radps, kDegph)},
             {"delta_ay0_mps2", f.delta_ay0_mps2 - a.delta_ay0_mps2}};
+        if (s.has_truth)
         fj["minus_truth"] = {
             {"alpha_arcmin", vec_json(f.alpha_rad - s.alpha0_rad, kArcmin)},
             {"eps3_degph", vec_json(f.eps3_radps - Vec3(t.eps3_sigma.x(), t.eps3_sigma.y(), 0.0), kDegph)},
@@ -104,6 +106,8 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     row(os, "quantity", "eq.", "value", with_filter ? "filter - analytic" : "");
     row(os, "phi, N, deg", "(1)",
         fmt("%.4f", rad_to_deg(s.latitude_rad)) + ", " + fmt("%.4f", rad_to_deg(s.azimuth_rad)));
+    const bool truth = s.has_truth;  // a configuration: the rows of truth are omitted
+    if (truth) {
     row(os, "f, Hz", "(3)", fmt("%.6g", s.disturbance_frequency_hz));
     row(os, "Delta a_1, m/s^2", "(2)", fmt3("%.6g", s.accel.bias));
     row(os, "eps_1, deg/h", "(2)", fmt3("%.6g", s.gyro.bias, kDegph));
@@ -112,25 +116,30 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     row(os, "dK_m^W", "(5)", fmt3("%.6g", s.accel.scale_error));
     row(os, "dK_m^phi", "(5)", fmt3("%.6g", s.gyro.scale_error));
     row(os, "alpha(0), arcmin", "(2)", fmt3("%.3f", s.alpha0_rad, kArcmin));
+    }
     row(os, "beta, arcmin", "(17),(24)", fmt3("%.3f", a.beta_rad, kArcmin));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
         row(os, "alpha^, arcmin", "(44)", fmt3("%.3f", f.alpha_rad, kArcmin),
             fmt3("%+.4f", f.alpha_rad - a.beta_rad, kArcmin));
     }
+    if (truth) {
     row(os, "d alpha_3(0), arcmin", "(29)", fmt3("%.3f", m.alpha3_rad, kArcmin));
     row(os, "d alpha(0) = alpha - beta, arcmin", "(20),(26)", fmt3("%.4f", m.alpha_actual_rad, kArcmin),
         "formula " + fmt3("%.4f", m.alpha_rad, kArcmin));
     row(os, "Delta a_0^Sigma, m/s^2", "(12)", fmt3("%.4e", t.delta_a0_sigma));
     row(os, "Delta a_3^Sigma, m/s^2", "(12)", fmt3("%.4e", t.delta_a3_sigma));
+    }
     row(os, "Delta a^_y0^c, m/s^2", "(19)", fmt("%.6e", a.delta_ay0_mps2));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
         row(os, "Delta a^_y0, m/s^2", "(34)", fmt("%.6e", f.delta_ay0_mps2),
             fmt("%+.3e", f.delta_ay0_mps2 - a.delta_ay0_mps2));
     }
+    if (truth) {
     row(os, "eps_3, deg/h", "(4)", fmt3("%.5f", t.eps3, kDegph));
     row(os, "eps_3^Sigma, deg/h", "(12)", fmt3("%.5f", t.eps3_sigma, kDegph));
+    }
     row(os, "eps^_3^c, deg/h", "(27)", fmt3("%.5f", a.eps3_radps, kDegph));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
@@ -138,6 +147,7 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
             fmt3("%+.6f", f.eps3_radps - a.eps3_radps, kDegph));
         row(os, "eps^_1, deg/h", "(45)", fmt3("%.5f", f.eps1_radps, kDegph));
     }
+    if (truth)
     row(os, "d eps_3 = eps_3^S - eps^_3, deg/h", "(28),(29)",
         fmt3("%.5f", m.eps3_actual_radps, kDegph),
         "(28) " + fmt3("%.5f", m.eps3_exact_radps, kDegph) + " (29) " +

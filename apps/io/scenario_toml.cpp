@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -25,11 +27,13 @@ namespace {
 
 using namespace sinsalign::units;
 
-enum class Kind { Number, Vector, Flag };
+enum class Kind { Number, Vector, Flag, Node };
 
 using NumberSetter = void (*)(Scenario&, double);
 using VectorSetter = void (*)(Scenario&, const Vec3&);
 using FlagSetter = void (*)(Scenario&, bool);
+/// Reads a node of its own type; returns what is wrong with it ("" when it is fine).
+using NodeSetter = std::string (*)(Scenario&, const toml::node&);
 
 /// One key of the contract.
 struct Field {
@@ -41,6 +45,10 @@ struct Field {
     NumberSetter number = nullptr;
     VectorSetter vector = nullptr;
     FlagSetter flag = nullptr;
+    /// A truth key (docs/scenario.md): all of them or none (a configuration that only aligns
+    /// logs); required when the scenario is a simulation.
+    bool truth = false;
+    NodeSetter node = nullptr;
 };
 
 Field req_num(std::string_view key, std::string_view what, std::string_view unit, NumberSetter f) {
@@ -49,14 +57,72 @@ Field req_num(std::string_view key, std::string_view what, std::string_view unit
 Field opt_num(std::string_view key, std::string_view what, std::string_view unit, NumberSetter f) {
     return Field{key, Kind::Number, false, what, unit, f, nullptr, nullptr};
 }
-Field req_vec(std::string_view key, std::string_view what, std::string_view unit, VectorSetter f) {
-    return Field{key, Kind::Vector, true, what, unit, nullptr, f, nullptr};
-}
 Field opt_vec(std::string_view key, std::string_view what, std::string_view unit, VectorSetter f) {
     return Field{key, Kind::Vector, false, what, unit, nullptr, f, nullptr};
 }
 Field opt_flag(std::string_view key, std::string_view what, FlagSetter f) {
     return Field{key, Kind::Flag, false, what, "true or false", nullptr, nullptr, f};
+}
+Field truth_vec(std::string_view key, std::string_view what, std::string_view unit, VectorSetter f) {
+    Field x{key, Kind::Vector, false, what, unit, nullptr, f, nullptr};
+    x.truth = true;
+    return x;
+}
+Field truth_num(std::string_view key, std::string_view what, std::string_view unit, NumberSetter f) {
+    Field x{key, Kind::Number, false, what, unit, f, nullptr, nullptr};
+    x.truth = true;
+    return x;
+}
+Field opt_node(std::string_view key, std::string_view what, NodeSetter f) {
+    Field x{key, Kind::Node, false, what, "", nullptr, nullptr, nullptr};
+    x.node = f;
+    return x;
+}
+
+/// [imu] axes = ["-y", "x", "z"]: body axis i is the signed IMU axis named i-th.
+std::string read_imu_axes(Scenario& s, const toml::node& n) {
+    const char* want =
+        "must be an array of 3 strings naming the IMU axis of body x1, y1, z1, each \"x\", "
+        "\"y\" or \"z\" with an optional sign, e.g. [\"-y\", \"x\", \"z\"]";
+    const toml::array* a = n.as_array();
+    if (a == nullptr || a->size() != 3) return want;
+    ImuAxes m = s.imu;
+    bool used[3] = {false, false, false};
+    for (std::size_t i = 0; i < 3; ++i) {
+        const auto* str = (*a)[i].as_string();
+        if (str == nullptr) return want;
+        std::string t = str->get();
+        int sign = 1;
+        if (!t.empty() && (t[0] == '-' || t[0] == '+')) {
+            sign = t[0] == '-' ? -1 : 1;
+            t.erase(0, 1);
+        }
+        if (t.size() != 1 || (t[0] != 'x' && t[0] != 'y' && t[0] != 'z')) return want;
+        const int axis = t[0] - 'x';
+        if (used[axis])
+            return std::string("must name each IMU axis x, y, z exactly once ('") + t[0] +
+                   "' is named twice)";
+        used[axis] = true;
+        m.axis[i] = axis;
+        m.sign[i] = sign;
+    }
+    s.imu.axis = m.axis;
+    s.imu.sign = m.sign;
+    return "";
+}
+
+std::string read_imu_rows(Scenario& s, const toml::node& n) {
+    const auto* str = n.as_string();
+    if (str != nullptr && str->get() == "increments") {
+        s.imu.rates = false;
+        return "";
+    }
+    if (str != nullptr && str->get() == "rates") {
+        s.imu.rates = true;
+        return "";
+    }
+    return "must be \"increments\" (rad, m/s per row) or \"rates\" (rad/s, m/s^2, times "
+           "timing.t1_s)";
 }
 
 /// One table of the contract.
@@ -80,23 +146,26 @@ const std::vector<TableSpec>& schema() {
                      [](Scenario& s, double v) { s.azimuth_rad = deg_to_rad(v); }),
          }},
         {"body",
-         true,
+         false,
          {
-             req_vec("alpha0_arcmin", "alpha(0) = (alpha_x, alpha_y, alpha_z), 3 numbers, arcmin",
-                     "arcmin",
-                     [](Scenario& s, const Vec3& v) { s.alpha0_rad = map3(v, arcmin_to_rad); }),
+             truth_vec("alpha0_arcmin", "alpha(0) = (alpha_x, alpha_y, alpha_z), 3 numbers, arcmin",
+                       "arcmin",
+                       [](Scenario& s, const Vec3& v) { s.alpha0_rad = map3(v, arcmin_to_rad); }),
+             truth_vec("alpha0_deg", "alpha(0) = (alpha_x, alpha_y, alpha_z), 3 numbers, deg",
+                       "deg",
+                       [](Scenario& s, const Vec3& v) { s.alpha0_rad = map3(v, deg_to_rad); }),
          }},
         {"accel",
          true,
          {
-             req_vec("bias_mps2", "Delta a_1, 3 numbers, m/s^2, |.| < 0.5", "m/s^2",
-                     [](Scenario& s, const Vec3& v) { s.accel.bias = v; }),
-             req_vec("scale_error", "dK_m^W, 3 numbers, |.| < 0.1", "1",
-                     [](Scenario& s, const Vec3& v) { s.accel.scale_error = v; }),
+             truth_vec("bias_mps2", "Delta a_1, 3 numbers, m/s^2, |.| < 0.5", "m/s^2",
+                       [](Scenario& s, const Vec3& v) { s.accel.bias = v; }),
+             truth_vec("scale_error", "dK_m^W, 3 numbers, |.| < 0.1", "1",
+                       [](Scenario& s, const Vec3& v) { s.accel.scale_error = v; }),
              req_num("quantum_mps", "Delta W_H1, velocity pulse weight, m/s, in (0, 1)", "m/s",
                      [](Scenario& s, double v) { s.pulses.accel_mps = v; }),
-             req_vec("disturbance_mps2", "A, 3 numbers, m/s^2, >= 0", "m/s^2",
-                     [](Scenario& s, const Vec3& v) { s.accel.disturbance = v; }),
+             truth_vec("disturbance_mps2", "A, 3 numbers, m/s^2, >= 0", "m/s^2",
+                       [](Scenario& s, const Vec3& v) { s.accel.disturbance = v; }),
              opt_num(
                  "vrw_mps_rth", "velocity random walk, m/s/sqrt(h), >= 0", "m/s/sqrt(h)",
                  [](Scenario& s, double v) { s.random.accel_vrw_mpsprs = mps_rth_to_mps_rts(v); }),
@@ -108,13 +177,13 @@ const std::vector<TableSpec>& schema() {
         {"gyro",
          true,
          {
-             req_vec("drift_degph", "epsilon_1, 3 numbers, deg/h, |.| < 100", "deg/h",
-                     [](Scenario& s, const Vec3& v) { s.gyro.bias = map3(v, degph_to_radps); }),
-             req_vec("scale_error", "dK_m^phi, 3 numbers, |.| < 0.1", "1",
-                     [](Scenario& s, const Vec3& v) { s.gyro.scale_error = v; }),
+             truth_vec("drift_degph", "epsilon_1, 3 numbers, deg/h, |.| < 100", "deg/h",
+                       [](Scenario& s, const Vec3& v) { s.gyro.bias = map3(v, degph_to_radps); }),
+             truth_vec("scale_error", "dK_m^phi, 3 numbers, |.| < 0.1", "1",
+                       [](Scenario& s, const Vec3& v) { s.gyro.scale_error = v; }),
              req_num("quantum_arcsec", "Delta phi_H1, angle pulse weight, arcsec, in (0, 100)",
                      "arcsec", [](Scenario& s, double v) { s.pulses.gyro_rad = arcsec_to_rad(v); }),
-             req_vec(
+             truth_vec(
                  "disturbance_degph", "B, 3 numbers, deg/h, >= 0", "deg/h",
                  [](Scenario& s, const Vec3& v) { s.gyro.disturbance = map3(v, degph_to_radps); }),
              opt_num(
@@ -128,14 +197,22 @@ const std::vector<TableSpec>& schema() {
                      [](Scenario& s, double v) { s.random.gyro_bias_correlation_s = v; }),
          }},
         {"disturbance",
-         true,
+         false,
          {
-             req_num("frequency_hz", "f, Hz, >= 0", "Hz",
-                     [](Scenario& s, double v) { s.disturbance_frequency_hz = v; }),
-             req_vec(
+             truth_num("frequency_hz", "f, Hz, >= 0", "Hz",
+                       [](Scenario& s, double v) { s.disturbance_frequency_hz = v; }),
+             truth_vec(
                  "phase_deg", "Phi, 3 numbers, deg", "deg",
                  [](Scenario& s, const Vec3& v) { s.disturbance_phase_rad = map3(v, deg_to_rad); }),
          }},
+        {"imu",
+         false,
+         {
+             opt_node("axes", "the IMU axis of body x1, y1, z1, e.g. [\"-y\", \"x\", \"z\"]",
+                      read_imu_axes),
+             opt_node("rows", "\"increments\" or \"rates\"", read_imu_rows),
+         },
+         [](Scenario& s) { s.imu.present = true; }},
         {"timing",
          true,
          {
@@ -379,6 +456,7 @@ class Reader {
             }
             read_table(*it, *node.as_table());
         }
+        check_truth(root);
         for (const auto& t : schema()) {
             if (!t.required || root.contains(t.name)) continue;
             std::vector<std::string_view> keys;
@@ -392,6 +470,70 @@ class Reader {
     }
 
   private:
+    /// The truth keys are all or nothing: all = a simulation scenario, none = a configuration
+    /// that only aligns logs (has_truth = false), some = refused, naming the missing ones.
+    void check_truth(const toml::table& root) {
+        const auto has = [&](const char* k) { return key_lines.count(k) > 0; };
+        if (has("body.alpha0_arcmin") && has("body.alpha0_deg"))
+            problems.push_back({key_lines["body.alpha0_deg"], 0,
+                                "body.alpha0_deg and body.alpha0_arcmin: give exactly one of "
+                                "them, not both (alpha(0) in degrees or in arcmin)"});
+        struct Item {
+            std::string name;
+            bool present;
+            std::string what;
+        };
+        std::vector<Item> items;
+        items.push_back({"body.alpha0_arcmin (or body.alpha0_deg)",
+                         has("body.alpha0_arcmin") || has("body.alpha0_deg"),
+                         "missing key 'body.alpha0_arcmin' or 'body.alpha0_deg' (alpha(0) = "
+                         "(alpha_x, alpha_y, alpha_z), 3 numbers, arcmin or deg: exactly one)"});
+        for (const auto& t : schema()) {
+            if (t.name == "body") continue;
+            for (const auto& f : t.fields) {
+                if (!f.truth) continue;
+                const std::string full = std::string(t.name) + "." + std::string(f.key);
+                items.push_back({full, has(full.c_str()),
+                                 "missing key '" + full + "' (" + std::string(f.what) + ")"});
+            }
+        }
+        const bool tables = root.contains("body") || root.contains("disturbance");
+        std::vector<std::string> present, missing;
+        for (const auto& i : items) (i.present ? present : missing).push_back(i.name);
+        if (present.empty() && !tables) {
+            scenario.has_truth = false;
+            for (const char* t : {"sway", "dispersion"})
+                if (const toml::node* n = root.get(t))
+                    add(*n, "[" + std::string(t) +
+                                "] is simulation truth: a configuration without [body], sensor "
+                                "errors and [disturbance] only aligns logs and cannot have it");
+            return;
+        }
+        if (missing.empty()) return;
+        // a whole missing truth table is reported as such (as a required table was)
+        if (!root.contains("disturbance"))
+            problems.push_back({0, 0,
+                                "missing table [disturbance] (required keys: frequency_hz, "
+                                "phase_deg)"});
+        for (const auto& i : items) {
+            if (i.present) continue;
+            if (!root.contains("disturbance") && i.name.rfind("disturbance.", 0) == 0) continue;
+            problems.push_back({0, 0, i.what});
+        }
+        const auto join = [](const std::vector<std::string>& v) {
+            std::string s;
+            for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+            return s;
+        };
+        problems.push_back(
+            {0, 0,
+             "the truth keys are all or nothing: " +
+                 (present.empty() ? std::string("with [body] or [disturbance] given")
+                                  : "with " + join(present) + " given") +
+                 " this is a simulation scenario and needs all of them (missing: " + join(missing) +
+                 "); a configuration that only aligns logs has none of them"});
+    }
+
     void add(const toml::node& n, std::string text) {
         problems.push_back({line_of(n), 0, std::move(text)});
     }
@@ -448,6 +590,11 @@ class Reader {
             case Kind::Number: {
                 double v = 0.0;
                 if (number(node, full, f.unit, v)) f.number(scenario, v);
+                break;
+            }
+            case Kind::Node: {
+                const std::string wrong = f.node(scenario, node);
+                if (!wrong.empty()) add(node, full + " = " + show(node) + ": " + wrong);
                 break;
             }
             case Kind::Flag: {
@@ -560,14 +707,32 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
     const std::vector<Violation> violations = validate(reader.scenario);
     if (!violations.empty()) {
         std::vector<Problem> problems;
+        const bool alpha_deg = reader.key_lines.count("body.alpha0_deg") > 0;
         for (const auto& v : violations) {
-            const long line = violation_line(reader.key_lines, v.key);
-            const std::string value = line > 0 ? v.value : v.value + " (default)";
-            problems.push_back({line, 0, v.key + " = " + value + ": " + v.allowed});
+            std::string key = v.key;
+            std::string shown_value = v.value;
+            if (alpha_deg && key.rfind("body.alpha0_arcmin", 0) == 0) {
+                // validate() speaks arcmin; the file said degrees
+                key = "body.alpha0_deg" + key.substr(std::string("body.alpha0_arcmin").size());
+                char buf[64];
+                std::snprintf(buf, sizeof buf, "%.12g", std::strtod(v.value.c_str(), nullptr) / 60.0);
+                shown_value = std::string(buf) + " deg = " + v.value + " arcmin";
+            }
+            const long line = violation_line(reader.key_lines, key);
+            const std::string value = line > 0 ? shown_value : shown_value + " (default)";
+            problems.push_back({line, 0, key + " = " + value + ": " + v.allowed});
         }
         throw_problems(source_name, std::move(problems));
     }
     return reader.scenario;
+}
+
+void require_truth(const Scenario& s, const std::string& file, const std::string& command) {
+    if (s.has_truth) return;
+    throw InputError(file + ": a configuration without truth ([body], sensor errors, "
+                            "[disturbance]) cannot " + command +
+                     ": it only aligns recorded logs (sinsalign align FILE --data LOG); give the "
+                     "truth keys for a simulation scenario (docs/scenario.md)");
 }
 
 Scenario load_scenario(const std::string& path) {

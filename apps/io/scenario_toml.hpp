@@ -16,6 +16,11 @@ namespace sinsalign::io {
 /// Throws InputError listing every problem (not TOML, missing/unknown/mistyped keys, envelope).
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name);
 
+/// A command that simulates (simulate, montecarlo, fly, align without --data) needs a simulation
+/// scenario: throws InputError naming `file` and `command` when `s` is a configuration without
+/// truth (has_truth false).
+void require_truth(const Scenario& s, const std::string& file, const std::string& command);
+
 /// Reads and parses a file. Throws InputError, also when the file is missing or unreadable.
 Scenario load_scenario(const std::string& path);
 

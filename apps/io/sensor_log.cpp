@@ -5,8 +5,10 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
+#include "io/imu_text.hpp"
 #include "io/output.hpp"
 #include "sinsalign/units.hpp"
 
@@ -39,6 +41,14 @@ std::string num(double v) {
     char buf[32];
     const auto r = std::to_chars(buf, buf + sizeof buf, v);
     return std::string(buf, r.ptr);
+}
+
+/// An angle of the scenario in degrees to 15 digits: 30, not 29.999999999999996 (the metadata
+/// check allows 1e-9 relative).
+std::string degrees(double rad) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.15g", units::rad_to_deg(rad));
+    return buf;
 }
 
 /// The time of tick n, n·T1, as the closest double to the decimal number when T1 is 1/R for a
@@ -91,7 +101,8 @@ LogFormat parse_log_format(const std::string& name) {
     if (name == "counts") return LogFormat::counts;
     if (name == "increments") return LogFormat::increments;
     if (name == "auto") return LogFormat::automatic;
-    throw InputError("log format '" + name + "': expected counts, increments or auto");
+    if (name == "imu-text") return LogFormat::imu_text;
+    throw InputError("log format '" + name + "': expected counts, increments, imu-text or auto");
 }
 
 const char* log_format_name(LogFormat f) {
@@ -100,6 +111,8 @@ const char* log_format_name(LogFormat f) {
             return "counts";
         case LogFormat::increments:
             return "increments";
+        case LogFormat::imu_text:
+            return "imu-text";
         case LogFormat::automatic:
             break;
     }
@@ -112,6 +125,7 @@ const char* log_header(LogFormat f) {
             return kCountsHeader;
         case LogFormat::increments:
             return kIncrementsHeader;
+        case LogFormat::imu_text:
         case LogFormat::automatic:
             break;
     }
@@ -135,6 +149,8 @@ LogWriter::LogWriter(std::ostream& os, LogFormat format, const Scenario& s,
     os_ << "# sinsalign raw sensor log (docs/raw_log.md): one row per T1 tick, t_s = n*t1_s\n"
         << "# scenario = " << name << '\n'
         << "# format = " << log_format_name(format) << '\n'
+        << "# latitude_deg = " << degrees(s.latitude_rad) << '\n'
+        << "# azimuth_deg = " << degrees(s.azimuth_rad) << '\n'
         << "# t1_s = " << num(s.timing.t1_s) << '\n'
         << "# gyro_pulse_rad = " << num(s.pulses.gyro_rad) << '\n'
         << "# accel_pulse_mps = " << num(s.pulses.accel_mps) << '\n'
@@ -274,7 +290,9 @@ void LogReader::read_header(LogFormat requested) {
     LogFormat found = LogFormat::automatic;
     if (h == kCountsHeader) found = LogFormat::counts;
     if (h == kIncrementsHeader) found = LogFormat::increments;
-    if (found == LogFormat::automatic) fail(line_, "header " + shown(b, e) + ": " + expected);
+    if (found == LogFormat::automatic)
+        fail(line_, "header " + shown(b, e) + ": " + expected +
+                        " (rows without a header: --data-format imu-text)");
     if (requested != LogFormat::automatic && requested != found)
         fail(line_, std::string("this is the header of the ") + log_format_name(found) +
                         " format: expected the " + log_format_name(requested) + " header '" +
@@ -435,43 +453,70 @@ AlignmentRun write_raw_log(const Scenario& s, const std::string& scenario_name,
     return run;
 }
 
-namespace {
-
-/// The metadata lines the log carries must agree with the scenario it is aligned with.
-void check_metadata(const LogReader& r, const Scenario& s) {
-    const auto check = [&](const LogMeta& m, double want, const std::string& source,
-                           const char* unit) {
+void check_log_metadata(const std::string& path, const std::vector<LogMeta>& meta,
+                        LogFormat format, const Scenario& s, bool force,
+                        std::vector<std::string>& warnings) {
+    const auto deg = [](double rad) {  // the scenario's value as the file wrote it
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "%.12g", units::rad_to_deg(rad));
+        return std::string(buf);
+    };
+    const auto where = [&](long line) {
+        return line > 0 ? path + ":" + std::to_string(line) + ": " : path + ": ";
+    };
+    const auto mismatch = [&](const LogMeta& m, const std::string& what) {
+        if (!force) throw InputError(where(m.line) + what + " (--force to align it anyway)");
+        warnings.push_back(where(m.line) + what + "; aligned anyway (--force)");
+    };
+    const auto value_of = [&](const LogMeta& m, const char* unit) {
         double v = 0.0;
         if (!parse_double(m.value, v))
-            r.fail(m.line, m.key + " = '" + m.value + "': expected a finite number (" + unit + ")");
-        if (std::abs(v - want) > kMetaTol * std::abs(want))
-            r.fail(m.line, m.key + " = " + m.value + ": the scenario's " + source + " gives " +
-                               num(want) + " " + unit +
-                               "; expected a log of this scenario's sensors");
+            throw InputError(where(m.line) + m.key + " = '" + m.value +
+                             "': expected a finite number (" + unit + ")");
+        return v;
     };
-    for (const LogMeta& m : r.metadata()) {
+    const auto check = [&](const LogMeta& m, double want, const std::string& source,
+                           const char* unit, const char* of) {
+        const double v = value_of(m, unit);
+        if (std::abs(v - want) > kMetaTol * std::abs(want))
+            mismatch(m, m.key + " = " + m.value + ": the scenario's " + source + " gives " +
+                            num(want) + " " + unit + "; expected a log of this scenario's " + of);
+    };
+    for (const LogMeta& m : meta) {
         if (m.key == "t1_s") {
-            check(m, s.timing.t1_s, "timing.t1_s", "s");
-        } else if (m.key == "gyro_pulse_rad" && r.format() == LogFormat::counts) {
-            check(m, s.pulses.gyro_rad, "gyro.quantum_arcsec", "rad");
-        } else if (m.key == "accel_pulse_mps" && r.format() == LogFormat::counts) {
-            check(m, s.pulses.accel_mps, "accel.quantum_mps", "m/s");
+            check(m, s.timing.t1_s, "timing.t1_s", "s", "sensors");
+        } else if (m.key == "gyro_pulse_rad") {
+            check(m, s.pulses.gyro_rad, "gyro.quantum_arcsec", "rad", "sensors");
+        } else if (m.key == "accel_pulse_mps") {
+            check(m, s.pulses.accel_mps, "accel.quantum_mps", "m/s", "sensors");
+        } else if (m.key == "latitude_deg") {
+            const double v = value_of(m, "deg");
+            const double want = units::rad_to_deg(s.latitude_rad);
+            if (std::abs(v - want) > kMetaTol * std::max(1.0, std::abs(want)))
+                mismatch(m, "latitude_deg = " + m.value + ": the scenario's site.latitude_deg = " +
+                                deg(s.latitude_rad) + " deg; expected a log recorded at this site");
+        } else if (m.key == "azimuth_deg") {
+            const double v = value_of(m, "deg");
+            const double want = units::rad_to_deg(s.azimuth_rad);
+            const double d = std::remainder(v - want, 360.0);
+            if (std::abs(d) > kMetaTol * std::max(1.0, std::abs(want)))
+                mismatch(m, "azimuth_deg = " + m.value + ": the scenario's site.azimuth_deg = " +
+                                deg(s.azimuth_rad) + " deg; expected a log recorded at this site");
         } else if (m.key == "ticks") {
             const long want = s.timing.ticks_t1();
             if (m.value != std::to_string(want))
-                r.fail(m.line, "ticks = " + m.value + ": expected " + std::to_string(want) +
-                                   " (timing.duration_s = " + num(s.timing.duration_s) +
-                                   " s of t1_s = " + num(s.timing.t1_s) + " s)");
+                throw InputError(where(m.line) + "ticks = " + m.value + ": expected " +
+                                 std::to_string(want) + " (timing.duration_s = " +
+                                 num(s.timing.duration_s) + " s of t1_s = " + num(s.timing.t1_s) +
+                                 " s)");
         } else if (m.key == "format") {
-            if (m.value != log_format_name(r.format()))
-                r.fail(m.line, "format = " + m.value + ": the header is that of the " +
-                                   log_format_name(r.format()) + " format; expected " +
-                                   log_format_name(r.format()));
+            if (m.value != log_format_name(format))
+                throw InputError(where(m.line) + "format = " + m.value +
+                                 ": the rows are in the " + log_format_name(format) +
+                                 " format; expected " + log_format_name(format));
         }
     }
 }
-
-}  // namespace
 
 LogSource::LogSource(LogReader& reader, const AlignmentConfig& c)
     : r_(reader), t1_s_(c.timing.t1_s), duration_s_(c.timing.duration_s), ticks_(c.timing.ticks_t1()) {
@@ -507,18 +552,82 @@ bool LogSource::next(Array6& cumulative) {
     return true;
 }
 
-AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogFormat format,
-                            const RunOptions& o) {
-    AlignmentRun run = static_run(s);
-    LogReader r(path, format, s.timing.t1_s);
-    check_metadata(r, s);
-    LogSource source(r, s.config());
+namespace {
+
+/// Forwards a source's readings and feeds each tick to the checks.
+template <class Stamp>
+class CheckedSource final : public ReadingSource {
+  public:
+    CheckedSource(ReadingSource& inner, LogChecker& checker, Stamp stamp)
+        : inner_(inner), checker_(checker), stamp_(stamp) {}
+    bool next(Array6& cumulative) override {
+        if (!inner_.next(cumulative)) return false;
+        checker_.add(cumulative, stamp_());
+        return true;
+    }
+
+  private:
+    ReadingSource& inner_;
+    LogChecker& checker_;
+    Stamp stamp_;
+};
+
+}  // namespace
+
+AlignmentRun align_from_log(const Scenario& s, const std::string& path, const LogOptions& opt,
+                            const RunOptions& o, LogReport* report) {
+    LogReport local;
+    LogReport& rep = report != nullptr ? *report : local;
+    rep = LogReport{};
+    AlignmentRun run;
+    if (s.has_truth) run = static_run(s);
+    LogChecker checker(s.config(), opt.thresholds);
     Aligner aligner(s.config(), o.method);
     if (o.keep_history) aligner.keep_history();
-    run_pipeline(aligner, source, -1);
+    if (opt.format == LogFormat::imu_text) {
+        ImuTextReader r(path, s.imu, s.timing.t1_s);
+        rep.format = LogFormat::imu_text;
+        rep.metadata = r.metadata();
+        check_log_metadata(r.path(), r.metadata(), LogFormat::imu_text, s, opt.force, rep.warnings);
+        ImuTextSource source(r, s.config());
+        CheckedSource checked(source, checker, [&r] { return r.t_s(); });
+        run_pipeline(aligner, checked, -1);
+        rep.first_time_s = r.first_t_s();
+        rep.last_time_s = r.t_s();
+    } else {
+        LogReader r(path, opt.format, s.timing.t1_s);
+        rep.format = r.format();
+        rep.metadata = r.metadata();
+        check_log_metadata(r.path(), r.metadata(), r.format(), s, opt.force, rep.warnings);
+        LogSource source(r, s.config());
+        CheckedSource checked(source, checker, [&r] { return r.t_s(); });
+        run_pipeline(aligner, checked, -1);
+        rep.first_time_s = s.timing.t1_s;
+        rep.last_time_s = r.t_s();
+    }
+    const std::string shown_path = path == "-" ? "standard input" : path;
+    rep.checks = checker.finish();
+    for (const LogFinding& f : rep.checks.findings) {
+        if (f.severity == Severity::refusal) {
+            if (!opt.force) throw InputError(shown_path + ": " + f.message + " (--force to align it anyway)");
+            rep.warnings.push_back(shown_path + ": " + f.message + "; aligned anyway (--force)");
+        } else if (f.severity == Severity::warning) {
+            rep.warnings.push_back(shown_path + ": " + f.message);
+        }
+    }
     run.filter = aligner.result();
     run.history = aligner.take_history();
+    if (!s.has_truth)  // the analytic solution (14)-(27) of the log's own means
+        run.analytic = analytic_alignment(s.site(), rep.checks.mean_specific_force_mps2,
+                                          rep.checks.mean_rate_radps);
     return run;
+}
+
+AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogFormat format,
+                            const RunOptions& o) {
+    LogOptions opt;
+    opt.format = format;
+    return align_from_log(s, path, opt, o, nullptr);
 }
 
 }  // namespace sinsalign::io

@@ -10,14 +10,17 @@
 #include <vector>
 
 #include "io/errors.hpp"
+#include "sinsalign/log_checks.hpp"
 #include "sinsalign/simulation.hpp"
 
 namespace sinsalign::io {
 
-/// The two row formats of a raw log; `automatic` (reading only) takes the format from the header.
-enum class LogFormat { automatic, counts, increments };
+/// The row formats of a raw log; `automatic` (reading only) takes the format from the header.
+/// `imu_text` (reading only, io/imu_text.hpp): a foreign IMU's rows "time dθ dv" without a
+/// header, any start time, axes mapped by the scenario's [imu] table.
+enum class LogFormat { automatic, counts, increments, imu_text };
 
-/// "counts" | "increments" | "auto" -> LogFormat; anything else throws InputError.
+/// "counts" | "increments" | "auto" | "imu-text" -> LogFormat; anything else throws InputError.
 LogFormat parse_log_format(const std::string& name);
 /// The name parse_log_format() accepts.
 const char* log_format_name(LogFormat f);
@@ -159,12 +162,46 @@ AlignmentRun simulate_with_log(const Scenario& s, LogWriter& log, const RunOptio
 AlignmentRun write_raw_log(const Scenario& s, const std::string& scenario_name,
                            const std::string& out, LogFormat format, const RunOptions& o = {});
 
+/// How a log is read and judged.
+struct LogOptions {
+    LogFormat format = LogFormat::automatic;
+    /// Metadata that disagrees with the scenario and physics refusals (not a static pad at the
+    /// site) become warnings instead of errors. Damage (a bad row, a gap) is never forced.
+    bool force = false;
+    LogCheckThresholds thresholds;
+};
+
+/// What a run on a log found besides the alignment.
+struct LogReport {
+    LogFormat format = LogFormat::automatic;  ///< the format read
+    std::vector<LogMeta> metadata;
+    LogCheckResult checks;
+    /// One line each ("path: ..."), for standard error: the checks' warnings and the metadata
+    /// mismatches and refusals that --force let through.
+    std::vector<std::string> warnings;
+    double first_time_s = 0.0;  ///< the log's own time stamps of the first and last rows
+    double last_time_s = 0.0;
+};
+
 /// Aligns on a logged stream: the site, timing and pulse weights come from the scenario, the
-/// readings from the log at `path`; truth and analytic solution from the scenario as in
-/// simulate_alignment(). The log must hold exactly the scenario's ticks_t1() rows, and the
-/// metadata lines t1_s, gyro_pulse_rad, accel_pulse_mps, when present, must match the scenario.
-/// Throws InputError at the first damage, before anything is returned.
+/// readings from the log at `path`. With truth (a simulation scenario) the truth and analytic
+/// parts come from the scenario as in simulate_alignment(); without, the analytic solution is
+/// that of the log's own means over the whole record. The log must hold exactly the scenario's
+/// ticks_t1() rows; its metadata lines (t1_s, pulse weights, latitude_deg, azimuth_deg, ticks,
+/// format), when present, must match the scenario, and the physics checks (log_checks.hpp) must
+/// not refuse it, unless options.force. Throws InputError at the first damage, before anything
+/// is returned. `report` (optional) receives the checks and the warnings.
+AlignmentRun align_from_log(const Scenario& s, const std::string& path, const LogOptions& options,
+                            const RunOptions& o = {}, LogReport* report = nullptr);
+/// The same with the default options of `format` (no --force); warnings are dropped.
 AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogFormat format,
                             const RunOptions& o = {});
+
+/// The metadata lines of a log checked against the scenario: a key that disagrees throws
+/// InputError "path:line: key = value: the scenario's ... gives ...", or with `force` adds that
+/// line to `warnings`. `format` is the format the rows are in (for the `format` key).
+void check_log_metadata(const std::string& path, const std::vector<LogMeta>& meta,
+                        LogFormat format, const Scenario& s, bool force,
+                        std::vector<std::string>& warnings);
 
 }  // namespace sinsalign::io
