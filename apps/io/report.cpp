@@ -87,7 +87,7 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
     truth["delta_a0_sigma_mps2"] = vec_json(t.delta_a0_sigma);
     truth["delta_a3_sigma_mps2"] = vec_json(t.delta_a3_sigma);
     truth["delta_a1_sigma_mps2"] = vec_json(t.delta_a1_sigma);
-    j["truth"] = truth;
+    if (s.has_truth) j["truth"] = truth;  // a configuration has none: no truth, no minus_truth
     ordered_json an;
     an["beta_arcmin"] = vec_json(a.beta_rad, kArcmin);
     an["delta_ay0_mps2"] = a.delta_ay0_mps2;
@@ -95,6 +95,7 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
     an["quaternion"] = {a.q_0_1.w(), a.q_0_1.x(), a.q_0_1.y(), a.q_0_1.z()};
     // The methodical errors as the seed's table reports them (δα̂ = α(0) − β, δε̂_3 = ε_3^Σ − ε̂_3^c,
     // "determined according to (20), (26), (29)"), then what each formula predicts.
+    if (s.has_truth)
     an["method_error"] = {
         {"alpha_arcmin", vec_json(m.alpha_actual_rad, kArcmin)},
         {"alpha_formula_arcmin", vec_json(m.alpha_rad, kArcmin)},
@@ -116,6 +117,7 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
             {"alpha_arcmin", vec_json(f.alpha_rad - a.beta_rad, kArcmin)},
             {"eps3_degph", vec_json(f.eps3_radps - a.eps3_radps, kDegph)},
             {"delta_ay0_mps2", f.delta_ay0_mps2 - a.delta_ay0_mps2}};
+        if (s.has_truth)
         fj["minus_truth"] = {
             {"alpha_arcmin", vec_json(f.alpha_rad - s.alpha0_rad, kArcmin)},
             {"eps3_degph", vec_json(f.eps3_radps - Vec3(t.eps3_sigma.x(), t.eps3_sigma.y(), 0.0), kDegph)},
@@ -135,36 +137,38 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     const AnalyticSolution& a = run.analytic;
     const MethodErrors& m = run.method;
     os << "Results of the alignment (the seed's section 7 table; angles in arcmin, drifts in deg/h)\n";
+    const bool truth = s.has_truth;  // a configuration: the rows of truth are omitted
     row(os, "quantity", "symbol (eq.)", "value", with_filter ? "filter - analytic" : "");
     row(os, "launch latitude, launch azimuth, deg", "phi, N (1)",
         fmt("%.4f", rad_to_deg(s.latitude_rad)) + ", " + fmt("%.4f", rad_to_deg(s.azimuth_rad)));
-    row(os, "disturbance frequency, Hz", "f (3)", fmt("%.6g", s.disturbance_frequency_hz));
-    row(os, "accelerometer biases, body axes, m/s^2", "Delta a_1 (2)", fmt3("%.6g", s.accel.bias));
-    row(os, "gyro drifts, body axes, deg/h", "eps_1 (2)", fmt3("%.6g", s.gyro.bias, kDegph));
-    row(os, "accelerometer disturbance amplitudes, m/s^2", "A (3)", fmt3("%.6g", s.accel.disturbance));
-    row(os, "gyro disturbance amplitudes, deg/h", "B (3)", fmt3("%.6g", s.gyro.disturbance, kDegph));
-    row(os, "accelerometer scale errors", "dK_m^W (5)", fmt3("%.6g", s.accel.scale_error));
-    row(os, "gyro scale errors", "dK_m^phi (5)", fmt3("%.6g", s.gyro.scale_error));
-    row(os, "true attitude: tilt, azimuth, inclination, arcmin", "alpha(0) (2)", fmt3("%.3f", s.alpha0_rad, kArcmin));
+    if (truth) row(os, "disturbance frequency, Hz", "f (3)", fmt("%.6g", s.disturbance_frequency_hz));
+    if (truth) row(os, "accelerometer biases, body axes, m/s^2", "Delta a_1 (2)", fmt3("%.6g", s.accel.bias));
+    if (truth) row(os, "gyro drifts, body axes, deg/h", "eps_1 (2)", fmt3("%.6g", s.gyro.bias, kDegph));
+    if (truth) row(os, "accelerometer disturbance amplitudes, m/s^2", "A (3)", fmt3("%.6g", s.accel.disturbance));
+    if (truth) row(os, "gyro disturbance amplitudes, deg/h", "B (3)", fmt3("%.6g", s.gyro.disturbance, kDegph));
+    if (truth) row(os, "accelerometer scale errors", "dK_m^W (5)", fmt3("%.6g", s.accel.scale_error));
+    if (truth) row(os, "gyro scale errors", "dK_m^phi (5)", fmt3("%.6g", s.gyro.scale_error));
+    if (truth) row(os, "true attitude: tilt, azimuth, inclination, arcmin", "alpha(0) (2)", fmt3("%.3f", s.alpha0_rad, kArcmin));
     row(os, "attitude, analytic solution, arcmin", "beta (17),(24)", fmt3("%.3f", a.beta_rad, kArcmin));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
         row(os, "attitude, filter, arcmin", "alpha^ (44)", fmt3("%.3f", f.alpha_rad, kArcmin),
             fmt3("%+.4f", f.alpha_rad - a.beta_rad, kArcmin));
     }
-    row(os, "attitude error, north/up/east axes, arcmin", "d alpha_3(0) (29)", fmt3("%.3f", m.alpha3_rad, kArcmin));
+    if (truth) row(os, "attitude error, north/up/east axes, arcmin", "d alpha_3(0) (29)", fmt3("%.3f", m.alpha3_rad, kArcmin));
+    if (truth)
     row(os, "method error of the analytic attitude, arcmin", "alpha - beta (20),(26)", fmt3("%.4f", m.alpha_actual_rad, kArcmin),
         "formula " + fmt3("%.4f", m.alpha_rad, kArcmin));
-    row(os, "total accelerometer error, launch frame, m/s^2", "Delta a_0^Sigma (12)", fmt3("%.4e", t.delta_a0_sigma));
-    row(os, "total accelerometer error, north/up/east, m/s^2", "Delta a_3^Sigma (12)", fmt3("%.4e", t.delta_a3_sigma));
+    if (truth) row(os, "total accelerometer error, launch frame, m/s^2", "Delta a_0^Sigma (12)", fmt3("%.4e", t.delta_a0_sigma));
+    if (truth) row(os, "total accelerometer error, north/up/east, m/s^2", "Delta a_3^Sigma (12)", fmt3("%.4e", t.delta_a3_sigma));
     row(os, "vertical accelerometer error, analytic, m/s^2", "Delta a^_y0^c (19)", fmt("%.6e", a.delta_ay0_mps2));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
         row(os, "vertical accelerometer error, filter, m/s^2", "Delta a^_y0 (34)", fmt("%.6e", f.delta_ay0_mps2),
             fmt("%+.3e", f.delta_ay0_mps2 - a.delta_ay0_mps2));
     }
-    row(os, "gyro drift, north/up/east, deg/h", "eps_3 (4)", fmt3("%.5f", t.eps3, kDegph));
-    row(os, "total gyro error, north/up/east, deg/h", "eps_3^Sigma (12)", fmt3("%.5f", t.eps3_sigma, kDegph));
+    if (truth) row(os, "gyro drift, north/up/east, deg/h", "eps_3 (4)", fmt3("%.5f", t.eps3, kDegph));
+    if (truth) row(os, "total gyro error, north/up/east, deg/h", "eps_3^Sigma (12)", fmt3("%.5f", t.eps3_sigma, kDegph));
     row(os, "drift estimate, analytic, north/up/east, deg/h", "eps^_3^c (27)", fmt3("%.5f", a.eps3_radps, kDegph));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
@@ -172,6 +176,7 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
             fmt3("%+.6f", f.eps3_radps - a.eps3_radps, kDegph));
         row(os, "drift estimate, filter, body axes, deg/h", "eps^_1 (45)", fmt3("%.5f", f.eps1_radps, kDegph));
     }
+    if (truth)
     row(os, "method error of the analytic drift estimate, deg/h", "eps_3^S - eps^_3 (28),(29)",
         fmt3("%.5f", m.eps3_actual_radps, kDegph),
         "(28) " + fmt3("%.5f", m.eps3_exact_radps, kDegph) + " (29) " +
