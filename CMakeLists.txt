@@ -33,10 +33,23 @@ target_link_libraries(sinsalign_io PUBLIC sinsalign_core tomlplusplus::tomlplusp
 target_compile_definitions(sinsalign_io PUBLIC
   SINSALIGN_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
 
+# --- campaigns over MPI ranks (issue 15): only the CLI links MPI; without it, one rank ---------
+find_package(MPI COMPONENTS CXX QUIET)
+file(GLOB SINSALIGN_MPI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/mpi/*.cpp)
+add_library(sinsalign_mpi ${SINSALIGN_MPI_SOURCES})
+target_link_libraries(sinsalign_mpi PUBLIC sinsalign_io)
+if(MPI_CXX_FOUND)
+  target_link_libraries(sinsalign_mpi PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(sinsalign_mpi PUBLIC SINSALIGN_HAVE_MPI=1)
+  message(STATUS "sinsalign: MPI found (${MPI_CXX_LIBRARY_VERSION_STRING}); campaigns run over ranks")
+else()
+  message(STATUS "sinsalign: MPI not found; the CLI runs as one rank")
+endif()
+
 # --- the command-line tool ----------------------------------------------------------------------
 file(GLOB SINSALIGN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli/*.cpp)
 add_executable(sinsalign ${SINSALIGN_CLI_SOURCES})
-target_link_libraries(sinsalign PRIVATE sinsalign_io CLI11::CLI11)
+target_link_libraries(sinsalign PRIVATE sinsalign_io sinsalign_mpi CLI11::CLI11)
 
 # --- tests --------------------------------------------------------------------------------------
 include(CTest)
@@ -49,6 +62,9 @@ if(BUILD_TESTING)
   target_compile_definitions(sinsalign_tests PRIVATE
     SINSALIGN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     SINSALIGN_CLI="$<TARGET_FILE:sinsalign>")
+  if(MPIEXEC_EXECUTABLE)
+    target_compile_definitions(sinsalign_tests PRIVATE SINSALIGN_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
   add_dependencies(sinsalign_tests sinsalign)
   include(GoogleTest)
   gtest_discover_tests(sinsalign_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

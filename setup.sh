@@ -4,7 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 PACKAGES=(build-essential cmake libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
-          libgtest-dev libgmock-dev libbenchmark-dev python3-numpy python3-matplotlib)
+          libgtest-dev libgmock-dev libbenchmark-dev python3-numpy python3-matplotlib
+          libopenmpi-dev openmpi-bin)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

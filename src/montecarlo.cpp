@@ -417,31 +417,63 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
     if (o.threads < 0 || o.threads > 1024)
         throw std::invalid_argument("montecarlo: threads = " + std::to_string(o.threads) +
                                     ": must be in [0, 1024] (0 = all cores)");
+    if (o.batch < 0 || o.batch > kMcBatchLanes)
+        throw std::invalid_argument("montecarlo: batch = " + std::to_string(o.batch) +
+                                    ": must be in [0, " + std::to_string(kMcBatchLanes) + "]");
+    std::vector<long> indices = o.indices;
+    if (indices.empty()) {
+        indices.resize(static_cast<std::size_t>(o.runs));
+        for (long i = 0; i < o.runs; ++i) indices[static_cast<std::size_t>(i)] = i;
+    } else {
+        for (std::size_t k = 0; k < indices.size(); ++k)
+            if (indices[k] < 0 || indices[k] >= o.runs || (k > 0 && indices[k] <= indices[k - 1]))
+                throw std::invalid_argument("montecarlo: run indices must increase within [0, runs)");
+    }
+    const long total = static_cast<long>(indices.size());
+    const long batch = o.batch == 0 ? kMcBatchLanes : o.batch;
+    const long batches = (total + batch - 1) / batch;
     Campaign c;
-    c.runs = o.runs;
+    c.runs = total;
+    c.requested_runs = total;
     c.seed = o.seed;
-    c.prediction = predict_monte_carlo(nominal);
+    if (o.predict) c.prediction = predict_monte_carlo(nominal);
     int threads = o.threads;
     if (threads == 0) threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-    threads = static_cast<int>(std::min<long>(threads, o.runs));
+    threads = static_cast<int>(std::max<long>(1, std::min<long>(threads, batches)));
     c.threads = threads;
-    c.results.resize(static_cast<std::size_t>(o.runs));
+    c.results.resize(static_cast<std::size_t>(total));
+    std::vector<char> finished(static_cast<std::size_t>(total), 0);
     RunOptions run_opts;
     run_opts.method = o.method;
 
     std::atomic<long> next{0};
     std::atomic<long> done{0};
     std::atomic<bool> stop{false};
+    std::atomic<bool> stopped_by_request{false};
     std::exception_ptr error;
     std::mutex mutex;
     std::condition_variable cv;
     const auto worker = [&]() {
         for (;;) {
             if (stop.load(std::memory_order_relaxed)) break;
-            const long i = next.fetch_add(1, std::memory_order_relaxed);
-            if (i >= o.runs) break;
+            if (o.stop && o.stop()) {
+                stopped_by_request.store(true);
+                stop.store(true);
+                break;
+            }
+            const long b = next.fetch_add(1, std::memory_order_relaxed);
+            if (b >= batches) break;
+            const long from = b * batch, to = std::min(total, from + batch);
             try {
-                c.results[static_cast<std::size_t>(i)] = run_monte_carlo_one(nominal, o.seed, i, run_opts);
+                if (batch == 1) {
+                    c.results[static_cast<std::size_t>(from)] =
+                        run_monte_carlo_one(nominal, o.seed, indices[static_cast<std::size_t>(from)], run_opts);
+                } else {
+                    const std::vector<long> part(indices.begin() + from, indices.begin() + to);
+                    std::vector<McRun> r = run_monte_carlo_batch(nominal, o.seed, part, run_opts);
+                    for (long k = from; k < to; ++k)
+                        c.results[static_cast<std::size_t>(k)] = std::move(r[static_cast<std::size_t>(k - from)]);
+                }
             } catch (...) {
                 std::lock_guard<std::mutex> lock(mutex);
                 if (!error) error = std::current_exception();
@@ -449,7 +481,8 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
             }
             {
                 std::lock_guard<std::mutex> lock(mutex);
-                done.fetch_add(1, std::memory_order_release);
+                for (long k = from; k < to; ++k) finished[static_cast<std::size_t>(k)] = 1;
+                done.fetch_add(to - from, std::memory_order_release);
             }
             cv.notify_one();
         }
@@ -468,17 +501,17 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
     std::exception_ptr progress_error;
     {
         std::unique_lock<std::mutex> lock(mutex);
-        const auto finished = [&] {
-            return done.load(std::memory_order_acquire) >= o.runs || stop.load();
+        const auto all_done = [&] {
+            return done.load(std::memory_order_acquire) >= total || stop.load();
         };
         long reported = -1;
-        while (!finished()) {
-            cv.wait_for(lock, std::chrono::milliseconds(200), finished);
+        while (!all_done()) {
+            cv.wait_for(lock, std::chrono::milliseconds(200), all_done);
             const long d = done.load(std::memory_order_acquire);
-            if (!progress || d == reported || d >= o.runs) continue;
+            if (!progress || d == reported || d >= total) continue;
             lock.unlock();
             try {
-                progress(d, o.runs);
+                progress(d, total);
             } catch (...) {
                 progress_error = std::current_exception();
                 stop.store(true);
@@ -490,7 +523,17 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
     for (auto& th : pool) th.join();
     if (error) std::rethrow_exception(error);
     if (progress_error) std::rethrow_exception(progress_error);
-    if (progress) progress(o.runs, o.runs);
+    if (stopped_by_request.load()) {
+        // the longest prefix of finished runs: a run in the middle is dropped, never half-counted
+        long k = 0;
+        while (k < total && finished[static_cast<std::size_t>(k)] != 0) ++k;
+        if (k < total) {
+            c.partial = true;
+            c.runs = k;
+            c.results.resize(static_cast<std::size_t>(k));
+        }
+    }
+    if (progress) progress(c.runs, total);
     c.filter_stats = error_statistics(c.results, false);
     c.analytic_stats = error_statistics(c.results, true);
     return c;

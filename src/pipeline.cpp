@@ -98,6 +98,13 @@ bool Aligner::tick(const Array6& reading) noexcept {
     return true;
 }
 
+bool Aligner::tick_prefiltered(const Array6& y_t1, int ticks) noexcept {
+    ticks_ += ticks;
+    if (!pre_.tick_filtered(y_t1, ticks)) return false;
+    t_step();
+    return true;
+}
+
 void Aligner::start_method() noexcept {
     const Array6& m = coarse_mean_.mean();
     coarse_ = analytic_alignment(site_, m.tail<3>().matrix(), m.head<3>().matrix());

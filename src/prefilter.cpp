@@ -9,8 +9,12 @@ Prefilter::Prefilter(const SeedFilters& filters, const Timing& timing, double t_
 }
 
 bool Prefilter::tick(const Array6& cumulative) noexcept {
-    const Array6& y = f_t1_.step(cumulative);  // (6)
-    if (++k_ < ratio_) return false;
+    return tick_filtered(f_t1_.step(cumulative));  // (6)
+}
+
+bool Prefilter::tick_filtered(const Array6& y, int ticks) noexcept {
+    k_ += ticks;
+    if (k_ < ratio_) return false;
     k_ = 0;
     ++n_t_;
     raw_ = (y - y_prev_) / t_s_;  // (8)

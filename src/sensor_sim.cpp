@@ -6,15 +6,13 @@ namespace sinsalign {
 
 namespace {
 constexpr double kTwoPi = 6.283185307179586476925286766559;
+}  // namespace
 
-/// cos and sin of 2π·(cycles), reduced to a fraction of a cycle first so that a phase of many
-/// thousand cycles keeps full precision.
 void cos_sin_cycles(double cycles, double& c, double& s) {
     const double frac = cycles - std::floor(cycles);
     c = std::cos(kTwoPi * frac);
     s = std::sin(kTwoPi * frac);
 }
-}  // namespace
 
 SensorSimulator::SensorSimulator(const AlignmentConfig& cfg, const SimulationTruth& sc,
                                  const StaticTruth& truth)

@@ -36,5 +36,6 @@ void add_simulate_command(CLI::App& app, Action& action);    // simulate.cpp
 void add_filters_command(CLI::App& app, Action& action);     // filters.cpp
 void add_fly_command(CLI::App& app, Action& action);         // fly.cpp
 void add_montecarlo_command(CLI::App& app, Action& action);  // montecarlo.cpp
+void add_sweep_command(CLI::App& app, Action& action);       // sweep.cpp
 
 }  // namespace sinsalign::cli

@@ -8,9 +8,11 @@
 
 #include "common.hpp"
 #include "io/errors.hpp"
+#include "mpi/mpi_campaign.hpp"
 
 int main(int argc, char** argv) {
     using namespace sinsalign;
+    const mpi::Session mpi_session(argc, argv);  // MPI only when started by mpirun / srun
     CLI::App app{"sinsalign: initial alignment of a strapdown INS on an inclined launcher"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "sinsalign 0.2.0");
@@ -22,6 +24,7 @@ int main(int argc, char** argv) {
     cli::add_filters_command(app, action);
     cli::add_fly_command(app, action);
     cli::add_montecarlo_command(app, action);
+    cli::add_sweep_command(app, action);
 
     try {
         app.parse(argc, argv);

@@ -2,8 +2,6 @@
 // DIR]` (issue 6): a Monte Carlo campaign of the scenario's [dispersion] and random sensor errors
 // (docs/montecarlo.md). Registered from main.cpp by add_montecarlo_command; the action it stores
 // runs inside main's error handling (InputError, std::invalid_argument -> exit 2).
-#include <unistd.h>
-
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <chrono>
@@ -15,9 +13,12 @@
 
 #include "common.hpp"
 #include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "io/progress.hpp"
 #include "io/montecarlo_report.hpp"
 #include "io/output.hpp"
 #include "io/scenario_toml.hpp"
+#include "mpi/mpi_campaign.hpp"
 #include "sinsalign/methods/registry.hpp"
 
 namespace sinsalign::cli {
@@ -29,6 +30,7 @@ struct MonteCarloOptions {
     long runs = 0;
     std::string seed;
     int threads = 0;
+    int lanes = 0;
     std::string json;
     std::string csv;
     std::string plot;
@@ -46,38 +48,45 @@ int run_montecarlo(const MonteCarloOptions& o) {
         throw io::InputError("montecarlo: --threads " + std::to_string(o.threads) +
                              ": must be in [0, 1024] (0 = all cores)");
     io::check_output_paths({&o.json, &o.csv});
-    if (!o.plot.empty()) io::make_directory(o.plot);
+    const bool root = mpi::is_root();  // only rank 0 prints and writes (mpi_campaign.hpp)
+    if (!o.plot.empty() && root) io::make_directory(o.plot);
 
-    const bool tty = ::isatty(STDERR_FILENO) != 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto seconds = [&t0]() {
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Progress (io/progress.hpp) and interruption (io/interrupt.hpp): SIGINT / SIGTERM stop the
+    // campaign between runs; the summary of the finished prefix is written, marked partial.
+    io::install_interrupt_handlers();
+    io::Progress bar("montecarlo", o.runs, "runs", o.quiet || !root);
+    // under MPI rank 0 sees its own share: shown scaled to the whole campaign
+    const ProgressCallback progress = [&bar, runs = o.runs](long done, long total) {
+        bar.update(total > 0 ? done * runs / total : done);
     };
-    ProgressCallback progress;
-    if (tty) {
-        progress = [&seconds](long done, long total) {
-            std::fprintf(stderr, "\rmontecarlo: %ld/%ld runs, %.1f s", done, total, seconds());
-            if (done == total) std::fputc('\n', stderr);
-            std::fflush(stderr);
-        };
-    }
     CampaignOptions co;
     co.runs = o.runs;
     co.seed = seed;
     co.threads = o.threads;
     co.method = o.method;
-    const Campaign c = run_campaign(s, co, progress);
-    const double elapsed = seconds();
+    co.batch = o.lanes;
+    int stop_signal = 0;
+    const Campaign c = mpi::run_campaign(s, co, progress, &stop_signal);
+    const double elapsed = bar.elapsed_s();
+    // 128 + the signal when the summary is partial, the same on every rank
+    const int status = mpi::broadcast_int(root && c.partial ? 128 + stop_signal : 0);
+    if (!root) return status;
+    bar.finish(c.runs, c.partial);
 
     const auto summary = [&]() {
         auto j = io::montecarlo_json(s, c);
+        if (c.partial) {  // interrupted: the summary of runs 0..k-1, k = "runs"
+            j["partial"] = true;
+            j["requested_runs"] = c.requested_runs;
+        }
         j["scenario_file"] = o.file;
         return j;
     };
     if (!o.quiet && o.json != "-") {
         io::print_montecarlo_table(std::cout, c);
-        std::printf("%ld runs in %.3f s on %d threads (%.1f runs/s)\n", c.runs, elapsed, c.threads,
-                    static_cast<double>(c.runs) / elapsed);
+        std::printf("%ld runs in %.3f s on %d threads x %d ranks (%.1f runs/s)%s\n", c.runs,
+                    elapsed, c.threads, mpi::size(), static_cast<double>(c.runs) / elapsed,
+                    c.partial ? " [interrupted: partial summary]" : "");
     }
     if (!o.json.empty())
         io::write_file_atomically(o.json,
@@ -90,7 +99,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
             "plot_montecarlo.py", o.plot, "runs.csv",
             [&](std::ostream& os) { io::write_montecarlo_csv(os, c); }, "summary.json",
             [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
-    return 0;
+    return status;
 }
 
 }  // namespace
@@ -107,10 +116,14 @@ void add_montecarlo_command(CLI::App& app, Action& action) {
     mc->add_option("--seed", o->seed, "campaign seed S (0 to 2^64-1); run k depends on (S, k) only")
         ->required();
     mc->add_option("--threads", o->threads, "worker threads (default 0 = all cores)");
+    mc->add_option("--lanes", o->lanes,
+                   "runs per lock-step SIMD batch (1 = the scalar path; default 0 = 8); the "
+                   "numbers never depend on it")
+        ->check(CLI::Range(0, kMcBatchLanes));
     mc->add_option("--json", o->json, "write the summary as JSON ('-' = standard output)");
     mc->add_option("--csv", o->csv, "write one row per run as CSV");
     mc->add_option("--plot", o->plot, "draw histograms and scatter plots into this directory");
-    mc->add_flag("-q,--quiet", o->quiet, "do not print the table");
+    mc->add_flag("-q,--quiet", o->quiet, "do not print the table nor the progress");
     mc->add_option("--method", o->method,
                    "alignment method of every run (docs/methods.md); default luenberger")
         ->check(CLI::IsMember(method_names()));

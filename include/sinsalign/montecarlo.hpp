@@ -49,6 +49,17 @@ struct McRun {
 McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, long index,
                           const RunOptions& options = {});
 
+/// The runs `indices` of the campaign seeded with `campaign_seed` at once: the same McRun, bit
+/// for bit, as run_monte_carlo_one for each index (in the order of `indices`). Up to
+/// kMcBatchLanes runs go through the 1 kHz chain (the sensors' closed form, the pulses and the
+/// filter (6)) in lock-step, one SIMD lane each, sharing the disturbance's cos/sin; the 20 Hz part
+/// runs per run. A batch whose runs cannot share the lock-step (sway compensation, a method that
+/// reads the increments, different timing or filters) is run one by one. docs/montecarlo.md.
+inline constexpr int kMcBatchLanes = 8;
+std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t campaign_seed,
+                                         const std::vector<long>& indices,
+                                         const RunOptions& options = {});
+
 /// Sample statistics of one error over the runs: mean, standard deviation (n − 1; 0 for one run),
 /// root mean square and the largest magnitude.
 struct ErrorStats {
@@ -152,13 +163,27 @@ struct CampaignOptions {
     std::uint64_t seed = 1;  ///< the campaign seed S
     int threads = 0;         ///< worker threads; 0 = all cores
     std::string method = "luenberger";  ///< the alignment method of every run
+    /// Polled between batches of runs (on the workers; must be cheap and thread-safe): true
+    /// stops the campaign, which then keeps the longest prefix 0..k−1 of finished runs
+    /// (Campaign::partial). Empty: never stops.
+    std::function<bool()> stop;
+    /// Only these run indices (each in [0, runs), increasing), e.g. one MPI rank's share; empty
+    /// = all of 0..runs−1. With a subset the statistics are those of the subset and `partial`
+    /// refers to the subset's own prefix.
+    std::vector<long> indices;
+    /// Runs per lock-step batch (1 = the scalar path, run_monte_carlo_one); 0 = kMcBatchLanes.
+    int batch = 0;
+    bool predict = true;  ///< compute Campaign::prediction (predict_monte_carlo)
 };
 
 /// Called on the calling thread while the workers run (about every 0.2 s) and once at the end.
 using ProgressCallback = std::function<void(long done, long total)>;
 
 struct Campaign {
+    /// Runs in the summary: all requested ones, or k after a stop (the finished prefix).
     long runs = 0;
+    long requested_runs = 0;
+    bool partial = false;  ///< stopped: `results` holds the prefix 0..k−1 of the requested runs
     std::uint64_t seed = 0;
     int threads = 0;             ///< workers used (not part of any result)
     std::vector<McRun> results;  ///< by index
@@ -167,7 +192,7 @@ struct Campaign {
     McPrediction prediction;
 };
 
-/// Runs the campaign: `threads` workers pull run indices from an atomic counter. Throws
+/// Runs the campaign: `threads` workers pull batches of run indices from an atomic counter. Throws
 /// std::invalid_argument for bad options (runs < 1 or > 1e7, threads < 0 or > 1024); an exception
 /// in a run stops the campaign and is rethrown here after every worker has finished.
 Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,

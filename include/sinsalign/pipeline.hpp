@@ -74,6 +74,14 @@ public:
     bool tick(const Array6& cumulative) noexcept;
     /// Feeds cumulative pulse counts (converted with the nominal weights).
     bool tick(const PulseCounts& counts) noexcept;
+    /// True when the readings reach nothing but the prefilter (6): no sway compensator, no
+    /// method that reads the increments. Then tick_prefiltered() may replace tick().
+    bool accepts_prefiltered() const noexcept { return !compensator_ && !increments_; }
+    /// `ticks` T1 ticks whose readings a caller has run through the filter (6) itself, `y_t1`
+    /// its output at the last of them (the lock-step Monte Carlo batch); only when
+    /// accepts_prefiltered(), and at most up to the next T step. Returns true when a T step
+    /// completed. The same numbers as `ticks` calls of tick().
+    bool tick_prefiltered(const Array6& y_t1, int ticks) noexcept;
 
     /// After the last tick: the result.
     AlignmentEstimate result() const;

@@ -22,6 +22,11 @@ public:
     /// Feeds the cumulative readings at the end of one T1 tick. Returns true when a T step has
     /// completed; then rate_raw() and rate() hold its outputs.
     bool tick(const Array6& cumulative) noexcept;
+    /// The part of tick() after the filter (6), for a caller that runs (6) itself (the lock-step
+    /// Monte Carlo batch, montecarlo.hpp: run_monte_carlo_batch): `ticks` T1 ticks (at most up to
+    /// the next T step) have passed, the last of which gave the filter (6) output `y`. The same
+    /// numbers as `ticks` calls of tick().
+    bool tick_filtered(const Array6& y, int ticks = 1) noexcept;
 
     const Array6& rate_raw() const noexcept { return raw_; }   ///< (8): Ω_1^ПФ, a_1^ПФ
     const Array6& rate() const noexcept { return out_; }       ///< (9): Ω_1^Φ, a_1^Φ

@@ -14,6 +14,12 @@
 
 namespace sinsalign {
 
+class SensorLanes;  // the lock-step Monte Carlo batch (src/montecarlo_batch.cpp)
+
+/// cos and sin of 2π·cycles, reduced to a fraction of a cycle first so that a phase of many
+/// thousand cycles keeps full precision (the simulator's exact re-synchronisation).
+void cos_sin_cycles(double cycles, double& c, double& s);
+
 /// Simulates the pulse outputs of a stationary sensor block, eqs (2), (3), (5): the true angle
 /// and velocity φ_1(t), W_1(t) are integrated in closed form,
 ///   φ_1,i(t) = Ω_1S,i t + (B_i/ω)(cos Φ_i − cos(ωt + Φ_i)),   ω = 2πf,
@@ -51,6 +57,7 @@ public:
     Array6 true_cumulative_at(double t_s) const;
 
 private:
+    friend class SensorLanes;  // reads the constants below to run many simulators in lock-step
     Array6 rate_;     ///< Ω_1S, a_1S (+ A sin Φ when f = 0)
     Array6 amp_cos_;  ///< (A/ω) cos Φ
     Array6 amp_sin_;  ///< (A/ω) sin Φ
