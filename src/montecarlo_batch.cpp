@@ -19,6 +19,11 @@
 #include <cstddef>
 #include <optional>
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define SINSALIGN_X86_KERNELS 1
+#endif
+
 #include "sinsalign/montecarlo.hpp"
 
 namespace sinsalign {
@@ -30,6 +35,7 @@ constexpr int kN = 6 * kW;  // element e = lane · 6 + channel
 
 struct alignas(64) LaneState {
     double rate[kN], amp_cos[kN], amp_sin[kN], weight[kN], nominal[kN];
+    double rinv[kN];  // 1 / weight, rounded: the fast count, checked (count_fast)
     double x[kN];  // the true cumulative values of the current tick
     double y[kN];  // the filter (6) output
     double x1[2][kN], x2[2][kN], y1[2][kN], dy1[2][kN];
@@ -46,6 +52,25 @@ struct Sec {
 #define SINSALIGN_SIMD_CLONES
 #endif
 
+/// in = floor(x / weight) × nominal, the scalar path's count, without a division per element:
+/// q' = x · fl(1/w) differs from the scalar's q = fl(x/w) by at most 3u|q'| (u = 2^-53), so
+/// when q' lies farther than m = 2^-49 |q'| (16u, with room for the rounding of the test) from
+/// every integer, floor(q) = floor(q'). Otherwise (an element within m of an integer: about
+/// one in 10^8, or x = 0, or a NaN) the whole tick is redone with the exact division.
+inline __attribute__((always_inline)) void count_fast(const double* x, const LaneState& L, double* in) {
+    int near = 0;
+    for (int e = 0; e < kN; ++e) {
+        const double q = x[e] * L.rinv[e];
+        const double k = std::floor(q);
+        const double f = q - k;
+        const double m = std::fabs(q) * 0x1p-49 + 0x1p-1000;
+        near |= static_cast<int>(!(f > m && f < 1.0 - m));
+        in[e] = k * L.nominal[e];
+    }
+    if (near != 0)
+        for (int e = 0; e < kN; ++e) in[e] = std::floor(x[e] / L.weight[e]) * L.nominal[e];
+}
+
 /// x = rate·t + amp_cos·(1 − c) + amp_sin·s for every element (SensorSimulator::next's order).
 SINSALIGN_SIMD_CLONES void closed_form(LaneState& L, double t, double omc, double s) {
     for (int e = 0; e < kN; ++e) L.x[e] = (L.rate[e] * t + L.amp_cos[e] * omc) + L.amp_sin[e] * s;
@@ -54,7 +79,7 @@ SINSALIGN_SIMD_CLONES void closed_form(LaneState& L, double t, double omc, doubl
 /// The counts × nominal weights, then the filter (6) (IirFilter::step's order).
 SINSALIGN_SIMD_CLONES void count_and_filter(LaneState& L, const Sec* sec, int nsec) {
     double in[kN];
-    for (int e = 0; e < kN; ++e) in[e] = std::floor(L.x[e] / L.weight[e]) * L.nominal[e];
+    count_fast(L.x, L, in);
     for (int k = 0; k < nsec; ++k) {
         const Sec q = sec[k];
         double* x1 = L.x1[k];
@@ -87,10 +112,10 @@ SINSALIGN_SIMD_CLONES void ticks_block(LaneState& L, const Sec* sec, int nsec, c
                                        const double* omc, const double* s, int count) {
     double in[kN];
     for (int j = 0; j < count; ++j) {
-        for (int e = 0; e < kN; ++e) {
-            const double x = (L.rate[e] * t[j] + L.amp_cos[e] * omc[j]) + L.amp_sin[e] * s[j];
-            in[e] = std::floor(x / L.weight[e]) * L.nominal[e];
-        }
+        double x[kN];
+        for (int e = 0; e < kN; ++e)
+            x[e] = (L.rate[e] * t[j] + L.amp_cos[e] * omc[j]) + L.amp_sin[e] * s[j];
+        count_fast(x, L, in);
         for (int k = 0; k < nsec; ++k) {
             const Sec q = sec[k];
             double* x1 = L.x1[k];
@@ -127,6 +152,34 @@ SINSALIGN_SIMD_CLONES void ticks_block(LaneState& L, const Sec* sec, int nsec, c
     for (int e = 0; e < kN; ++e) L.y[e] = in[e];
 }
 
+#ifdef SINSALIGN_X86_KERNELS
+#define SINSALIGN_KERNEL_NAME ticks_block_avx2
+#define SINSALIGN_KERNEL_TARGET "avx2"
+#include "montecarlo_batch_kernel.inc"
+#undef SINSALIGN_KERNEL_NAME
+#undef SINSALIGN_KERNEL_TARGET
+#define SINSALIGN_KERNEL_NAME ticks_block_avx512vl
+#define SINSALIGN_KERNEL_TARGET "avx2,avx512f,avx512vl"
+#include "montecarlo_batch_kernel.inc"
+#undef SINSALIGN_KERNEL_NAME
+#undef SINSALIGN_KERNEL_TARGET
+#endif
+
+using TicksBlock = void (*)(LaneState&, const Sec*, int, const double*, const double*,
+                            const double*, int);
+
+/// The kernel for this machine: AVX2 intrinsics (with 32 registers under AVX-512VL) for a filter
+/// (6) of one or two sections, else the portable loops.
+TicksBlock pick_kernel(const Sec* sec, int nsec) {
+    (void)sec;
+    if (nsec < 1 || nsec > 2) return ticks_block;
+#ifdef SINSALIGN_X86_KERNELS
+    if (__builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx2")) return ticks_block_avx512vl;
+    if (__builtin_cpu_supports("avx2")) return ticks_block_avx2;
+#endif
+    return ticks_block;
+}
+
 }  // namespace
 
 /// Reads the simulators' constants (a friend of SensorSimulator).
@@ -145,6 +198,7 @@ class SensorLanes {
             L.amp_sin[e] = sim.amp_sin_[i];
             L.weight[e] = sim.weight_[i];
             L.nominal[e] = sim.nominal_[i];
+            L.rinv[e] = 1.0 / sim.weight_[i];
         }
     }
     static bool has_per_run_part(const SensorSimulator& sim) {
@@ -237,6 +291,7 @@ std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t 
         // IirFilter's initial state: reset(0)
         for (int k = 0; k < 2; ++k)
             for (int e = 0; e < kN; ++e) L.x1[k][e] = L.x2[k][e] = L.y1[k][e] = L.dy1[k][e] = 0.0;
+        const TicksBlock kernel = pick_kernel(sec, secs.count);
         bool per_run = false;
         for (int l = 0; l < lanes; ++l)
             per_run = per_run || SensorLanes::has_per_run_part(*lr[static_cast<std::size_t>(l)].sim);
@@ -268,7 +323,7 @@ std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t 
                 sb[static_cast<std::size_t>(j)] = s;
             }
             if (!per_run) {
-                ticks_block(L, sec, secs.count, tb.data(), ob.data(), sb.data(), block);
+                kernel(L, sec, secs.count, tb.data(), ob.data(), sb.data(), block);
             } else {
                 for (int j = 0; j < block; ++j) {
                     closed_form(L, tb[static_cast<std::size_t>(j)], ob[static_cast<std::size_t>(j)],

@@ -297,8 +297,8 @@ int run_sweep(const SweepOptions& o) {
                     ordered_json j;
                     j["point"] = p;
                     j["set"] = pt.set;
-                    for (auto& [key, value] : io::alignment_json(pt.scenario, run, true).items())
-                        j[key] = value;
+                    const ordered_json result = io::alignment_json(pt.scenario, run, true);
+                    for (const auto& [key, value] : result.items()) j[key] = value;
                     j["filter_errors"] = errors_json(filter_errors(run.filter, run.truth, pt.scenario.alpha0_rad));
                     j["analytic_errors"] = errors_json(analytic_errors(run.analytic, run.truth, pt.scenario.alpha0_rad));
                     std::lock_guard<std::mutex> lock(mutex);
@@ -346,7 +346,8 @@ int run_sweep(const SweepOptions& o) {
                 ordered_json j;
                 j["point"] = p;
                 j["set"] = pt.set;
-                for (auto& [key, value] : io::montecarlo_json(pt.scenario, c).items()) j[key] = value;
+                const ordered_json result = io::montecarlo_json(pt.scenario, c);
+                for (const auto& [key, value] : result.items()) j[key] = value;
                 local.emplace_back(p, j.dump());
             }
             if (c.partial) stopped = true;
