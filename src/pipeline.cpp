@@ -132,6 +132,13 @@ bool Aligner::tick(const Array6& reading) noexcept {
     return true;
 }
 
+bool Aligner::tick_prefiltered(const Array6& y_t1, int ticks) noexcept {
+    ticks_ += ticks;
+    if (!pre_.tick_filtered(y_t1, ticks)) return false;
+    t_step();
+    return true;
+}
+
 void Aligner::t_step() noexcept {
     const long n = pre_.steps();
     const Array6& r = pre_.rate();

@@ -39,5 +39,6 @@ void add_montecarlo_command(CLI::App& app, Action& action);  // montecarlo.cpp
 void add_compare_command(CLI::App& app, Action& action);     // compare.cpp
 void add_init_command(CLI::App& app, Action& action);        // init.cpp
 void add_check_command(CLI::App& app, Action& action);       // check.cpp
+void add_sweep_command(CLI::App& app, Action& action);       // sweep.cpp
 
 }  // namespace sinsalign::cli

@@ -9,9 +9,11 @@
 
 #include "common.hpp"
 #include "io/errors.hpp"
+#include "mpi/mpi_campaign.hpp"
 
 int main(int argc, char** argv) {
     using namespace sinsalign;
+    const mpi::Session mpi_session(argc, argv);  // MPI only when started by mpirun / srun
     CLI::App app{"sinsalign: initial alignment of a strapdown INS on an inclined launcher"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("sinsalign ") + SINSALIGN_VERSION);
@@ -26,6 +28,7 @@ int main(int argc, char** argv) {
     cli::add_compare_command(app, action);
     cli::add_init_command(app, action);
     cli::add_check_command(app, action);
+    cli::add_sweep_command(app, action);
 
     try {
         app.parse(argc, argv);
