@@ -25,7 +25,9 @@
 
 #include "io/errors.hpp"
 #include "io/montecarlo_report.hpp"
+#include "io/log_checks.hpp"
 #include "io/report.hpp"
+#include "sinsalign/log_checks.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
 #include "sinsalign/dispersion.hpp"
@@ -426,6 +428,24 @@ class ArraySource final : public ReadingSource {
     io::IncrementSum sum_;
 };
 
+/// Forwards the arrays' readings and feeds each tick to the log checks.
+template <class Stamp>
+class CheckedArrays final : public ReadingSource {
+  public:
+    CheckedArrays(ReadingSource& inner, LogChecker& checker, Stamp stamp)
+        : inner_(inner), checker_(checker), stamp_(stamp) {}
+    bool next(Array6& cumulative) override {
+        if (!inner_.next(cumulative)) return false;
+        checker_.add(cumulative, stamp_());
+        return true;
+    }
+
+  private:
+    ReadingSource& inner_;
+    LogChecker& checker_;
+    Stamp stamp_;
+};
+
 using DArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 std::string shape_of(const py::array& a) {
@@ -527,15 +547,34 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
     const double* pa = dth.data();
     const double* pv = dv.data();
     AlignOut out = without_gil([&](SignalPoll& poll) {
-        AlignmentRun r = static_run(s);
+        AlignmentRun r;
+        if (s.has_truth) r = static_run(s);
         ArraySource arrays(pt, pa, pv, rows, s.timing.t1_s);
-        Polled<ArraySource> source(arrays, poll);
+        Polled<ArraySource> polled(arrays, poll);
+        // the physics checks of `align --data` (log_checks.hpp) on the same readings
+        LogChecker checker(s.config(), LogCheckThresholds{});
+        long n = 0;
+        CheckedArrays source(polled, checker, [&n, pt] { return pt[n++]; });
         Aligner aligner(s.config(), ro.method);
         if (ro.keep_history) aligner.keep_history();
         run_pipeline(aligner, source, -1);
+        io::LogReport rep;
+        rep.format = io::LogFormat::increments;
+        rep.checks = checker.finish();
+        rep.first_time_s = pt[0];
+        rep.last_time_s = pt[rows - 1];
+        for (const LogFinding& f : rep.checks.findings)
+            if (f.severity == Severity::refusal)
+                throw io::InputError("align_increments: " + f.message);
         r.filter = aligner.result();
         r.history = aligner.take_history();
-        return finish(s, r, L.name);
+        if (!s.has_truth)
+            r.analytic = analytic_alignment(s.site(), rep.checks.mean_specific_force_mps2,
+                                            rep.checks.mean_rate_radps);
+        auto j = io::alignment_json(s, r, true);
+        j["scenario_file"] = L.name;
+        j["log_checks"] = io::log_checks_json(s, rep);
+        return AlignOut{j.dump(), std::move(r.history)};
     });
     return to_python(std::move(out), history);
 }

@@ -278,7 +278,7 @@ TEST(Configuration, AlignsALogWithoutTruth) {
     std::ostringstream table;
     io::print_table(table, c, run, true);
     EXPECT_EQ(table.str().find("alpha(0)"), std::string::npos);
-    EXPECT_NE(table.str().find("alpha^, arcmin"), std::string::npos);
+    EXPECT_NE(table.str().find("alpha^ (44)"), std::string::npos);
 
     // the command line: align works, the simulating commands refuse
     const std::string js = tmp.path("out.json");
@@ -288,7 +288,7 @@ TEST(Configuration, AlignsALogWithoutTruth) {
     EXPECT_FALSE(out.contains("truth"));
     EXPECT_FALSE(out["filter"].contains("minus_truth"));
     EXPECT_TRUE(out.contains("log_checks"));
-    EXPECT_NE(e.out.find("alpha^, arcmin"), std::string::npos);
+    EXPECT_NE(e.out.find("alpha^ (44)"), std::string::npos);
     for (const std::string& cmd : {"simulate '" + cfg + "' --csv '" + tmp.path("x.csv") + "'",
                                   "montecarlo '" + cfg + "' --runs 2 --seed 1",
                                   "fly '" + cfg + "' --data '" + log + "'", "align '" + cfg + "'"}) {
