@@ -40,7 +40,7 @@ def test_align_increments_equals_align_data(logged, tmp_path):
     got = sinsalign.align_increments(path, s["t_s"], s["dtheta_rad"], s["dv_mps"])
     del want["data_file"]
     # arrays carry no comment lines: the log's metadata is the one thing --data has beyond them
-    assert got["log_checks"]["metadata"] == []
+    assert not got["log_checks"]["metadata"]
     got["log_checks"]["metadata"] = want["log_checks"]["metadata"]
     assert_same(got, want, 1e-9)
     # and with the simulation itself: the same readings, so the same numbers
