@@ -47,23 +47,24 @@ int run_fly(const FlyOptions& o) {
     const FlightResult f =
         simulate_flight(s, run, want_history ? &history : nullptr, kHistoryPeriodS);
     if (!o.quiet && o.json != "-" && o.csv != "-") io::print_flight_summary(std::cout, f);
+    io::OutputTransaction out;  // every output of the command, or none
     if (!o.json.empty()) {
         auto j = io::flight_json(s, run, f);
         j["scenario_file"] = o.file;
-        io::write_file_atomically(o.json, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+        out.add(o.json, [j](std::ostream& os) { os << j.dump(2) << '\n'; });
     }
     if (!o.csv.empty())
-        io::write_file_atomically(o.csv,
-                                  [&](std::ostream& os) { io::write_flight_csv(os, history); });
+        out.add(o.csv, [&](std::ostream& os) { io::write_flight_csv(os, history); });
     if (!o.plot.empty())
         io::plot_with_tool(
-            "plot_flight.py", o.plot, "flight.csv",
+            out, "plot_flight.py", o.plot, "flight.csv",
             [&](std::ostream& os) { io::write_flight_csv(os, history); }, "flight.json",
             [&](std::ostream& os) {
                 auto j = io::flight_json(s, run, f);
                 j["scenario_file"] = o.file;
                 os << j.dump(2) << '\n';
             });
+    out.commit();
     return 0;
 }
 

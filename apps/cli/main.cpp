@@ -10,6 +10,7 @@
 #include <iostream>
 #include <string>
 
+#include "io/cli_errors.hpp"
 #include "io/errors.hpp"
 #include "io/output.hpp"
 #include "io/report.hpp"
@@ -64,19 +65,21 @@ int run_align(const AlignOptions& o) {
             std::cout << "time-domain run: " << s.timing.ticks_t1() << " ticks of T1"
                       << (o.data.empty() ? "" : " from " + o.data) << " in " << elapsed << " s\n";
     }
+    io::OutputTransaction out;  // every output of the command, or none
     if (!o.json.empty()) {
         auto j = io::alignment_json(s, run, with_filter);
         j["scenario_file"] = o.file;
         if (!o.data.empty()) j["data_file"] = o.data;
-        io::write_file_atomically(o.json, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+        out.add(o.json, [j](std::ostream& os) { os << j.dump(2) << '\n'; });
     }
     if (!o.csv.empty())
-        io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_history_csv(os, history); });
+        out.add(o.csv, [&](std::ostream& os) { io::write_history_csv(os, history); });
     if (!o.plot.empty())
         io::plot_with_tool(
-            "plot_convergence.py", o.plot, "history.csv",
+            out, "plot_convergence.py", o.plot, "history.csv",
             [&](std::ostream& os) { io::write_history_csv(os, history); }, "result.json",
             [&](std::ostream& os) { os << io::alignment_json(s, run, with_filter).dump(2) << '\n'; });
+    out.commit();
     return 0;
 }
 
@@ -91,14 +94,20 @@ int run_simulate(const SimulateOptions& o) {
     const Scenario s = io::load_scenario(o.file);
     if (o.csv.empty() && o.raw.empty())
         throw io::InputError("simulate: give --csv OUT and/or --raw OUT");
+    io::check_output_paths({&o.raw, &o.csv});
     std::vector<HistoryRow> history;
     std::vector<HistoryRow>* h = o.csv.empty() ? nullptr : &history;
+    io::OutputTransaction out;  // both outputs or none; the raw stream's temp goes on a signal
     if (!o.raw.empty())  // the 1 kHz stream, written while it is simulated
-        io::write_raw_log(s, o.file, o.raw, io::parse_log_format(o.raw_format), h);
+        out.add(o.raw, [&](std::ostream& os) {
+            io::LogWriter w(os, io::parse_log_format(o.raw_format), s, o.file);
+            io::simulate_with_log(s, w, h);
+        });
     else
         simulate_alignment(s, h);
     if (!o.csv.empty())
-        io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_rates_csv(os, history); });
+        out.add(o.csv, [&](std::ostream& os) { io::write_rates_csv(os, history); });
+    out.commit();
     return 0;
 }
 
@@ -126,16 +135,18 @@ int run_filters(const FiltersOptions& o) {
     std::printf("(43) running mean: n = %d samples of T = %.6g s\n", n_mean, s.timing.t_s);
     std::string dir = !o.csv_dir.empty() ? o.csv_dir : o.plot_dir;
     if (dir.empty()) return 0;
-    io::make_directory(dir);
+    io::OutputTransaction out;
+    out.add_directory(dir);
     const double nyq1 = 0.5 / s.timing.t1_s, nyq = 0.5 / s.timing.t_s;
     const auto write = [&](const std::string& name, const std::vector<ResponsePoint>& t) {
-        io::write_file_atomically(dir + "/" + name, [&](std::ostream& os) { os << response_csv(t); });
+        out.add(dir + "/" + name, [csv = response_csv(t)](std::ostream& os) { os << csv; });
     };
     write("filter_t1.csv", tabulate_response(f.t1, 1e-3, nyq1 * 0.999, 800));
     write("filter_t.csv", tabulate_response(f.t, 1e-4, nyq * 0.999, 800));
     write("filter_chi.csv", tabulate_response(f.chi, 1e-4, nyq * 0.999, 800));
     write("running_mean.csv", tabulate_running_mean(n_mean, s.timing.t_s, 1e-4, nyq * 0.999, 4000));
-    if (!o.plot_dir.empty()) io::run_plot_tool("plot_filters.py", "'" + dir + "'");
+    if (!o.plot_dir.empty()) out.after_commit([dir] { io::run_plot_tool("plot_filters.py", {dir}); });
+    out.commit();
     return 0;
 }
 
@@ -186,7 +197,7 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e) == 0 ? 0 : 2;
+        return io::exit_for_parse_error(app, e);
     }
     try {
         if (*align) return run_align(ao);
@@ -197,10 +208,10 @@ int main(int argc, char** argv) {
         std::cerr << "sinsalign: error: " << e.what() << '\n';
         return 2;
     } catch (const std::invalid_argument& e) {
-        std::cerr << "sinsalign: error: " << e.what() << '\n';
+        std::cerr << io::error_line(e.what()) << '\n';
         return 2;
     } catch (const std::exception& e) {
-        std::cerr << "sinsalign: internal error: " << e.what() << '\n';
+        std::cerr << io::error_line(e.what(), "internal error") << '\n';
         return 1;
     }
     return 0;

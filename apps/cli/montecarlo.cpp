@@ -54,7 +54,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
         throw io::InputError("montecarlo: --threads " + std::to_string(o.threads) +
                              ": must be in [0, 1024] (0 = all cores)");
     io::check_output_paths({&o.json, &o.csv});
-    if (!o.plot.empty()) io::make_directory(o.plot);
+    io::check_output_directory(o.plot);
 
     const bool tty = ::isatty(STDERR_FILENO) != 0;
     const auto t0 = std::chrono::steady_clock::now();
@@ -86,17 +86,16 @@ int run_montecarlo(const MonteCarloOptions& o) {
         std::printf("%ld runs in %.3f s on %d threads (%.1f runs/s)\n", c.runs, elapsed, c.threads,
                     static_cast<double>(c.runs) / elapsed);
     }
+    io::OutputTransaction out;  // every output of the command, or none
     if (!o.json.empty())
-        io::write_file_atomically(o.json,
-                                  [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
-    if (!o.csv.empty())
-        io::write_file_atomically(o.csv,
-                                  [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
+        out.add(o.json, [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
+    if (!o.csv.empty()) out.add(o.csv, [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
     if (!o.plot.empty())
         io::plot_with_tool(
-            "plot_montecarlo.py", o.plot, "runs.csv",
+            out, "plot_montecarlo.py", o.plot, "runs.csv",
             [&](std::ostream& os) { io::write_montecarlo_csv(os, c); }, "summary.json",
             [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
+    out.commit();
     return 0;
 }
 

@@ -1,33 +1,96 @@
-// Output files that are either complete or absent: everything is written to a temporary file
-// beside the target and renamed over it only when the writer has finished without error.
+// Outputs that are all-or-nothing. A command collects its output files in one OutputTransaction;
+// commit() runs every writer into a temporary file beside its target and, only when all of them
+// have succeeded, renames them onto their targets. On any failure, and on SIGINT, SIGTERM,
+// SIGHUP, SIGPIPE or SIGXFSZ, every temporary file is removed and no target is changed.
+//
+// Targets:
+//  * a regular file or a new name: written through a temporary file created with O_EXCL |
+//    O_NOFOLLOW, mode 0666 & ~umask (an existing file's mode is kept), in the target's own
+//    directory, under a name no other process can predict (".NAME.<16 random hex digits>.tmp");
+//  * a symbolic link: written through. The link is resolved (also a dangling one) and the file
+//    it names is replaced; the link stays;
+//  * "-": standard output, written directly when its turn comes;
+//  * an existing character device or FIFO (/dev/null, /dev/stdout, a named pipe): written
+//    directly, opened without O_CREAT or O_TRUNC, never replaced. Such a target cannot be taken
+//    back: what a writer has sent to it stays sent when a later output fails;
+//  * anything else (a directory, a block device, a socket) is refused.
+// Every failure throws InputError "PATH: what (reason)". SIGKILL cannot be caught: after it a
+// hidden ".NAME.*.tmp" file may remain.
 #pragma once
 
 #include <functional>
 #include <initializer_list>
+#include <memory>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace sinsalign::io {
 
-/// Writes `path` through `writer`; "-" means standard output. Throws InputError when the file
-/// cannot be created or written; no partial file is ever left at `path`.
-void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& writer);
+/// Writes one output into the stream it is given; throws to abandon the transaction.
+using OutputWriter = std::function<void(std::ostream&)>;
 
-/// Refuses, before any work is done, an output path whose directory does not exist ("" and "-"
-/// pass). Throws InputError naming the path.
+class OutputTransaction {
+  public:
+    OutputTransaction();
+    /// Without commit(): removes every temporary file and every directory add_directory() made.
+    ~OutputTransaction();
+    OutputTransaction(const OutputTransaction&) = delete;
+    OutputTransaction& operator=(const OutputTransaction&) = delete;
+
+    /// Adds an output: `writer` runs at commit(), after the writers added before it (so one may
+    /// use what an earlier one computed). Checks the path now and throws InputError if it can
+    /// never be written (missing directory, a directory, a path already added, ...).
+    void add(const std::string& path, OutputWriter writer);
+    /// A directory (with its parents) made at commit() before any file; removed again by a
+    /// failing commit() if it did not exist. Throws InputError now if it cannot be made.
+    void add_directory(const std::string& dir);
+    /// Runs after a successful commit(), in order (a plot tool reading the files). What it
+    /// throws propagates from commit(); the files stay.
+    void after_commit(std::function<void()> action);
+
+    /// Runs the writers, then renames every temporary file onto its target (with the signals
+    /// above blocked, so that a signal never leaves half of the targets renamed). On failure
+    /// removes every temporary file and made directory, and throws InputError (or what the
+    /// writer threw). At most one commit() per transaction.
+    void commit();
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+/// Writes `path` through `writer`: a transaction of one output (see OutputTransaction).
+void write_file_atomically(const std::string& path, const OutputWriter& writer);
+
+/// Refuses, before any work is done, the output paths of a command that could never be written:
+/// a missing directory, a directory, a block device or socket, an unwritable directory, a path
+/// given twice ("" and "-" pass). Throws InputError naming the path.
 void check_output_paths(std::initializer_list<const std::string*> paths);
 
-/// Creates a directory (and parents). Throws InputError naming it on failure.
+/// Refuses, before any work is done, a directory that could not be made: it exists and is not
+/// a directory, or its nearest existing ancestor is not a writable directory ("" passes).
+void check_output_directory(const std::string& dir);
+
+/// Creates a directory (and parents) now. Throws InputError naming it on failure.
 void make_directory(const std::string& dir);
 
-/// The `--plot DIR` of every command: creates DIR, writes DIR/<csv_name> and DIR/<json_name>
-/// (atomically) and runs tools/<script> CSV JSON DIR.
-void plot_with_tool(const std::string& script, const std::string& dir, const std::string& csv_name,
-                    const std::function<void(std::ostream&)>& csv, const std::string& json_name,
-                    const std::function<void(std::ostream&)>& json);
+/// The `--plot DIR` of every command, added to `out`: DIR is made, DIR/<csv_name> and
+/// DIR/<json_name> become outputs of the transaction, and after the commit tools/<script> runs
+/// on CSV JSON DIR.
+void plot_with_tool(OutputTransaction& out, const std::string& script, const std::string& dir,
+                    const std::string& csv_name, const OutputWriter& csv,
+                    const std::string& json_name, const OutputWriter& json);
 
-/// Runs tools/<script> with /usr/bin/python3 on `args`. Throws InputError with the tool's exit
+/// The same in a transaction of its own, committed before it returns.
+void plot_with_tool(const std::string& script, const std::string& dir, const std::string& csv_name,
+                    const OutputWriter& csv, const std::string& json_name,
+                    const OutputWriter& json);
+
+/// Runs `/usr/bin/python3 tools/<script> args...` (tools/ = $SINSALIGN_TOOLS or the source
+/// tree's) as an argument vector through posix_spawn: no shell ever sees the arguments. An
+/// argument that starts with '-' is passed as "./-...". Throws InputError with the tool's exit
 /// status when it fails (matplotlib missing, say).
-void run_plot_tool(const std::string& script, const std::string& args);
+void run_plot_tool(const std::string& script, const std::vector<std::string>& args);
 
 }  // namespace sinsalign::io

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "io/scenario_limits.hpp"
 #include "sinsalign/units.hpp"
 
 namespace sinsalign::io {
@@ -255,9 +256,7 @@ std::string show(const toml::node& n) {
     std::ostringstream os;
     // Basic ("double-quoted") strings, as the user most likely wrote them.
     os << toml::toml_formatter{n, toml::format_flags::allow_unicode_strings};
-    std::string s = one_line(os.str());
-    if (s.size() > 60) s = s.substr(0, 57) + "...";
-    return s;
+    return printable(os.str(), 60);
 }
 
 long line_of(const toml::node& n) { return static_cast<long>(n.source().begin.line); }
@@ -288,6 +287,7 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 }
 
 std::string suggestion(std::string_view word, const std::vector<std::string_view>& names) {
+    if (word.size() > kMaxSuggestedKey) return "";
     std::string_view best;
     std::size_t best_d = std::numeric_limits<std::size_t>::max();
     for (auto n : names) {
@@ -312,7 +312,7 @@ class Reader {
         for (const auto& t : schema()) table_names.push_back(t.name);
 
         for (const auto& [k, node] : root) {
-            const std::string name(k.str());
+            const std::string name = printable(k.str());
             const auto it = std::find_if(schema().begin(), schema().end(),
                                          [&](const TableSpec& t) { return t.name == name; });
             if (it == schema().end()) {
@@ -356,7 +356,7 @@ class Reader {
         std::vector<bool> seen(spec.fields.size(), false);
 
         for (const auto& [k, node] : table) {
-            const std::string key(k.str());
+            const std::string key = printable(k.str());
             const std::string full = std::string(spec.name) + "." + key;
             const auto it = std::find_if(spec.fields.begin(), spec.fields.end(),
                                          [&](const Field& f) { return f.key == key; });
@@ -494,6 +494,7 @@ void adapt_observer_time_line(Scenario& s, const std::map<std::string, long>& ke
 
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name) {
     toml::table root;
+    check_toml_limits(toml_text, source_name);
     try {
         root = toml::parse(toml_text, std::string_view(source_name));
     } catch (const toml::parse_error& e) {
@@ -508,7 +509,7 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
     if (!reader.problems.empty()) throw_problems(source_name, std::move(reader.problems));
     adapt_observer_time_line(reader.scenario, reader.key_lines);
 
-    const std::vector<Violation> violations = validate(reader.scenario);
+    const std::vector<Violation> violations = attribute_defaults(validate(reader.scenario), reader.key_lines, reader.scenario);
     if (!violations.empty()) {
         std::vector<Problem> problems;
         for (const auto& v : violations) {
@@ -522,18 +523,7 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
 }
 
 Scenario load_scenario(const std::string& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) {
-        throw InputError(path + ": cannot open file (it is a directory)");
-    }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw InputError(path + ": cannot open file (" + std::strerror(errno) + ")");
-    }
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) throw InputError(path + ": cannot read file");
-    return parse_scenario(text.str(), path);
+    return parse_scenario(read_scenario_text(path), path);
 }
 
 }  // namespace sinsalign::io

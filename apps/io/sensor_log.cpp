@@ -15,7 +15,11 @@ namespace sinsalign::io {
 namespace {
 
 constexpr int kFields = 7;
-constexpr std::size_t kReadBuffer = std::size_t{1} << 20;   // 1 MiB, also the longest line
+constexpr std::size_t kReadBuffer = std::size_t{1} << 20;   // 1 MiB
+/// The longest line read: a row is under 200 bytes, a comment line names a path (PATH_MAX).
+constexpr std::size_t kMaxLine = std::size_t{16} << 10;     // 16 KiB
+/// The most lines before the header (comments, metadata): the writer puts 7.
+constexpr long kMaxHeaderLines = 1000;
 constexpr std::size_t kWriteBuffer = std::size_t{1} << 18;  // 256 KiB
 constexpr std::size_t kMaxRow = 7 * 32;                     // 7 fields of at most 25 chars + ','
 /// Time of the n-th row: n·T1 within this fraction of T1.
@@ -177,6 +181,7 @@ void LogWriter::flush() {
     if (used_ > 0) os_.write(buf_.data(), static_cast<std::streamsize>(used_));
     used_ = 0;
     os_.flush();
+    if (!os_) throw InputError("raw log: write failed");  // a full disk: stop the run here
 }
 
 // --- reader -----------------------------------------------------------------------------------
@@ -212,7 +217,9 @@ bool LogReader::read_line(const char*& begin, const char*& end) {
     for (;;) {
         char* base = buf_.data();
         if (pos_ < end_) {
-            const void* nl = std::memchr(base + pos_, '\n', end_ - pos_);
+            const std::size_t span = std::min(end_ - pos_, kMaxLine + 2);  // + "\r\n"
+            const void* nl = std::memchr(base + pos_, '\n', span);
+            if (nl == nullptr && span == kMaxLine + 2) too_long();
             if (nl != nullptr) {
                 begin = base + pos_;
                 end = static_cast<const char*>(nl);
@@ -234,8 +241,7 @@ bool LogReader::read_line(const char*& begin, const char*& end) {
             end_ -= pos_;
             pos_ = 0;
         }
-        if (end_ == buf_.size())
-            fail(line_ + 1, "line longer than 1 MiB: expected rows of 7 comma-separated numbers");
+        if (end_ == buf_.size()) too_long();  // not reached: kMaxLine < kReadBuffer
         const std::size_t got = std::fread(base + end_, 1, buf_.size() - end_, file_);
         if (got == 0) {
             if (std::ferror(file_))
@@ -246,6 +252,11 @@ bool LogReader::read_line(const char*& begin, const char*& end) {
     }
 }
 
+void LogReader::too_long() const {
+    fail(line_ + 1, "line longer than " + std::to_string(kMaxLine >> 10) +
+                        " KiB: expected rows of 7 comma-separated numbers");
+}
+
 void LogReader::read_header(LogFormat requested) {
     const char* b = nullptr;
     const char* e = nullptr;
@@ -253,6 +264,9 @@ void LogReader::read_header(LogFormat requested) {
                                  "' (counts) or '" + kIncrementsHeader + "' (increments)";
     for (;;) {
         if (!read_line(b, e)) fail(line_ + 1, "no header: " + expected);
+        if (line_ > kMaxHeaderLines)
+            fail(line_, "no header in the first " + std::to_string(kMaxHeaderLines) +
+                            " lines: " + expected);
         if (line_ == 1 && e - b >= 3 && std::memcmp(b, "\xEF\xBB\xBF", 3) == 0) b += 3;  // BOM
         if (b == e || *b != '#') break;
         // "# key = value" lines are metadata; any other comment is free text

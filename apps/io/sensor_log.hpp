@@ -63,6 +63,8 @@ struct LogMeta {
 };
 
 /// Streaming reader: one row per next(), parsed with std::from_chars from a fixed 1 MiB buffer.
+/// Bounded on any input (a device such as /dev/zero included): a line is at most 16 KiB and the
+/// header comes within the first 1000 lines; align_from_log() reads at most ticks_t1() + 1 rows.
 /// Every row is checked: exactly 7 fields, each a number (an integer in the counts format, a
 /// finite double otherwise), time equal to n·T1 within 1e-6·T1 for the n-th row (a gap, a repeat
 /// or a step back is named as such), and a newline at the end of the last line (a log cut short
@@ -98,6 +100,7 @@ class LogReader {
 
   private:
     bool read_line(const char*& begin, const char*& end);
+    [[noreturn]] void too_long() const;
     void read_header(LogFormat requested);
     void parse_row(const char* b, const char* e);
     void check_time();
