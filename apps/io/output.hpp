@@ -40,7 +40,8 @@ class OutputTransaction {
 
     /// Adds an output: `writer` runs at commit(), after the writers added before it (so one may
     /// use what an earlier one computed). Checks the path now and throws InputError if it can
-    /// never be written (missing directory, a directory, a path already added, ...).
+    /// never be written (missing directory, a directory, a path already added, ...); a path
+    /// inside a directory given before to add_directory() is checked at commit(), once it exists.
     void add(const std::string& path, OutputWriter writer);
     /// A directory (with its parents) made at commit() before any file; removed again by a
     /// failing commit() if it did not exist. Throws InputError now if it cannot be made.
