@@ -12,8 +12,46 @@ endif()
 # the same bits on every build of the same machine type.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 
+# --- sanitizers and fuzzing (issue 16) ----------------------------------------------------------
+# SINSALIGN_SANITIZE=ON (or "address"): ASan + UBSan on every target, float-cast-overflow
+# included, no recovery (the first finding ends the process). "thread": ThreadSanitizer.
+# SINSALIGN_FUZZ=ON (clang only): the libFuzzer targets in fuzz/, everything instrumented for
+# coverage and built with ASan + UBSan; toml++ is compiled from its headers so that the fuzzer
+# sees inside the parser too.
+set(SINSALIGN_SANITIZE OFF CACHE STRING "OFF, ON/address (ASan+UBSan) or thread (TSan)")
+option(SINSALIGN_FUZZ "build the libFuzzer targets (clang)" OFF)
+set(SINSALIGN_ASAN_FLAGS -fsanitize=address,undefined,float-cast-overflow
+    -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+if(SINSALIGN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SINSALIGN_FUZZ needs clang (CXX=clang++-14)")
+  endif()
+  add_compile_options(${SINSALIGN_ASAN_FLAGS} -fsanitize=fuzzer-no-link -O1)
+  add_link_options(${SINSALIGN_ASAN_FLAGS})
+  add_compile_definitions(SINSALIGN_SANITIZE=1)
+elseif(SINSALIGN_SANITIZE MATCHES "^(ON|on|On|1|address|TRUE|true)$")
+  add_compile_options(${SINSALIGN_ASAN_FLAGS} -O1)
+  add_link_options(${SINSALIGN_ASAN_FLAGS})
+  add_compile_definitions(SINSALIGN_SANITIZE=1)
+elseif(SINSALIGN_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=thread)
+  add_compile_definitions(SINSALIGN_SANITIZE=1)
+elseif(SINSALIGN_SANITIZE AND NOT SINSALIGN_SANITIZE MATCHES "^(OFF|off|0|FALSE|false)$")
+  message(FATAL_ERROR "SINSALIGN_SANITIZE=${SINSALIGN_SANITIZE}: expected OFF, ON, address or thread")
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
+if(SINSALIGN_FUZZ)  # toml++ from its headers, instrumented, instead of the prebuilt library
+  add_library(sinsalign_toml_headers INTERFACE)
+  get_target_property(_toml_include tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+  target_include_directories(sinsalign_toml_headers INTERFACE ${_toml_include})
+  target_compile_definitions(sinsalign_toml_headers INTERFACE TOML_HEADER_ONLY=1)
+  set(SINSALIGN_TOML sinsalign_toml_headers)
+else()
+  set(SINSALIGN_TOML tomlplusplus::tomlplusplus)
+endif()
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
@@ -28,7 +66,7 @@ target_link_libraries(sinsalign_core PUBLIC Eigen3::Eigen Threads::Threads)
 file(GLOB SINSALIGN_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/io/*.cpp)
 add_library(sinsalign_io ${SINSALIGN_IO_SOURCES})
 target_include_directories(sinsalign_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
-target_link_libraries(sinsalign_io PUBLIC sinsalign_core tomlplusplus::tomlplusplus
+target_link_libraries(sinsalign_io PUBLIC sinsalign_core ${SINSALIGN_TOML}
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(sinsalign_io PUBLIC
   SINSALIGN_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
@@ -52,6 +90,15 @@ if(BUILD_TESTING)
   add_dependencies(sinsalign_tests sinsalign)
   include(GoogleTest)
   gtest_discover_tests(sinsalign_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
+# --- fuzz targets (issue 16): fuzz/README.md ------------------------------------------------------
+if(SINSALIGN_FUZZ)
+  foreach(target fuzz_scenario fuzz_log)
+    add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/${target}.cpp)
+    target_link_libraries(${target} PRIVATE sinsalign_io)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
 endif()
 
 # --- benchmarks ---------------------------------------------------------------------------------

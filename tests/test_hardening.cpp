@@ -215,7 +215,7 @@ TEST(Printable, ShortensTheMiddleToExactlyMax) {
 }
 
 TEST(Printable, InputErrorIsAlwaysOneLineOfPrintableText) {
-    const io::InputError e(std::string("f.toml:2: key 'a\0b' \x1b[2J\nsecond", 34));
+    const io::InputError e(std::string("f.toml:2: key 'a") + '\0' + "b' \x1b[2J\nsecond");
     const std::string w = e.what();
     EXPECT_NE(w.find("a\\x00b"), std::string::npos) << w;
     EXPECT_NE(w.find("second"), std::string::npos) << w;

@@ -1,0 +1,61 @@
+// libFuzzer target: the raw sensor log reader (io::LogReader: comment and metadata lines, the
+// header, every row). The input is the whole file, given to the reader through a memfd; every
+// input must be read to its end (at most 100000 rows) or refused with a one-line InputError.
+// SINSALIGN_FUZZ_STATS=1 prints the count of each outcome at exit. See fuzz/README.md.
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "io/errors.hpp"
+#include "io/sensor_log.hpp"
+
+namespace {
+
+struct Outcomes {
+    long accepted = 0, refused = 0;
+    ~Outcomes() {
+        if (std::getenv("SINSALIGN_FUZZ_STATS") != nullptr)
+            std::fprintf(stderr,
+                         "fuzz_log outcomes: %ld inputs: %ld accepted, %ld refused (InputError), "
+                         "0 crashes\n",
+                         accepted + refused, accepted, refused);
+    }
+} outcomes;
+
+int memory_file() {
+    static const int fd = ::memfd_create("sinsalign-fuzz-log", MFD_CLOEXEC);
+    if (fd < 0) {
+        std::perror("memfd_create");
+        std::abort();
+    }
+    return fd;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    const int fd = memory_file();
+    if (::ftruncate(fd, 0) != 0 ||
+        (size > 0 && ::pwrite(fd, data, size, 0) != static_cast<ssize_t>(size)))
+        std::abort();
+    const std::string path = "/proc/self/fd/" + std::to_string(fd);
+    // the first byte picks the requested format, so that a mismatch is exercised too
+    const auto format = size > 0 && data[0] == 'c'   ? sinsalign::io::LogFormat::counts
+                        : size > 0 && data[0] == 'i' ? sinsalign::io::LogFormat::increments
+                                                     : sinsalign::io::LogFormat::automatic;
+    try {
+        sinsalign::io::LogReader r(path, format, 0.001);
+        for (long rows = 0; rows < 100000 && r.next(); ++rows) {
+        }
+        ++outcomes.accepted;
+    } catch (const sinsalign::io::InputError& e) {
+        for (const char* p = e.what(); *p != '\0'; ++p)
+            if (static_cast<unsigned char>(*p) < 0x20) std::abort();
+        ++outcomes.refused;
+    }
+    return 0;
+}
