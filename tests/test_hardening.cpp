@@ -260,6 +260,23 @@ TEST(ScenarioLimits, DeepArraysAndInlineTablesAreRefused) {
     EXPECT_THROW(io::check_toml_limits(k17 + " = 1", "x"), io::InputError);
 }
 
+TEST(ScenarioLimits, NonAsciiOutsideCommentsIsRefusedBeforeToml) {
+    // toml++ 3.3 reaches __builtin_unreachable() on these (fuzz_scenario's first finding)
+    for (const std::string& t :
+         {std::string("[site]\n\xc3\xa9 = 1\n"), std::string("[site]\n\"\xd0\x9c\" = 1\n"),
+          std::string("a = 1 \xc3\xa9\n"), std::string("a = \"\"\"x\\\n  \xc3\xa9\"\"\"\n"),
+          std::string("a = \"\\\xc3\xa9\"\n"), std::string("a = tr\xc3\xa9\n")}) {
+        const std::string why = refusal(t);
+        EXPECT_NE(why.find("a non-ASCII character outside a # comment"), std::string::npos)
+            << why;
+    }
+    EXPECT_NO_THROW(io::check_toml_limits("\xEF\xBB\xBF# φ = 45°, Результаты\na = 1 # α′\n", "x"));
+    const std::string crash = read_file(
+        source("fuzz/corpus/scenario/crash-toml-unreachable-6d42113aafd1413670e00451f4c1efcc8b57a88e.toml"));
+    ASSERT_FALSE(crash.empty());
+    EXPECT_NE(refusal(crash).find("non-ASCII"), std::string::npos);
+}
+
 TEST(ScenarioLimits, EveryShippedScenarioPasses) {
     for (const auto& e : fs::directory_iterator(source("scenarios")))
         EXPECT_NO_THROW(io::check_toml_limits(read_file(e.path().string()), e.path().string()))

@@ -41,11 +41,19 @@ void check_toml_limits(std::string_view text, const std::string& source) {
         throw InputError(source + ":" + std::to_string(line) + ": " + what);
     };
     const auto part = [&]() { after_part = true; };
+    const auto non_ascii = [&](std::size_t at) {
+        return static_cast<unsigned char>(text[at]) >= 0x80;
+    };
+    const auto refuse_non_ascii = [&]() {
+        fail("a non-ASCII character outside a # comment; a scenario file has non-ASCII text "
+             "only in comments (keys and values are ASCII)");
+    };
     const auto reset = [&]() {
         dots = 0;
         after_part = false;
     };
-    for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t start = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;  // a BOM
+    for (std::size_t i = start; i < n; ++i) {
         const char c = text[i];
         if (c == '\n') {
             ++line;
@@ -59,6 +67,7 @@ void check_toml_limits(std::string_view text, const std::string& source) {
                 i += 3;
                 for (; i < n; ++i) {
                     if (text[i] == '\n') ++line;
+                    if (non_ascii(i)) refuse_non_ascii();
                     if (basic && text[i] == '\\') {
                         if (i + 1 < n && text[i + 1] == '\n') ++line;
                         ++i;
@@ -73,8 +82,13 @@ void check_toml_limits(std::string_view text, const std::string& source) {
                     }
                 }
             } else {
-                for (++i; i < n && text[i] != c && text[i] != '\n'; ++i)
-                    if (basic && text[i] == '\\' && i + 1 < n && text[i + 1] != '\n') ++i;
+                for (++i; i < n && text[i] != c && text[i] != '\n'; ++i) {
+                    if (non_ascii(i)) refuse_non_ascii();
+                    if (basic && text[i] == '\\' && i + 1 < n && text[i + 1] != '\n') {
+                        ++i;
+                        if (non_ascii(i)) refuse_non_ascii();
+                    }
+                }
                 if (i < n && text[i] == '\n') {  // unterminated: the parser stops here
                     ++line;
                     reset();
@@ -97,6 +111,8 @@ void check_toml_limits(std::string_view text, const std::string& source) {
             after_part = false;
         } else if (bare_key_char(c)) {
             part();
+        } else if (non_ascii(i)) {
+            refuse_non_ascii();
         } else if (c != ' ' && c != '\t' && c != '\r') {
             reset();
         }

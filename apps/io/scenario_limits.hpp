@@ -22,9 +22,13 @@ inline constexpr int kMaxTomlKeyParts = 16;
 /// Keys longer than this get no "did you mean" (the search is quadratic in the length).
 inline constexpr std::size_t kMaxSuggestedKey = 64;
 
-/// Throws InputError "source:line: ..." when the text is larger than kMaxScenarioBytes or nests
-/// brackets/braces or dotted keys deeper than the limits above. A lexer that knows TOML's four
-/// string forms and comments; it never recurses.
+/// Throws InputError "source:line: ..." when the text is larger than kMaxScenarioBytes, nests
+/// brackets/braces or dotted keys deeper than the limits above, or has a non-ASCII character
+/// outside a # comment (a leading BOM passes). The last rule keeps toml++ 3.3's undefined
+/// behaviour away: its is_non_ascii_horizontal_whitespace() reaches __builtin_unreachable() for
+/// most non-ASCII code points met in a key, in whitespace or after a backslash (found by
+/// fuzz_scenario; fuzz/corpus/scenario/crash-toml-unreachable-*.toml). A lexer that knows TOML's
+/// four string forms and comments; it never recurses.
 void check_toml_limits(std::string_view text, const std::string& source);
 
 /// The text of a scenario file, at most kMaxScenarioBytes (a device such as /dev/zero is read
