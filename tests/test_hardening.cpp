@@ -277,6 +277,19 @@ TEST(ScenarioLimits, NonAsciiOutsideCommentsIsRefusedBeforeToml) {
     EXPECT_NE(refusal(crash).find("non-ASCII"), std::string::npos);
 }
 
+TEST(ScenarioLimits, ValuesInMessagesAreShownWithoutTomlFormatter) {
+    // toml++'s formatter casts log10(|v|) to size_t: undefined for |v| < 1, inf, nan (a finding)
+    const std::string why = refusal(replace(seed_text(), "latitude_deg = 45.0",
+                                            "latitude_deg = [1e-4, -0.5, inf, nan, 3, \"s\\\"\", true]"));
+    EXPECT_NE(why.find("site.latitude_deg = [1e-04, -0.5, inf, nan, 3, \"s\\\"\", true]: must be a number"),
+              std::string::npos)
+        << why;
+    const std::string crash = read_file(source(
+        "fuzz/corpus/scenario/crash-toml-formatter-fafe567c95af4996ddc526514bb0a9d2432c11f4.toml"));
+    ASSERT_FALSE(crash.empty());
+    EXPECT_NE(refusal(crash), "");
+}
+
 TEST(ScenarioLimits, EveryShippedScenarioPasses) {
     for (const auto& e : fs::directory_iterator(source("scenarios")))
         EXPECT_NO_THROW(io::check_toml_limits(read_file(e.path().string()), e.path().string()))

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "io/scenario_limits.hpp"
+#include "io/toml_show.hpp"
 #include "sinsalign/units.hpp"
 
 namespace sinsalign::io {
@@ -251,13 +252,7 @@ std::string one_line(std::string s) {
 }
 
 /// The node as it would be written in TOML, on one line and cut short if long.
-std::string show(const toml::node& n) {
-    if (n.is_table()) return "{...}";
-    std::ostringstream os;
-    // Basic ("double-quoted") strings, as the user most likely wrote them.
-    os << toml::toml_formatter{n, toml::format_flags::allow_unicode_strings};
-    return printable(os.str(), 60);
-}
+std::string show(const toml::node& n) { return show_toml_value(n, 60); }
 
 long line_of(const toml::node& n) { return static_cast<long>(n.source().begin.line); }
 
