@@ -290,6 +290,18 @@ TEST(ScenarioLimits, ValuesInMessagesAreShownWithoutTomlFormatter) {
     EXPECT_NE(refusal(crash), "");
 }
 
+TEST(ScenarioLimits, AHeaderWithoutAKeyIsRefusedBeforeToml) {
+    // toml++ 3.3 asserts (a release build assumes) that a header names a key (a fuzz finding)
+    for (const char* t : {"[,]\n", "[[,]]\n", "[ = ]\n", "  [\t.a]\n", "[", "[\n"})
+        EXPECT_NE(refusal(t).find("a table header '[' not followed by a key"), std::string::npos)
+            << t;
+    EXPECT_NO_THROW(io::check_toml_limits("[a]\n[[b]]\n[ \"c\" ]\n['d']\nx = [[1], [2]]\n  [e]\n", "x"));
+    const std::string crash = read_file(source(
+        "fuzz/corpus/scenario/crash-toml-header-assert-1ac38034c887aadfcfcf8c0484529b250e7af03f.toml"));
+    ASSERT_FALSE(crash.empty());
+    EXPECT_NE(refusal(crash), "");
+}
+
 TEST(ScenarioLimits, EveryShippedScenarioPasses) {
     for (const auto& e : fs::directory_iterator(source("scenarios")))
         EXPECT_NO_THROW(io::check_toml_limits(read_file(e.path().string()), e.path().string()))

@@ -53,8 +53,23 @@ void check_toml_limits(std::string_view text, const std::string& source) {
         after_part = false;
     };
     const std::size_t start = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;  // a BOM
+    bool line_start = true;  // only spaces and tabs since the last newline
     for (std::size_t i = start; i < n; ++i) {
         const char c = text[i];
+        const bool at_line_start = line_start;
+        line_start = c == '\n' || ((c == ' ' || c == '\t') && line_start);
+        if (c == '[' && at_line_start && depth == 0) {
+            // A table header must name a key: toml++ 3.3 asserts this instead of checking it
+            // ("[,]" is __builtin_assume(false) in a release build; a fuzz_scenario finding).
+            std::size_t j = i + 1;
+            if (j < n && text[j] == '[') ++j;
+            while (j < n && (text[j] == ' ' || text[j] == '\t')) ++j;
+            const char k = j < n ? text[j] : '\n';
+            const bool key_char = (k >= 'A' && k <= 'Z') || (k >= 'a' && k <= 'z') ||
+                                  (k >= '0' && k <= '9') || k == '_' || k == '-';
+            if (!key_char && k != '"' && k != '\'' && k != ']')
+                fail("a table header '[' not followed by a key; expected [table]");
+        }
         if (c == '\n') {
             ++line;
             reset();
