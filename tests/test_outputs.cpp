@@ -244,9 +244,11 @@ TEST(Outputs, CheckRefusesWithTheReadersMessages) {
 TEST(Outputs, PlotStyleArguments) {
     EXPECT_EQ(io::scenario_title("scenarios/seed.toml"), "seed");
     EXPECT_EQ(io::scenario_title("-"), "");
-    EXPECT_EQ(io::plot_style_args({"pdf", "seed"}), " '--format' 'pdf' '--title' 'seed'");
-    EXPECT_EQ(io::plot_style_args({"svg", ""}), " '--format' 'svg'");
-    EXPECT_EQ(io::plot_style_args({"png", "it's"}), " '--format' 'png' '--title' 'its'");
+    using V = std::vector<std::string>;
+    EXPECT_EQ(io::plot_style_args({"pdf", "seed"}), (V{"--format", "pdf", "--title", "seed"}));
+    EXPECT_EQ(io::plot_style_args({"svg", ""}), (V{"--format", "svg"}));
+    // an argument vector: a quote in the title reaches the tool as it is, no shell in between
+    EXPECT_EQ(io::plot_style_args({"png", "it's"}), (V{"--format", "png", "--title", "it's"}));
     EXPECT_EQ(cli("align '" + kSource + "/scenarios/seed.toml' --plot-format jpg --plot /tmp/x").status, 2);
 }
 

@@ -64,6 +64,7 @@ int run_align(const AlignOptions& o) {
             std::cout << "time-domain run: " << s.timing.ticks_t1() << " ticks of T1"
                       << (o.data.empty() ? "" : " from " + o.data) << " in " << elapsed << " s\n";
     }
+    io::OutputTransaction out;  // every output of the command, or none
     if (!o.json.empty()) {
         auto j = io::alignment_json(s, run, with_filter);
         j["scenario_file"] = o.file;
@@ -71,16 +72,17 @@ int run_align(const AlignOptions& o) {
             j["data_file"] = o.data;
             j["log_checks"] = io::log_checks_json(s, log);
         }
-        io::write_file_atomically(o.json, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+        out.add(o.json, [j](std::ostream& os) { os << j.dump(2) << '\n'; });
     }
     if (!o.csv.empty())
-        io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_history_csv(os, run.history); });
+        out.add(o.csv, [&](std::ostream& os) { io::write_history_csv(os, run.history); });
     if (!o.plot.empty())
         io::plot_with_tool_styled(
-            "plot_convergence.py", o.plot, "history.csv",
+            out, "plot_convergence.py", o.plot, "history.csv",
             [&](std::ostream& os) { io::write_history_csv(os, run.history); }, "result.json",
             [&](std::ostream& os) { os << io::alignment_json(s, run, with_filter).dump(2) << '\n'; },
             {o.plot_style.format, io::scenario_title(o.file)});
+    out.commit();
     return 0;
 }
 

@@ -40,16 +40,17 @@ int run_compare(const CompareOptions& o) {
         j["scenario_file"] = o.file;
         return j;
     };
+    io::OutputTransaction out;  // every output of the command, or none
     if (!o.json.empty())
-        io::write_file_atomically(o.json, [&](std::ostream& os) { os << json().dump(2) << '\n'; });
+        out.add(o.json, [&](std::ostream& os) { os << json().dump(2) << '\n'; });
     if (!o.csv.empty())
-        io::write_file_atomically(o.csv,
-                                  [&](std::ostream& os) { io::write_comparison_csv(os, s, c); });
+        out.add(o.csv, [&](std::ostream& os) { io::write_comparison_csv(os, s, c); });
     if (!o.plot.empty())
         io::plot_with_tool(
-            "plot_compare.py", o.plot, "compare.csv",
+            out, "plot_compare.py", o.plot, "compare.csv",
             [&](std::ostream& os) { io::write_comparison_csv(os, s, c); }, "compare.json",
             [&](std::ostream& os) { os << json().dump(2) << '\n'; });
+    out.commit();
     return 0;
 }
 

@@ -40,10 +40,11 @@ int run_filters(const FiltersOptions& o) {
     std::printf("(43) running mean: n = %d samples of T = %.6g s\n", n_mean, s.timing.t_s);
     std::string dir = !o.csv_dir.empty() ? o.csv_dir : o.plot_dir;
     if (dir.empty()) return 0;
-    io::make_directory(dir);
+    io::OutputTransaction out;  // every file of the command, or none
+    out.add_directory(dir);
     const double nyq1 = 0.5 / s.timing.t1_s, nyq = 0.5 / s.timing.t_s;
     const auto write = [&](const std::string& name, const std::vector<ResponsePoint>& t) {
-        io::write_file_atomically(dir + "/" + name, [&](std::ostream& os) { os << response_csv(t); });
+        out.add(dir + "/" + name, [csv = response_csv(t)](std::ostream& os) { os << csv; });
     };
     write("filter_t1.csv", tabulate_response(f.t1, 1e-3, nyq1 * 0.999, 800));
     write("filter_t.csv", tabulate_response(f.t, 1e-4, nyq * 0.999, 800));
@@ -52,9 +53,11 @@ int run_filters(const FiltersOptions& o) {
     if (!o.plot_dir.empty()) {
         io::PlotStyle style = o.plot_style;
         style.title = o.file.empty() ? "default design" : io::scenario_title(o.file);
-        io::run_plot_tool("plot_filters.py", "'" + dir + "' '--out' '" + o.plot_dir + "'" +
-                                                  io::plot_style_args(style));
+        std::vector<std::string> options = {"--out", o.plot_dir};
+        for (const std::string& a : io::plot_style_args(style)) options.push_back(a);
+        out.after_commit([dir, options] { io::run_plot_tool("plot_filters.py", {dir}, options); });
     }
+    out.commit();
     return 0;
 }
 

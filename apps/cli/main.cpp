@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "io/cli_errors.hpp"
 #include "io/errors.hpp"
 #include "mpi/mpi_campaign.hpp"
 
@@ -33,7 +34,7 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e) == 0 ? 0 : 2;
+        return io::exit_for_parse_error(app, e);
     }
     try {
         if (action) return action();
@@ -41,10 +42,10 @@ int main(int argc, char** argv) {
         std::cerr << "sinsalign: error: " << e.what() << '\n';
         return 2;
     } catch (const std::invalid_argument& e) {
-        std::cerr << "sinsalign: error: " << e.what() << '\n';
+        std::cerr << io::error_line(e.what()) << '\n';
         return 2;
     } catch (const std::exception& e) {
-        std::cerr << "sinsalign: internal error: " << e.what() << '\n';
+        std::cerr << io::error_line(e.what(), "internal error") << '\n';
         return 1;
     }
     return 0;

@@ -52,7 +52,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
                              ": must be in [0, 1024] (0 = all cores)");
     io::check_output_paths({&o.json, &o.csv});
     const bool root = mpi::is_root();  // only rank 0 prints and writes (mpi_campaign.hpp)
-    if (!o.plot.empty() && root) io::make_directory(o.plot);
+    if (root) io::check_output_directory(o.plot);
 
     // Progress (io/progress.hpp) and interruption (io/interrupt.hpp): SIGINT / SIGTERM stop the
     // campaign between runs; the summary of the finished prefix is written, marked partial.
@@ -91,18 +91,17 @@ int run_montecarlo(const MonteCarloOptions& o) {
                     elapsed, c.threads, mpi::size(), static_cast<double>(c.runs) / elapsed,
                     c.partial ? " [interrupted: partial summary]" : "");
     }
+    io::OutputTransaction out;  // every output of the command, or none
     if (!o.json.empty())
-        io::write_file_atomically(o.json,
-                                  [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
-    if (!o.csv.empty())
-        io::write_file_atomically(o.csv,
-                                  [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
+        out.add(o.json, [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
+    if (!o.csv.empty()) out.add(o.csv, [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
     if (!o.plot.empty())
-        io::plot_with_tool_styled(
+        io::plot_with_tool_styled(out, 
             "plot_montecarlo.py", o.plot, "runs.csv",
             [&](std::ostream& os) { io::write_montecarlo_csv(os, c); }, "summary.json",
             [&](std::ostream& os) { os << summary().dump(2) << '\n'; },
             {o.plot_style.format, io::scenario_title(o.file)});
+    out.commit();
     return status;
 }
 

@@ -28,13 +28,21 @@ int run_simulate(const SimulateOptions& o) {
     if (o.csv.empty() && o.raw.empty())
         throw io::InputError("simulate: give --csv OUT and/or --raw OUT");
     const RunOptions ro = run_options(o.run, s, !o.csv.empty());
+    const io::LogFormat format = io::parse_log_format(o.raw_format);
+    io::check_output_paths({&o.raw, &o.csv});
     AlignmentRun run;
+    io::OutputTransaction out;  // both outputs or none; the raw stream's temp goes on a signal
     if (!o.raw.empty())  // the 1 kHz stream, written while it is simulated
-        run = io::write_raw_log(s, o.file, o.raw, io::parse_log_format(o.raw_format), ro);
+        out.add(o.raw, [&](std::ostream& os) {
+            io::LogWriter w(os, format, s, o.file);
+            run = io::simulate_with_log(s, w, ro);
+            if (!os) throw io::InputError(o.raw + ": write failed");
+        });
     else
         run = simulate_alignment(s, ro);
     if (!o.csv.empty())
-        io::write_file_atomically(o.csv, [&](std::ostream& os) { io::write_rates_csv(os, run.history); });
+        out.add(o.csv, [&](std::ostream& os) { io::write_rates_csv(os, run.history); });
+    out.commit();
     return 0;
 }
 

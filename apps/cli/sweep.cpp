@@ -413,9 +413,11 @@ int run_sweep(const SweepOptions& o) {
     }
     const auto csv = [&](std::ostream& os) { write_sweep_csv(os, axes, list, campaign); };
     const auto json = [&](std::ostream& os) { os << doc.dump(2) << '\n'; };
-    if (!o.json.empty()) io::write_file_atomically(o.json, json);
-    if (!o.csv.empty()) io::write_file_atomically(o.csv, csv);
-    if (!o.plot.empty()) io::plot_with_tool("plot_sweep.py", o.plot, "sweep.csv", csv, "sweep.json", json);
+    io::OutputTransaction out;  // every output of the command, or none
+    if (!o.json.empty()) out.add(o.json, json);
+    if (!o.csv.empty()) out.add(o.csv, csv);
+    if (!o.plot.empty()) io::plot_with_tool(out, "plot_sweep.py", o.plot, "sweep.csv", csv, "sweep.json", json);
+    out.commit();
     return status;
 }
 

@@ -5,6 +5,9 @@
 #include <functional>
 #include <ostream>
 #include <string>
+#include <vector>
+
+#include "io/output.hpp"
 
 namespace sinsalign::io {
 
@@ -20,15 +23,15 @@ inline const char* const kPlotFormats[] = {"png", "pdf", "svg"};
 /// ("scenarios/seed.toml" -> "seed"; "-" or "" -> "").
 std::string scenario_title(const std::string& path);
 
-/// The extra arguments of a plot tool, each single-quoted like the positional ones of
-/// plot_with_tool: " '--format' 'png' '--title' 'seed'" (a quote in the title is dropped).
-std::string plot_style_args(const PlotStyle& style);
+/// The options a plot script takes after its positional arguments: --format FMT [--title NAME]
+/// (an argument vector: the tool is started without a shell).
+std::vector<std::string> plot_style_args(const PlotStyle& style);
 
-/// plot_with_tool (output.hpp) with the style's arguments after the positional ones: creates
-/// DIR, writes DIR/<csv_name> and DIR/<json_name> atomically and runs
-/// tools/<script> CSV JSON DIR --format FMT --title NAME through run_plot_tool.
-void plot_with_tool_styled(const std::string& script, const std::string& dir,
-                           const std::string& csv_name,
+/// plot_with_tool (output.hpp) with the style's options: DIR, DIR/<csv_name> and DIR/<json_name>
+/// join the transaction `out`; after out.commit() it runs tools/<script> CSV JSON DIR --format
+/// FMT --title NAME through run_plot_tool.
+void plot_with_tool_styled(OutputTransaction& out, const std::string& script,
+                           const std::string& dir, const std::string& csv_name,
                            const std::function<void(std::ostream&)>& csv,
                            const std::string& json_name,
                            const std::function<void(std::ostream&)>& json,

@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "io/scenario_limits.hpp"
+#include "io/toml_show.hpp"
 #include "sinsalign/units.hpp"
 
 namespace sinsalign::io {
@@ -374,15 +376,7 @@ std::string one_line(std::string s) {
 }
 
 /// The node as it would be written in TOML, on one line and cut short if long.
-std::string show(const toml::node& n) {
-    if (n.is_table()) return "{...}";
-    std::ostringstream os;
-    // Basic ("double-quoted") strings, as the user most likely wrote them.
-    os << toml::toml_formatter{n, toml::format_flags::allow_unicode_strings};
-    std::string s = one_line(os.str());
-    if (s.size() > 60) s = s.substr(0, 57) + "...";
-    return s;
-}
+std::string show(const toml::node& n) { return show_toml_value(n, 60); }
 
 long line_of(const toml::node& n) { return static_cast<long>(n.source().begin.line); }
 
@@ -412,6 +406,7 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 }
 
 std::string suggestion(std::string_view word, const std::vector<std::string_view>& names) {
+    if (word.size() > kMaxSuggestedKey) return "";
     std::string_view best;
     std::size_t best_d = std::numeric_limits<std::size_t>::max();
     for (auto n : names) {
@@ -436,7 +431,7 @@ class Reader {
         for (const auto& t : schema()) table_names.push_back(t.name);
 
         for (const auto& [k, node] : root) {
-            const std::string name(k.str());
+            const std::string name = printable(k.str());
             const auto it = std::find_if(schema().begin(), schema().end(),
                                          [&](const TableSpec& t) { return t.name == name; });
             if (it == schema().end()) {
@@ -545,7 +540,7 @@ class Reader {
         std::vector<bool> seen(spec.fields.size(), false);
 
         for (const auto& [k, node] : table) {
-            const std::string key(k.str());
+            const std::string key = printable(k.str());
             const std::string full = std::string(spec.name) + "." + key;
             const auto it = std::find_if(spec.fields.begin(), spec.fields.end(),
                                          [&](const Field& f) { return f.key == key; });
@@ -690,6 +685,7 @@ void kalman_defaults_from_random_keys(Scenario& s, const std::map<std::string, l
 
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name) {
     toml::table root;
+    check_toml_limits(toml_text, source_name);
     try {
         root = toml::parse(toml_text, std::string_view(source_name));
     } catch (const toml::parse_error& e) {
@@ -704,7 +700,7 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
     if (!reader.problems.empty()) throw_problems(source_name, std::move(reader.problems));
     kalman_defaults_from_random_keys(reader.scenario, reader.key_lines);
 
-    const std::vector<Violation> violations = validate(reader.scenario);
+    const std::vector<Violation> violations = attribute_defaults(validate(reader.scenario), reader.key_lines, reader.scenario);
     if (!violations.empty()) {
         std::vector<Problem> problems;
         const bool alpha_deg = reader.key_lines.count("body.alpha0_deg") > 0;
@@ -736,18 +732,7 @@ void require_truth(const Scenario& s, const std::string& file, const std::string
 }
 
 Scenario load_scenario(const std::string& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) {
-        throw InputError(path + ": cannot open file (it is a directory)");
-    }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw InputError(path + ": cannot open file (" + std::strerror(errno) + ")");
-    }
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) throw InputError(path + ": cannot read file");
-    return parse_scenario(text.str(), path);
+    return parse_scenario(read_scenario_text(path), path);
 }
 
 }  // namespace sinsalign::io
