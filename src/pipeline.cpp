@@ -114,6 +114,13 @@ bool Aligner::tick(const PulseCounts& counts) noexcept {
 
 bool Aligner::tick(const Array6& reading) noexcept {
     ++ticks_;
+    if (compensator_ || increments_) return tick_with_extras(reading);
+    if (!pre_.tick(reading)) return false;
+    t_step();
+    return true;
+}
+
+bool Aligner::tick_with_extras(const Array6& reading) noexcept {
     const Array6* in = &reading;
     if (compensator_) {  // the readings in D from here on
         const Array6 increment = reading - raw_previous_;
@@ -217,14 +224,5 @@ AlignmentEstimate Aligner::result(std::size_t i) const {
     return f;
 }
 
-long run_pipeline(Aligner& aligner, ReadingSource& source, long max_ticks) {
-    Array6 cumulative;
-    long n = 0;
-    while ((max_ticks < 0 || n < max_ticks) && source.next(cumulative)) {
-        aligner.tick(cumulative);
-        ++n;
-    }
-    return n;
-}
 
 }  // namespace sinsalign

@@ -121,6 +121,8 @@ private:
     };
 
     void add_track(std::unique_ptr<AlignmentMethod> method);
+    /// tick() with the compensated chain or the 1 kHz increments (kept off the plain path).
+    [[gnu::noinline]] bool tick_with_extras(const Array6& reading) noexcept;
     void t_step() noexcept;
     void step_track(Track& k, const RateSample& sample) noexcept;
     void record(Track& k, const Array6& rate) noexcept;
@@ -147,7 +149,18 @@ private:
 };
 
 /// The one run path: feeds `source` to `aligner` until the source ends or `max_ticks` ticks are
-/// read (max_ticks < 0: no limit). Returns the number of ticks read.
-long run_pipeline(Aligner& aligner, ReadingSource& source, long max_ticks);
+/// read (max_ticks < 0: no limit). Returns the number of ticks read. `Source` is any type with
+/// `bool next(Array6&)`: a concrete (final) source is called directly, without a virtual call
+/// per tick; ReadingSource& takes any source at run time.
+template <class Source>
+long run_pipeline(Aligner& aligner, Source& source, long max_ticks) {
+    Array6 cumulative;
+    long n = 0;
+    while ((max_ticks < 0 || n < max_ticks) && source.next(cumulative)) {
+        aligner.tick(cumulative);
+        ++n;
+    }
+    return n;
+}
 
 }  // namespace sinsalign
