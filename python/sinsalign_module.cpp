@@ -428,24 +428,6 @@ class ArraySource final : public ReadingSource {
     io::IncrementSum sum_;
 };
 
-/// Forwards the arrays' readings and feeds each tick to the log checks.
-template <class Stamp>
-class CheckedArrays final : public ReadingSource {
-  public:
-    CheckedArrays(ReadingSource& inner, LogChecker& checker, Stamp stamp)
-        : inner_(inner), checker_(checker), stamp_(stamp) {}
-    bool next(Array6& cumulative) override {
-        if (!inner_.next(cumulative)) return false;
-        checker_.add(cumulative, stamp_());
-        return true;
-    }
-
-  private:
-    ReadingSource& inner_;
-    LogChecker& checker_;
-    Stamp stamp_;
-};
-
 using DArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 std::string shape_of(const py::array& a) {
@@ -554,7 +536,7 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
         // the physics checks of `align --data` (log_checks.hpp) on the same readings
         LogChecker checker(s.config(), LogCheckThresholds{});
         long n = 0;
-        CheckedArrays source(polled, checker, [&n, pt] { return pt[n++]; });
+        io::CheckedSource source(polled, checker, [&n, pt] { return pt[n++]; });
         Aligner aligner(s.config(), ro.method);
         if (ro.keep_history) aligner.keep_history();
         run_pipeline(aligner, source, -1);

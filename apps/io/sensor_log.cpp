@@ -566,27 +566,6 @@ bool LogSource::next(Array6& cumulative) {
     return true;
 }
 
-namespace {
-
-/// Forwards a source's readings and feeds each tick to the checks.
-template <class Stamp>
-class CheckedSource final : public ReadingSource {
-  public:
-    CheckedSource(ReadingSource& inner, LogChecker& checker, Stamp stamp)
-        : inner_(inner), checker_(checker), stamp_(stamp) {}
-    bool next(Array6& cumulative) override {
-        if (!inner_.next(cumulative)) return false;
-        checker_.add(cumulative, stamp_());
-        return true;
-    }
-
-  private:
-    ReadingSource& inner_;
-    LogChecker& checker_;
-    Stamp stamp_;
-};
-
-}  // namespace
 
 AlignmentRun align_from_log(const Scenario& s, const std::string& path, const LogOptions& opt,
                             const RunOptions& o, LogReport* report) {

@@ -156,6 +156,25 @@ class LogSource final : public ReadingSource {
     IncrementSum sum_;
 };
 
+/// Forwards a source's readings and feeds each tick, with its time stamp from `stamp()`, to the
+/// log checks (log_checks.hpp): the checks of `align --data`, for logs and for arrays alike.
+template <class Stamp>
+class CheckedSource final : public ReadingSource {
+  public:
+    CheckedSource(ReadingSource& inner, LogChecker& checker, Stamp stamp)
+        : inner_(inner), checker_(checker), stamp_(stamp) {}
+    bool next(Array6& cumulative) override {
+        if (!inner_.next(cumulative)) return false;
+        checker_.add(cumulative, stamp_());
+        return true;
+    }
+
+  private:
+    ReadingSource& inner_;  ///< outlives this source (the caller holds both)
+    LogChecker& checker_;
+    Stamp stamp_;
+};
+
 /// Simulates the scenario like simulate_alignment() (the same numbers, bit for bit) and writes
 /// every tick's counts to `log` as they are produced.
 AlignmentRun simulate_with_log(const Scenario& s, LogWriter& log, const RunOptions& o = {});
