@@ -9,7 +9,9 @@
 using namespace sinsalign;
 
 namespace {
-Scenario seed() { return io::load_scenario(std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed.toml"); }
+Scenario seed() {
+    return io::load_scenario(std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed.toml");
+}
 }  // namespace
 
 static void BM_SensorAndFilterTick(benchmark::State& state) {
@@ -55,7 +57,7 @@ static void BM_WholeAlignmentSeedCase(benchmark::State& state) {
     state.counters["ns_per_tick"] = benchmark::Counter(
         static_cast<double>(s.timing.ticks_t1()) * static_cast<double>(state.iterations()),
         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-    state.counters["runs_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                      benchmark::Counter::kIsRate);
+    state.counters["runs_per_s"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_WholeAlignmentSeedCase)->Unit(benchmark::kMillisecond);

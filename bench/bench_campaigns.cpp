@@ -23,9 +23,9 @@ const Scenario& seed_mc() {
 void set_counters(benchmark::State& state, long runs) {
     const double ticks = static_cast<double>(seed_mc().timing.ticks_t1());
     state.SetItemsProcessed(runs);
-    state.counters["ns_per_tick"] = benchmark::Counter(
-        static_cast<double>(runs) * ticks * 1e-9,
-        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["ns_per_tick"] =
+        benchmark::Counter(static_cast<double>(runs) * ticks * 1e-9,
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // One run on the scalar path (run_monte_carlo_one = simulate_alignment).

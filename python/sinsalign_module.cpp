@@ -24,13 +24,13 @@
 #include <vector>
 
 #include "io/errors.hpp"
-#include "io/montecarlo_report.hpp"
 #include "io/log_checks.hpp"
+#include "io/montecarlo_report.hpp"
 #include "io/report.hpp"
-#include "sinsalign/log_checks.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
 #include "sinsalign/dispersion.hpp"
+#include "sinsalign/log_checks.hpp"
 #include "sinsalign/methods/registry.hpp"
 #include "sinsalign/montecarlo.hpp"
 #include "sinsalign/simulation.hpp"
@@ -115,11 +115,21 @@ void emit_string(std::string& out, const std::string& s) {
     out += '"';
     for (unsigned char c : s) {
         switch (c) {
-            case '"': out += "\\\""; break;
-            case '\\': out += "\\\\"; break;
-            case '\n': out += "\\n"; break;
-            case '\t': out += "\\t"; break;
-            case '\r': out += "\\r"; break;
+            case '"':
+                out += "\\\"";
+                break;
+            case '\\':
+                out += "\\\\";
+                break;
+            case '\n':
+                out += "\\n";
+                break;
+            case '\t':
+                out += "\\t";
+                break;
+            case '\r':
+                out += "\\r";
+                break;
             default:
                 if (c < 0x20 || c == 0x7f) {
                     char buf[8];
@@ -163,7 +173,8 @@ void emit_value(std::string& out, py::handle v, const std::string& name);
 void emit_inline_table(std::string& out, py::handle v, const std::string& name) {
     out += '{';
     bool first = true;
-    for (auto item : py::reinterpret_borrow<py::dict>(py::dict(py::reinterpret_borrow<py::object>(v)))) {
+    for (auto item :
+         py::reinterpret_borrow<py::dict>(py::dict(py::reinterpret_borrow<py::object>(v)))) {
         const std::string k = key_of(item.first, name + ".");
         if (!first) out += ", ";
         first = false;
@@ -247,7 +258,8 @@ std::string toml_of_dict(py::handle d) {
     return out;
 }
 
-// --- arguments ------------------------------------------------------------------------------------
+// --- arguments
+// ------------------------------------------------------------------------------------
 
 struct Loaded {
     Scenario s;
@@ -262,18 +274,21 @@ Loaded load(py::handle scenario) {
     }
     if (PyUnicode_Check(scenario.ptr()) || PyBytes_Check(scenario.ptr()) ||
         py::hasattr(scenario, "__fspath__")) {
-        const std::string path = py::module_::import("os").attr("fsdecode")(scenario).cast<std::string>();
+        const std::string path =
+            py::module_::import("os").attr("fsdecode")(scenario).cast<std::string>();
         return {io::load_scenario(path), path};
     }
-    throw py::type_error("scenario: expected a path to a TOML file (str or os.PathLike) or a dict "
-                         "with the TOML's structure, got " +
-                         py::repr(py::type::handle_of(scenario)).cast<std::string>());
+    throw py::type_error(
+        "scenario: expected a path to a TOML file (str or os.PathLike) or a dict "
+        "with the TOML's structure, got " +
+        py::repr(py::type::handle_of(scenario)).cast<std::string>());
 }
 
 /// A seed as the CLI's parse_seed takes it: an integer in [0, 2^64 − 1]; `what` names it.
 std::uint64_t to_seed(py::handle seed, const std::string& what) {
     const std::string shown = py::str(seed).cast<std::string>();
-    const std::string msg = what + " " + shown + ": must be a decimal integer in [0, 18446744073709551615]";
+    const std::string msg =
+        what + " " + shown + ": must be a decimal integer in [0, 18446744073709551615]";
     if (PyBool_Check(seed.ptr()) || !PyIndex_Check(seed.ptr())) throw io::InputError(msg);
     py::object i = py::reinterpret_steal<py::object>(PyNumber_Index(seed.ptr()));
     if (!i) throw py::error_already_set();
@@ -286,7 +301,8 @@ std::uint64_t to_seed(py::handle seed, const std::string& what) {
 }
 
 /// An integer argument in [lo, hi] with the CLI's message "what V: must be in [lo, hi]...".
-long to_long(py::handle v, const std::string& what, long lo, long hi, const std::string& tail = "") {
+long to_long(py::handle v, const std::string& what, long lo, long hi,
+             const std::string& tail = "") {
     const std::string msg = what + " " + py::str(v).cast<std::string>() + ": must be in [" +
                             std::to_string(lo) + ", " + std::to_string(hi) + "]" + tail;
     if (PyBool_Check(v.ptr()) || !PyIndex_Check(v.ptr())) throw io::InputError(msg);
@@ -318,7 +334,8 @@ void check_method(const std::string& method, const Scenario& s) {
     if (!is_method(method)) (void)make_method(method, s.config(), s.site());  // throws its message
 }
 
-// --- results --------------------------------------------------------------------------------------
+// --- results
+// --------------------------------------------------------------------------------------
 
 py::object json_loads(const std::string& text) {
     return py::module_::import("json").attr("loads")(py::str(text));
@@ -409,11 +426,10 @@ class ArraySource final : public ReadingSource {
         if (!inc.isFinite().all()) {
             for (int j = 0; j < 6; ++j)
                 if (!std::isfinite(inc[j]))
-                    throw io::InputError(std::string(j < 3 ? "dtheta_rad[" : "dv_mps[") +
-                                         std::to_string(i_) + ", " + std::to_string(j % 3) +
-                                         "] = " + num(inc[j]) + ": must be finite (" +
-                                         (j < 3 ? "rad" : "m/s") + ", row " + std::to_string(n) +
-                                         ")");
+                    throw io::InputError(
+                        std::string(j < 3 ? "dtheta_rad[" : "dv_mps[") + std::to_string(i_) + ", " +
+                        std::to_string(j % 3) + "] = " + num(inc[j]) + ": must be finite (" +
+                        (j < 3 ? "rad" : "m/s") + ", row " + std::to_string(n) + ")");
         }
         sum_.add(inc);
         cumulative = sum_.value();
@@ -436,7 +452,8 @@ std::string shape_of(const py::array& a) {
     return s + (a.ndim() == 1 ? ",)" : ")");
 }
 
-// --- the functions ----------------------------------------------------------------------------------
+// --- the functions
+// ----------------------------------------------------------------------------------
 
 py::object align(py::handle scenario, const std::string& method, py::handle seed, py::handle run,
                  bool history) {
@@ -500,10 +517,12 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
     Loaded L = load(config);
     const Scenario& s = L.s;
     check_method(method, s);
-    const DArray t = DArray::ensure(t_obj), dth = DArray::ensure(dth_obj), dv = DArray::ensure(dv_obj);
+    const DArray t = DArray::ensure(t_obj), dth = DArray::ensure(dth_obj),
+                 dv = DArray::ensure(dv_obj);
     if (!t || !dth || !dv) {
         PyErr_Clear();
-        throw io::InputError("align_increments: t_s, dtheta_rad and dv_mps must be arrays of numbers");
+        throw io::InputError(
+            "align_increments: t_s, dtheta_rad and dv_mps must be arrays of numbers");
     }
     const long ticks = s.timing.ticks_t1();
     const auto rows = static_cast<long>(t.ndim() == 1 ? t.shape(0) : -1);
@@ -512,8 +531,8 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
     const auto expect_n3 = [&](const DArray& a, const char* name) {
         if (a.ndim() != 2 || a.shape(1) != 3 || a.shape(0) != rows)
             throw io::InputError(std::string("align_increments: ") + name + " has shape " +
-                                 shape_of(a) + ": expected (N, 3) with N = len(t_s) = " +
-                                 std::to_string(rows));
+                                 shape_of(a) +
+                                 ": expected (N, 3) with N = len(t_s) = " + std::to_string(rows));
     };
     expect_n3(dth, "dtheta_rad");
     expect_n3(dv, "dv_mps");
@@ -568,8 +587,8 @@ py::object montecarlo(py::handle scenario, py::handle runs, py::handle seed, py:
     CampaignOptions co;
     co.seed = to_seed(seed, "montecarlo: --seed");
     co.runs = to_long(runs, "montecarlo: --runs", 1, 10000000);
-    co.threads = static_cast<int>(
-        to_long(threads, "montecarlo: --threads", 0, 1024, " (0 = all cores)"));
+    co.threads =
+        static_cast<int>(to_long(threads, "montecarlo: --threads", 0, 1024, " (0 = all cores)"));
     co.method = method;
     check_method(method, s);
     const std::string text = without_gil([&](SignalPoll& poll) {
@@ -656,10 +675,11 @@ PYBIND11_MODULE(sinsalign, m) {
     m.def("_cpp_align_seconds", &cpp_align_seconds, py::arg("path"), py::arg("repeats"),
           "internal: timings of the plain C++ alignment of a file (python/bench_overhead.py)");
 
-    m.def("methods", [] { return method_names(); },
-          "methods() -> list[str]\n\n"
-          "The registered alignment methods, in the order compare() runs them; the first\n"
-          "(luenberger, the seed's observers) is the default of every function.");
+    m.def(
+        "methods", [] { return method_names(); },
+        "methods() -> list[str]\n\n"
+        "The registered alignment methods, in the order compare() runs them; the first\n"
+        "(luenberger, the seed's observers) is the default of every function.");
 
     m.def("align", &align, py::arg("scenario"), py::arg("method") = "luenberger",
           py::arg("seed") = 0, py::arg("run") = py::none(), py::arg("history") = false,
@@ -694,10 +714,11 @@ Returns {"t_s": (N,) tick times n*T1 in s, "dtheta_rad": (N, 3) gyro angle incre
 "dv_mps": (N, 3) accelerometer velocity increments in m/s}, N = duration_s / t1_s.
 seed and run as for align().)");
 
-    m.def("align_increments", &align_increments, py::arg("config"), py::arg("t_s"),
-          py::arg("dtheta_rad"), py::arg("dv_mps"), py::arg("method") = "luenberger",
-          py::arg("history") = false,
-          R"(align_increments(config, t_s, dtheta_rad, dv_mps, method="luenberger", history=False) -> dict
+    m.def(
+        "align_increments", &align_increments, py::arg("config"), py::arg("t_s"),
+        py::arg("dtheta_rad"), py::arg("dv_mps"), py::arg("method") = "luenberger",
+        py::arg("history") = false,
+        R"(align_increments(config, t_s, dtheta_rad, dv_mps, method="luenberger", history=False) -> dict
 
 Aligns on recorded increments (a real log), as `sinsalign align FILE --data LOG` does for a log of
 the increments format: the site, timing and pulse weights come from the scenario `config` (path

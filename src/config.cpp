@@ -11,8 +11,8 @@ long Timing::ticks_t() const { return std::lround(duration_s / t_s); }
 ResolvedTimeLine resolve_time_line(const ObserverDesign& o, const Timing& t) {
     ResolvedTimeLine r;
     const double default_start = r.start_s;
-    const bool short_run = !o.start_s && std::isfinite(t.average_from_s) &&
-                           t.average_from_s < 2.5 * default_start;
+    const bool short_run =
+        !o.start_s && std::isfinite(t.average_from_s) && t.average_from_s < 2.5 * default_start;
     r.start_s = o.start_s ? *o.start_s : (short_run ? 0.4 * t.average_from_s : default_start);
     r.coarse_from_s = o.coarse_from_s ? *o.coarse_from_s : (short_run ? r.start_s / 30.0 : 2.0);
     r.filter_start_s = o.filter_start_s ? *o.filter_start_s : (short_run ? r.start_s / 30.0 : 2.0);

@@ -70,8 +70,8 @@ InformationBound information_bound(const Site& site, double arw, double vrw, dou
     return b;
 }
 
-InformationBound information_bound(const Site& site, const Vec3& alpha0_rad, double arw,
-                                   double vrw, double record_s) {
+InformationBound information_bound(const Site& site, const Vec3& alpha0_rad, double arw, double vrw,
+                                   double record_s) {
     InformationBound b = information_bound(site, arw, vrw, record_s);
     const Quat q_0_1 = body_turn(alpha0_rad);
     Array6 r;

@@ -77,7 +77,8 @@ void LogChecker::add(const Array6& cumulative, double log_time_s) {
         sum_.setZero();
         sum_tick_ = 0.0;
     }
-    sum_ += cumulative - (windows_.empty() ? Array6::Zero().eval() : windows_.back().end_cumulative);
+    sum_ +=
+        cumulative - (windows_.empty() ? Array6::Zero().eval() : windows_.back().end_cumulative);
     sum_tick_ += static_cast<double>(n_);
     ++in_window_;
     last_ = cumulative;
@@ -163,9 +164,10 @@ LogCheckResult LogChecker::finish() const {
         const double excess = std::abs(dg) - r.specific_force_uncertainty_mps2;
         const std::string what =
             "mean specific force |f| = " + num("%.6f", r.specific_force_norm_mps2) +
-            " m/s^2, the site's g = " + num("%.6f", r.site_g_mps2) + " m/s^2 (site.latitude_deg = " +
-            num("%.6g", rad_to_deg(config_.latitude_rad)) + "): off by " + num("%+.4f", dg) +
-            " m/s^2 (record uncertainty " + num("%.2g", r.specific_force_uncertainty_mps2) + ")";
+            " m/s^2, the site's g = " + num("%.6f", r.site_g_mps2) +
+            " m/s^2 (site.latitude_deg = " + num("%.6g", rad_to_deg(config_.latitude_rad)) +
+            "): off by " + num("%+.4f", dg) + " m/s^2 (record uncertainty " +
+            num("%.2g", r.specific_force_uncertainty_mps2) + ")";
         if (excess > th_.gravity_refuse_mps2)
             add(Severity::refusal, "gravity",
                 what + ", beyond " + num("%g", th_.gravity_refuse_mps2) +
@@ -191,15 +193,16 @@ LogCheckResult LogChecker::finish() const {
                 rel, th_.earth_rate_rel);
 
         if (r.rate_norm_radps > 0.0 && r.specific_force_norm_mps2 > 0.0) {
-            const double s = std::clamp(omega.dot(f) / (r.rate_norm_radps * r.specific_force_norm_mps2),
-                                        -1.0, 1.0);
+            const double s = std::clamp(
+                omega.dot(f) / (r.rate_norm_radps * r.specific_force_norm_mps2), -1.0, 1.0);
             const double geodetic = std::asin(s);
             double phi = geodetic;  // geocentric: φ + 0.5 e² sin 2φ = geodetic
             for (int i = 0; i < 6; ++i)
                 phi = geodetic - 0.5 * config_.earth.eccentricity_sq * std::sin(2.0 * phi);
             r.latitude_measured_rad = phi;
-            r.latitude_uncertainty_rad = r.rate_uncertainty_radps / r.rate_norm_radps +
-                                         r.specific_force_uncertainty_mps2 / r.specific_force_norm_mps2;
+            r.latitude_uncertainty_rad =
+                r.rate_uncertainty_radps / r.rate_norm_radps +
+                r.specific_force_uncertainty_mps2 / r.specific_force_norm_mps2;
             const double dl = rad_to_deg(phi - config_.latitude_rad);
             const double excess_l = std::abs(dl) - rad_to_deg(r.latitude_uncertainty_rad);
             const std::string lat =
@@ -216,7 +219,9 @@ LogCheckResult LogChecker::finish() const {
             else if (excess_l > th_.latitude_warn_deg)
                 add(Severity::warning, "latitude",
                     lat + ", beyond " + num("%g", th_.latitude_warn_deg) + " deg" +
-                        (r.latitude_conclusive ? "" : " (not conclusive: |omega| is not the Earth rate)"),
+                        (r.latitude_conclusive
+                             ? ""
+                             : " (not conclusive: |omega| is not the Earth rate)"),
                     dl, th_.latitude_warn_deg);
         }
     }
@@ -255,9 +260,12 @@ LogCheckResult LogChecker::finish() const {
     r.turn_median_arcsec = median(turn_a);
     r.tilt_median_arcsec = median(tilt_a);
     r.force_median_mps2 = median(force_abs);
-    r.turn_threshold_arcsec = std::max(th_.turn_floor_arcsec, th_.motion_factor * r.turn_median_arcsec);
-    r.tilt_threshold_arcsec = std::max(th_.tilt_floor_arcsec, th_.motion_factor * r.tilt_median_arcsec);
-    r.force_threshold_mps2 = std::max(th_.force_floor_mps2, th_.motion_factor * r.force_median_mps2);
+    r.turn_threshold_arcsec =
+        std::max(th_.turn_floor_arcsec, th_.motion_factor * r.turn_median_arcsec);
+    r.tilt_threshold_arcsec =
+        std::max(th_.tilt_floor_arcsec, th_.motion_factor * r.tilt_median_arcsec);
+    r.force_threshold_mps2 =
+        std::max(th_.force_floor_mps2, th_.motion_factor * r.force_median_mps2);
 
     const double L = static_cast<double>(per_window_) * t1;
     const auto log_time_at = [&](std::size_t k, double t) {

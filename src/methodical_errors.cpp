@@ -34,8 +34,8 @@ MethodErrors method_errors(const Site& site, const Vec3& alpha0_rad, const Stati
     // δα_x3, δα_z3 in terms of δα_x, δα_z hold for a vertical body only; with α_z of 30-60° the
     // α_x turn is about a tilted axis, so δα_3 is taken from S_e itself.
     m.alpha3_rad = rotation_vector(s_e);
-    m.eps3_radps = Vec3(site.omega_up() * m.alpha3_rad.z(), -site.omega_north() * m.alpha3_rad.z(),
-                        0.0);
+    m.eps3_radps =
+        Vec3(site.omega_up() * m.alpha3_rad.z(), -site.omega_north() * m.alpha3_rad.z(), 0.0);
     m.eps3_actual_radps = truth.eps3_sigma - sol.eps3_radps;
     m.eps3_actual_radps.z() = 0.0;
     return m;

@@ -427,7 +427,8 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
     } else {
         for (std::size_t k = 0; k < indices.size(); ++k)
             if (indices[k] < 0 || indices[k] >= o.runs || (k > 0 && indices[k] <= indices[k - 1]))
-                throw std::invalid_argument("montecarlo: run indices must increase within [0, runs)");
+                throw std::invalid_argument(
+                    "montecarlo: run indices must increase within [0, runs)");
     }
     const long total = static_cast<long>(indices.size());
     const long batch = o.batch == 0 ? kMcBatchLanes : o.batch;
@@ -466,13 +467,14 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
             const long from = b * batch, to = std::min(total, from + batch);
             try {
                 if (batch == 1) {
-                    c.results[static_cast<std::size_t>(from)] =
-                        run_monte_carlo_one(nominal, o.seed, indices[static_cast<std::size_t>(from)], run_opts);
+                    c.results[static_cast<std::size_t>(from)] = run_monte_carlo_one(
+                        nominal, o.seed, indices[static_cast<std::size_t>(from)], run_opts);
                 } else {
                     const std::vector<long> part(indices.begin() + from, indices.begin() + to);
                     std::vector<McRun> r = run_monte_carlo_batch(nominal, o.seed, part, run_opts);
                     for (long k = from; k < to; ++k)
-                        c.results[static_cast<std::size_t>(k)] = std::move(r[static_cast<std::size_t>(k - from)]);
+                        c.results[static_cast<std::size_t>(k)] =
+                            std::move(r[static_cast<std::size_t>(k - from)]);
                 }
             } catch (...) {
                 std::lock_guard<std::mutex> lock(mutex);

@@ -36,8 +36,8 @@ constexpr int kN = 6 * kW;  // element e = lane · 6 + channel
 struct alignas(64) LaneState {
     double rate[kN], amp_cos[kN], amp_sin[kN], weight[kN], nominal[kN];
     double rinv[kN];  // 1 / weight, rounded: the fast count, checked (count_fast)
-    double x[kN];  // the true cumulative values of the current tick
-    double y[kN];  // the filter (6) output
+    double x[kN];     // the true cumulative values of the current tick
+    double y[kN];     // the filter (6) output
     double x1[2][kN], x2[2][kN], y1[2][kN], dy1[2][kN];
 };
 
@@ -57,7 +57,8 @@ struct Sec {
 /// when q' lies farther than m = 2^-49 |q'| (16u, with room for the rounding of the test) from
 /// every integer, floor(q) = floor(q'). Otherwise (an element within m of an integer: about
 /// one in 10^8, or x = 0, or a NaN) the whole tick is redone with the exact division.
-inline __attribute__((always_inline)) void count_fast(const double* x, const LaneState& L, double* in) {
+inline __attribute__((always_inline)) void count_fast(const double* x, const LaneState& L,
+                                                      double* in) {
     int near = 0;
     for (int e = 0; e < kN; ++e) {
         const double q = x[e] * L.rinv[e];
@@ -174,7 +175,8 @@ TicksBlock pick_kernel(const Sec* sec, int nsec) {
     (void)sec;
     if (nsec < 1 || nsec > 2) return ticks_block;
 #ifdef SINSALIGN_X86_KERNELS
-    if (__builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx2")) return ticks_block_avx512vl;
+    if (__builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx2"))
+        return ticks_block_avx512vl;
     if (__builtin_cpu_supports("avx2")) return ticks_block_avx2;
 #endif
     return ticks_block;
@@ -281,7 +283,8 @@ std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t 
         }
         static thread_local LaneState L;
         // unused lanes repeat lane 0 (their numbers are computed and never read)
-        for (int l = 0; l < kW; ++l) SensorLanes::load(*lr[static_cast<std::size_t>(l < lanes ? l : 0)].sim, L, l);
+        for (int l = 0; l < kW; ++l)
+            SensorLanes::load(*lr[static_cast<std::size_t>(l < lanes ? l : 0)].sim, L, l);
         const detail::Sections secs = detail::make_sections(lr[0].aligner->filters().t1);
         Sec sec[2]{};
         for (int k = 0; k < secs.count; ++k) {
@@ -294,7 +297,8 @@ std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t 
         const TicksBlock kernel = pick_kernel(sec, secs.count);
         bool per_run = false;
         for (int l = 0; l < lanes; ++l)
-            per_run = per_run || SensorLanes::has_per_run_part(*lr[static_cast<std::size_t>(l)].sim);
+            per_run =
+                per_run || SensorLanes::has_per_run_part(*lr[static_cast<std::size_t>(l)].sim);
 
         const SensorSimulator& clock = *lr[0].sim;
         const double t1 = SensorLanes::t1(clock), f_t1 = SensorLanes::f_t1(clock);
@@ -342,7 +346,8 @@ std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t 
             LaneRun& x = lr[static_cast<std::size_t>(l)];
             const AlignmentEstimate f = x.aligner->result();
             x.run.filter = filter_errors(f, x.alignment.truth, x.s.alpha0_rad);
-            x.run.analytic = analytic_errors(x.alignment.analytic, x.alignment.truth, x.s.alpha0_rad);
+            x.run.analytic =
+                analytic_errors(x.alignment.analytic, x.alignment.truth, x.s.alpha0_rad);
             out.push_back(x.run);
         }
     }

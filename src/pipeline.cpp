@@ -108,7 +108,8 @@ void Aligner::keep_history() {
 
 bool Aligner::tick(const PulseCounts& counts) noexcept {
     Array6 cum;
-    for (int i = 0; i < 6; ++i) cum[i] = static_cast<double>(counts[static_cast<size_t>(i)]) * weights_[i];
+    for (int i = 0; i < 6; ++i)
+        cum[i] = static_cast<double>(counts[static_cast<size_t>(i)]) * weights_[i];
     return tick(cum);
 }
 
@@ -183,7 +184,7 @@ void Aligner::step_track(Track& k, const RateSample& sample) noexcept {
         k.last.eps3_radps.y(), k.last.delta_ay0_mps2;
     if (k.averaged) {
         if (n == start_step_) k.f_chi.reset(k.chi);
-        const Chi& chi_f = k.f_chi.step(k.chi);  // (40)
+        const Chi& chi_f = k.f_chi.step(k.chi);         // (40)
         if (n > average_from_step_) k.mean.add(chi_f);  // (42)
     }
 }
@@ -223,6 +224,5 @@ AlignmentEstimate Aligner::result(std::size_t i) const {
     f.covariance = k.last.covariance;
     return f;
 }
-
 
 }  // namespace sinsalign

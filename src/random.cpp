@@ -1,9 +1,9 @@
 #include "sinsalign/random.hpp"
 
 #include <cmath>
-#include <utility>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace sinsalign {
 

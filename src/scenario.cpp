@@ -130,8 +130,8 @@ void check_count_range(Checker& c, const char* key, double quantum, double to_fi
                        const char* unit, double rate_bound, double amplitude, double f_hz,
                        double duration_s, double scale_error) {
     if (!(quantum > 0.0) || !std::isfinite(quantum) || !std::isfinite(duration_s)) return;
-    const double swing = f_hz > 0.0 ? 2.0 * amplitude / (2.0 * 3.141592653589793 * f_hz)
-                                    : amplitude * duration_s;
+    const double swing =
+        f_hz > 0.0 ? 2.0 * amplitude / (2.0 * 3.141592653589793 * f_hz) : amplitude * duration_s;
     const double reach = rate_bound * duration_s + swing;
     const double weight = quantum * (1.0 - std::abs(scale_error));
     const double count = reach / weight;
@@ -168,12 +168,10 @@ void check_counts(Checker& c, const Scenario& s) {
     for (int i = 0; i < 3; ++i) {
         check_count_range(c, "accel.quantum_mps", s.pulses.accel_mps, 1.0, "m/s",
                           g_max + std::abs(s.accel.bias[i]), s.accel.disturbance[i],
-                          s.disturbance_frequency_hz, s.timing.duration_s,
-                          s.accel.scale_error[i]);
+                          s.disturbance_frequency_hz, s.timing.duration_s, s.accel.scale_error[i]);
         check_count_range(c, "gyro.quantum_arcsec", s.pulses.gyro_rad, to_arcsec, "arcsec",
                           s.earth.omega_radps + std::abs(s.gyro.bias[i]), s.gyro.disturbance[i],
-                          s.disturbance_frequency_hz, s.timing.duration_s,
-                          s.gyro.scale_error[i]);
+                          s.disturbance_frequency_hz, s.timing.duration_s, s.gyro.scale_error[i]);
         if (c.out.size() != before) return;
     }
 }
@@ -217,10 +215,9 @@ void check_disturbance(Checker& c, const Scenario& s) {
 // --- [sway] (docs/sway.md)
 void check_sway(Checker& c, const SwayParams& w, const Timing& t) {
     for (int i = 0; i < 3; ++i) {
-        c.range(idx("sway.amplitude_arcsec", i), w.amplitude_rad[i], to_arcsec, "arcsec", 0.0,
-                true, arcsec_to_rad(3600.0), true, "a small rotation, at most 1 deg");
-        c.abs_below(idx("sway.phase_deg", i), w.phase_rad[i], to_deg, "deg", deg_to_rad(1e6),
-                    true);
+        c.range(idx("sway.amplitude_arcsec", i), w.amplitude_rad[i], to_arcsec, "arcsec", 0.0, true,
+                arcsec_to_rad(3600.0), true, "a small rotation, at most 1 deg");
+        c.abs_below(idx("sway.phase_deg", i), w.phase_rad[i], to_deg, "deg", deg_to_rad(1e6), true);
         c.abs_below(idx("sway.lever_arm_m", i), w.lever_arm_m[i], 1.0, "m", 100.0, true);
         c.range(idx("sway.random_rms_arcsec", i), w.random_rms_rad[i], to_arcsec, "arcsec", 0.0,
                 true, arcsec_to_rad(3600.0), true, "a small rotation, at most 1 deg");
@@ -302,12 +299,11 @@ void check_filters(Checker& c, const FilterDesign& f, const Timing& t, bool t1_o
 }
 
 // --- [observer] (30)-(38). Bandwidths at most 1/(10 T): the loops are stepped by Euler at T.
-void check_observer(Checker& c, const ObserverDesign& o, const Timing& t, bool t_ok,
-                    bool avg_ok) {
+void check_observer(Checker& c, const ObserverDesign& o, const Timing& t, bool t_ok, bool avg_ok) {
     const double w_max = t_ok ? 0.1 / t.t_s : kInf;
-    const std::string why = t_ok ? "at most 0.1/T = " + num(w_max) +
-                                       " rad/s: the loops are stepped once per T (Euler)"
-                                 : "";
+    const std::string why =
+        t_ok ? "at most 0.1/T = " + num(w_max) + " rad/s: the loops are stepped once per T (Euler)"
+             : "";
     const auto bandwidth = [&](const char* key, double v) {
         c.range(key, v, 1.0, "rad/s", 0.0, false, w_max, true, why);
     };
@@ -357,10 +353,10 @@ void check_kalman(Checker& c, const KalmanDesign& k) {
             deg_rth_to_rad_rts(100.0), true);
     c.range("kalman.accel_vrw_mps_rth", k.accel_vrw_mpsprs, to_mps_rth, "m/s/sqrt(h)", 0.0, true,
             mps_rth_to_mps_rts(100.0), true);
-    c.range("kalman.gyro_bias_instability_degph", k.gyro_bias_instability_radps, to_degph,
-            "deg/h", 0.0, true, degph_to_radps(100.0), true);
-    c.range("kalman.accel_bias_instability_mps2", k.accel_bias_instability_mps2, 1.0, "m/s^2",
-            0.0, true, 0.5, true);
+    c.range("kalman.gyro_bias_instability_degph", k.gyro_bias_instability_radps, to_degph, "deg/h",
+            0.0, true, degph_to_radps(100.0), true);
+    c.range("kalman.accel_bias_instability_mps2", k.accel_bias_instability_mps2, 1.0, "m/s^2", 0.0,
+            true, 0.5, true);
     if (k.gyro_bias_instability_radps > 0.0) {
         c.range("kalman.gyro_bias_correlation_s", k.gyro_bias_correlation_s, 1.0, "s", 0.0, false,
                 1e9, true);
@@ -369,8 +365,8 @@ void check_kalman(Checker& c, const KalmanDesign& k) {
                 1e9, true);
     }
     if (k.accel_bias_instability_mps2 > 0.0) {
-        c.range("kalman.accel_bias_correlation_s", k.accel_bias_correlation_s, 1.0, "s", 0.0,
-                false, 1e9, true);
+        c.range("kalman.accel_bias_correlation_s", k.accel_bias_correlation_s, 1.0, "s", 0.0, false,
+                1e9, true);
     } else {
         c.range("kalman.accel_bias_correlation_s", k.accel_bias_correlation_s, 1.0, "s", 0.0, true,
                 1e9, true);
@@ -379,8 +375,8 @@ void check_kalman(Checker& c, const KalmanDesign& k) {
             false, degph_to_radps(1e7), true);
     c.range("kalman.disturbance_accel_mps2", k.disturbance_accel_mps2, 1.0, "m/s^2", 0.0, false,
             1000.0, true);
-    c.range("kalman.disturbance_min_frequency_hz", k.disturbance_min_frequency_hz, 1.0, "Hz",
-            0.001, true, 1000.0, true);
+    c.range("kalman.disturbance_min_frequency_hz", k.disturbance_min_frequency_hz, 1.0, "Hz", 0.001,
+            true, 1000.0, true);
 }
 
 // --- [dispersion]
@@ -388,11 +384,11 @@ void check_dispersion(Checker& c, const Dispersion& d) {
     for (int i = 0; i < 3; ++i) {
         c.range(idx("dispersion.accel_bias_sigma_mps2", i), d.accel_bias_sigma_mps2[i], 1.0,
                 "m/s^2", 0.0, true, 0.1, true, "a 5-sigma draw must stay inside |bias| < 0.5");
-        c.range(idx("dispersion.gyro_drift_sigma_degph", i), d.gyro_drift_sigma_radps[i],
-                to_degph, "deg/h", 0.0, true, degph_to_radps(20.0), true,
+        c.range(idx("dispersion.gyro_drift_sigma_degph", i), d.gyro_drift_sigma_radps[i], to_degph,
+                "deg/h", 0.0, true, degph_to_radps(20.0), true,
                 "a 5-sigma draw must stay inside |drift| < 100");
-        c.range(idx("dispersion.accel_scale_sigma", i), d.accel_scale_sigma[i], 1.0, "1", 0.0,
-                true, 0.02, true, "a 5-sigma draw must stay inside |scale error| < 0.1");
+        c.range(idx("dispersion.accel_scale_sigma", i), d.accel_scale_sigma[i], 1.0, "1", 0.0, true,
+                0.02, true, "a 5-sigma draw must stay inside |scale error| < 0.1");
         c.range(idx("dispersion.gyro_scale_sigma", i), d.gyro_scale_sigma[i], 1.0, "1", 0.0, true,
                 0.02, true, "a 5-sigma draw must stay inside |scale error| < 0.1");
         c.range(idx("dispersion.alpha0_sigma_arcmin", i), d.alpha0_sigma_rad[i], to_arcmin,
@@ -431,7 +427,8 @@ void check_flight(Checker& c, const Flight& f, const Timing& t, bool t1_ok) {
 int ImuAxes::determinant() const {
     int m[3][3] = {};
     for (int i = 0; i < 3; ++i) {
-        if (axis[static_cast<std::size_t>(i)] < 0 || axis[static_cast<std::size_t>(i)] > 2) return 0;
+        if (axis[static_cast<std::size_t>(i)] < 0 || axis[static_cast<std::size_t>(i)] > 2)
+            return 0;
         m[i][axis[static_cast<std::size_t>(i)]] = sign[static_cast<std::size_t>(i)] < 0 ? -1 : 1;
     }
     return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -

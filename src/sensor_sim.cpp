@@ -76,7 +76,8 @@ const PulseCounts& SensorSimulator::next() noexcept {
     if (sway_) x_ += sway_->next();
     if (noise_) noise_->add(x_);
     for (int i = 0; i < 6; ++i) {
-        counts_[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(std::floor(x_[i] / weight_[i]));
+        counts_[static_cast<std::size_t>(i)] =
+            static_cast<std::int64_t>(std::floor(x_[i] / weight_[i]));
     }
     return counts_;
 }

@@ -183,7 +183,8 @@ const Array6& SwayMotion::next() noexcept {
             if (!(s > 0.0)) continue;
             const double n1 = rng_.normal();
             const double n2 = rng_.normal();
-            const double x = disc_.phi(0, 0) * x0[i] + disc_.phi(0, 1) * v0[i] + s * chol_(0, 0) * n1;
+            const double x =
+                disc_.phi(0, 0) * x0[i] + disc_.phi(0, 1) * v0[i] + s * chol_(0, 0) * n1;
             const double v = disc_.phi(1, 0) * x0[i] + disc_.phi(1, 1) * v0[i] +
                              s * (chol_(1, 0) * n1 + chol_(1, 1) * n2);
             xr_[i] = x;

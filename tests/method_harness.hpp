@@ -12,9 +12,9 @@
 #include "sinsalign/analytic.hpp"
 #include "sinsalign/filters.hpp"
 #include "sinsalign/method.hpp"
-#include "sinsalign/sensor.hpp"
 #include "sinsalign/prefilter.hpp"
 #include "sinsalign/random.hpp"
+#include "sinsalign/sensor.hpp"
 #include "sinsalign/sensor_sim.hpp"
 
 namespace sinsalign::testing {
@@ -31,9 +31,10 @@ inline long harness_step_at(double t_s, double step_s) {
 }
 
 /// on_step (optional) is called after every step() with (the sample, the method).
-inline MethodRun run_method(const Scenario& s, AlignmentMethod& m, const Rng* noise = nullptr,
-                            const std::function<void(const RateSample&, const AlignmentMethod&)>& on_step = {},
-                            const AnalyticSolution* coarse_override = nullptr) {
+inline MethodRun run_method(
+    const Scenario& s, AlignmentMethod& m, const Rng* noise = nullptr,
+    const std::function<void(const RateSample&, const AlignmentMethod&)>& on_step = {},
+    const AnalyticSolution* coarse_override = nullptr) {
     MethodRun run;
     const Site site = s.site();
     run.truth = static_truth(site, s.alpha0_rad, s.accel, s.gyro);
@@ -64,10 +65,10 @@ inline MethodRun run_method(const Scenario& s, AlignmentMethod& m, const Rng* no
             if (n > coarse_from) coarse_mean.add(pre.rate_raw());
             if (n >= start) {
                 const Array6& mr = coarse_mean.mean();
-                run.coarse = coarse_override != nullptr
-                                 ? *coarse_override
-                                 : analytic_alignment(site, mr.tail<3>().matrix(),
-                                                      mr.head<3>().matrix());
+                run.coarse =
+                    coarse_override != nullptr
+                        ? *coarse_override
+                        : analytic_alignment(site, mr.tail<3>().matrix(), mr.head<3>().matrix());
                 m.start(run.coarse);
                 started = true;
             }

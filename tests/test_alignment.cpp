@@ -32,14 +32,16 @@ Diff filter_minus_analytic(const AlignmentRun& r) {
 }  // namespace
 
 TEST(Alignment, SeedCaseReachesTheAnalyticLimit) {
-    const Scenario s = io::load_scenario(std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed.toml");
+    const Scenario s =
+        io::load_scenario(std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed.toml");
     const AlignmentRun r = simulate_alignment(s);
     const Diff d = filter_minus_analytic(r);
     EXPECT_LT(d.level_arcmin, 0.02);
     EXPECT_LT(d.azimuth_arcmin, 0.05);
     EXPECT_LT(d.drift_degph, 0.001);
     EXPECT_LT(d.vertical_mps2, 1e-5);
-    // and the seed's table digits for the filter rows: α̂ = (359.4, 579.9, 2820), ε̂_3^Σ = (−8.39e-2, 0.18)
+    // and the seed's table digits for the filter rows: α̂ = (359.4, 579.9, 2820), ε̂_3^Σ = (−8.39e-2,
+    // 0.18)
     EXPECT_NEAR(rad_to_arcmin(r.filter.alpha_rad.x()), 359.4, 0.05);
     EXPECT_NEAR(rad_to_arcmin(r.filter.alpha_rad.y()), 579.9, 0.1);
     EXPECT_NEAR(rad_to_arcmin(r.filter.alpha_rad.z()), 2820.0, 0.05);
@@ -76,9 +78,10 @@ TEST(Alignment, EnvelopeSampleReachesTheAnalyticLimit) {
     }
     RecordProperty("worst_level_arcmin", std::to_string(worst.level_arcmin));
     RecordProperty("worst_azimuth_arcmin", std::to_string(worst.azimuth_arcmin));
-    std::printf("worst over %d envelope cases: level %.5f', azimuth %.5f', drift %.2e deg/h, "
-                "vertical %.2e m/s^2\n",
-                n, worst.level_arcmin, worst.azimuth_arcmin, worst.drift_degph, worst.vertical_mps2);
+    std::printf(
+        "worst over %d envelope cases: level %.5f', azimuth %.5f', drift %.2e deg/h, "
+        "vertical %.2e m/s^2\n",
+        n, worst.level_arcmin, worst.azimuth_arcmin, worst.drift_degph, worst.vertical_mps2);
 }
 
 TEST(Alignment, ErrorFreeStationaryRunGivesTheTruth) {
@@ -124,8 +127,10 @@ TEST(Alignment, SameInputsSameBits) {
     const Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 2.0);
     const AlignmentRun a = simulate_alignment(s);
     const AlignmentRun b = simulate_alignment(s);
-    EXPECT_EQ(0, std::memcmp(a.filter.alpha_rad.data(), b.filter.alpha_rad.data(), sizeof(double) * 3));
-    EXPECT_EQ(0, std::memcmp(a.filter.eps3_radps.data(), b.filter.eps3_radps.data(), sizeof(double) * 3));
+    EXPECT_EQ(
+        0, std::memcmp(a.filter.alpha_rad.data(), b.filter.alpha_rad.data(), sizeof(double) * 3));
+    EXPECT_EQ(
+        0, std::memcmp(a.filter.eps3_radps.data(), b.filter.eps3_radps.data(), sizeof(double) * 3));
     EXPECT_EQ(0, std::memcmp(&a.filter.delta_ay0_mps2, &b.filter.delta_ay0_mps2, sizeof(double)));
 }
 

@@ -34,8 +34,8 @@ Vec3 arcmin(const Vec3& v) { return v / kRadPerArcmin; }
 Vec3 degph(const Vec3& v) { return v / kRadpsPerDegph; }
 
 Case random_case(std::mt19937_64& rng, bool with_errors) {
-    std::uniform_real_distribution<double> lat(-70, 70), az(-180, 180), tilt(-30, 30),
-        incl(0, 60), bias(-5e-3, 5e-3), drift(-0.67, 0.67), scale(-1e-3, 1e-3);
+    std::uniform_real_distribution<double> lat(-70, 70), az(-180, 180), tilt(-30, 30), incl(0, 60),
+        bias(-5e-3, 5e-3), drift(-0.67, 0.67), scale(-1e-3, 1e-3);
     Case c;
     c.site = make_site(EarthConstants{}, deg_to_rad(lat(rng)), deg_to_rad(az(rng)));
     c.alpha = Vec3(deg_to_rad(tilt(rng)), deg_to_rad(tilt(rng)), deg_to_rad(incl(rng)));
@@ -148,7 +148,8 @@ TEST(Analytic, MethodErrorFormulasAgreeToTheirOrder) {
         const double tilt = std::abs(m.alpha_actual_rad.x()) + std::abs(m.alpha_actual_rad.z());
         const double lat = c.site.latitude_rad + c.site.mu_rad;
         EXPECT_NEAR(m.alpha_rad.y(), m.alpha_actual_rad.y(),
-                    2.0 * r * r + 2.0 * (1.0 + std::abs(std::tan(lat))) * tilt / std::cos(c.alpha.z()) +
+                    2.0 * r * r +
+                        2.0 * (1.0 + std::abs(std::tan(lat))) * tilt / std::cos(c.alpha.z()) +
                         1e-12);
         // (28): exact projection of Ω_3 through the attitude error, to first order in the drifts
         const double theta = m.alpha3_rad.norm();

@@ -43,7 +43,8 @@ TEST(Bound, JacobianFormAgreesWithTheClosedFormForAnyTilt) {
         const InformationBound j = information_bound(site, alpha, arw, vrw, t);
         EXPECT_NEAR(j.alpha_rad.y(), c.azimuth_rad, 1e-4 * c.azimuth_rad) << az_deg;
         EXPECT_NEAR(j.alpha_rad.z(), c.level_rad, 1e-4 * c.level_rad) << az_deg;
-        EXPECT_NEAR(j.alpha_rad.x(), c.level_rad / std::cos(alpha.z()), 1e-4 * c.level_rad) << az_deg;
+        EXPECT_NEAR(j.alpha_rad.x(), c.level_rad / std::cos(alpha.z()), 1e-4 * c.level_rad)
+            << az_deg;
         EXPECT_NEAR(j.eps3_radps.x(), c.eps3_radps.x(), 1e-4 * c.eps3_radps.x());
         EXPECT_NEAR(j.eps3_radps.y(), c.eps3_radps.y(), 1e-4 * c.eps3_radps.y());
         EXPECT_NEAR(j.delta_ay0_mps2, c.delta_ay0_mps2, 1e-6 * c.delta_ay0_mps2);

@@ -42,9 +42,10 @@ void expect_same_run(const McRun& a, const McRun& b) {
     EXPECT_EQ(a.index, b.index);
     EXPECT_EQ(a.stream_seed, b.stream_seed);
     for (int i = 0; i < kMcErrorCount; ++i) {
-        EXPECT_TRUE(same_bits(a.filter[i], b.filter[i])) << "run " << a.index << " filter " << i
-                                                         << ": " << a.filter[i] << " vs " << b.filter[i];
-        EXPECT_TRUE(same_bits(a.analytic[i], b.analytic[i])) << "run " << a.index << " analytic " << i;
+        EXPECT_TRUE(same_bits(a.filter[i], b.filter[i]))
+            << "run " << a.index << " filter " << i << ": " << a.filter[i] << " vs " << b.filter[i];
+        EXPECT_TRUE(same_bits(a.analytic[i], b.analytic[i]))
+            << "run " << a.index << " analytic " << i;
     }
     for (int i = 0; i < 3; ++i) {
         EXPECT_TRUE(same_bits(a.values.accel_bias_mps2[i], b.values.accel_bias_mps2[i]));
@@ -53,7 +54,8 @@ void expect_same_run(const McRun& a, const McRun& b) {
 }
 
 fs::path temp_dir() {
-    const fs::path d = fs::temp_directory_path() / ("sinsalign_campaigns_" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("sinsalign_campaigns_" + std::to_string(::getpid()));
     fs::create_directories(d);
     return d;
 }
@@ -122,7 +124,8 @@ TEST(McBatch, CampaignStatisticsDoNotDependOnBatchOrThreads) {
     b.batch = 0;
     const Campaign ca = run_campaign(mc_scenario(), a), cb = run_campaign(mc_scenario(), b);
     ASSERT_EQ(ca.results.size(), cb.results.size());
-    for (std::size_t k = 0; k < ca.results.size(); ++k) expect_same_run(ca.results[k], cb.results[k]);
+    for (std::size_t k = 0; k < ca.results.size(); ++k)
+        expect_same_run(ca.results[k], cb.results[k]);
     for (int i = 0; i < kMcErrorCount; ++i) {
         EXPECT_TRUE(same_bits(ca.filter_stats[i].mean, cb.filter_stats[i].mean));
         EXPECT_TRUE(same_bits(ca.filter_stats[i].std, cb.filter_stats[i].std));
@@ -192,9 +195,10 @@ TEST(SweepCli, APointEqualsAlignOfTheEditedFile) {
     const fs::path d = temp_dir();
     const std::string seed = kSrc + "/scenarios/seed.toml";
     const fs::path sj = d / "sweep.json", csv = d / "sweep.csv";
-    ASSERT_EQ(shell("'" + kCli + "' sweep '" + seed + "' --set site.latitude_deg=40,65 --set "
-                    "body.alpha0_arcmin[1]=540,600 --seed 3 --threads 2 -q --json '" + sj.string() +
-                    "' --csv '" + csv.string() + "' 2>/dev/null"),
+    ASSERT_EQ(shell("'" + kCli + "' sweep '" + seed +
+                    "' --set site.latitude_deg=40,65 --set "
+                    "body.alpha0_arcmin[1]=540,600 --seed 3 --threads 2 -q --json '" +
+                    sj.string() + "' --csv '" + csv.string() + "' 2>/dev/null"),
               0);
     const auto doc = nlohmann::ordered_json::parse(read_file(sj));
     ASSERT_EQ(doc["points"].size(), 4u);
@@ -227,14 +231,16 @@ TEST(SweepCli, UnknownKeyIsRefusedBeforeAnyRun) {
     const fs::path d = temp_dir();
     const fs::path out = d / "bad_sweep.json", err = d / "bad_sweep.err";
     std::remove(out.c_str());
-    const int rc = shell("'" + kCli + "' sweep '" + kSrc + "/scenarios/seed.toml' --set "
-                         "site.latitude_dgr=40,50 --json '" + out.string() + "' >/dev/null 2>'" +
-                         err.string() + "'");
+    const int rc = shell("'" + kCli + "' sweep '" + kSrc +
+                         "/scenarios/seed.toml' --set "
+                         "site.latitude_dgr=40,50 --json '" +
+                         out.string() + "' >/dev/null 2>'" + err.string() + "'");
     EXPECT_EQ(rc, 2);
     EXPECT_NE(read_file(err).find("latitude_dgr"), std::string::npos) << read_file(err);
     EXPECT_FALSE(fs::exists(out));
     // a value out of the envelope: the reader's message too
-    EXPECT_EQ(shell("'" + kCli + "' sweep '" + kSrc + "/scenarios/seed.toml' --set "
+    EXPECT_EQ(shell("'" + kCli + "' sweep '" + kSrc +
+                    "/scenarios/seed.toml' --set "
                     "site.latitude_deg=40,95 -q >/dev/null 2>&1"),
               2);
 }
@@ -248,8 +254,9 @@ TEST(MpiCli, MontecarloOnThreeRanksEqualsOneThread) {
     const std::string scen = kSrc + "/scenarios/seed_montecarlo.toml";
     const fs::path one = d / "mc_one.json", three = d / "mc_three.json";
     const fs::path c1 = d / "mc_one.csv", c3 = d / "mc_three.csv";
-    ASSERT_EQ(shell("'" + kCli + "' montecarlo '" + scen + "' --runs 20 --seed 4 --threads 1 -q --json '" +
-                    one.string() + "' --csv '" + c1.string() + "'"),
+    ASSERT_EQ(shell("'" + kCli + "' montecarlo '" + scen +
+                    "' --runs 20 --seed 4 --threads 1 -q --json '" + one.string() + "' --csv '" +
+                    c1.string() + "'"),
               0);
     ASSERT_EQ(shell(mpi_prefix(3) + "'" + kCli + "' montecarlo '" + scen +
                     "' --runs 20 --seed 4 --threads 1 -q --json '" + three.string() + "' --csv '" +
@@ -265,14 +272,18 @@ TEST(MpiCli, SweepOnTwoAndThreeRanksEqualsOneThread) {
     if (mpirun().empty()) GTEST_SKIP() << "mpirun is not installed";
     const fs::path d = temp_dir();
     const std::string seed = kSrc + "/scenarios/seed.toml";
-    const std::string args = " sweep '" + seed + "' --set disturbance.frequency_hz=0.2,0.25,0.3 --seed 2 --threads 1 -q --json ";
+    const std::string args =
+        " sweep '" + seed +
+        "' --set disturbance.frequency_hz=0.2,0.25,0.3 --seed 2 --threads 1 -q --json ";
     const fs::path one = d / "sw_one.json", two = d / "sw_two.json";
     ASSERT_EQ(shell("'" + kCli + "'" + args + "'" + one.string() + "'"), 0);
     ASSERT_EQ(shell(mpi_prefix(2) + "'" + kCli + "'" + args + "'" + two.string() + "'"), 0);
     EXPECT_EQ(read_file(one), read_file(two));
     // a campaign per point, its runs over three ranks
     const std::string mc = kSrc + "/scenarios/seed_montecarlo.toml";
-    const std::string margs = " sweep '" + mc + "' --set site.latitude_deg=40,50 --runs 9 --seed 2 --threads 1 -q --json ";
+    const std::string margs =
+        " sweep '" + mc +
+        "' --set site.latitude_deg=40,50 --runs 9 --seed 2 --threads 1 -q --json ";
     const fs::path m1 = d / "swm_one.json", m3 = d / "swm_three.json";
     ASSERT_EQ(shell("'" + kCli + "'" + margs + "'" + m1.string() + "'"), 0);
     ASSERT_EQ(shell(mpi_prefix(3) + "'" + kCli + "'" + margs + "'" + m3.string() + "'"), 0);
@@ -302,7 +313,8 @@ int interrupt_after(const std::string& cmd, double after_s, int sig) {
     ::kill(-pid, sig);
     int status = 0;
     ::waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status)
+                             : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
 void check_partial(const fs::path& json, const std::string& scen, int expected_status, int status,
@@ -316,8 +328,8 @@ void check_partial(const fs::path& json, const std::string& scen, int expected_s
     ASSERT_GT(k, 0);
     // the same numbers as a campaign of k runs
     const fs::path full = json.string() + ".k.json";
-    ASSERT_EQ(shell(prefix + "'" + kCli + "' montecarlo '" + scen + "' --runs " + std::to_string(k) +
-                    " --seed 6 -q --json '" + full.string() + "'"),
+    ASSERT_EQ(shell(prefix + "'" + kCli + "' montecarlo '" + scen + "' --runs " +
+                    std::to_string(k) + " --seed 6 -q --json '" + full.string() + "'"),
               0);
     const auto ref = nlohmann::ordered_json::parse(read_file(full));
     EXPECT_EQ(doc["errors"].dump(), ref["errors"].dump());
@@ -332,11 +344,12 @@ TEST(InterruptCli, SigintWritesThePartialSummary) {
     const fs::path out = d / "mc_int.json";
     std::remove(out.c_str());
     const auto t0 = std::chrono::steady_clock::now();
-    const int status = interrupt_after("'" + kCli + "' montecarlo '" + scen +
-                                           "' --runs 100000 --seed 6 --threads 2 -q --json '" +
-                                           out.string() + "'",
-                                       2.0, SIGINT);
-    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int status =
+        interrupt_after("'" + kCli + "' montecarlo '" + scen +
+                            "' --runs 100000 --seed 6 --threads 2 -q --json '" + out.string() + "'",
+                        2.0, SIGINT);
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_LT(took, 2.0 + 2.0);  // stops within about a second
     check_partial(out, scen, 130, status, "");
 }
@@ -347,10 +360,10 @@ TEST(InterruptCli, SigtermUnderMpiStopsEveryRank) {
     const std::string scen = kSrc + "/scenarios/seed_montecarlo.toml";
     const fs::path out = d / "mc_int_mpi.json";
     std::remove(out.c_str());
-    const int status = interrupt_after(mpi_prefix(2) + "'" + kCli + "' montecarlo '" + scen +
-                                           "' --runs 100000 --seed 6 --threads 1 -q --json '" +
-                                           out.string() + "'",
-                                       4.0, SIGTERM);
+    const int status =
+        interrupt_after(mpi_prefix(2) + "'" + kCli + "' montecarlo '" + scen +
+                            "' --runs 100000 --seed 6 --threads 1 -q --json '" + out.string() + "'",
+                        4.0, SIGTERM);
     // mpirun itself reports the ranks' status (143) or its own for a forwarded signal
     EXPECT_NE(status, 0);
     check_partial(out, scen, status, status, "");

@@ -26,7 +26,8 @@ fs::path temp_dir() {
 
 Result run(const std::string& args) {
     const fs::path err = temp_dir() / "stderr.txt";
-    const std::string cmd = std::string(SINSALIGN_CLI) + " " + args + " >/dev/null 2>'" + err.string() + "'";
+    const std::string cmd =
+        std::string(SINSALIGN_CLI) + " " + args + " >/dev/null 2>'" + err.string() + "'";
     const int rc = std::system(cmd.c_str());
     std::ifstream in(err);
     std::stringstream ss;
@@ -59,8 +60,8 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 TEST(Cli, SeedCaseWritesTheJsonContract) {
     const fs::path out = temp_dir() / "seed.json";
     fs::remove(out);
-    const Result r = run("align '" + std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed.toml' --json '" +
-                         out.string() + "' -q");
+    const Result r = run("align '" + std::string(SINSALIGN_SOURCE_DIR) +
+                         "/scenarios/seed.toml' --json '" + out.string() + "' -q");
     ASSERT_EQ(r.status, 0) << r.err;
     std::ifstream in(out);
     const auto j = nlohmann::json::parse(in);
@@ -107,7 +108,8 @@ TEST(Cli, BadInputGivesOneLineNonZeroExitAndNoOutput) {
         EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
         EXPECT_FALSE(fs::exists(out)) << needle;
     }
-    const Result missing = run("align /nonexistent/scenario.toml --json " + (temp_dir() / "x.json").string());
+    const Result missing =
+        run("align /nonexistent/scenario.toml --json " + (temp_dir() / "x.json").string());
     EXPECT_EQ(missing.status, 2);
     EXPECT_NE(missing.err.find("/nonexistent/scenario.toml"), std::string::npos);
     EXPECT_FALSE(fs::exists(temp_dir() / "x.json"));
@@ -115,13 +117,16 @@ TEST(Cli, BadInputGivesOneLineNonZeroExitAndNoOutput) {
 
 TEST(Cli, SimulateWritesTheTwentyHertzOutputs) {
     const fs::path out = temp_dir() / "sim.csv";
-    const Result r = run("simulate '" + std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed.toml' --csv '" +
-                         out.string() + "'");
+    const Result r = run("simulate '" + std::string(SINSALIGN_SOURCE_DIR) +
+                         "/scenarios/seed.toml' --csv '" + out.string() + "'");
     ASSERT_EQ(r.status, 0) << r.err;
     std::ifstream in(out);
     std::string header;
     std::getline(in, header);
-    EXPECT_EQ(header.rfind("t_s,a1_x_mps2,a1_y_mps2,a1_z_mps2,omega1_x_degph,omega1_y_degph,omega1_z_degph", 0), 0u);
+    EXPECT_EQ(
+        header.rfind(
+            "t_s,a1_x_mps2,a1_y_mps2,a1_z_mps2,omega1_x_degph,omega1_y_degph,omega1_z_degph", 0),
+        0u);
     long rows = 0;
     for (std::string line; std::getline(in, line);) ++rows;
     EXPECT_EQ(rows, 12000);

@@ -168,7 +168,8 @@ class Cli {
 
 /// The one-line contract: "sinsalign: error: ...\n", nothing else, no control characters.
 ::testing::AssertionResult one_line_error(const CliRun& r) {
-    if (r.status != 2) return ::testing::AssertionFailure() << "status " << r.status << ": " << r.err;
+    if (r.status != 2)
+        return ::testing::AssertionFailure() << "status " << r.status << ": " << r.err;
     if (r.err.rfind("sinsalign: error: ", 0) != 0)
         return ::testing::AssertionFailure() << "no prefix: " << r.err;
     if (std::count(r.err.begin(), r.err.end(), '\n') != 1 || r.err.back() != '\n')
@@ -188,14 +189,15 @@ bool is_sanitized_build() {
 
 }  // namespace
 
-// --- 7. printable messages ------------------------------------------------------------------------
+// --- 7. printable messages
+// ------------------------------------------------------------------------
 
 TEST(Printable, EscapesControlCharactersAndKeepsUtf8) {
     EXPECT_EQ(io::printable(std::string("a\0b", 3)), "a\\x00b");
     EXPECT_EQ(io::printable("\x1b[31mred\n"), "\\x1b[31mred\\x0a");
     EXPECT_EQ(io::printable("\x7f"), "\\x7f");
     EXPECT_EQ(io::printable("φ = 45°, α′"), "φ = 45°, α′");
-    EXPECT_EQ(io::printable("\xC2\x9B"), "\\xc2\\x9b");          // C1 CSI
+    EXPECT_EQ(io::printable("\xC2\x9B"), "\\xc2\\x9b");           // C1 CSI
     EXPECT_EQ(io::printable("\xE2\x80\xAE"), "\\xe2\\x80\\xae");  // right-to-left override
     EXPECT_EQ(io::printable("\xff\xC3"), "\\xff\\xc3");           // not UTF-8
     EXPECT_EQ(io::printable("\xED\xA0\x80"), "\\xed\\xa0\\x80");  // a surrogate
@@ -224,7 +226,8 @@ TEST(Printable, InputErrorIsAlwaysOneLineOfPrintableText) {
     EXPECT_LE(std::string(big.what()).size(), io::kMaxProblemChars + 3);
 }
 
-// --- 1. the TOML parser's stack -------------------------------------------------------------------
+// --- 1. the TOML parser's stack
+// -------------------------------------------------------------------
 
 TEST(ScenarioLimits, HundredThousandDottedPartsAreRefusedNotACrash) {
     std::string header = "[a";
@@ -247,11 +250,13 @@ TEST(ScenarioLimits, DeepArraysAndInlineTablesAreRefused) {
     // brackets inside strings and comments are not nesting
     const std::string quoted = "[site]\nlatitude_deg = 45.0 # [[[[[[[[[[[[[[[[[[[[[[[[[[[[[\n";
     EXPECT_EQ(refusal(quoted + "\"[[[[[[[[[[[[[[[[[[[[[[[[.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a\" = 1"
-                               "\n").find("nesting"),
+                               "\n")
+                  .find("nesting"),
               std::string::npos);
-    EXPECT_NO_THROW(io::check_toml_limits("s = \"\"\"a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a\"\"\"\n"
-                                          "t = '''[[[[[[[[[[[[[[[[[[[[[['''\nu = \"\\\"[[[[[[[[[[[[[[[[[[[\"",
-                                          "x"));
+    EXPECT_NO_THROW(
+        io::check_toml_limits("s = \"\"\"a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a.a\"\"\"\n"
+                              "t = '''[[[[[[[[[[[[[[[[[[[[[['''\nu = \"\\\"[[[[[[[[[[[[[[[[[[[\"",
+                              "x"));
     // 16 parts pass, 17 do not
     std::string k16 = "a", k17;
     for (int i = 1; i < 16; ++i) k16 += ".a";
@@ -267,22 +272,25 @@ TEST(ScenarioLimits, NonAsciiOutsideCommentsIsRefusedBeforeToml) {
           std::string("a = 1 \xc3\xa9\n"), std::string("a = \"\"\"x\\\n  \xc3\xa9\"\"\"\n"),
           std::string("a = \"\\\xc3\xa9\"\n"), std::string("a = tr\xc3\xa9\n")}) {
         const std::string why = refusal(t);
-        EXPECT_NE(why.find("a non-ASCII character outside a # comment"), std::string::npos)
-            << why;
+        EXPECT_NE(why.find("a non-ASCII character outside a # comment"), std::string::npos) << why;
     }
     EXPECT_NO_THROW(io::check_toml_limits("\xEF\xBB\xBF# φ = 45°, Результаты\na = 1 # α′\n", "x"));
-    const std::string crash = read_file(
-        source("fuzz/corpus/scenario/crash-toml-unreachable-6d42113aafd1413670e00451f4c1efcc8b57a88e.toml"));
+    const std::string crash =
+        read_file(source("fuzz/corpus/scenario/"
+                         "crash-toml-unreachable-6d42113aafd1413670e00451f4c1efcc8b57a88e.toml"));
     ASSERT_FALSE(crash.empty());
     EXPECT_NE(refusal(crash).find("non-ASCII"), std::string::npos);
 }
 
 TEST(ScenarioLimits, ValuesInMessagesAreShownWithoutTomlFormatter) {
     // toml++'s formatter casts log10(|v|) to size_t: undefined for |v| < 1, inf, nan (a finding)
-    const std::string why = refusal(replace(seed_text(), "latitude_deg = 45.0",
-                                            "latitude_deg = [1e-4, -0.5, inf, nan, 3, \"s\\\"\", true]"));
-    EXPECT_NE(why.find("site.latitude_deg = [1e-04, -0.5, inf, nan, 3, \"s\\\"\", true]: must be a number"),
-              std::string::npos)
+    const std::string why =
+        refusal(replace(seed_text(), "latitude_deg = 45.0",
+                        "latitude_deg = [1e-4, -0.5, inf, nan, 3, \"s\\\"\", true]"));
+    EXPECT_NE(
+        why.find(
+            "site.latitude_deg = [1e-04, -0.5, inf, nan, 3, \"s\\\"\", true]: must be a number"),
+        std::string::npos)
         << why;
     const std::string crash = read_file(source(
         "fuzz/corpus/scenario/crash-toml-formatter-fafe567c95af4996ddc526514bb0a9d2432c11f4.toml"));
@@ -295,9 +303,11 @@ TEST(ScenarioLimits, AHeaderWithoutAKeyIsRefusedBeforeToml) {
     for (const char* t : {"[,]\n", "[[,]]\n", "[ = ]\n", "  [\t.a]\n", "[", "[\n"})
         EXPECT_NE(refusal(t).find("a table header '[' not followed by a key"), std::string::npos)
             << t;
-    EXPECT_NO_THROW(io::check_toml_limits("[a]\n[[b]]\n[ \"c\" ]\n['d']\nx = [[1], [2]]\n  [e]\n", "x"));
-    const std::string crash = read_file(source(
-        "fuzz/corpus/scenario/crash-toml-header-assert-1ac38034c887aadfcfcf8c0484529b250e7af03f.toml"));
+    EXPECT_NO_THROW(
+        io::check_toml_limits("[a]\n[[b]]\n[ \"c\" ]\n['d']\nx = [[1], [2]]\n  [e]\n", "x"));
+    const std::string crash =
+        read_file(source("fuzz/corpus/scenario/"
+                         "crash-toml-header-assert-1ac38034c887aadfcfcf8c0484529b250e7af03f.toml"));
     ASSERT_FALSE(crash.empty());
     EXPECT_NE(refusal(crash), "");
 }
@@ -314,9 +324,8 @@ TEST(ScenarioLimits, HugeKeyIsRefusedQuicklyAndShownShort) {
     EXPECT_NE(refusal(three).find("larger than 1048576 bytes"), std::string::npos);
     // 900 KiB: read, but the key is shown shortened and no "did you mean" search runs over it
     const auto t0 = std::chrono::steady_clock::now();
-    const std::string why = refusal(replace(seed_text(), "[site]\n", "[site]\n\"" +
-                                                                         std::string(900 << 10, 'k') +
-                                                                         "\" = 1\n"));
+    const std::string why = refusal(
+        replace(seed_text(), "[site]\n", "[site]\n\"" + std::string(900 << 10, 'k') + "\" = 1\n"));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_NE(why.find("unknown key 'site.kkkk"), std::string::npos) << why.substr(0, 300);
     EXPECT_LT(why.size(), 1000u);
@@ -338,9 +347,9 @@ TEST(ScenarioLimits, AverageFromZeroBlamesTheKeyTheUserWrote) {
     EXPECT_EQ(why.find("(default)"), std::string::npos) << why;
     EXPECT_EQ(why.find("observer.coarse_from_s"), std::string::npos) << why;
     // a written observer key is still the one blamed
-    const std::string written = refusal(replace(replace(seed_text(), "average_from_s = 450.0",
-                                                        "average_from_s = 0"),
-                                                "[timing]", "[observer]\nstart_s = 10.0\n[timing]"));
+    const std::string written =
+        refusal(replace(replace(seed_text(), "average_from_s = 450.0", "average_from_s = 0"),
+                        "[timing]", "[observer]\nstart_s = 10.0\n[timing]"));
     EXPECT_NE(written.find("observer.start_s = 10"), std::string::npos) << written;
 }
 
@@ -354,7 +363,8 @@ TEST(ScenarioLimits, ScenarioFromADeviceIsReadNoFurtherThanTheLimit) {
     }
 }
 
-// --- 8. the log reader's limits -------------------------------------------------------------------
+// --- 8. the log reader's limits
+// -------------------------------------------------------------------
 
 TEST(LogLimits, DevZeroIsRefusedAtTheLineLimit) {
     try {
@@ -382,7 +392,8 @@ TEST(LogLimits, EndlessCommentLinesAreRefused) {
     }
 }
 
-// --- 4, 5. the output transaction -----------------------------------------------------------------
+// --- 4, 5. the output transaction
+// -----------------------------------------------------------------
 
 TEST(OutputTransaction, AllOrNothingWhenAWriterFails) {
     TempDir d;
@@ -428,7 +439,7 @@ TEST(OutputTransaction, CommitsEveryFileAndKeepsTheMode) {
     out.commit();
     EXPECT_TRUE(after);
     EXPECT_EQ(read_file(d / "old.txt"), "new\n");
-    struct stat st{};
+    struct stat st {};
     ASSERT_EQ(::stat((d / "old.txt").c_str(), &st), 0);
     EXPECT_EQ(st.st_mode & 0777, 0640u);
     EXPECT_EQ(d.entries(), (std::vector<std::string>{"old.txt", "sub"}));
@@ -462,7 +473,7 @@ TEST(OutputTransaction, ASymlinkIsWrittenThrough) {
 
 TEST(OutputTransaction, DevicesAndFifosAreWrittenNeverReplaced) {
     io::write_file_atomically("/dev/null", [](std::ostream& os) { os << "nothing\n"; });
-    struct stat st{};
+    struct stat st {};
     ASSERT_EQ(::stat("/dev/null", &st), 0);
     EXPECT_TRUE(S_ISCHR(st.st_mode));
     try {
@@ -533,7 +544,8 @@ TEST(OutputTransaction, ASignalWhileWritingRemovesEveryTemp) {
     }
 }
 
-// --- the command end to end -----------------------------------------------------------------------
+// --- the command end to end
+// -----------------------------------------------------------------------
 
 TEST(HardeningCli, DeepHeaderIsOneLineNotASegfault) {
     TempDir d;
@@ -552,7 +564,8 @@ TEST(HardeningCli, AlignOutputsAreAllOrNothing) {
     write_text(d / "s.toml", short_seed());
     fs::create_directory(d / "dir");
     Cli cli(d);
-    const CliRun r = cli.run({"align", d / "s.toml", "-q", "--json", d / "ok.json", "--csv", d / "dir"});
+    const CliRun r =
+        cli.run({"align", d / "s.toml", "-q", "--json", d / "ok.json", "--csv", d / "dir"});
     EXPECT_TRUE(one_line_error(r));
     EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
     EXPECT_EQ(d.entries(), (std::vector<std::string>{"dir", "s.toml"}));
@@ -571,10 +584,10 @@ TEST(HardeningCli, MontecarloOutputsAreAllOrNothing) {
     fs::create_directory(d / "dir");
     Cli cli(d);
     const CliRun r = cli.run({"montecarlo", d / "mc.toml", "--runs", "2", "--seed", "1", "-q",
-                           "--json", d / "ok.json", "--csv", d / "dir"});
+                              "--json", d / "ok.json", "--csv", d / "dir"});
     EXPECT_TRUE(one_line_error(r));
     const CliRun full = cli.run({"montecarlo", d / "mc.toml", "--runs", "2", "--seed", "1", "-q",
-                              "--json", d / "ok.json", "--csv", "/dev/full"});
+                                 "--json", d / "ok.json", "--csv", "/dev/full"});
     EXPECT_TRUE(one_line_error(full));
     EXPECT_EQ(d.entries(), (std::vector<std::string>{"dir", "mc.toml"}));
 }
@@ -589,7 +602,8 @@ TEST(HardeningCli, AFullDiskLeavesNoFile) {
     const int rc = std::system(("/bin/bash -c \"" + cmd + "\"").c_str());
     ASSERT_TRUE(WIFEXITED(rc));
     EXPECT_EQ(WEXITSTATUS(rc), 2);
-    EXPECT_NE(read_file(d / "err").find("big.csv: write failed (File too large)"), std::string::npos)
+    EXPECT_NE(read_file(d / "err").find("big.csv: write failed (File too large)"),
+              std::string::npos)
         << read_file(d / "err");
     fs::remove(d / "err");
     EXPECT_EQ(d.entries(), std::vector<std::string>{"s.toml"});
@@ -602,8 +616,8 @@ TEST(HardeningCli, SigtermOnSimulateRawLeavesNoPartialFile) {
         write_text(d / "s.toml", replace(seed_text(), "duration_s = 600.0", "duration_s = 2400.0"));
         fs::create_directory(d / "out");
         Cli cli(d);
-        const pid_t pid = cli.start({"simulate", d / "s.toml", "--raw", d / "out/raw.csv", "--csv",
-                                     d / "out/rates.csv"});
+        const pid_t pid = cli.start(
+            {"simulate", d / "s.toml", "--raw", d / "out/raw.csv", "--csv", d / "out/rates.csv"});
         bool seen = false;
         for (int i = 0; i < 3000 && !seen; ++i) {  // until the temp file has some data
             for (const auto& e : fs::directory_iterator(d.path() / "out"))
@@ -626,7 +640,7 @@ TEST(HardeningCli, DeviceSymlinkAndPlantedTargets) {
     Cli cli(d);
     CliRun r = cli.run({"align", d / "s.toml", "-q", "--json", "/dev/null"});
     EXPECT_EQ(r.status, 0) << r.err;
-    struct stat st{};
+    struct stat st {};
     ASSERT_EQ(::stat("/dev/null", &st), 0);
     EXPECT_TRUE(S_ISCHR(st.st_mode));
     r = cli.run({"align", d / "s.toml", "-q", "--json", d / "link.json"});
@@ -644,17 +658,18 @@ TEST(HardeningCli, PlotPathNeverReachesAShell) {
     write_text(d / "s.toml", short_seed());
     // a stand-in for the plotting tools that records its arguments
     fs::create_directory(d / "tools");
-    write_text(d / "tools/plot_convergence.py",
-               "import sys\nopen(sys.argv[3] + '/argv.txt', 'w').write('\\n'.join(sys.argv[1:]))\n");
+    write_text(
+        d / "tools/plot_convergence.py",
+        "import sys\nopen(sys.argv[3] + '/argv.txt', 'w').write('\\n'.join(sys.argv[1:]))\n");
     Cli cli(d);
     const std::string evil = d / "x'; touch PWNED; echo '";
     const CliRun r = cli.run({"align", d / "s.toml", "-q", "--static", "--plot", evil},
-                          {"SINSALIGN_TOOLS=" + (d / "tools")});
+                             {"SINSALIGN_TOOLS=" + (d / "tools")});
     EXPECT_EQ(r.status, 0) << r.err;
     EXPECT_FALSE(fs::exists(d.path() / "PWNED"));
     EXPECT_FALSE(fs::exists("PWNED"));
-    EXPECT_EQ(read_file(evil + "/argv.txt"),
-              evil + "/history.csv\n" + evil + "/result.json\n" + evil + "\n--format\npng\n--title\ns");
+    EXPECT_EQ(read_file(evil + "/argv.txt"), evil + "/history.csv\n" + evil + "/result.json\n" +
+                                                 evil + "\n--format\npng\n--title\ns");
 }
 
 TEST(HardeningCli, ParseErrorsAreOneLine) {
@@ -709,7 +724,8 @@ TEST(HardeningCli, CannotCreateFileSaysWhy) {
     write_text(d / "s.toml", short_seed());
     write_text(d / "plain", "a file, not a directory\n");
     Cli cli(d);
-    const CliRun r = cli.run({"align", d / "s.toml", "-q", "--static", "--json", d / "plain/x.json"});
+    const CliRun r =
+        cli.run({"align", d / "s.toml", "-q", "--static", "--json", d / "plain/x.json"});
     EXPECT_TRUE(one_line_error(r));
     EXPECT_NE(r.err.find("(Not a directory)"), std::string::npos) << r.err;
 }
@@ -721,7 +737,8 @@ TEST(HardeningCli, DataFromDevZeroIsBounded) {
     CliRun r = cli.run({"align", d / "s.toml", "-q", "--data", "/dev/zero"});
     EXPECT_TRUE(one_line_error(r));
     EXPECT_NE(r.err.find("line longer than 16 KiB"), std::string::npos) << r.err;
-    if (!is_sanitized_build()) {  // a sanitizer's shadow memory does not fit in 1 GB of address space
+    if (!is_sanitized_build()) {  // a sanitizer's shadow memory does not fit in 1 GB of address
+                                  // space
         const std::string cmd = "ulimit -v 1000000; exec '" + std::string(SINSALIGN_CLI) +
                                 "' align '" + (d / "s.toml") + "' -q --data /dev/zero 2>/dev/null";
         const int rc = std::system(("/bin/bash -c \"" + cmd + "\"").c_str());

@@ -47,7 +47,8 @@ TEST(I0, GravityIntegralIsTheIntegralOfTheRotatingSpecificForce) {
     for (double t : {0.0, 100.0, 600.0}) {
         const Vec3 f = (m.gravity_integral_i0(t + h) - m.gravity_integral_i0(t - h)) / (2 * h);
         EXPECT_NEAR(f.norm(), site.g_mps2, 1e-9);
-        EXPECT_NEAR(f.dot(site.omega_3.normalized()), site.g_mps2 * std::sin(std::atan2(site.omega_up(), site.omega_north())), 1e-9);
+        EXPECT_NEAR(f.dot(site.omega_3.normalized()),
+                    site.g_mps2 * std::sin(std::atan2(site.omega_up(), site.omega_north())), 1e-9);
         if (t == 0.0) {
             EXPECT_EIGEN_NEAR(f, Vec3(0, site.g_mps2, 0), 1e-9);
         }
@@ -131,7 +132,8 @@ TEST(I0, KalmanStartedFromTheI0SolutionReachesTheAnalyticLimit) {
     EXPECT_LT(std::abs(da.y()), 0.05);
     EXPECT_LT(std::abs(da.z()), 0.02);
     EXPECT_LT(std::abs(r.estimate.delta_ay0_mps2 - r.analytic.delta_ay0_mps2), 1e-5);
-    const Vec3 dc = minus_analytic_arcmin(MethodRun{r.truth, r.analytic, coarse, {coarse.beta_rad}});
+    const Vec3 dc =
+        minus_analytic_arcmin(MethodRun{r.truth, r.analytic, coarse, {coarse.beta_rad}});
     std::printf("i0 coarse at 60 s minus analytic: (%.3f, %.3f, %.3f)'\n", dc.x(), dc.y(), dc.z());
     // at 60 s gravity has turned by only Ωt cos(φ+μ) = 0.18°: its t² term (0.9 m/s) is below
     // the 1.87 m/s sway, so the i0 azimuth is degrees off — the Kalman needs only the level

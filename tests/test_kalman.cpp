@@ -143,8 +143,8 @@ Campaign noisy_campaign(const Scenario& s, int runs, std::uint64_t seed) {
             r.estimate.delta_ay0_mps2 - r.analytic.delta_ay0_mps2;
         // NEES in the normalised (correlation) form, which is well conditioned
         const Estimate6 sd = r.estimate.covariance.diagonal().cwiseSqrt();
-        const Matrix6 corr = sd.cwiseInverse().asDiagonal() * r.estimate.covariance *
-                             sd.cwiseInverse().asDiagonal();
+        const Matrix6 corr =
+            sd.cwiseInverse().asDiagonal() * r.estimate.covariance * sd.cwiseInverse().asDiagonal();
         const Estimate6 z = e.cwiseQuotient(sd);
         c.nees.push_back(z.dot(corr.ldlt().solve(z)));
         c.err.push_back(e);
@@ -175,19 +175,19 @@ TEST(Kalman, WhiteNoiseSpreadNearTheBoundAndConsistent) {
     const Site site = s.site();
     // the record the filter sees: from the start (60 s) to the end (600 s)
     const double record = s.timing.duration_s - resolve_time_line(s.observer, s.timing).start_s;
-    const InformationBound b540 =
-        information_bound(site, s.alpha0_rad, s.random.gyro_arw_radprs, s.random.accel_vrw_mpsprs,
-                          record);
-    const InformationBound b590 = information_bound(site, s.random.gyro_arw_radprs,
-                                                    s.random.accel_vrw_mpsprs, 590.0);
+    const InformationBound b540 = information_bound(site, s.alpha0_rad, s.random.gyro_arw_radprs,
+                                                    s.random.accel_vrw_mpsprs, record);
+    const InformationBound b590 =
+        information_bound(site, s.random.gyro_arw_radprs, s.random.accel_vrw_mpsprs, 590.0);
     const double sd_az = rad_to_arcmin(sample_std(c.err, 1));
     double rep_az = 0;
     for (const auto& p : c.cov) rep_az += p(1, 1);
     rep_az = rad_to_arcmin(std::sqrt(rep_az / runs));
-    std::printf("azimuth sigma: sample %.3f', reported %.3f', bound(540 s) %.3f', bound(590 s) %.3f'\n",
-                sd_az, rep_az, rad_to_arcmin(b540.azimuth_rad), rad_to_arcmin(b590.azimuth_rad));
-    EXPECT_NEAR(rad_to_arcmin(b590.azimuth_rad), 8.0, 0.05);  // METHODS-NOTES' figure
-    EXPECT_LE(sd_az, 9.2);                                   // within 15 % of the 590 s bound
+    std::printf(
+        "azimuth sigma: sample %.3f', reported %.3f', bound(540 s) %.3f', bound(590 s) %.3f'\n",
+        sd_az, rep_az, rad_to_arcmin(b540.azimuth_rad), rad_to_arcmin(b590.azimuth_rad));
+    EXPECT_NEAR(rad_to_arcmin(b590.azimuth_rad), 8.0, 0.05);   // METHODS-NOTES' figure
+    EXPECT_LE(sd_az, 9.2);                                     // within 15 % of the 590 s bound
     EXPECT_LE(sd_az, 1.10 * rad_to_arcmin(b540.azimuth_rad));  // and of its own record's
     // every component: the sample spread matches the reported σ — not above it by more than the
     // 95 % sampling interval of σ for 200 runs of a normal (+9.8 %), and not below it by more
@@ -274,8 +274,10 @@ TEST(Kalman, SameInputsSameBitsAndCloneContinues) {
     const Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 2.0);
     const MethodRun a = run_kalman(s);
     const MethodRun b = run_kalman(s);
-    EXPECT_EQ(0, std::memcmp(a.estimate.alpha_rad.data(), b.estimate.alpha_rad.data(), sizeof(double) * 3));
-    EXPECT_EQ(0, std::memcmp(a.estimate.covariance.data(), b.estimate.covariance.data(), sizeof(double) * 36));
+    EXPECT_EQ(0, std::memcmp(a.estimate.alpha_rad.data(), b.estimate.alpha_rad.data(),
+                             sizeof(double) * 3));
+    EXPECT_EQ(0, std::memcmp(a.estimate.covariance.data(), b.estimate.covariance.data(),
+                             sizeof(double) * 36));
     // a clone taken mid-run and stepped with the same samples ends on the same bits
     KalmanAlignment k(s.site(), design_for(s), s.timing.t_s);
     std::unique_ptr<AlignmentMethod> copy;
@@ -290,9 +292,12 @@ TEST(Kalman, SameInputsSameBitsAndCloneContinues) {
     for (const RateSample& r : later) copy->step(r);
     EXPECT_EQ(copy->name(), "kalman");
     EXPECT_EQ(copy->time_line(), TimeLine::last_estimate);
-    EXPECT_EQ(0, std::memcmp(k.estimate().alpha_rad.data(), a.estimate.alpha_rad.data(), sizeof(double) * 3));
-    EXPECT_EQ(0, std::memcmp(copy->estimate().alpha_rad.data(), a.estimate.alpha_rad.data(), sizeof(double) * 3));
-    EXPECT_EQ(0, std::memcmp(copy->estimate().covariance.data(), a.estimate.covariance.data(), sizeof(double) * 36));
+    EXPECT_EQ(0, std::memcmp(k.estimate().alpha_rad.data(), a.estimate.alpha_rad.data(),
+                             sizeof(double) * 3));
+    EXPECT_EQ(0, std::memcmp(copy->estimate().alpha_rad.data(), a.estimate.alpha_rad.data(),
+                             sizeof(double) * 3));
+    EXPECT_EQ(0, std::memcmp(copy->estimate().covariance.data(), a.estimate.covariance.data(),
+                             sizeof(double) * 36));
 }
 
 namespace {

@@ -17,8 +17,8 @@
 
 #include "io/flight_report.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/simulation.hpp"
 #include "sinsalign/navigation.hpp"
+#include "sinsalign/simulation.hpp"
 #include "sinsalign/units.hpp"
 #include "test_helpers.hpp"
 

@@ -64,7 +64,8 @@ TEST(Ned, AgreesWithPlainMatricesOverTheEnvelope) {
         for (const Vec3& a : {deg3(0, 0, 0), deg3(6, 9, 47), deg3(-20, -150, 10), deg3(25, 100, 60),
                               deg3(0, 0, 30), deg3(3, -4, 55)}) {
             const Quat q = q_ned_body(site(45.0, n), body_turn(a));
-            EXPECT_LT((q.toRotationMatrix() - c_ned_1(deg_to_rad(n), a)).cwiseAbs().maxCoeff(), 1e-14)
+            EXPECT_LT((q.toRotationMatrix() - c_ned_1(deg_to_rad(n), a)).cwiseAbs().maxCoeff(),
+                      1e-14)
                 << "N " << n << " alpha " << a.transpose();
             EXPECT_GE(q.w(), 0.0);
             // v_NED = q v_body q*: the body's y1 in NED is the matrix's second column
@@ -120,7 +121,8 @@ TEST(Ned, SeedCaseRocketAxisFromTheTruth) {
     // azimuth N − α_y, z2 90° east of it. Hence
     //   elevation = asin(cos α_x cos α_z),
     //   azimuth   = N − α_y + atan2(sin α_x, −cos α_x sin α_z),
-    //   roll      = atan2(−cos α_z sin α_x, sin α_z)    (r = the upward normal to y1 in its vertical plane)
+    //   roll      = atan2(−cos α_z sin α_x, sin α_z)    (r = the upward normal to y1 in its
+    //   vertical plane)
     const double ax = deg_to_rad(6.0), ay = deg_to_rad(9.0), az = deg_to_rad(47.0), n = 45.0;
     const Quat q = q_ned_body(site(45.0, n), body_turn({ax, ay, az}));
     const RocketAxis r = rocket_axis(q);
@@ -149,7 +151,8 @@ TEST(Ned, EulerRoundTrip) {
                 const Eigen::Matrix3d m = rz(e[0]) * ry(e[1]) * rx(e[2]);
                 EXPECT_LT((q.toRotationMatrix() - m).cwiseAbs().maxCoeff(), 1e-14);
                 const Vec3 back = euler_ned_rad(q);
-                EXPECT_NEAR(wrap_pi(back[0] - e[0]), 0.0, 1e-9) << yaw << " " << pitch << " " << roll;
+                EXPECT_NEAR(wrap_pi(back[0] - e[0]), 0.0, 1e-9)
+                    << yaw << " " << pitch << " " << roll;
                 EXPECT_NEAR(back[1], e[1], 1e-9);
                 EXPECT_NEAR(wrap_pi(back[2] - e[2]), 0.0, 1e-9);
                 EXPECT_LT(turn_angle_between(q_ned_body_from_euler(back), q), 1e-9);
@@ -177,9 +180,11 @@ TEST(Ned, SeedTurnIsAnExactEulerSequence) {
     // X(−90°) ∘ Y(b) = Z(−b) ∘ X(−90°), X(−90°) ∘ Z(a) = Y(a) ∘ X(−90°): for S_α,
     // yaw = N − α_y, pitch = α_z, roll = α_x − 90° (|α_z| < 90°)
     for (double n : {-120.0, 0.0, 45.0, 170.0})
-        for (const Vec3& a : {deg3(6, 9, 47), deg3(-20, -150, 10), deg3(25, 100, 60), deg3(0, 0, 0)}) {
+        for (const Vec3& a :
+             {deg3(6, 9, 47), deg3(-20, -150, 10), deg3(25, 100, 60), deg3(0, 0, 0)}) {
             const Vec3 e = euler_ned_rad(q_ned_body(site(30.0, n), body_turn(a)));
-            EXPECT_NEAR(wrap_pi(e[0] - (deg_to_rad(n) - a.y())), 0.0, 1e-12) << n << " " << a.transpose();
+            EXPECT_NEAR(wrap_pi(e[0] - (deg_to_rad(n) - a.y())), 0.0, 1e-12)
+                << n << " " << a.transpose();
             EXPECT_NEAR(e[1], a.z(), 1e-12);
             EXPECT_NEAR(wrap_pi(e[2] - (a.x() - deg_to_rad(90.0))), 0.0, 1e-12);
         }

@@ -1,10 +1,10 @@
 // The per-tick path allocates nothing: operator new is counted while a whole alignment runs.
 #include <gtest/gtest.h>
+#include <stdlib.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
-#include <stdlib.h>
 
 #include "envelope.hpp"
 #include "sinsalign/simulation.hpp"
@@ -24,9 +24,8 @@ void* counted_alloc(std::size_t n) noexcept {
 }
 void* counted_alloc(std::size_t n, std::align_val_t a) noexcept {
     g_allocations.fetch_add(1, std::memory_order_relaxed);
-    const std::size_t align = static_cast<std::size_t>(a) < sizeof(void*)
-                                  ? sizeof(void*)
-                                  : static_cast<std::size_t>(a);
+    const std::size_t align =
+        static_cast<std::size_t>(a) < sizeof(void*) ? sizeof(void*) : static_cast<std::size_t>(a);
     void* p = nullptr;
     return ::posix_memalign(&p, align, n == 0 ? 1 : n) == 0 ? p : nullptr;
 }

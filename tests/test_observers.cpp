@@ -80,7 +80,8 @@ TEST(Observers, ConvergeFromASmallErrorToTheExactSolution) {
         const ObserverGains k = design_observer_gains(s.observer, site.g_mps2);
         const double off = deg_to_rad(0.5);
         LevelingObserver lv;
-        lv.start(turn_y(off) * turn_z(s.alpha0_rad.z() + off) * turn_x(s.alpha0_rad.x() - off), 1e-3);
+        lv.start(turn_y(off) * turn_z(s.alpha0_rad.z() + off) * turn_x(s.alpha0_rad.x() - off),
+                 1e-3);
         AzimuthObserver az;
         az.start(turn_y(s.alpha0_rad.y() + off) * turn_x(0.3 * off),
                  Eigen::Vector2d(degph_to_radps(0.1), -degph_to_radps(0.1)));

@@ -31,7 +31,8 @@ namespace {
 const std::string kSource = SINSALIGN_SOURCE_DIR;
 
 fs::path temp_dir() {
-    const fs::path d = fs::temp_directory_path() / ("sinsalign_outputs_" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("sinsalign_outputs_" + std::to_string(::getpid()));
     fs::create_directories(d);
     return d;
 }
@@ -120,8 +121,9 @@ TEST(OutputsDoc, EveryJsonKeyIsDocumented) {
     const std::vector<std::pair<std::string, nlohmann::json>> docs = {
         {"align", cli_json("align " + sc + "seed.toml'", "align.json")},
         {"align --static", cli_json("align " + sc + "seed.toml' --static", "static.json")},
-        {"montecarlo", cli_json("montecarlo " + sc + "seed_montecarlo.toml' --runs 3 --seed 1 --threads 1",
-                                "mc.json")},
+        {"montecarlo",
+         cli_json("montecarlo " + sc + "seed_montecarlo.toml' --runs 3 --seed 1 --threads 1",
+                  "mc.json")},
         {"fly", cli_json("fly " + sc + "seed_flight.toml'", "fly.json")},
     };
     long checked = 0;
@@ -147,8 +149,9 @@ TEST(Outputs, EveryJsonCarriesTheVersions) {
     EXPECT_EQ(j["tool_version"].get<std::string>(), SINSALIGN_VERSION);
     EXPECT_EQ(j["schema_version"].get<int>(), 2);
     EXPECT_EQ(j.begin().key(), "tool_version");  // first, before the data
-    const auto mc = cli_json("montecarlo '" + kSource + "/scenarios/seed_montecarlo.toml' --runs 2 --seed 3 --threads 1",
-                             "mc_versions.json");
+    const auto mc = cli_json(
+        "montecarlo '" + kSource + "/scenarios/seed_montecarlo.toml' --runs 2 --seed 3 --threads 1",
+        "mc_versions.json");
     EXPECT_EQ(mc["tool_version"].get<std::string>(), SINSALIGN_VERSION);
     EXPECT_EQ(mc["schema_version"].get<int>(), 2);
     const CliRun v = cli("--version");
@@ -218,7 +221,8 @@ TEST(Outputs, InitRealLogTemplate) {
     fs::remove(out);
     ASSERT_EQ(cli("init --real-log '" + out.string() + "'").status, 0);
     const std::string text = read_text(out);
-    for (const char* k : {"[site]", "[timing]", "quantum_mps", "quantum_arcsec", "[filters]", "[observer]"})
+    for (const char* k :
+         {"[site]", "[timing]", "quantum_mps", "quantum_arcsec", "[filters]", "[observer]"})
         EXPECT_NE(text.find(k), std::string::npos) << k;
     for (const char* k : {"\n[body]", "\nbias_mps2", "\ndrift_degph", "\n[disturbance]"})
         EXPECT_EQ(text.find(k), std::string::npos) << k;  // no simulated truth
@@ -249,7 +253,9 @@ TEST(Outputs, PlotStyleArguments) {
     EXPECT_EQ(io::plot_style_args({"svg", ""}), (V{"--format", "svg"}));
     // an argument vector: a quote in the title reaches the tool as it is, no shell in between
     EXPECT_EQ(io::plot_style_args({"png", "it's"}), (V{"--format", "png", "--title", "it's"}));
-    EXPECT_EQ(cli("align '" + kSource + "/scenarios/seed.toml' --plot-format jpg --plot /tmp/x").status, 2);
+    EXPECT_EQ(
+        cli("align '" + kSource + "/scenarios/seed.toml' --plot-format jpg --plot /tmp/x").status,
+        2);
 }
 
 TEST(Outputs, ToolsDirectory) {
@@ -277,8 +283,10 @@ TEST(Outputs, PlotFormats) {
     }
     const fs::path mc = temp_dir() / "plots_pdf";
     fs::remove_all(mc);
-    const CliRun m = cli("montecarlo '" + kSource + "/scenarios/seed_montecarlo.toml' --runs 3 --seed 1 --threads 1 -q --plot '" +
-                      mc.string() + "' --plot-format pdf");
+    const CliRun m =
+        cli("montecarlo '" + kSource +
+            "/scenarios/seed_montecarlo.toml' --runs 3 --seed 1 --threads 1 -q --plot '" +
+            mc.string() + "' --plot-format pdf");
     ASSERT_EQ(m.status, 0) << m.err;
     for (const char* f : {"histograms.pdf", "scatter.pdf"}) {
         ASSERT_TRUE(fs::exists(mc / f)) << f;

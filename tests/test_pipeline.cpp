@@ -49,14 +49,14 @@ TEST(Pipeline, CopyAndMoveARunningAlignerThenDestroyTheOriginal) {
         auto original = std::make_unique<Aligner>(s.config(), m);
         SimulatedSource src = source;
         run_pipeline(*original, src, half);
-        Aligner copy(*original);                 // a deep copy, the method cloned
+        Aligner copy(*original);  // a deep copy, the method cloned
         Aligner temporary(*original);
-        Aligner moved(std::move(temporary));     // moved from a copy
+        Aligner moved(std::move(temporary));  // moved from a copy
         Aligner assigned(s.config(), m);
-        assigned = *original;                    // copy-assigned over a fresh one
-        SimulatedSource rest = src;              // the same remaining pulses for each
-        original->tick(Array6::Zero());          // the original changes after the copies ...
-        original.reset();                        // ... and is destroyed
+        assigned = *original;            // copy-assigned over a fresh one
+        SimulatedSource rest = src;      // the same remaining pulses for each
+        original->tick(Array6::Zero());  // the original changes after the copies ...
+        original.reset();                // ... and is destroyed
         SimulatedSource r1 = rest, r2 = rest, r3 = rest;
         run_pipeline(copy, r1, s.timing.ticks_t1() - half);
         run_pipeline(moved, r2, s.timing.ticks_t1() - half);

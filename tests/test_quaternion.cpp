@@ -74,8 +74,8 @@ TEST(Quaternion, CompositionOfTurns) {
         EXPECT_EIGEN_NEAR(to_turned(q1 * q2, r_a), to_turned(q2, to_turned(q1, r_a)), 1e-12);
         // norm is multiplicative, conjugate reverses products
         EXPECT_NEAR((q1 * q2).norm(), q1.norm() * q2.norm(), 1e-14);
-        EXPECT_EIGEN_NEAR((q1 * q2).conjugate().coeffs(), (q2.conjugate() * q1.conjugate()).coeffs(),
-                          1e-15);
+        EXPECT_EIGEN_NEAR((q1 * q2).conjugate().coeffs(),
+                          (q2.conjugate() * q1.conjugate()).coeffs(), 1e-15);
     }
 }
 
@@ -85,9 +85,11 @@ TEST(Quaternion, ElementaryTurnsMoveAxesAsStated) {
     const Vec3 x0_in_3 = to_base(turn_y(-n), Vec3::UnitX());
     EXPECT_EIGEN_NEAR(x0_in_3, Vec3(std::cos(n), 0.0, std::sin(n)), 1e-15);
     // Z(a) turns x toward y.
-    EXPECT_EIGEN_NEAR(to_base(turn_z(0.2), Vec3::UnitX()), Vec3(std::cos(0.2), std::sin(0.2), 0), 1e-15);
+    EXPECT_EIGEN_NEAR(to_base(turn_z(0.2), Vec3::UnitX()), Vec3(std::cos(0.2), std::sin(0.2), 0),
+                      1e-15);
     // X(a) turns y toward z.
-    EXPECT_EIGEN_NEAR(to_base(turn_x(0.2), Vec3::UnitY()), Vec3(0, std::cos(0.2), std::sin(0.2)), 1e-15);
+    EXPECT_EIGEN_NEAR(to_base(turn_x(0.2), Vec3::UnitY()), Vec3(0, std::cos(0.2), std::sin(0.2)),
+                      1e-15);
 }
 
 TEST(Quaternion, RotationVectorRoundTrip) {

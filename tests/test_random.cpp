@@ -193,7 +193,8 @@ TEST(RandomSensorErrors, WhiteNoiseIsARandomWalkOfTheCumulativeValue) {
     std::vector<double> half_cross;  // W(K/2) · (W(K) − W(K/2)): independent increments
     Rng r(99);
     for (int p = 0; p < paths; ++p) {
-        RandomSensorErrors n(e, t1, Rng(r.bits()));  // each path its own stream (the object owns it)
+        RandomSensorErrors n(e, t1,
+                             Rng(r.bits()));  // each path its own stream (the object owns it)
         Array6 w_half = Array6::Zero();
         for (int k = 1; k <= ticks; ++k) {
             Array6 x = Array6::Zero();

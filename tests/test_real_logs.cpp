@@ -112,9 +112,7 @@ std::vector<Row> read_increments(const std::string& path, const Scenario& s) {
 /// Writes rows as an increments log (the native format) with the writer's metadata of `s`.
 void write_increments(const std::string& path, const Scenario& s, const std::vector<Row>& rows) {
     std::ostringstream head;
-    {
-        io::LogWriter w(head, LogFormat::increments, s, "test");
-    }
+    { io::LogWriter w(head, LogFormat::increments, s, "test"); }
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out << head.str();
     for (const Row& r : rows) {
@@ -172,7 +170,8 @@ struct Exec {
 
 Exec run_cli(const std::string& args, const TempDir& tmp) {
     const std::string out = tmp.path("stdout.txt"), err = tmp.path("stderr.txt");
-    const std::string cmd = "'" + std::string(SINSALIGN_CLI) + "' " + args + " >'" + out + "' 2>'" + err + "'";
+    const std::string cmd =
+        "'" + std::string(SINSALIGN_CLI) + "' " + args + " >'" + out + "' 2>'" + err + "'";
     const int rc = std::system(cmd.c_str());
     Exec e;
     e.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -225,14 +224,16 @@ TEST(Configuration, AlphaInDegreesOrArcminExactlyOne) {
         io::parse_scenario(replace(seed, line, line + "\nalpha0_deg = [6, 9, 47]"), "s.toml");
         ADD_FAILURE();
     } catch (const io::InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("give exactly one of them"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("give exactly one of them"), std::string::npos)
+            << e.what();
     }
     try {
         io::parse_scenario(replace(seed, line, ""), "s.toml");
         ADD_FAILURE();
     } catch (const io::InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("missing key 'body.alpha0_arcmin' or 'body.alpha0_deg'"),
-                  std::string::npos)
+        EXPECT_NE(
+            std::string(e.what()).find("missing key 'body.alpha0_arcmin' or 'body.alpha0_deg'"),
+            std::string::npos)
             << e.what();
     }
     try {  // the envelope in the file's unit
@@ -268,8 +269,9 @@ TEST(Configuration, AlignsALogWithoutTruth) {
     EXPECT_EQ(run.analytic.beta_rad, a.beta_rad);
     // ... which are the true means to the pulse quantization: one 0.1" pulse over 120 s is
     // 8e-4 deg/h, 0.27' of azimuth through (26)
-    EXPECT_LT(arcmin((run.analytic.beta_rad - static_run(seed).analytic.beta_rad).cwiseAbs().maxCoeff()),
-              0.3);
+    EXPECT_LT(
+        arcmin((run.analytic.beta_rad - static_run(seed).analytic.beta_rad).cwiseAbs().maxCoeff()),
+        0.3);
     const auto j = io::alignment_json(c, run, true);
     EXPECT_FALSE(j.contains("truth"));
     EXPECT_FALSE(j["filter"].contains("minus_truth"));
@@ -289,9 +291,10 @@ TEST(Configuration, AlignsALogWithoutTruth) {
     EXPECT_FALSE(out["filter"].contains("minus_truth"));
     EXPECT_TRUE(out.contains("log_checks"));
     EXPECT_NE(e.out.find("alpha^ (44)"), std::string::npos);
-    for (const std::string& cmd : {"simulate '" + cfg + "' --csv '" + tmp.path("x.csv") + "'",
-                                  "montecarlo '" + cfg + "' --runs 2 --seed 1",
-                                  "fly '" + cfg + "' --data '" + log + "'", "align '" + cfg + "'"}) {
+    for (const std::string& cmd :
+         {"simulate '" + cfg + "' --csv '" + tmp.path("x.csv") + "'",
+          "montecarlo '" + cfg + "' --runs 2 --seed 1", "fly '" + cfg + "' --data '" + log + "'",
+          "align '" + cfg + "'"}) {
         e = run_cli(cmd, tmp);
         EXPECT_EQ(e.status, 2) << cmd;
         EXPECT_NE(e.err.find("a configuration without truth"), std::string::npos) << e.err;
@@ -373,8 +376,9 @@ TEST(LogChecks, PulseWeightsAndSiteInTheMetadata) {
         io::align_from_log(other, log, LogFormat::automatic);
         ADD_FAILURE();
     } catch (const io::InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("azimuth_deg = 45: the scenario's site.azimuth_deg = -30"),
-                  std::string::npos)
+        EXPECT_NE(
+            std::string(e.what()).find("azimuth_deg = 45: the scenario's site.azimuth_deg = -30"),
+            std::string::npos)
             << e.what();
     }
     io::LogOptions force;
@@ -424,7 +428,8 @@ TEST(LogChecks, BumpedLogIsFlaggedWithItsTime) {
         const double share_before = std::min(1.0, std::max(0.0, (t - t1 - t_bump) / ramp));
         // body after = body before turned by R(share): vectors in it are R^T v
         const Quat q = from_rotation_vector(axis * (turn * share));
-        const Vec3 dtheta = to_turned(q, Vec3(rows[n].inc.head<3>())) + axis * (turn * (share - share_before));
+        const Vec3 dtheta =
+            to_turned(q, Vec3(rows[n].inc.head<3>())) + axis * (turn * (share - share_before));
         const Vec3 dv = to_turned(q, Vec3(rows[n].inc.tail<3>()));
         rows[n].inc.head<3>() = dtheta.array();
         rows[n].inc.tail<3>() = dv.array();
@@ -447,11 +452,12 @@ TEST(LogChecks, BumpedLogIsFlaggedWithItsTime) {
     RecordProperty("bump_t_s", shortest(f.t_s));
     RecordProperty("bump_arcsec", shortest(f.value));
     RecordProperty("clean_turn_median_arcsec", shortest(clean.checks.turn_median_arcsec));
-    RecordProperty("clean_turn_max_arcsec",
-                   shortest(io::log_checks_json(s, clean)["motion"]["largest_turn_arcsec"].get<double>()));
+    RecordProperty(
+        "clean_turn_max_arcsec",
+        shortest(io::log_checks_json(s, clean)["motion"]["largest_turn_arcsec"].get<double>()));
     std::printf("bumped log: %s\n", f.message.c_str());
-    std::printf("clean log: median turn %.3f arcsec, threshold %.1f\n", clean.checks.turn_median_arcsec,
-                clean.checks.turn_threshold_arcsec);
+    std::printf("clean log: median turn %.3f arcsec, threshold %.1f\n",
+                clean.checks.turn_median_arcsec, clean.checks.turn_threshold_arcsec);
 }
 
 // --- 3. imu-text --------------------------------------------------------------------------------
@@ -513,7 +519,8 @@ TEST(ImuText, TwoHundredHertz) {
     const AlignmentRun sim = simulate_alignment(s);
     const Pair p = native_and_imu_text(s, tmp, false, "\t");
     EXPECT_LE(max_alpha_diff_arcmin(p), 1e-6);
-    EXPECT_LE(arcmin((sim.filter.alpha_rad - p.foreign.filter.alpha_rad).cwiseAbs().maxCoeff()), 1e-6);
+    EXPECT_LE(arcmin((sim.filter.alpha_rad - p.foreign.filter.alpha_rad).cwiseAbs().maxCoeff()),
+              1e-6);
 }
 
 TEST(ImuText, GapsStepsBackAndJitterAreJudgedWithTheLine) {
@@ -551,11 +558,23 @@ TEST(ImuText, GapsStepsBackAndJitterAreJudgedWithTheLine) {
         return l;
     };
     // line 1 is the comment, row n is line n + 1
-    { auto l = lines; l.erase(l.begin() + 100); expect(l, 101, "gap: time = "); }
+    {
+        auto l = lines;
+        l.erase(l.begin() + 100);
+        expect(l, 101, "gap: time = ");
+    }
     expect(with_time(lines, 100, 345600.0 + 99 * 0.001 - 0.0001), 101, "does not increase");
     expect(with_time(lines, 100, 345600.0 + 100 * 0.001 + 0.00003), 101, "a step of");
-    { auto l = lines; l[50] += " 7"; expect(l, 51, "8 fields, expected 7"); }
-    { auto l = lines; l.pop_back(); expect(l, static_cast<long>(lines.size()), "the log ends after 19999 rows"); }
+    {
+        auto l = lines;
+        l[50] += " 7";
+        expect(l, 51, "8 fields, expected 7");
+    }
+    {
+        auto l = lines;
+        l.pop_back();
+        expect(l, static_cast<long>(lines.size()), "the log ends after 19999 rows");
+    }
     // jitter within 1 % passes; a header line and blank lines are skipped
     auto l = with_time(lines, 100, 345600.0 + 100 * 0.001 + 0.000004);
     l.insert(l.begin() + 1, "time gx gy gz ax ay az");
@@ -568,7 +587,8 @@ TEST(ImuText, GapsStepsBackAndJitterAreJudgedWithTheLine) {
 
 TEST(ImuText, AxesTable) {
     const std::string config = read_text(source("scenarios/real_log_config.toml"));
-    const Scenario a = io::parse_scenario(config + "\n[imu]\naxes = [\"-y\", \"x\", \"z\"]\nrows = \"rates\"\n", "c.toml");
+    const Scenario a = io::parse_scenario(
+        config + "\n[imu]\naxes = [\"-y\", \"x\", \"z\"]\nrows = \"rates\"\n", "c.toml");
     EXPECT_EQ(a.imu.axis, (std::array<int, 3>{1, 0, 2}));
     EXPECT_EQ(a.imu.sign, (std::array<int, 3>{-1, 1, 1}));
     EXPECT_TRUE(a.imu.rates);
@@ -584,7 +604,8 @@ TEST(ImuText, AxesTable) {
     refused("axes = [\"x\", \"x\", \"z\"]", "exactly once");
     refused("axes = [\"x\", \"w\", \"z\"]", "must be an array of 3 strings");
     refused("rows = \"counts\"", "must be \"increments\"");
-    EXPECT_NO_THROW(io::parse_scenario(config + "\n[imu]\naxes = [\"-x\", \"-y\", \"z\"]\n", "c.toml"));
+    EXPECT_NO_THROW(
+        io::parse_scenario(config + "\n[imu]\naxes = [\"-x\", \"-y\", \"z\"]\n", "c.toml"));
 }
 
 TEST(ImuText, TheExampleLogAligns) {

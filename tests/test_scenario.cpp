@@ -379,8 +379,9 @@ TEST(ScenarioToml, DefaultThatViolatesIsNamedAsDefault) {
     // observer.start_s is written, observer.coarse_from_s is not; its default must come before
     // the start.
     char coarse[32];
-    std::snprintf(coarse, sizeof coarse, "%.12g",
-                  sinsalign::resolve_time_line(Scenario{}.observer, Scenario{}.timing).coarse_from_s);
+    std::snprintf(
+        coarse, sizeof coarse, "%.12g",
+        sinsalign::resolve_time_line(Scenario{}.observer, Scenario{}.timing).coarse_from_s);
     const std::string m = error_of(seed_text() + "[observer]\nstart_s = 1.5\n");
     EXPECT_HAS(m, std::string("scen.toml: observer.coarse_from_s = ") + coarse +
                       " (default): must be < observer.start_s = 1.5 (s)");
@@ -409,7 +410,8 @@ TEST(ScenarioToml, FlightDurationMustBeWholeT1Ticks) {
 TEST(ScenarioToml, CorrelationTimeNeededWithInstability) {
     const std::string text = with_line(
         seed_text(), "quantum_arcsec =", "quantum_arcsec = 0.1\nbias_instability_degph = 0.01");
-    EXPECT_HAS(error_of(text), "scen.toml: gyro.bias_correlation_s = 0 (default): must be in (0, 1000000000] (s)");
+    EXPECT_HAS(error_of(text),
+               "scen.toml: gyro.bias_correlation_s = 0 (default): must be in (0, 1000000000] (s)");
 }
 
 TEST(ScenarioToml, SeveralViolationsReportedTogether) {

@@ -5,8 +5,8 @@
 #include <cstring>
 
 #include "envelope.hpp"
-#include "sinsalign/simulation.hpp"
 #include "sinsalign/sensor_sim.hpp"
+#include "sinsalign/simulation.hpp"
 #include "sinsalign/units.hpp"
 #include "test_helpers.hpp"
 
@@ -35,11 +35,13 @@ TEST(SensorChain, ClosedFormIntegrationMatchesQuadrature) {
             const double tj = t * j / n;
             const double wgt = (j == 0 || j == n) ? 1.0 : (j % 2 == 1 ? 4.0 : 2.0);
             for (int i = 0; i < 6; ++i)
-                sum[i] += wgt * (rate0[i] + amp[i] * std::sin(w * tj + s.disturbance_phase_rad[i % 3]));
+                sum[i] +=
+                    wgt * (rate0[i] + amp[i] * std::sin(w * tj + s.disturbance_phase_rad[i % 3]));
         }
         const Array6 quad = sum * (t / n / 3.0);
         const Array6 closed = sim.true_cumulative_at(t);
-        for (int i = 0; i < 6; ++i) EXPECT_NEAR(closed[i], quad[i], 1e-9 * (1.0 + std::abs(quad[i])));
+        for (int i = 0; i < 6; ++i)
+            EXPECT_NEAR(closed[i], quad[i], 1e-9 * (1.0 + std::abs(quad[i])));
         // the per-tick recurrence agrees with the closed form
         for (int j = 0; j < 1234; ++j) sim.next();
         const Array6 at = sim.true_cumulative_at(1.234);
@@ -62,7 +64,8 @@ TEST(SensorChain, QuantizationErrorStaysBelowOnePulse) {
     for (long j = 0; j < 600000; ++j) {
         const PulseCounts& c = sim.next();
         for (int i = 0; i < 6; ++i) {
-            const double e = sim.true_cumulative()[i] / weight[i] - static_cast<double>(c[static_cast<size_t>(i)]);
+            const double e = sim.true_cumulative()[i] / weight[i] -
+                             static_cast<double>(c[static_cast<size_t>(i)]);
             ASSERT_GE(e, 0.0);
             ASSERT_LT(e, 1.0);
             worst = std::max(worst, e);
@@ -102,8 +105,10 @@ TEST(SensorChain, FilteredOutputsAverageToTheStaticModel) {
 TEST(SensorChain, SameInputsSameBits) {
     std::mt19937_64 rng(8);
     const Scenario s = sinsalign::testing::envelope_scenario(rng);
-    const std::vector<HistoryRow> a = simulate_alignment(s, sinsalign::testing::with_history()).history;
-    const std::vector<HistoryRow> b = simulate_alignment(s, sinsalign::testing::with_history()).history;
+    const std::vector<HistoryRow> a =
+        simulate_alignment(s, sinsalign::testing::with_history()).history;
+    const std::vector<HistoryRow> b =
+        simulate_alignment(s, sinsalign::testing::with_history()).history;
     ASSERT_EQ(a.size(), b.size());
     for (size_t i = 0; i < a.size(); ++i)
         ASSERT_EQ(0, std::memcmp(a[i].rate.data(), b[i].rate.data(), sizeof(double) * 6));

@@ -27,7 +27,6 @@
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
 #include "sinsalign/simulation.hpp"
-
 #include "test_helpers.hpp"
 using namespace sinsalign;
 using io::LogFormat;
@@ -206,11 +205,13 @@ void round_trip(const Scenario& s, const TempDir& tmp) {
     for (LogFormat f : {LogFormat::counts, LogFormat::increments}) {
         SCOPED_TRACE(io::log_format_name(f));
         const std::string p = tmp.path(std::string("raw_") + io::log_format_name(f) + ".csv");
-        const AlignmentRun written = io::write_raw_log(s, "test", p, f, sinsalign::testing::with_history());
+        const AlignmentRun written =
+            io::write_raw_log(s, "test", p, f, sinsalign::testing::with_history());
         const std::vector<HistoryRow>& h_w = written.history;
         expect_same_numbers(j_sim, json_of(s, written), 0.0);  // writing changes nothing
         expect_same_history(h_sim, h_w);
-        const AlignmentRun from_log = io::align_from_log(s, p, LogFormat::automatic, sinsalign::testing::with_history());
+        const AlignmentRun from_log =
+            io::align_from_log(s, p, LogFormat::automatic, sinsalign::testing::with_history());
         const std::vector<HistoryRow>& h_log = from_log.history;
         if (f == LogFormat::counts) {
             expect_same_numbers(j_sim, json_of(s, from_log), 0.0);

@@ -22,7 +22,9 @@ constexpr double kGyroPulse = 0.1 * kRadPerArcsec;
 constexpr double kAccelPulse = 1e-3;
 
 Site test_site() { return make_site(EarthConstants{}, deg_to_rad(55.0), deg_to_rad(30.0)); }
-Quat test_attitude() { return body_turn(Vec3(deg_to_rad(0.5), deg_to_rad(40.0), deg_to_rad(45.0))); }
+Quat test_attitude() {
+    return body_turn(Vec3(deg_to_rad(0.5), deg_to_rad(40.0), deg_to_rad(45.0)));
+}
 
 /// A random harmonic case: amplitudes 20–120″ per axis, a period of an integer number m of ticks
 /// (f = 1/(m T1) in 0.2–5 Hz), uniform phases, a lever arm of up to 5 m.
@@ -162,8 +164,8 @@ TEST(Sway, ClosedFormsMatchTheIssueNumbers) {
     const Vec3 g(0.0, 9.8, 0.0);
     SwayParams t = l;
     t.lever_arm_m.setZero();
-    EXPECT_NEAR(lever_arm_mean_force(t, g).y(), -0.25 * l.amplitude_rad.x() * l.amplitude_rad.x() * 9.8,
-                1e-18);
+    EXPECT_NEAR(lever_arm_mean_force(t, g).y(),
+                -0.25 * l.amplitude_rad.x() * l.amplitude_rad.x() * 9.8, 1e-18);
 }
 
 TEST(Sway, GyroOscillationHasTheSwayRateAmplitude) {
@@ -271,7 +273,8 @@ TEST(Sway, SensorVelocityAndPositionStayBounded) {
     EXPECT_LE(pmax, pbound * 1.001);
     // mean velocity over whole periods vanishes; the mean offset is second order (a² r)
     EXPECT_LT((vsum_last / (10.0 * per)).norm(), 1e-12);
-    EXPECT_LT((psum_last / (10.0 * per)).norm(), p.amplitude_rad.squaredNorm() * p.lever_arm_m.norm());
+    EXPECT_LT((psum_last / (10.0 * per)).norm(),
+              p.amplitude_rad.squaredNorm() * p.lever_arm_m.norm());
     std::printf("[sway] sensor velocity amplitude %.4e m/s (bound r·|a|·ω = %.4e)\n", vmax_first,
                 vbound);
 }
@@ -315,9 +318,10 @@ TEST(Sway, IntegrationErrorIsFarBelowAPulse) {
     }
     EXPECT_LT(worst_g, 1e-4);
     EXPECT_LT(worst_a, 1e-4);
-    std::printf("[sway] per-tick integration error vs 64-panel reference: gyro %.3e, accel %.3e "
-                "pulse\n",
-                worst_g, worst_a);
+    std::printf(
+        "[sway] per-tick integration error vs 64-panel reference: gyro %.3e, accel %.3e "
+        "pulse\n",
+        worst_g, worst_a);
 }
 
 TEST(Sway, NoDriftOverSixHundredSeconds) {
@@ -345,9 +349,10 @@ TEST(Sway, NoDriftOverSixHundredSeconds) {
     }
     EXPECT_LT(worst_g, 1e-5);
     EXPECT_LT(worst_a, 1e-5);
-    std::printf("[sway] 600 s: cumulative minus mean slope at period ends: gyro %.3e, accel %.3e "
-                "pulse\n",
-                worst_g, worst_a);
+    std::printf(
+        "[sway] 600 s: cumulative minus mean slope at period ends: gyro %.3e, accel %.3e "
+        "pulse\n",
+        worst_g, worst_a);
 }
 
 TEST(Sway, DiscretizationIsExact) {
@@ -392,8 +397,8 @@ TEST(Sway, RandomSwayHasTheRequestedRmsAndSpectrum) {
     const long n_ticks = 600000;
     Eigen::Array3d s2 = Eigen::Array3d::Zero();
     // Welch: 30 segments of 20 s, periodogram of θ_x at a few frequencies (Goertzel-like sums)
-    const std::vector<double> freqs = {0.3, 0.5, 0.8, 1.0, 1.2, 1.35, 1.45, 1.5, 1.55, 1.65, 1.8,
-                                       2.2, 3.0, 4.5};
+    const std::vector<double> freqs = {0.3, 0.5,  0.8,  1.0, 1.2, 1.35, 1.45,
+                                       1.5, 1.55, 1.65, 1.8, 2.2, 3.0,  4.5};
     std::vector<double> power(freqs.size(), 0.0);
     std::vector<double> re(freqs.size()), im(freqs.size());
     const long seg = 20000;
@@ -410,20 +415,22 @@ TEST(Sway, RandomSwayHasTheRequestedRmsAndSpectrum) {
             im[k] += hann * th[0] * std::sin(2.0 * kPi * freqs[k] * t);
         }
         if (j == seg - 1)
-            for (std::size_t k = 0; k < freqs.size(); ++k) power[k] += re[k] * re[k] + im[k] * im[k];
+            for (std::size_t k = 0; k < freqs.size(); ++k)
+                power[k] += re[k] * re[k] + im[k] * im[k];
     }
     const Eigen::Array3d rms = (s2 / static_cast<double>(n_ticks)).sqrt();
     for (int i = 0; i < 3; ++i) {
         EXPECT_NEAR(rms[i] / p.random_rms_rad[i], 1.0, 0.10) << "axis " << i;
-        std::printf("[sway] random RMS axis %d: %.4f of requested\n", i, rms[i] / p.random_rms_rad[i]);
+        std::printf("[sway] random RMS axis %d: %.4f of requested\n", i,
+                    rms[i] / p.random_rms_rad[i]);
     }
     std::size_t kmax = 0;
     for (std::size_t k = 0; k < freqs.size(); ++k)
         if (power[k] > power[kmax]) kmax = k;
     // the displacement PSD peaks at f_n √(1 − 2ζ²) = 1.44 Hz
     EXPECT_NEAR(freqs[kmax], 1.45, 0.16);
-    EXPECT_GT(power[kmax], 3.0 * power[0]);                  // 0.3 Hz
-    EXPECT_GT(power[kmax], 100.0 * power.back());            // 4.5 Hz
+    EXPECT_GT(power[kmax], 3.0 * power[0]);        // 0.3 Hz
+    EXPECT_GT(power[kmax], 100.0 * power.back());  // 4.5 Hz
     std::printf("[sway] random spectrum peak at %.2f Hz (f_n = 1.5 Hz)\n", freqs[kmax]);
 }
 

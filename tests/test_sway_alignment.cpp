@@ -24,7 +24,8 @@ struct Diff {
 Diff minus(const AlignmentEstimate& f, const AnalyticSolution& a) {
     const Vec3 da = (f.alpha_rad - a.beta_rad) / kRadPerArcmin;
     const Vec3 de = (f.eps3_radps - a.eps3_radps) / kRadpsPerDegph;
-    return {std::max(std::abs(da.x()), std::abs(da.z())), std::abs(wrap_pi(f.alpha_rad.y() - a.beta_rad.y()) / kRadPerArcmin),
+    return {std::max(std::abs(da.x()), std::abs(da.z())),
+            std::abs(wrap_pi(f.alpha_rad.y() - a.beta_rad.y()) / kRadPerArcmin),
             std::max(std::abs(de.x()), std::abs(de.y())),
             std::abs(f.delta_ay0_mps2 - a.delta_ay0_mps2)};
 }

@@ -23,7 +23,9 @@ constexpr double kAccelPulse = 1e-3;
 constexpr double kRateTarget = 0.002 * kRadpsPerDegph;  // 9.7e-9 rad/s
 constexpr double kForceTarget = 2e-5;                   // m/s²
 
-Quat test_attitude() { return body_turn(Vec3(deg_to_rad(0.5), deg_to_rad(40.0), deg_to_rad(45.0))); }
+Quat test_attitude() {
+    return body_turn(Vec3(deg_to_rad(0.5), deg_to_rad(40.0), deg_to_rad(45.0)));
+}
 
 /// The true per-tick increments of the swaying body (static part + sway difference).
 struct TrueIncrements {
@@ -57,10 +59,10 @@ SwayParams issue_case() {
 namespace {
 
 struct Residuals {
-    Vec3 raw_rate, raw_force;     // uncompensated means minus the static body's
-    Vec3 exp_rate, exp_force;     // the closed forms of those
-    double rate_err, force_err;   // compensated, in the mean body axes
-    double att_err;               // mean attitude from D's mean attitude
+    Vec3 raw_rate, raw_force;    // uncompensated means minus the static body's
+    Vec3 exp_rate, exp_force;    // the closed forms of those
+    double rate_err, force_err;  // compensated, in the mean body axes
+    double att_err;              // mean attitude from D's mean attitude
     double offset, offset_expected;
 };
 
@@ -124,15 +126,16 @@ TEST(SwayCompensation, OutputAveragesToTheStaticBody) {
     std::printf("[sway] uncompensated: rate %.4e °/h (coning %.4e), force %.4e m/s² (lever %.4e)\n",
                 radps_to_degph(r.raw_rate.norm()), radps_to_degph(r.exp_rate.norm()),
                 r.raw_force.norm(), r.exp_force.norm());
-    std::printf("[sway] compensated residual: rate %.3e °/h (%.3e rad/s), force %.3e m/s², mean "
-                "attitude %.3e″\n",
-                radps_to_degph(r.rate_err), r.rate_err, r.force_err, rad_to_arcsec(r.att_err));
+    std::printf(
+        "[sway] compensated residual: rate %.3e °/h (%.3e rad/s), force %.3e m/s², mean "
+        "attitude %.3e″\n",
+        radps_to_degph(r.rate_err), r.rate_err, r.force_err, rad_to_arcsec(r.att_err));
 }
 
 TEST(SwayCompensation, AnyPhasesAndLeverArms) {
     // 20–120″ per axis, 0.2–5 Hz (periods that divide the 400 s window), uniform phases, r ≤ 5 m
-    const long periods[] = {200, 250, 320, 400, 500, 625, 640, 800, 1000, 1250, 1600, 2000, 2500,
-                            3125, 3200, 4000, 5000};
+    const long periods[] = {200,  250,  320,  400,  500,  625,  640,  800, 1000,
+                            1250, 1600, 2000, 2500, 3125, 3200, 4000, 5000};
     Rng rng(1212);
     const Site site = make_site(EarthConstants{}, deg_to_rad(40.0), deg_to_rad(-70.0));
     double worst_rate = 0.0, worst_force = 0.0, worst_att = 0.0;
@@ -153,9 +156,10 @@ TEST(SwayCompensation, AnyPhasesAndLeverArms) {
         worst_force = std::max(worst_force, r.force_err);
         worst_att = std::max(worst_att, r.att_err);
     }
-    std::printf("[sway] 6 random cases, compensated worst: rate %.3e °/h, force %.3e m/s², "
-                "attitude %.3e″\n",
-                radps_to_degph(worst_rate), worst_force, rad_to_arcsec(worst_att));
+    std::printf(
+        "[sway] 6 random cases, compensated worst: rate %.3e °/h, force %.3e m/s², "
+        "attitude %.3e″\n",
+        radps_to_degph(worst_rate), worst_force, rad_to_arcsec(worst_att));
 }
 
 TEST(SwayCompensation, FrozenFrameReproducesTheTrueMotion) {
@@ -175,7 +179,8 @@ TEST(SwayCompensation, FrozenFrameReproducesTheTrueMotion) {
         bool earth, random;
         double v_bound_pulse;
     };
-    for (const Case& c : {Case{true, false, 0.0}, Case{false, false, 1e-3}, Case{false, true, 0.2}}) {
+    for (const Case& c :
+         {Case{true, false, 0.0}, Case{false, false, 1e-3}, Case{false, true, 0.2}}) {
         EarthConstants ec;
         if (!c.earth) ec.omega_radps = 0.0;
         const Site site = make_site(ec, deg_to_rad(55.0), deg_to_rad(30.0));
@@ -209,10 +214,11 @@ TEST(SwayCompensation, FrozenFrameReproducesTheTrueMotion) {
         if (!c.earth) {
             EXPECT_LT(worst_v / kAccelPulse, c.v_bound_pulse) << "random " << c.random;
         }
-        std::printf("[sway] frozen frame over 600 s (Earth rate %s, random %s): attitude %.3e "
-                    "pulse, velocity %.3e pulse\n",
-                    c.earth ? "on" : "off", c.random ? "on" : "off", worst_att / kGyroPulse,
-                    worst_v / kAccelPulse);
+        std::printf(
+            "[sway] frozen frame over 600 s (Earth rate %s, random %s): attitude %.3e "
+            "pulse, velocity %.3e pulse\n",
+            c.earth ? "on" : "off", c.random ? "on" : "off", worst_att / kGyroPulse,
+            worst_v / kAccelPulse);
     }
 }
 
@@ -229,7 +235,8 @@ TEST(SwayCompensation, StaticBodyPassesThrough) {
         if (n == 200000) at200 = comp.cumulative();
     }
     const Array6 mean = (comp.cumulative() - at200) / 100.0;
-    EXPECT_LT((comp.to_mean_body(mean.head<3>().matrix()) - truth.m.omega_1_static()).norm(), 1e-12);
+    EXPECT_LT((comp.to_mean_body(mean.head<3>().matrix()) - truth.m.omega_1_static()).norm(),
+              1e-12);
     EXPECT_LT((comp.to_mean_body(mean.tail<3>().matrix()) - truth.m.a_1_static()).norm(), 1e-10);
     EXPECT_THROW(SwayCompensator(SwayCompensatorParams{0.0, 0.0}, kT1), std::invalid_argument);
     EXPECT_THROW(SwayCompensator(cp, 0.0), std::invalid_argument);

@@ -6,13 +6,13 @@
 #include <string>
 
 #include "common.hpp"
-#include "plot_options.hpp"
 #include "io/errors.hpp"
 #include "io/log_checks.hpp"
 #include "io/output.hpp"
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
+#include "plot_options.hpp"
 
 namespace sinsalign::cli {
 
@@ -23,12 +23,12 @@ struct AlignOptions {
     std::string json;
     std::string csv;
     std::string plot;
-    std::string data;                 ///< raw sensor log to align on (docs/raw_log.md)
+    std::string data;  ///< raw sensor log to align on (docs/raw_log.md)
     std::string data_format = "auto";
     io::PlotStyle plot_style;
     bool static_only = false;
     bool quiet = false;
-    bool force = false;               ///< metadata and physics mismatches of --data: warnings
+    bool force = false;  ///< metadata and physics mismatches of --data: warnings
     RunChoice run;
 };
 
@@ -56,7 +56,8 @@ int run_align(const AlignOptions& o) {
     } else {
         run = simulate_alignment(s, ro);
     }
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const bool with_filter = !o.static_only;
     if (!o.quiet && o.json != "-") {
         io::print_table(std::cout, s, run, with_filter);
@@ -80,7 +81,9 @@ int run_align(const AlignOptions& o) {
         io::plot_with_tool_styled(
             out, "plot_convergence.py", o.plot, "history.csv",
             [&](std::ostream& os) { io::write_history_csv(os, run.history); }, "result.json",
-            [&](std::ostream& os) { os << io::alignment_json(s, run, with_filter).dump(2) << '\n'; },
+            [&](std::ostream& os) {
+                os << io::alignment_json(s, run, with_filter).dump(2) << '\n';
+            },
             {o.plot_style.format, io::scenario_title(o.file)});
     out.commit();
     return 0;
@@ -90,7 +93,8 @@ int run_align(const AlignOptions& o) {
 
 void add_align_command(CLI::App& app, Action& action) {
     auto o = std::make_shared<AlignOptions>();
-    auto* align = app.add_subcommand("align", "align on a scenario: the seed's table, JSON, history");
+    auto* align =
+        app.add_subcommand("align", "align on a scenario: the seed's table, JSON, history");
     align->add_option("FILE", o->file, "scenario file (TOML)")->required();
     align->add_option("--json", o->json, "write the results as JSON ('-' = standard output)");
     align->add_option("--csv", o->csv, "write the 20 Hz history of every estimate as CSV");
@@ -98,14 +102,14 @@ void add_align_command(CLI::App& app, Action& action) {
     align->add_option("--data", o->data,
                       "align on the sensor readings of this raw log instead of simulating them "
                       "(docs/raw_log.md; '-' = standard input)");
-    align->add_option("--data-format", o->data_format,
-                      "format of --data: counts, increments or auto (from the header), or "
-                      "imu-text (rows 'time dtheta dv' of a foreign IMU, axes by [imu])")
+    align
+        ->add_option("--data-format", o->data_format,
+                     "format of --data: counts, increments or auto (from the header), or "
+                     "imu-text (rows 'time dtheta dv' of a foreign IMU, axes by [imu])")
         ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text"}));
-    align->add_flag(
-        "--force", o->force,
-        "align --data LOG even when its metadata or its physics disagree with the "
-        "configuration (not a static pad at the site): warnings instead of refusals");
+    align->add_flag("--force", o->force,
+                    "align --data LOG even when its metadata or its physics disagree with the "
+                    "configuration (not a static pad at the site): warnings instead of refusals");
     add_plot_format_option(align, o->plot_style);
     align->add_flag("--static", o->static_only, "only the static model and the analytic solution");
     align->add_flag("-q,--quiet", o->quiet, "do not print the table");

@@ -28,8 +28,9 @@ struct CompareOptions {
 int run_compare(const CompareOptions& o) {
     Scenario s = io::load_scenario(o.file);
     if (!s.has_truth)
-        throw io::InputError(o.file + ": compare needs a simulation scenario (a [body] and the "
-                                      "sensor errors); this file is a configuration only");
+        throw io::InputError(o.file +
+                             ": compare needs a simulation scenario (a [body] and the "
+                             "sensor errors); this file is a configuration only");
     io::check_output_paths({&o.json, &o.csv});
     const bool want_history = !o.csv.empty() || !o.plot.empty();
     const RunOptions ro = run_options(o.run, s, want_history);
@@ -41,8 +42,7 @@ int run_compare(const CompareOptions& o) {
         return j;
     };
     io::OutputTransaction out;  // every output of the command, or none
-    if (!o.json.empty())
-        out.add(o.json, [&](std::ostream& os) { os << json().dump(2) << '\n'; });
+    if (!o.json.empty()) out.add(o.json, [&](std::ostream& os) { os << json().dump(2) << '\n'; });
     if (!o.csv.empty())
         out.add(o.csv, [&](std::ostream& os) { io::write_comparison_csv(os, s, c); });
     if (!o.plot.empty())
@@ -59,8 +59,9 @@ int run_compare(const CompareOptions& o) {
 void add_compare_command(CLI::App& app, Action& action) {
     auto o = std::make_shared<CompareOptions>();
     auto* cmp = app.add_subcommand(
-        "compare", "every alignment method on the same pulses, with the analytic limit and the "
-                   "information bound");
+        "compare",
+        "every alignment method on the same pulses, with the analytic limit and the "
+        "information bound");
     cmp->add_option("FILE", o->file, "scenario file (TOML)")->required();
     cmp->add_option("--json", o->json, "write methods.<name>, the limit and the bound as JSON");
     cmp->add_option("--csv", o->csv, "write every method's error against time (20 Hz) as CSV");

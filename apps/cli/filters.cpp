@@ -1,15 +1,16 @@
 // `sinsalign filters [FILE]`: the designed filters (7), (10), (41) and the running mean (43):
 // coefficients, frequency responses as CSV and their plots.
+#include "sinsalign/filters.hpp"
+
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "common.hpp"
-#include "plot_options.hpp"
 #include "io/errors.hpp"
 #include "io/output.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/filters.hpp"
+#include "plot_options.hpp"
 
 namespace sinsalign::cli {
 
@@ -36,7 +37,8 @@ int run_filters(const FiltersOptions& o) {
     print("(7) filter at T1", f.t1);
     print("(10) filter at T", f.t);
     print("(41) filter of chi at T", f.chi);
-    const int n_mean = static_cast<int>(std::lround((s.timing.duration_s - s.timing.average_from_s) / s.timing.t_s));
+    const int n_mean = static_cast<int>(
+        std::lround((s.timing.duration_s - s.timing.average_from_s) / s.timing.t_s));
     std::printf("(43) running mean: n = %d samples of T = %.6g s\n", n_mean, s.timing.t_s);
     std::string dir = !o.csv_dir.empty() ? o.csv_dir : o.plot_dir;
     if (dir.empty()) return 0;
@@ -65,10 +67,13 @@ int run_filters(const FiltersOptions& o) {
 
 void add_filters_command(CLI::App& app, Action& action) {
     auto o = std::make_shared<FiltersOptions>();
-    auto* filters = app.add_subcommand("filters", "the designed filters: coefficients and responses");
+    auto* filters =
+        app.add_subcommand("filters", "the designed filters: coefficients and responses");
     filters->add_option("FILE", o->file, "scenario file (TOML); defaults when omitted");
-    filters->add_option("--csv", o->csv_dir, "write the frequency responses as CSV into this directory");
-    filters->add_option("--plot", o->plot_dir, "write CSV and draw the responses into this directory");
+    filters->add_option("--csv", o->csv_dir,
+                        "write the frequency responses as CSV into this directory");
+    filters->add_option("--plot", o->plot_dir,
+                        "write CSV and draw the responses into this directory");
     add_plot_format_option(filters, o->plot_style);
     filters->callback([o, &action] { action = [o] { return run_filters(*o); }; });
 }

@@ -11,14 +11,14 @@
 #include <vector>
 
 #include "common.hpp"
-#include "plot_options.hpp"
 #include "io/errors.hpp"
 #include "io/flight_report.hpp"
 #include "io/output.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
-#include "sinsalign/simulation.hpp"
+#include "plot_options.hpp"
 #include "sinsalign/navigation.hpp"
+#include "sinsalign/simulation.hpp"
 
 namespace sinsalign::cli {
 
@@ -63,8 +63,8 @@ int run_fly(const FlyOptions& o) {
     std::vector<FlightSample> history;
     const bool want_history = !o.csv.empty() || !o.plot.empty();
     const Rng flight_noise = flight_stream(ro.seed, ro.run_index);
-    const FlightResult f = simulate_flight(s, run, want_history ? &history : nullptr,
-                                           kHistoryPeriodS, &flight_noise);
+    const FlightResult f =
+        simulate_flight(s, run, want_history ? &history : nullptr, kHistoryPeriodS, &flight_noise);
     if (!o.quiet && o.json != "-" && o.csv != "-") io::print_flight_summary(std::cout, f);
     io::OutputTransaction out;  // every output of the command, or none
     if (!o.json.empty()) {
@@ -75,8 +75,8 @@ int run_fly(const FlyOptions& o) {
     if (!o.csv.empty())
         out.add(o.csv, [&](std::ostream& os) { io::write_flight_csv(os, history); });
     if (!o.plot.empty())
-        io::plot_with_tool_styled(out, 
-            "plot_flight.py", o.plot, "flight.csv",
+        io::plot_with_tool_styled(
+            out, "plot_flight.py", o.plot, "flight.csv",
             [&](std::ostream& os) { io::write_flight_csv(os, history); }, "flight.json",
             [&](std::ostream& os) {
                 auto j = io::flight_json(s, run, f);

@@ -15,7 +15,8 @@ namespace sinsalign::cli {
 namespace {
 
 // The seed's case. Keep in step with scenarios/seed.toml (test InitSeedTemplateIsTheSeedCase).
-constexpr const char* kSeedTemplate = R"(# sinsalign scenario: the seed's case (Kalnoguz et al. (2010), section 7), written by
+constexpr const char* kSeedTemplate =
+    R"(# sinsalign scenario: the seed's case (Kalnoguz et al. (2010), section 7), written by
 # `sinsalign init --seed-case`. Every key is documented in docs/scenario.md; equation numbers
 # refer to the seed. Check it with `sinsalign check FILE`, run it with `sinsalign align FILE`.
 # Optional tables not written here (defaults apply): [earth], [filters], [observer], [kalman],
@@ -56,7 +57,8 @@ average_from_s = 450.0  # start of the averaging window, s (seed: 9000 steps of 
 )";
 
 // A configuration for a recorded log: only what an onboard system knows.
-constexpr const char* kRealLogTemplate = R"(# sinsalign configuration for aligning a recorded sensor log, written by
+constexpr const char* kRealLogTemplate =
+    R"(# sinsalign configuration for aligning a recorded sensor log, written by
 # `sinsalign init --real-log`. Use it as `sinsalign align FILE --data LOG` (docs/raw_log.md).
 # It holds what the onboard system knows before the first pulse: the site, the timing, the
 # nominal pulse weights and the design of the filters and observers; no simulated truth
@@ -112,8 +114,9 @@ int run_init(const InitOptions& o) {
     const std::string out = o.out.empty() ? "-" : o.out;
     io::check_output_paths({&out});
     io::write_file_atomically(out, [&](std::ostream& os) { os << text; });
-    if (out != "-") std::cout << out << ": written (" << (o.real_log ? "real-log" : "seed-case")
-                              << " template; check it with `sinsalign check " << out << "`)\n";
+    if (out != "-")
+        std::cout << out << ": written (" << (o.real_log ? "real-log" : "seed-case")
+                  << " template; check it with `sinsalign check " << out << "`)\n";
     return 0;
 }
 
@@ -123,8 +126,9 @@ void add_init_command(CLI::App& app, Action& action) {
     auto o = std::make_shared<InitOptions>();
     auto* init = app.add_subcommand("init", "write a commented scenario template");
     init->add_flag("--seed-case", o->seed_case, "the seed's case (default): scenarios/seed.toml");
-    init->add_flag("--real-log", o->real_log,
-                   "a configuration for aligning a recorded log: site, timing, pulse weights, design");
+    init->add_flag(
+        "--real-log", o->real_log,
+        "a configuration for aligning a recorded log: site, timing, pulse weights, design");
     init->add_option("OUT", o->out, "file to write (default: standard output)");
     init->callback([o, &action] { action = [o] { return run_init(*o); }; });
 }

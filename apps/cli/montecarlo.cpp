@@ -12,14 +12,14 @@
 #include <string>
 
 #include "common.hpp"
-#include "plot_options.hpp"
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
-#include "io/progress.hpp"
 #include "io/montecarlo_report.hpp"
 #include "io/output.hpp"
+#include "io/progress.hpp"
 #include "io/scenario_toml.hpp"
 #include "mpi/mpi_campaign.hpp"
+#include "plot_options.hpp"
 #include "sinsalign/methods/registry.hpp"
 
 namespace sinsalign::cli {
@@ -96,8 +96,8 @@ int run_montecarlo(const MonteCarloOptions& o) {
         out.add(o.json, [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
     if (!o.csv.empty()) out.add(o.csv, [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
     if (!o.plot.empty())
-        io::plot_with_tool_styled(out, 
-            "plot_montecarlo.py", o.plot, "runs.csv",
+        io::plot_with_tool_styled(
+            out, "plot_montecarlo.py", o.plot, "runs.csv",
             [&](std::ostream& os) { io::write_montecarlo_csv(os, c); }, "summary.json",
             [&](std::ostream& os) { os << summary().dump(2) << '\n'; },
             {o.plot_style.format, io::scenario_title(o.file)});

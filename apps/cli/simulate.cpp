@@ -32,7 +32,7 @@ int run_simulate(const SimulateOptions& o) {
     io::check_output_paths({&o.raw, &o.csv});
     AlignmentRun run;
     io::OutputTransaction out;  // both outputs or none; the raw stream's temp goes on a signal
-    if (!o.raw.empty())  // the 1 kHz stream, written while it is simulated
+    if (!o.raw.empty())         // the 1 kHz stream, written while it is simulated
         out.add(o.raw, [&](std::ostream& os) {
             io::LogWriter w(os, format, s, o.file);
             run = io::simulate_with_log(s, w, ro);
@@ -50,14 +50,16 @@ int run_simulate(const SimulateOptions& o) {
 
 void add_simulate_command(CLI::App& app, Action& action) {
     auto o = std::make_shared<SimulateOptions>();
-    auto* simulate = app.add_subcommand("simulate", "simulate the sensor chain: 20 Hz outputs of (9)");
+    auto* simulate =
+        app.add_subcommand("simulate", "simulate the sensor chain: 20 Hz outputs of (9)");
     simulate->add_option("FILE", o->file, "scenario file (TOML)")->required();
     simulate->add_option("--csv", o->csv, "CSV of the 20 Hz filtered outputs");
     simulate->add_option("--raw", o->raw,
                          "write the 1 kHz sensor stream, one row per T1 tick (docs/raw_log.md)");
-    simulate->add_option("--raw-format", o->raw_format,
-                         "rows of --raw: counts (cumulative pulses, default) or increments "
-                         "(rad, m/s per tick)")
+    simulate
+        ->add_option("--raw-format", o->raw_format,
+                     "rows of --raw: counts (cumulative pulses, default) or increments "
+                     "(rad, m/s per tick)")
         ->check(CLI::IsMember({"counts", "increments"}));
     add_run_options(simulate, o->run, false, true);
     simulate->callback([o, &action] { action = [o] { return run_simulate(*o); }; });

@@ -7,9 +7,9 @@
 // so every point is validated with the reader's messages, all before the first run.
 // Under MPI (mpi_campaign.hpp) single-run points are dealt out to the ranks and a point's
 // campaign is spread over them; rank 0 writes. docs/montecarlo.md.
-#include <CLI/CLI.hpp>
 #include <toml++/toml.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -67,7 +67,8 @@ Axis parse_axis(const std::string& spec) {
     std::string key = a.name;
     if (key.back() == ']') {
         const auto lb = key.rfind('[');
-        const std::string idx = lb == std::string::npos ? "" : key.substr(lb + 1, key.size() - lb - 2);
+        const std::string idx =
+            lb == std::string::npos ? "" : key.substr(lb + 1, key.size() - lb - 2);
         char* end = nullptr;
         const long v = idx.empty() ? -1 : std::strtol(idx.c_str(), &end, 10);
         if (idx.empty() || *end != '\0' || v < 0)
@@ -81,7 +82,8 @@ Axis parse_axis(const std::string& spec) {
         a.path.push_back(part);
     }
     if (a.path.size() < 2)
-        throw io::InputError("sweep: --set " + spec + ": the key must name its table, e.g. site.latitude_deg");
+        throw io::InputError("sweep: --set " + spec +
+                             ": the key must name its table, e.g. site.latitude_deg");
     std::stringstream vs(spec.substr(eq + 1));
     for (std::string v; std::getline(vs, v, ',');) {
         if (v.empty()) throw io::InputError("sweep: --set " + spec + ": empty value");
@@ -113,7 +115,8 @@ void set_value(toml::table& root, const Axis& axis, const std::string& text, ord
             n = t->get(axis.path[i]);
         }
         if (!n->is_table())
-            throw io::InputError("sweep: --set " + axis.name + ": " + axis.path[i] + " is not a table");
+            throw io::InputError("sweep: --set " + axis.name + ": " + axis.path[i] +
+                                 " is not a table");
         t = n->as_table();
     }
     const std::string& key = axis.path.back();
@@ -131,7 +134,8 @@ void set_value(toml::table& root, const Axis& axis, const std::string& text, ord
     const bool to_float = old != nullptr && old->is_floating_point() && value.is_integer();
     // the value as it goes into the JSON `set`
     if (to_float || value.is_floating_point()) {
-        const double d = to_float ? static_cast<double>(value.as_integer()->get()) : value.as_floating_point()->get();
+        const double d = to_float ? static_cast<double>(value.as_integer()->get())
+                                  : value.as_floating_point()->get();
         set[axis.name] = d;
         if (axis.element >= 0)
             target->as_array()->replace(target->as_array()->begin() + axis.element, d);
@@ -139,10 +143,14 @@ void set_value(toml::table& root, const Axis& axis, const std::string& text, ord
             t->insert_or_assign(key, d);
         return;
     }
-    if (value.is_integer()) set[axis.name] = value.as_integer()->get();
-    else if (value.is_boolean()) set[axis.name] = value.as_boolean()->get();
-    else if (value.is_string()) set[axis.name] = value.as_string()->get();
-    else set[axis.name] = text;
+    if (value.is_integer())
+        set[axis.name] = value.as_integer()->get();
+    else if (value.is_boolean())
+        set[axis.name] = value.as_boolean()->get();
+    else if (value.is_string())
+        set[axis.name] = value.as_string()->get();
+    else
+        set[axis.name] = text;
     if (axis.element >= 0)
         value.visit([&](auto&& node) {
             target->as_array()->replace(target->as_array()->begin() + axis.element, node);
@@ -212,7 +220,8 @@ int run_sweep(const SweepOptions& o) {
     (void)base;
     if (o.sets.empty()) throw io::InputError("sweep: at least one --set KEY=V1,V2,... is needed");
     if (o.runs < 0 || o.runs > 10000000)
-        throw io::InputError("sweep: --runs " + std::to_string(o.runs) + ": must be in [1, 10000000]");
+        throw io::InputError("sweep: --runs " + std::to_string(o.runs) +
+                             ": must be in [1, 10000000]");
     if (o.threads < 0 || o.threads > 1024)
         throw io::InputError("sweep: --threads " + std::to_string(o.threads) +
                              ": must be in [0, 1024] (0 = all cores)");
@@ -275,8 +284,11 @@ int run_sweep(const SweepOptions& o) {
         std::vector<long> mine;
         for (long p = 0; p < count; ++p)
             if (p % mpi::size() == mpi::rank()) mine.push_back(p);
-        int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-        threads = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(threads, mine.size())));
+        int threads = o.threads > 0
+                          ? o.threads
+                          : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+        threads =
+            static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(threads, mine.size())));
         mpi::StopChannel channel;
         std::atomic<std::size_t> next{0};
         std::atomic<long> done{0};
@@ -299,8 +311,10 @@ int run_sweep(const SweepOptions& o) {
                     j["set"] = pt.set;
                     const ordered_json result = io::alignment_json(pt.scenario, run, true);
                     for (const auto& [key, value] : result.items()) j[key] = value;
-                    j["filter_errors"] = errors_json(filter_errors(run.filter, run.truth, pt.scenario.alpha0_rad));
-                    j["analytic_errors"] = errors_json(analytic_errors(run.analytic, run.truth, pt.scenario.alpha0_rad));
+                    j["filter_errors"] =
+                        errors_json(filter_errors(run.filter, run.truth, pt.scenario.alpha0_rad));
+                    j["analytic_errors"] = errors_json(
+                        analytic_errors(run.analytic, run.truth, pt.scenario.alpha0_rad));
                     std::lock_guard<std::mutex> lock(mutex);
                     local.emplace_back(p, j.dump());
                 } catch (...) {
@@ -416,7 +430,8 @@ int run_sweep(const SweepOptions& o) {
     io::OutputTransaction out;  // every output of the command, or none
     if (!o.json.empty()) out.add(o.json, json);
     if (!o.csv.empty()) out.add(o.csv, csv);
-    if (!o.plot.empty()) io::plot_with_tool(out, "plot_sweep.py", o.plot, "sweep.csv", csv, "sweep.json", json);
+    if (!o.plot.empty())
+        io::plot_with_tool(out, "plot_sweep.py", o.plot, "sweep.csv", csv, "sweep.json", json);
     out.commit();
     return status;
 }
@@ -432,11 +447,13 @@ void add_sweep_command(CLI::App& app, Action& action) {
                    "KEY=V1,V2,...: a scenario key as in the file (site.latitude_deg, "
                    "body.alpha0_arcmin[1] for one element) and its values; repeat for a grid")
         ->required();
-    sw->add_option("--runs", o->runs, "a Monte Carlo campaign of N runs per point (default: one run)");
+    sw->add_option("--runs", o->runs,
+                   "a Monte Carlo campaign of N runs per point (default: one run)");
     sw->add_option("--threads", o->threads, "worker threads per process (default 0 = all cores)");
     sw->add_option("--json", o->json, "write the points as JSON ('-' = standard output)");
     sw->add_option("--csv", o->csv, "write one row per point as CSV");
-    sw->add_option("--plot", o->plot, "draw the errors against the swept key(s) into this directory");
+    sw->add_option("--plot", o->plot,
+                   "draw the errors against the swept key(s) into this directory");
     sw->add_flag("-q,--quiet", o->quiet, "do not print the table nor the progress");
     add_run_options(sw, o->run, true, false);
     sw->callback([o, &action] { action = [o] { return run_sweep(*o); }; });

@@ -54,11 +54,11 @@ ordered_json comparison_json(const Scenario& s, const ComparisonRun& c) {
     j["truth"] = {{"alpha0_arcmin", vec_json(s.alpha0_rad, kArcmin)},
                   {"eps3_sigma_degph", vec_json(t.eps3_sigma, kDegph)},
                   {"delta_a0_sigma_mps2", vec_json(t.delta_a0_sigma)}};
-    j["analytic_limit"] = {
-        {"alpha_arcmin", vec_json(a.beta_rad, kArcmin)},
-        {"eps3_degph", vec_json(a.eps3_radps, kDegph)},
-        {"delta_ay0_mps2", a.delta_ay0_mps2},
-        {"minus_truth", errors_json(minus_truth(a.beta_rad, a.eps3_radps, a.delta_ay0_mps2, s, t))}};
+    j["analytic_limit"] = {{"alpha_arcmin", vec_json(a.beta_rad, kArcmin)},
+                           {"eps3_degph", vec_json(a.eps3_radps, kDegph)},
+                           {"delta_ay0_mps2", a.delta_ay0_mps2},
+                           {"minus_truth", errors_json(minus_truth(a.beta_rad, a.eps3_radps,
+                                                                   a.delta_ay0_mps2, s, t))}};
     const InformationBound b = scenario_bound(s);
     j["information_bound"] = {
         {"record_s", s.timing.duration_s},
@@ -99,8 +99,8 @@ void print_comparison(std::ostream& os, const Scenario& s, const ComparisonRun& 
     const AnalyticSolution& a = c.truth.analytic;
     char buf[256];
     os << "Methods side by side on the same pulses: estimate minus truth\n";
-    std::snprintf(buf, sizeof buf, "%-16s %12s %12s %12s %12s %12s %12s\n", "method",
-                  "tilt x [']", "azimuth [']", "tilt z [']", "drift N [deg/h]", "drift U [deg/h]",
+    std::snprintf(buf, sizeof buf, "%-16s %12s %12s %12s %12s %12s %12s\n", "method", "tilt x [']",
+                  "azimuth [']", "tilt z [']", "drift N [deg/h]", "drift U [deg/h]",
                   "vert. acc [m/s2]");
     os << buf;
     const auto line = [&](const std::string& name, const Errors& e) {
@@ -128,8 +128,8 @@ void write_comparison_csv(std::ostream& os, const Scenario& s, const ComparisonR
     const StaticTruth& t = c.truth.truth;
     os << "t_s";
     for (const AlignmentEstimate& f : c.estimates)
-        for (const char* k : {"alpha_x_arcmin", "alpha_y_arcmin", "alpha_z_arcmin",
-                              "eps_x3_degph", "eps_y3_degph", "delta_ay0_mps2"})
+        for (const char* k : {"alpha_x_arcmin", "alpha_y_arcmin", "alpha_z_arcmin", "eps_x3_degph",
+                              "eps_y3_degph", "delta_ay0_mps2"})
             os << ',' << f.method << '_' << k;
     os << '\n';
     if (c.histories.empty()) return;

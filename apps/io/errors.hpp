@@ -49,7 +49,8 @@ class InputError : public std::runtime_error {
     struct Clean {
         std::vector<std::string> parts;
     };
-    explicit InputError(Clean c) : std::runtime_error(join(c.parts)), problems_(std::move(c.parts)) {}
+    explicit InputError(Clean c)
+        : std::runtime_error(join(c.parts)), problems_(std::move(c.parts)) {}
 
     static std::vector<std::string> clean(std::vector<std::string> parts) {
         for (auto& p : parts) p = printable(p, kMaxProblemChars);

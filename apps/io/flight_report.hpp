@@ -7,8 +7,8 @@
 #include <ostream>
 #include <vector>
 
-#include "sinsalign/simulation.hpp"
 #include "sinsalign/navigation.hpp"
+#include "sinsalign/simulation.hpp"
 
 namespace sinsalign::io {
 

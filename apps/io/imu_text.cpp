@@ -13,7 +13,7 @@ namespace {
 constexpr std::size_t kBuffer = std::size_t{1} << 20;  // 1 MiB, also the longest line
 constexpr int kFields = 7;
 constexpr const char* kNames[kFields] = {"time", "dtheta_x", "dtheta_y", "dtheta_z",
-                                         "dv_x",  "dv_y",     "dv_z"};
+                                         "dv_x", "dv_y",     "dv_z"};
 
 std::string num(double v) {
     char buf[32];
@@ -33,7 +33,8 @@ std::string shown(const char* b, const char* e) {
 
 /// Splits a row into fields at white space and commas (a comma with spaces around it is one
 /// separator; two commas in a row leave an empty field). Returns the number of fields found.
-int split(const char* b, const char* e, const char* (&fb)[kFields + 1], const char* (&fe)[kFields + 1]) {
+int split(const char* b, const char* e, const char* (&fb)[kFields + 1],
+          const char* (&fe)[kFields + 1]) {
     int n = 0;
     const char* p = b;
     while (p < e && is_space(*p)) ++p;
@@ -140,7 +141,8 @@ bool ImuTextReader::next() {
             while (p < q && is_space(*p)) ++p;
             while (q > p && is_space(q[-1])) --q;
             const char* k = p;
-            while (p < q && (std::isalnum(static_cast<unsigned char>(*p)) || *p == '_' || *p == '.'))
+            while (p < q &&
+                   (std::isalnum(static_cast<unsigned char>(*p)) || *p == '_' || *p == '.'))
                 ++p;
             const char* ke = p;
             while (p < q && is_space(*p)) ++p;
@@ -209,8 +211,9 @@ void ImuTextReader::check_time(double t) {
                         ": expected steps of t1_s within 1 %");
     if (step > kGap * t1_s_) {
         const double missing = std::round(step / t1_s_) - 1.0;
-        fail(line_, "gap: time = " + num(t) + " is " + num(step) + " s after the previous row, about " +
-                        num(missing) + (missing == 1.0 ? " row" : " rows") + " missing" + prev +
+        fail(line_, "gap: time = " + num(t) + " is " + num(step) +
+                        " s after the previous row, about " + num(missing) +
+                        (missing == 1.0 ? " row" : " rows") + " missing" + prev +
                         ": expected steps of t1_s within 1 %, a step > 1.5 t1_s is a gap");
     }
     if (std::abs(step - t1_s_) > kJitter * t1_s_)

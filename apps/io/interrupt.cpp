@@ -25,7 +25,9 @@ bool interrupted() noexcept { return g_signal != 0; }
 
 int interrupt_signal() noexcept { return static_cast<int>(g_signal); }
 
-int interrupt_exit_status() noexcept { return g_signal != 0 ? 128 + static_cast<int>(g_signal) : 0; }
+int interrupt_exit_status() noexcept {
+    return g_signal != 0 ? 128 + static_cast<int>(g_signal) : 0;
+}
 
 void request_interrupt(int signal) noexcept {
     if (g_signal == 0) g_signal = signal;

@@ -78,8 +78,8 @@ ordered_json log_checks_json(const Scenario& s, const LogReport& rep) {
     j["findings"] = findings;
     j["warnings"] = rep.warnings;
     if (c.ticks > 0) {
-        const AnalyticSolution a = analytic_alignment(s.site(), c.mean_specific_force_mps2,
-                                                      c.mean_rate_radps);
+        const AnalyticSolution a =
+            analytic_alignment(s.site(), c.mean_specific_force_mps2, c.mean_rate_radps);
         j["analytic_of_means"] = {{"beta_arcmin", vec_json(a.beta_rad, 1.0 / kRadPerArcmin)},
                                   {"delta_ay0_mps2", a.delta_ay0_mps2},
                                   {"eps3_degph", vec_json(a.eps3_radps, 1.0 / kRadpsPerDegph)}};

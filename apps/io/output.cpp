@@ -70,10 +70,10 @@ void install_signal_handlers() {
     static std::once_flag once;
     std::call_once(once, [] {
         for (int s : kSignals) {
-            struct sigaction old{};
+            struct sigaction old {};
             if (::sigaction(s, nullptr, &old) != 0) continue;
             if ((old.sa_flags & SA_SIGINFO) != 0 || old.sa_handler != SIG_DFL) continue;
-            struct sigaction sa{};
+            struct sigaction sa {};
             sa.sa_handler = remove_temps_and_reraise;
             sa.sa_mask = handled_signals();
             sa.sa_flags = SA_RESETHAND;
@@ -209,18 +209,17 @@ struct Target {
     std::string path;  ///< file: the name the temporary file is renamed onto; direct: to open
     std::string dir;   ///< file: the directory of `path`, where the temporary file goes
     bool exists = false;
-    mode_t mode = 0;   ///< file that exists: its permission bits, kept
-    std::string key;   ///< identity, to refuse a target given twice
+    mode_t mode = 0;  ///< file that exists: its permission bits, kept
+    std::string key;  ///< identity, to refuse a target given twice
 };
 
 void check_writable_dir(const std::string& shown, const std::string& dir) {
-    struct stat st{};
+    struct stat st {};
     if (::stat(dir.c_str(), &st) != 0) {
         if (errno == ENOENT) throw InputError(shown + ": directory " + dir + " does not exist");
         throw InputError(shown + ": cannot create file in " + dir + " (" + reason(errno) + ")");
     }
-    if (!S_ISDIR(st.st_mode))
-        throw InputError(shown + ": " + dir + " is not a directory");
+    if (!S_ISDIR(st.st_mode)) throw InputError(shown + ": " + dir + " is not a directory");
     if (::access(dir.c_str(), W_OK | X_OK) != 0)
         throw InputError(shown + ": cannot create file in " + dir + " (" + reason(errno) + ")");
 }
@@ -242,7 +241,7 @@ Target resolve(const std::string& path) {
     }
     if (path.empty()) throw InputError("output path is empty");
     if (path.back() == '/') throw InputError(path + ": names a directory; expected a file name");
-    struct stat st{};
+    struct stat st {};
     if (::stat(path.c_str(), &st) == 0) {
         if (S_ISREG(st.st_mode)) {
             t.kind = TargetKind::file;
@@ -269,7 +268,7 @@ Target resolve(const std::string& path) {
     std::string cur = path;
     for (int depth = 0;; ++depth) {
         if (depth == 40) throw InputError(path + ": cannot write file (" + reason(ELOOP) + ")");
-        struct stat l{};
+        struct stat l {};
         if (::lstat(cur.c_str(), &l) != 0) {
             if (errno == ENOENT) break;
             throw InputError(path + ": cannot write file (" + reason(errno) + ")");
@@ -306,7 +305,7 @@ bool under(const std::string& path, const std::vector<std::string>& dirs) {
 
 /// The nearest ancestor of `dir` (itself included) that exists.
 std::string nearest_existing(std::string dir) {
-    struct stat st{};
+    struct stat st {};
     while (::stat(dir.c_str(), &st) != 0) {
         const std::string up = fs::path(dir).parent_path().string();
         if (up.empty()) return ".";
@@ -353,7 +352,7 @@ struct OutputTransaction::Impl {
         for (const auto& d : dirs) {
             std::vector<std::string> missing;
             std::string cur = d;
-            struct stat st{};
+            struct stat st {};
             while (::stat(cur.c_str(), &st) != 0) {
                 if (errno != ENOENT)
                     throw InputError(d + ": cannot create directory (" + reason(errno) + ")");
@@ -366,8 +365,8 @@ struct OutputTransaction::Impl {
                 if (::mkdir(it->c_str(), 0777) == 0) {
                     made_dirs.push_back(*it);
                 } else if (errno != EEXIST) {
-                    throw InputError(d + ": cannot create directory " + *it + " (" +
-                                     reason(errno) + ")");
+                    throw InputError(d + ": cannot create directory " + *it + " (" + reason(errno) +
+                                     ")");
                 }
             }
             if (::stat(d.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
@@ -537,7 +536,7 @@ void check_output_paths(std::initializer_list<const std::string*> paths) {
 
 void check_output_directory(const std::string& dir) {
     if (dir.empty()) return;
-    struct stat st{};
+    struct stat st {};
     const std::string top = nearest_existing(dir);
     if (::stat(top.c_str(), &st) != 0)
         throw InputError(dir + ": cannot create directory (" + reason(errno) + ")");
@@ -562,8 +561,9 @@ void plot_with_tool(OutputTransaction& out, const std::string& script, const std
     out.add_directory(dir);
     out.add(csv_path, csv);
     out.add(json_path, json);
-    out.after_commit(
-        [script, csv_path, json_path, dir] { run_plot_tool(script, {csv_path, json_path, dir}); });
+    out.after_commit([script, csv_path, json_path, dir] {
+        run_plot_tool(script, {csv_path, json_path, dir});
+    });
 }
 
 void plot_with_tool(const std::string& script, const std::string& dir, const std::string& csv_name,
@@ -594,7 +594,8 @@ void run_plot_tool(const std::string& script, const std::vector<std::string>& ar
     int status = 0;
     while (::waitpid(pid, &status, 0) < 0) {
         if (errno != EINTR)
-            throw InputError("plot tool " + script + ": cannot wait for it (" + reason(errno) + ")");
+            throw InputError("plot tool " + script + ": cannot wait for it (" + reason(errno) +
+                             ")");
     }
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
     const std::string how = WIFEXITED(status)

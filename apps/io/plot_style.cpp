@@ -6,14 +6,14 @@
 
 namespace sinsalign::io {
 
-
 std::string scenario_title(const std::string& path) {
     if (path.empty() || path == "-") return "";
     return std::filesystem::path(path).stem().string();
 }
 
 std::vector<std::string> plot_style_args(const PlotStyle& style) {
-    std::vector<std::string> a = {"--format", style.format.empty() ? std::string("png") : style.format};
+    std::vector<std::string> a = {"--format",
+                                  style.format.empty() ? std::string("png") : style.format};
     if (!style.title.empty()) {
         a.push_back("--title");
         a.push_back(style.title);
@@ -21,12 +21,11 @@ std::vector<std::string> plot_style_args(const PlotStyle& style) {
     return a;
 }
 
-void plot_with_tool_styled(OutputTransaction& out, const std::string& script, const std::string& dir,
-                           const std::string& csv_name,
+void plot_with_tool_styled(OutputTransaction& out, const std::string& script,
+                           const std::string& dir, const std::string& csv_name,
                            const std::function<void(std::ostream&)>& csv,
                            const std::string& json_name,
-                           const std::function<void(std::ostream&)>& json,
-                           const PlotStyle& style) {
+                           const std::function<void(std::ostream&)>& json, const PlotStyle& style) {
     const std::string csv_path = dir + "/" + csv_name;
     const std::string json_path = dir + "/" + json_name;
     out.add_directory(dir);

@@ -34,7 +34,6 @@ void plot_with_tool_styled(OutputTransaction& out, const std::string& script,
                            const std::string& dir, const std::string& csv_name,
                            const std::function<void(std::ostream&)>& csv,
                            const std::string& json_name,
-                           const std::function<void(std::ostream&)>& json,
-                           const PlotStyle& style);
+                           const std::function<void(std::ostream&)>& json, const PlotStyle& style);
 
 }  // namespace sinsalign::io

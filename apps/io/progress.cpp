@@ -39,7 +39,8 @@ std::string duration_text(double s) {
 }  // namespace
 
 std::string Progress::line(long done, double elapsed) const {
-    const double pct = total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
+    const double pct =
+        total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
     const double rate = elapsed > 0.0 ? static_cast<double>(done) / elapsed : 0.0;
     const double left = rate > 0.0 ? static_cast<double>(total_ - done) / rate : -1.0;
     char buf[256];

@@ -21,14 +21,14 @@ std::string fmt(const char* f, double v) {
     return buf;
 }
 std::string fmt3(const char* f, const Vec3& v, double scale = 1.0) {
-    return "(" + fmt(f, v.x() * scale) + ", " + fmt(f, v.y() * scale) + ", " + fmt(f, v.z() * scale) +
-           ")";
+    return "(" + fmt(f, v.x() * scale) + ", " + fmt(f, v.y() * scale) + ", " +
+           fmt(f, v.z() * scale) + ")";
 }
 void row(std::ostream& os, const std::string& name, const std::string& eq, const std::string& value,
          const std::string& note = "") {
     char buf[512];
-    std::snprintf(buf, sizeof buf, "%-50s %-26s %-46s %s\n", name.c_str(), eq.c_str(), value.c_str(),
-                  note.c_str());
+    std::snprintf(buf, sizeof buf, "%-50s %-26s %-46s %s\n", name.c_str(), eq.c_str(),
+                  value.c_str(), note.c_str());
     os << buf;
 }
 }  // namespace
@@ -96,13 +96,12 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
     // The methodical errors as the seed's table reports them (δα̂ = α(0) − β, δε̂_3 = ε_3^Σ − ε̂_3^c,
     // "determined according to (20), (26), (29)"), then what each formula predicts.
     if (s.has_truth)
-    an["method_error"] = {
-        {"alpha_arcmin", vec_json(m.alpha_actual_rad, kArcmin)},
-        {"alpha_formula_arcmin", vec_json(m.alpha_rad, kArcmin)},
-        {"alpha3_arcmin", vec_json(m.alpha3_rad, kArcmin)},
-        {"eps3_degph", vec_json(m.eps3_actual_radps, kDegph)},
-        {"eps3_formula_degph", vec_json(m.eps3_radps, kDegph)},
-        {"eps3_exact_degph", vec_json(m.eps3_exact_radps, kDegph)}};
+        an["method_error"] = {{"alpha_arcmin", vec_json(m.alpha_actual_rad, kArcmin)},
+                              {"alpha_formula_arcmin", vec_json(m.alpha_rad, kArcmin)},
+                              {"alpha3_arcmin", vec_json(m.alpha3_rad, kArcmin)},
+                              {"eps3_degph", vec_json(m.eps3_actual_radps, kDegph)},
+                              {"eps3_formula_degph", vec_json(m.eps3_radps, kDegph)},
+                              {"eps3_exact_degph", vec_json(m.eps3_exact_radps, kDegph)}};
     j["analytic"] = an;
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
@@ -113,15 +112,15 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
         fj["eps0_degph"] = vec_json(f.eps0_radps, kDegph);
         fj["eps1_degph"] = vec_json(f.eps1_radps, kDegph);
         fj["quaternion"] = {f.q_0_1.w(), f.q_0_1.x(), f.q_0_1.y(), f.q_0_1.z()};
-        fj["minus_analytic"] = {
-            {"alpha_arcmin", vec_json(f.alpha_rad - a.beta_rad, kArcmin)},
-            {"eps3_degph", vec_json(f.eps3_radps - a.eps3_radps, kDegph)},
-            {"delta_ay0_mps2", f.delta_ay0_mps2 - a.delta_ay0_mps2}};
+        fj["minus_analytic"] = {{"alpha_arcmin", vec_json(f.alpha_rad - a.beta_rad, kArcmin)},
+                                {"eps3_degph", vec_json(f.eps3_radps - a.eps3_radps, kDegph)},
+                                {"delta_ay0_mps2", f.delta_ay0_mps2 - a.delta_ay0_mps2}};
         if (s.has_truth)
-        fj["minus_truth"] = {
-            {"alpha_arcmin", vec_json(f.alpha_rad - s.alpha0_rad, kArcmin)},
-            {"eps3_degph", vec_json(f.eps3_radps - Vec3(t.eps3_sigma.x(), t.eps3_sigma.y(), 0.0), kDegph)},
-            {"delta_ay0_mps2", f.delta_ay0_mps2 - t.delta_a0_sigma.y()}};
+            fj["minus_truth"] = {
+                {"alpha_arcmin", vec_json(f.alpha_rad - s.alpha0_rad, kArcmin)},
+                {"eps3_degph",
+                 vec_json(f.eps3_radps - Vec3(t.eps3_sigma.x(), t.eps3_sigma.y(), 0.0), kDegph)},
+                {"delta_ay0_mps2", f.delta_ay0_mps2 - t.delta_a0_sigma.y()}};
         fj["coarse_start"] = {{"beta_arcmin", vec_json(f.coarse.beta_rad, kArcmin)},
                               {"delta_ay0_mps2", f.coarse.delta_ay0_mps2},
                               {"eps3_degph", vec_json(f.coarse.eps3_radps, kDegph)}};
@@ -136,58 +135,86 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     const StaticTruth& t = run.truth;
     const AnalyticSolution& a = run.analytic;
     const MethodErrors& m = run.method;
-    os << "Results of the alignment (the seed's section 7 table; angles in arcmin, drifts in deg/h)\n";
+    os << "Results of the alignment (the seed's section 7 table; angles in arcmin, drifts in "
+          "deg/h)\n";
     const bool truth = s.has_truth;  // a configuration: the rows of truth are omitted
     row(os, "quantity", "symbol (eq.)", "value", with_filter ? "filter - analytic" : "");
     row(os, "launch latitude, launch azimuth, deg", "phi, N (1)",
         fmt("%.4f", rad_to_deg(s.latitude_rad)) + ", " + fmt("%.4f", rad_to_deg(s.azimuth_rad)));
-    if (truth) row(os, "disturbance frequency, Hz", "f (3)", fmt("%.6g", s.disturbance_frequency_hz));
-    if (truth) row(os, "accelerometer biases, body axes, m/s^2", "Delta a_1 (2)", fmt3("%.6g", s.accel.bias));
-    if (truth) row(os, "gyro drifts, body axes, deg/h", "eps_1 (2)", fmt3("%.6g", s.gyro.bias, kDegph));
-    if (truth) row(os, "accelerometer disturbance amplitudes, m/s^2", "A (3)", fmt3("%.6g", s.accel.disturbance));
-    if (truth) row(os, "gyro disturbance amplitudes, deg/h", "B (3)", fmt3("%.6g", s.gyro.disturbance, kDegph));
-    if (truth) row(os, "accelerometer scale errors", "dK_m^W (5)", fmt3("%.6g", s.accel.scale_error));
+    if (truth)
+        row(os, "disturbance frequency, Hz", "f (3)", fmt("%.6g", s.disturbance_frequency_hz));
+    if (truth)
+        row(os, "accelerometer biases, body axes, m/s^2", "Delta a_1 (2)",
+            fmt3("%.6g", s.accel.bias));
+    if (truth)
+        row(os, "gyro drifts, body axes, deg/h", "eps_1 (2)", fmt3("%.6g", s.gyro.bias, kDegph));
+    if (truth)
+        row(os, "accelerometer disturbance amplitudes, m/s^2", "A (3)",
+            fmt3("%.6g", s.accel.disturbance));
+    if (truth)
+        row(os, "gyro disturbance amplitudes, deg/h", "B (3)",
+            fmt3("%.6g", s.gyro.disturbance, kDegph));
+    if (truth)
+        row(os, "accelerometer scale errors", "dK_m^W (5)", fmt3("%.6g", s.accel.scale_error));
     if (truth) row(os, "gyro scale errors", "dK_m^phi (5)", fmt3("%.6g", s.gyro.scale_error));
-    if (truth) row(os, "true attitude: tilt, azimuth, inclination, arcmin", "alpha(0) (2)", fmt3("%.3f", s.alpha0_rad, kArcmin));
-    row(os, "attitude, analytic solution, arcmin", "beta (17),(24)", fmt3("%.3f", a.beta_rad, kArcmin));
+    if (truth)
+        row(os, "true attitude: tilt, azimuth, inclination, arcmin", "alpha(0) (2)",
+            fmt3("%.3f", s.alpha0_rad, kArcmin));
+    row(os, "attitude, analytic solution, arcmin", "beta (17),(24)",
+        fmt3("%.3f", a.beta_rad, kArcmin));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
         row(os, "attitude, filter, arcmin", "alpha^ (44)", fmt3("%.3f", f.alpha_rad, kArcmin),
             fmt3("%+.4f", f.alpha_rad - a.beta_rad, kArcmin));
     }
-    if (truth) row(os, "attitude error, north/up/east axes, arcmin", "d alpha_3(0) (29)", fmt3("%.3f", m.alpha3_rad, kArcmin));
     if (truth)
-    row(os, "method error of the analytic attitude, arcmin", "alpha - beta (20),(26)", fmt3("%.4f", m.alpha_actual_rad, kArcmin),
-        "formula " + fmt3("%.4f", m.alpha_rad, kArcmin));
-    if (truth) row(os, "total accelerometer error, launch frame, m/s^2", "Delta a_0^Sigma (12)", fmt3("%.4e", t.delta_a0_sigma));
-    if (truth) row(os, "total accelerometer error, north/up/east, m/s^2", "Delta a_3^Sigma (12)", fmt3("%.4e", t.delta_a3_sigma));
-    row(os, "vertical accelerometer error, analytic, m/s^2", "Delta a^_y0^c (19)", fmt("%.6e", a.delta_ay0_mps2));
+        row(os, "attitude error, north/up/east axes, arcmin", "d alpha_3(0) (29)",
+            fmt3("%.3f", m.alpha3_rad, kArcmin));
+    if (truth)
+        row(os, "method error of the analytic attitude, arcmin", "alpha - beta (20),(26)",
+            fmt3("%.4f", m.alpha_actual_rad, kArcmin),
+            "formula " + fmt3("%.4f", m.alpha_rad, kArcmin));
+    if (truth)
+        row(os, "total accelerometer error, launch frame, m/s^2", "Delta a_0^Sigma (12)",
+            fmt3("%.4e", t.delta_a0_sigma));
+    if (truth)
+        row(os, "total accelerometer error, north/up/east, m/s^2", "Delta a_3^Sigma (12)",
+            fmt3("%.4e", t.delta_a3_sigma));
+    row(os, "vertical accelerometer error, analytic, m/s^2", "Delta a^_y0^c (19)",
+        fmt("%.6e", a.delta_ay0_mps2));
     if (with_filter) {
         const AlignmentEstimate& f = run.filter;
-        row(os, "vertical accelerometer error, filter, m/s^2", "Delta a^_y0 (34)", fmt("%.6e", f.delta_ay0_mps2),
-            fmt("%+.3e", f.delta_ay0_mps2 - a.delta_ay0_mps2));
-    }
-    if (truth) row(os, "gyro drift, north/up/east, deg/h", "eps_3 (4)", fmt3("%.5f", t.eps3, kDegph));
-    if (truth) row(os, "total gyro error, north/up/east, deg/h", "eps_3^Sigma (12)", fmt3("%.5f", t.eps3_sigma, kDegph));
-    row(os, "drift estimate, analytic, north/up/east, deg/h", "eps^_3^c (27)", fmt3("%.5f", a.eps3_radps, kDegph));
-    if (with_filter) {
-        const AlignmentEstimate& f = run.filter;
-        row(os, "drift estimate, filter, north/up/east, deg/h", "eps^_3^Sigma (45)", fmt3("%.5f", f.eps3_radps, kDegph),
-            fmt3("%+.6f", f.eps3_radps - a.eps3_radps, kDegph));
-        row(os, "drift estimate, filter, body axes, deg/h", "eps^_1 (45)", fmt3("%.5f", f.eps1_radps, kDegph));
+        row(os, "vertical accelerometer error, filter, m/s^2", "Delta a^_y0 (34)",
+            fmt("%.6e", f.delta_ay0_mps2), fmt("%+.3e", f.delta_ay0_mps2 - a.delta_ay0_mps2));
     }
     if (truth)
-    row(os, "method error of the analytic drift estimate, deg/h", "eps_3^S - eps^_3 (28),(29)",
-        fmt3("%.5f", m.eps3_actual_radps, kDegph),
-        "(28) " + fmt3("%.5f", m.eps3_exact_radps, kDegph) + " (29) " +
-            fmt3("%.5f", m.eps3_radps, kDegph));
+        row(os, "gyro drift, north/up/east, deg/h", "eps_3 (4)", fmt3("%.5f", t.eps3, kDegph));
+    if (truth)
+        row(os, "total gyro error, north/up/east, deg/h", "eps_3^Sigma (12)",
+            fmt3("%.5f", t.eps3_sigma, kDegph));
+    row(os, "drift estimate, analytic, north/up/east, deg/h", "eps^_3^c (27)",
+        fmt3("%.5f", a.eps3_radps, kDegph));
+    if (with_filter) {
+        const AlignmentEstimate& f = run.filter;
+        row(os, "drift estimate, filter, north/up/east, deg/h", "eps^_3^Sigma (45)",
+            fmt3("%.5f", f.eps3_radps, kDegph), fmt3("%+.6f", f.eps3_radps - a.eps3_radps, kDegph));
+        row(os, "drift estimate, filter, body axes, deg/h", "eps^_1 (45)",
+            fmt3("%.5f", f.eps1_radps, kDegph));
+    }
+    if (truth)
+        row(os, "method error of the analytic drift estimate, deg/h", "eps_3^S - eps^_3 (28),(29)",
+            fmt3("%.5f", m.eps3_actual_radps, kDegph),
+            "(28) " + fmt3("%.5f", m.eps3_exact_radps, kDegph) + " (29) " +
+                fmt3("%.5f", m.eps3_radps, kDegph));
     print_ned_rows(os, s, run, with_filter);
 }
 
-void print_ned_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run, bool with_filter) {
+void print_ned_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run,
+                    bool with_filter) {
     constexpr double kDeg = 1.0 / kRadPerDeg;
     const Site site = s.site();
-    os << "Attitude in NED, deg (yaw, pitch, roll of the body axes, ZYX; rocket axis y1: elevation, "
+    os << "Attitude in NED, deg (yaw, pitch, roll of the body axes, ZYX; rocket axis y1: "
+          "elevation, "
           "azimuth, roll about y1; docs/cli.md)\n";
     const auto put = [&](const char* who, const Quat& q_0_1) {
         const Quat q = q_ned_body(site, q_0_1);
@@ -227,8 +254,8 @@ void write_rates_csv(std::ostream& os, const std::vector<HistoryRow>& rows) {
     os << "t_s,a1_x_mps2,a1_y_mps2,a1_z_mps2,omega1_x_degph,omega1_y_degph,omega1_z_degph\n";
     char buf[256];
     for (const HistoryRow& r : rows) {
-        std::snprintf(buf, sizeof buf, "%.3f,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", r.t_s, r.rate[3],
-                      r.rate[4], r.rate[5], r.rate[0] * kDegph, r.rate[1] * kDegph,
+        std::snprintf(buf, sizeof buf, "%.3f,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", r.t_s,
+                      r.rate[3], r.rate[4], r.rate[5], r.rate[0] * kDegph, r.rate[1] * kDegph,
                       r.rate[2] * kDegph);
         os << buf;
     }

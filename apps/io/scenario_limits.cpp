@@ -15,8 +15,8 @@ namespace sinsalign::io {
 namespace {
 
 bool bare_key_char(char c) {
-    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
-           c == '_' || c == '-' || c == '+' || c == ':';
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-' || c == '+' || c == ':';
 }
 
 std::string shortest(double v) {
@@ -30,11 +30,10 @@ std::string shortest(double v) {
 void check_toml_limits(std::string_view text, const std::string& source) {
     if (text.size() > kMaxScenarioBytes)
         throw InputError(source + ": " + std::to_string(text.size()) + " bytes: larger than " +
-                         std::to_string(kMaxScenarioBytes) +
-                         " bytes; a scenario file is a few kB");
+                         std::to_string(kMaxScenarioBytes) + " bytes; a scenario file is a few kB");
     long line = 1;
     int depth = 0;
-    int dots = 0;            // dots in the current chain of key parts
+    int dots = 0;             // dots in the current chain of key parts
     bool after_part = false;  // the last significant token was a key part (bare or quoted)
     const std::size_t n = text.size();
     const auto fail = [&](const std::string& what) {
@@ -45,8 +44,9 @@ void check_toml_limits(std::string_view text, const std::string& source) {
         return static_cast<unsigned char>(text[at]) >= 0x80;
     };
     const auto refuse_non_ascii = [&]() {
-        fail("a non-ASCII character outside a # comment; a scenario file has non-ASCII text "
-             "only in comments (keys and values are ASCII)");
+        fail(
+            "a non-ASCII character outside a # comment; a scenario file has non-ASCII text "
+            "only in comments (keys and values are ASCII)");
     };
     const auto reset = [&]() {
         dots = 0;
@@ -135,7 +135,7 @@ void check_toml_limits(std::string_view text, const std::string& source) {
 }
 
 std::string read_scenario_text(const std::string& path) {
-    struct stat st{};
+    struct stat st {};
     if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
         throw InputError(path + ": cannot open file (it is a directory)");
     std::ifstream in(path, std::ios::binary);

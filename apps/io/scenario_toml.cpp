@@ -65,12 +65,14 @@ Field opt_vec(std::string_view key, std::string_view what, std::string_view unit
 Field opt_flag(std::string_view key, std::string_view what, FlagSetter f) {
     return Field{key, Kind::Flag, false, what, "true or false", nullptr, nullptr, f};
 }
-Field truth_vec(std::string_view key, std::string_view what, std::string_view unit, VectorSetter f) {
+Field truth_vec(std::string_view key, std::string_view what, std::string_view unit,
+                VectorSetter f) {
     Field x{key, Kind::Vector, false, what, unit, nullptr, f, nullptr};
     x.truth = true;
     return x;
 }
-Field truth_num(std::string_view key, std::string_view what, std::string_view unit, NumberSetter f) {
+Field truth_num(std::string_view key, std::string_view what, std::string_view unit,
+                NumberSetter f) {
     Field x{key, Kind::Number, false, what, unit, f, nullptr, nullptr};
     x.truth = true;
     return x;
@@ -306,17 +308,20 @@ const std::vector<TableSpec>& schema() {
         {"sway",
          false,
          {
-             opt_vec("amplitude_arcsec", "a = (a_x, a_y, a_z), harmonic sway about the body axes, arcsec",
-                     "arcsec",
-                     [](Scenario& s, const Vec3& v) { s.sway.amplitude_rad = map3(v, arcsec_to_rad); }),
+             opt_vec(
+                 "amplitude_arcsec",
+                 "a = (a_x, a_y, a_z), harmonic sway about the body axes, arcsec", "arcsec",
+                 [](Scenario& s, const Vec3& v) { s.sway.amplitude_rad = map3(v, arcsec_to_rad); }),
              opt_num("frequency_hz", "f, Hz", "Hz",
                      [](Scenario& s, double v) { s.sway.frequency_hz = v; }),
              opt_vec("phase_deg", "phases of the three axes, deg", "deg",
                      [](Scenario& s, const Vec3& v) { s.sway.phase_rad = map3(v, deg_to_rad); }),
              opt_vec("lever_arm_m", "the sensors' position from the pivot, body axes, m", "m",
                      [](Scenario& s, const Vec3& v) { s.sway.lever_arm_m = v; }),
-             opt_vec("random_rms_arcsec", "RMS of the random (wind) sway per axis, arcsec", "arcsec",
-                     [](Scenario& s, const Vec3& v) { s.sway.random_rms_rad = map3(v, arcsec_to_rad); }),
+             opt_vec("random_rms_arcsec", "RMS of the random (wind) sway per axis, arcsec",
+                     "arcsec",
+                     [](Scenario& s,
+                        const Vec3& v) { s.sway.random_rms_rad = map3(v, arcsec_to_rad); }),
              opt_num("random_frequency_hz", "natural frequency of the wind response, Hz", "Hz",
                      [](Scenario& s, double v) { s.sway.random_frequency_hz = v; }),
              opt_num("random_damping", "damping ratio of the wind response", "1",
@@ -325,10 +330,12 @@ const std::vector<TableSpec>& schema() {
         {"kalman",
          false,
          {
-             opt_num("gyro_arw_deg_rth", "angle random walk assumed, deg/sqrt(h)", "deg/sqrt(h)",
-                     [](Scenario& s, double v) { s.kalman.gyro_arw_radprs = deg_rth_to_rad_rts(v); }),
-             opt_num("accel_vrw_mps_rth", "velocity random walk assumed, m/s/sqrt(h)", "m/s/sqrt(h)",
-                     [](Scenario& s, double v) { s.kalman.accel_vrw_mpsprs = mps_rth_to_mps_rts(v); }),
+             opt_num(
+                 "gyro_arw_deg_rth", "angle random walk assumed, deg/sqrt(h)", "deg/sqrt(h)",
+                 [](Scenario& s, double v) { s.kalman.gyro_arw_radprs = deg_rth_to_rad_rts(v); }),
+             opt_num(
+                 "accel_vrw_mps_rth", "velocity random walk assumed, m/s/sqrt(h)", "m/s/sqrt(h)",
+                 [](Scenario& s, double v) { s.kalman.accel_vrw_mpsprs = mps_rth_to_mps_rts(v); }),
              opt_num("gyro_bias_instability_degph", "Gauss-Markov sigma assumed, deg/h", "deg/h",
                      [](Scenario& s, double v) {
                          s.kalman.gyro_bias_instability_radps = degph_to_radps(v);
@@ -339,8 +346,10 @@ const std::vector<TableSpec>& schema() {
                      [](Scenario& s, double v) { s.kalman.accel_bias_instability_mps2 = v; }),
              opt_num("accel_bias_correlation_s", "its tau, s", "s",
                      [](Scenario& s, double v) { s.kalman.accel_bias_correlation_s = v; }),
-             opt_num("disturbance_gyro_degph", "upper bound of the rate disturbance, deg/h", "deg/h",
-                     [](Scenario& s, double v) { s.kalman.disturbance_gyro_radps = degph_to_radps(v); }),
+             opt_num("disturbance_gyro_degph", "upper bound of the rate disturbance, deg/h",
+                     "deg/h",
+                     [](Scenario& s,
+                        double v) { s.kalman.disturbance_gyro_radps = degph_to_radps(v); }),
              opt_num("disturbance_accel_mps2", "upper bound of the acceleration disturbance, m/s^2",
                      "m/s^2", [](Scenario& s, double v) { s.kalman.disturbance_accel_mps2 = v; }),
              opt_num("disturbance_min_frequency_hz", "lowest disturbance frequency, Hz", "Hz",
@@ -700,7 +709,8 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
     if (!reader.problems.empty()) throw_problems(source_name, std::move(reader.problems));
     kalman_defaults_from_random_keys(reader.scenario, reader.key_lines);
 
-    const std::vector<Violation> violations = attribute_defaults(validate(reader.scenario), reader.key_lines, reader.scenario);
+    const std::vector<Violation> violations =
+        attribute_defaults(validate(reader.scenario), reader.key_lines, reader.scenario);
     if (!violations.empty()) {
         std::vector<Problem> problems;
         const bool alpha_deg = reader.key_lines.count("body.alpha0_deg") > 0;
@@ -711,7 +721,8 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
                 // validate() speaks arcmin; the file said degrees
                 key = "body.alpha0_deg" + key.substr(std::string("body.alpha0_arcmin").size());
                 char buf[64];
-                std::snprintf(buf, sizeof buf, "%.12g", std::strtod(v.value.c_str(), nullptr) / 60.0);
+                std::snprintf(buf, sizeof buf, "%.12g",
+                              std::strtod(v.value.c_str(), nullptr) / 60.0);
                 shown_value = std::string(buf) + " deg = " + v.value + " arcmin";
             }
             const long line = violation_line(reader.key_lines, key);
@@ -725,8 +736,10 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
 
 void require_truth(const Scenario& s, const std::string& file, const std::string& command) {
     if (s.has_truth) return;
-    throw InputError(file + ": a configuration without truth ([body], sensor errors, "
-                            "[disturbance]) cannot " + command +
+    throw InputError(file +
+                     ": a configuration without truth ([body], sensor errors, "
+                     "[disturbance]) cannot " +
+                     command +
                      ": it only aligns recorded logs (sinsalign align FILE --data LOG); give the "
                      "truth keys for a simulation scenario (docs/scenario.md)");
 }

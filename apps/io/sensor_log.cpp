@@ -17,9 +17,9 @@ namespace sinsalign::io {
 namespace {
 
 constexpr int kFields = 7;
-constexpr std::size_t kReadBuffer = std::size_t{1} << 20;   // 1 MiB
+constexpr std::size_t kReadBuffer = std::size_t{1} << 20;  // 1 MiB
 /// The longest line read: a row is under 200 bytes, a comment line names a path (PATH_MAX).
-constexpr std::size_t kMaxLine = std::size_t{16} << 10;     // 16 KiB
+constexpr std::size_t kMaxLine = std::size_t{16} << 10;  // 16 KiB
 /// The most lines before the header (comments, metadata): the writer puts 7.
 constexpr long kMaxHeaderLines = 1000;
 constexpr std::size_t kWriteBuffer = std::size_t{1} << 18;  // 256 KiB
@@ -467,9 +467,8 @@ AlignmentRun write_raw_log(const Scenario& s, const std::string& scenario_name,
     return run;
 }
 
-void check_log_metadata(const std::string& path, const std::vector<LogMeta>& meta,
-                        LogFormat format, const Scenario& s, bool force,
-                        std::vector<std::string>& warnings) {
+void check_log_metadata(const std::string& path, const std::vector<LogMeta>& meta, LogFormat format,
+                        const Scenario& s, bool force, std::vector<std::string>& warnings) {
     const auto deg = [](double rad) {  // the scenario's value as the file wrote it
         char buf[40];
         std::snprintf(buf, sizeof buf, "%.12g", units::rad_to_deg(rad));
@@ -520,20 +519,23 @@ void check_log_metadata(const std::string& path, const std::vector<LogMeta>& met
             const long want = s.timing.ticks_t1();
             if (m.value != std::to_string(want))
                 throw InputError(where(m.line) + "ticks = " + m.value + ": expected " +
-                                 std::to_string(want) + " (timing.duration_s = " +
-                                 num(s.timing.duration_s) + " s of t1_s = " + num(s.timing.t1_s) +
-                                 " s)");
+                                 std::to_string(want) +
+                                 " (timing.duration_s = " + num(s.timing.duration_s) +
+                                 " s of t1_s = " + num(s.timing.t1_s) + " s)");
         } else if (m.key == "format") {
             if (m.value != log_format_name(format))
-                throw InputError(where(m.line) + "format = " + m.value +
-                                 ": the rows are in the " + log_format_name(format) +
-                                 " format; expected " + log_format_name(format));
+                throw InputError(where(m.line) + "format = " + m.value + ": the rows are in the " +
+                                 log_format_name(format) + " format; expected " +
+                                 log_format_name(format));
         }
     }
 }
 
 LogSource::LogSource(LogReader& reader, const AlignmentConfig& c)
-    : r_(reader), t1_s_(c.timing.t1_s), duration_s_(c.timing.duration_s), ticks_(c.timing.ticks_t1()) {
+    : r_(reader),
+      t1_s_(c.timing.t1_s),
+      duration_s_(c.timing.duration_s),
+      ticks_(c.timing.ticks_t1()) {
     for (int i = 0; i < 3; ++i) {
         weights_[i] = c.pulses.gyro_rad;
         weights_[3 + i] = c.pulses.accel_mps;
@@ -543,11 +545,10 @@ LogSource::LogSource(LogReader& reader, const AlignmentConfig& c)
 bool LogSource::next(Array6& cumulative) {
     if (r_.tick() >= ticks_) {
         if (r_.next())
-            r_.fail(r_.line(), "row " + std::to_string(r_.tick()) + " (t_s = " + num(r_.t_s()) +
-                                   ") is beyond the scenario's end: expected " +
-                                   std::to_string(ticks_) +
-                                   " rows, up to t_s = timing.duration_s = " + num(duration_s_) +
-                                   " s");
+            r_.fail(r_.line(),
+                    "row " + std::to_string(r_.tick()) + " (t_s = " + num(r_.t_s()) +
+                        ") is beyond the scenario's end: expected " + std::to_string(ticks_) +
+                        " rows, up to t_s = timing.duration_s = " + num(duration_s_) + " s");
         return false;
     }
     if (!r_.next())
@@ -565,7 +566,6 @@ bool LogSource::next(Array6& cumulative) {
     }
     return true;
 }
-
 
 AlignmentRun align_from_log(const Scenario& s, const std::string& path, const LogOptions& opt,
                             const RunOptions& o, LogReport* report) {
@@ -602,7 +602,8 @@ AlignmentRun align_from_log(const Scenario& s, const std::string& path, const Lo
     rep.checks = checker.finish();
     for (const LogFinding& f : rep.checks.findings) {
         if (f.severity == Severity::refusal) {
-            if (!opt.force) throw InputError(shown_path + ": " + f.message + " (--force to align it anyway)");
+            if (!opt.force)
+                throw InputError(shown_path + ": " + f.message + " (--force to align it anyway)");
             rep.warnings.push_back(shown_path + ": " + f.message + "; aligned anyway (--force)");
         } else if (f.severity == Severity::warning) {
             rep.warnings.push_back(shown_path + ": " + f.message);

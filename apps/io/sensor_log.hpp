@@ -222,8 +222,7 @@ AlignmentRun align_from_log(const Scenario& s, const std::string& path, LogForma
 /// The metadata lines of a log checked against the scenario: a key that disagrees throws
 /// InputError "path:line: key = value: the scenario's ... gives ...", or with `force` adds that
 /// line to `warnings`. `format` is the format the rows are in (for the `format` key).
-void check_log_metadata(const std::string& path, const std::vector<LogMeta>& meta,
-                        LogFormat format, const Scenario& s, bool force,
-                        std::vector<std::string>& warnings);
+void check_log_metadata(const std::string& path, const std::vector<LogMeta>& meta, LogFormat format,
+                        const Scenario& s, bool force, std::vector<std::string>& warnings);
 
 }  // namespace sinsalign::io

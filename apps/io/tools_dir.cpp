@@ -21,8 +21,7 @@ std::string plot_tools_directory() {
     const std::filesystem::path bin = binary_directory();
     if (!bin.empty()) {
         std::error_code ec;
-        const std::filesystem::path installed =
-            (bin / SINSALIGN_TOOLS_FROM_BIN).lexically_normal();
+        const std::filesystem::path installed = (bin / SINSALIGN_TOOLS_FROM_BIN).lexically_normal();
         if (std::filesystem::is_regular_file(installed / "plot_convergence.py", ec))
             return installed.string();
     }

@@ -13,31 +13,31 @@ namespace sinsalign {
 
 /// Chebyshev type I design parameters of one filter (docs/filters.md).
 struct ChebyshevParams {
-    int order = 4;            ///< number of poles
-    double ripple_db = 0.5;   ///< pass-band ripple
-    double edge_hz = 1.0;     ///< pass-band edge (where the response leaves the ripple band)
+    int order = 4;           ///< number of poles
+    double ripple_db = 0.5;  ///< pass-band ripple
+    double edge_hz = 1.0;    ///< pass-band edge (where the response leaves the ripple band)
 };
 
 /// The three Chebyshev filters of the seed and their defaults (docs/filters.md justifies them).
 struct FilterDesign {
-    ChebyshevParams t1{4, 0.5, 1.0};     ///< (6)-(7): at T1 on angle and velocity increments
-    ChebyshevParams t{2, 0.5, 0.02};     ///< (9)-(10): at T on rates and accelerations
-    ChebyshevParams chi{4, 0.5, 0.05};   ///< (40)-(41): at T on the estimates χ
+    ChebyshevParams t1{4, 0.5, 1.0};    ///< (6)-(7): at T1 on angle and velocity increments
+    ChebyshevParams t{2, 0.5, 0.02};    ///< (9)-(10): at T on rates and accelerations
+    ChebyshevParams chi{4, 0.5, 0.05};  ///< (40)-(41): at T on the estimates χ
 };
 
 /// Closed-loop design of the observers (docs/observers.md): every gain follows from these.
 /// The time line keys are optional: unset, resolve_time_line() derives them from the timing.
 struct ObserverDesign {
-    double leveling_bandwidth_radps = 0.06;   ///< ω of the third-order leveling loop (30)-(32)
-    double vertical_bandwidth_radps = 0.06;   ///< ω_n of the vertical-error loop (34)
+    double leveling_bandwidth_radps = 0.06;  ///< ω of the third-order leveling loop (30)-(32)
+    double vertical_bandwidth_radps = 0.06;  ///< ω_n of the vertical-error loop (34)
     double vertical_damping = 0.7071067811865476;
-    double azimuth_bandwidth_radps = 0.05;    ///< ω_n of the azimuth loop (35)-(36)
+    double azimuth_bandwidth_radps = 0.05;  ///< ω_n of the azimuth loop (35)-(36)
     double azimuth_damping = 0.7071067811865476;
-    double drift_bandwidth_radps = 0.05;      ///< ω_n of the drift loop (38)
+    double drift_bandwidth_radps = 0.05;  ///< ω_n of the drift loop (38)
     double drift_damping = 0.7071067811865476;
     std::optional<double> filter_start_s;  ///< the filter (9) starts here (default 2 s)
     std::optional<double> coarse_from_s;   ///< start of the coarse mean of the rates (8) (2 s)
-    std::optional<double> start_s;         ///< the method starts here from the coarse solution (60 s)
+    std::optional<double> start_s;  ///< the method starts here from the coarse solution (60 s)
 };
 
 /// Design parameters of the Kalman alignment, SI. The noise densities come from the scenario's
@@ -46,26 +46,26 @@ struct ObserverDesign {
 /// of the amplitudes, not the frequency itself.
 struct KalmanDesign {
     // sensor noise (the scenario's random-error keys)
-    double gyro_arw_radprs = 0.0;               ///< angle random walk N_g, rad/√s
-    double accel_vrw_mpsprs = 0.0;              ///< velocity random walk N_a, (m/s)/√s
-    double gyro_bias_instability_radps = 0.0;   ///< Gauss-Markov σ of the drift, rad/s
-    double gyro_bias_correlation_s = 0.0;       ///< its τ, s
-    double accel_bias_instability_mps2 = 0.0;   ///< Gauss-Markov σ of the bias, m/s²
-    double accel_bias_correlation_s = 0.0;      ///< its τ, s
+    double gyro_arw_radprs = 0.0;              ///< angle random walk N_g, rad/√s
+    double accel_vrw_mpsprs = 0.0;             ///< velocity random walk N_a, (m/s)/√s
+    double gyro_bias_instability_radps = 0.0;  ///< Gauss-Markov σ of the drift, rad/s
+    double gyro_bias_correlation_s = 0.0;      ///< its τ, s
+    double accel_bias_instability_mps2 = 0.0;  ///< Gauss-Markov σ of the bias, m/s²
+    double accel_bias_correlation_s = 0.0;     ///< its τ, s
     // floors of the random-walk densities (used where the keys are smaller): they set how long
     // the filter smooths the ends of the record when the sensors are quiet (docs/methods.md)
-    double gyro_arw_floor_radprs = 1e-8;        ///< ≈ 3.4e-5 °/√h
-    double accel_vrw_floor_mpsprs = 1e-5;       ///< ≈ 6e-4 m/s/√h
+    double gyro_arw_floor_radprs = 1e-8;   ///< ≈ 3.4e-5 °/√h
+    double accel_vrw_floor_mpsprs = 1e-5;  ///< ≈ 6e-4 m/s/√h
     // the disturbance (3): amplitudes (upper bounds) and the lowest frequency
-    double disturbance_gyro_radps = 2.1875e-5;  ///< B: the seed's 4.512 °/h
-    double disturbance_accel_mps2 = 2.934;      ///< A: the seed's
-    double disturbance_min_frequency_hz = 0.25; ///< ω0 = 2π f_lo of the disturbance model
-    double disturbance_damping = 0.5;           ///< ζ of the disturbance model
+    double disturbance_gyro_radps = 2.1875e-5;   ///< B: the seed's 4.512 °/h
+    double disturbance_accel_mps2 = 2.934;       ///< A: the seed's
+    double disturbance_min_frequency_hz = 0.25;  ///< ω0 = 2π f_lo of the disturbance model
+    double disturbance_damping = 0.5;            ///< ζ of the disturbance model
     // quantization of the cumulative readings (the nominal pulse weights)
     double gyro_quantum_rad = 4.8481368110953599e-7;  ///< Δφ_H1 (0.1″)
     double accel_quantum_mps = 1e-3;                  ///< ΔW_H1
     // prior spread of the mean readings around the coarse solution's
-    double prior_gyro_radps = 1e-5;             ///< ≈ 2 °/h
+    double prior_gyro_radps = 1e-5;  ///< ≈ 2 °/h
     double prior_accel_mps2 = 0.2;
 };
 
@@ -89,8 +89,8 @@ struct PulseWeights {
 
 struct AlignmentConfig {
     EarthConstants earth;
-    double latitude_rad = 0.0;   ///< φ, geocentric
-    double azimuth_rad = 0.0;    ///< N
+    double latitude_rad = 0.0;  ///< φ, geocentric
+    double azimuth_rad = 0.0;   ///< N
     PulseWeights pulses;
     Timing timing;
     FilterDesign filters;

@@ -23,19 +23,19 @@ struct Site {
     double latitude_rad = 0.0;  ///< φ, geocentric latitude
     double azimuth_rad = 0.0;   ///< N, launch azimuth from north towards east
 
-    double mu_rad = 0.0;   ///< μ = 0.5 e² sin 2φ: geodetic latitude is φ + μ
-    double g_mps2 = 0.0;   ///< g = g_e (1 + β sin² φ)
-    double radius_m = 0.0; ///< R_3 = a (1 - μ) as printed under (31)
-    Quat q_7_3;            ///< Z(-μ): frame 3 is frame 7 turned by it
-    Quat q_3_0;            ///< S_N = Y(-N): frame 0 is frame 3 turned by it
-    Quat q_7_0;            ///< Z(-μ) ∘ Y(-N)
-    Vec3 omega_7;          ///< Ω_7 = Ω (cos φ, sin φ, 0), rad/s
-    Vec3 omega_3;          ///< Ω_3 = Ω (cos(φ+μ), sin(φ+μ), 0), rad/s
-    Vec3 omega_0;          ///< Ω_0, Earth rate in the launch frame, rad/s
-    Vec3 a_0;              ///< a_0 = (0, g, 0): specific force of a body at rest, launch frame
-    Vec3 centripetal_0;    ///< a_0^ц = Ω × (Ω × R), launch frame, m/s²
-    Vec3 gravitation_0;    ///< g_0 = -a_0 + a_0^ц (31): gravitation, launch frame, m/s²
-    Vec3 velocity_0;       ///< V_0^H: velocity of the launch point with the rotating Earth, m/s
+    double mu_rad = 0.0;    ///< μ = 0.5 e² sin 2φ: geodetic latitude is φ + μ
+    double g_mps2 = 0.0;    ///< g = g_e (1 + β sin² φ)
+    double radius_m = 0.0;  ///< R_3 = a (1 - μ) as printed under (31)
+    Quat q_7_3;             ///< Z(-μ): frame 3 is frame 7 turned by it
+    Quat q_3_0;             ///< S_N = Y(-N): frame 0 is frame 3 turned by it
+    Quat q_7_0;             ///< Z(-μ) ∘ Y(-N)
+    Vec3 omega_7;           ///< Ω_7 = Ω (cos φ, sin φ, 0), rad/s
+    Vec3 omega_3;           ///< Ω_3 = Ω (cos(φ+μ), sin(φ+μ), 0), rad/s
+    Vec3 omega_0;           ///< Ω_0, Earth rate in the launch frame, rad/s
+    Vec3 a_0;               ///< a_0 = (0, g, 0): specific force of a body at rest, launch frame
+    Vec3 centripetal_0;     ///< a_0^ц = Ω × (Ω × R), launch frame, m/s²
+    Vec3 gravitation_0;     ///< g_0 = -a_0 + a_0^ц (31): gravitation, launch frame, m/s²
+    Vec3 velocity_0;        ///< V_0^H: velocity of the launch point with the rotating Earth, m/s
 
     /// Horizontal (north) and vertical Earth-rate components Ω cos(φ+μ), Ω sin(φ+μ).
     double omega_north() const { return omega_3.x(); }

@@ -44,9 +44,9 @@ struct InformationBound {
     /// turn is about the tilted x axis: σ(α_x) = σ_L / cos α_z).
     Vec3 alpha_rad = Vec3::Zero();
     Eigen::Vector2d eps3_radps = Eigen::Vector2d::Zero();  ///< σ of (ε_x3, ε_y3)
-    double delta_ay0_mps2 = 0.0;                            ///< σ of Δa_y0
-    double level_rad = 0.0;                                 ///< σ_L = N_a/(g√T)
-    double azimuth_rad = 0.0;                               ///< σ_ψ
+    double delta_ay0_mps2 = 0.0;                           ///< σ of Δa_y0
+    double level_rad = 0.0;                                ///< σ_L = N_a/(g√T)
+    double azimuth_rad = 0.0;                              ///< σ_ψ
     /// The whole bound J (N²/T) Jᵀ (second overload) or the closed form's covariance (first).
     Matrix6 covariance = Matrix6::Zero();
 };

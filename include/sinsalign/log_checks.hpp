@@ -24,16 +24,16 @@ namespace sinsalign {
 
 /// Thresholds of the checks (docs/raw_log.md gives the reasons).
 struct LogCheckThresholds {
-    double window_s = 10.0;             ///< motion windows; physics needs >= 2 windows
-    double gravity_warn_mps2 = 0.05;    ///< ||f̄| - g| beyond the record's uncertainty
+    double window_s = 10.0;           ///< motion windows; physics needs >= 2 windows
+    double gravity_warn_mps2 = 0.05;  ///< ||f̄| - g| beyond the record's uncertainty
     double gravity_refuse_mps2 = 0.5;
-    double earth_rate_rel = 0.2;        ///< ||ω̄|/Ω - 1|: warn; the latitude check needs less
+    double earth_rate_rel = 0.2;  ///< ||ω̄|/Ω - 1|: warn; the latitude check needs less
     double latitude_warn_deg = 3.0;
     double latitude_refuse_deg = 10.0;
-    double turn_floor_arcsec = 10.0;    ///< a turn across a window boundary flagged above
-    double tilt_floor_arcsec = 60.0;    ///< a change of the specific force direction
-    double force_floor_mps2 = 0.02;     ///< a change of the specific force magnitude
-    double motion_factor = 6.0;         ///< ... and above this many medians of the record's own
+    double turn_floor_arcsec = 10.0;  ///< a turn across a window boundary flagged above
+    double tilt_floor_arcsec = 60.0;  ///< a change of the specific force direction
+    double force_floor_mps2 = 0.02;   ///< a change of the specific force magnitude
+    double motion_factor = 6.0;       ///< ... and above this many medians of the record's own
 };
 
 enum class Severity { note, warning, refusal };
@@ -53,10 +53,10 @@ struct LogFinding {
 
 /// One window boundary of the motion check.
 struct MotionSample {
-    double t_s = 0.0;            ///< record time of the boundary (s from the start)
-    double turn_arcsec = 0.0;    ///< |turn across the boundary| less the record's median turn
-    double tilt_arcsec = 0.0;    ///< direction of the local mean specific force vs the median
-    double force_mps2 = 0.0;     ///< its magnitude less the median magnitude
+    double t_s = 0.0;          ///< record time of the boundary (s from the start)
+    double turn_arcsec = 0.0;  ///< |turn across the boundary| less the record's median turn
+    double tilt_arcsec = 0.0;  ///< direction of the local mean specific force vs the median
+    double force_mps2 = 0.0;   ///< its magnitude less the median magnitude
 };
 
 struct LogCheckResult {
@@ -70,17 +70,17 @@ struct LogCheckResult {
     double rate_norm_radps = 0.0;
     double earth_rate_radps = 0.0;
     double rate_uncertainty_radps = 0.0;
-    bool latitude_conclusive = false;      ///< ||ω̄| - Ω| small enough to judge the latitude
-    double latitude_measured_rad = 0.0;    ///< geocentric, from the geodetic asin((ω̄·f̄)/(|ω̄||f̄|))
-    double latitude_site_rad = 0.0;        ///< the configuration's (geocentric)
+    bool latitude_conclusive = false;  ///< ||ω̄| - Ω| small enough to judge the latitude
+    double latitude_measured_rad = 0.0;  ///< geocentric, from the geodetic asin((ω̄·f̄)/(|ω̄||f̄|))
+    double latitude_site_rad = 0.0;  ///< the configuration's (geocentric)
     double latitude_uncertainty_rad = 0.0;
-    bool physics_checked = false;          ///< false for a record shorter than 2 windows
+    bool physics_checked = false;  ///< false for a record shorter than 2 windows
     long windows = 0;
     double window_s = 0.0;
     double turn_median_arcsec = 0.0, turn_threshold_arcsec = 0.0;
     double tilt_median_arcsec = 0.0, tilt_threshold_arcsec = 0.0;
     double force_median_mps2 = 0.0, force_threshold_mps2 = 0.0;
-    std::vector<MotionSample> samples;     ///< every window boundary
+    std::vector<MotionSample> samples;  ///< every window boundary
     std::vector<LogFinding> findings;
 
     bool refused() const;
@@ -97,9 +97,9 @@ class LogChecker {
 
   private:
     struct Window {
-        Array6 mean_cumulative;   ///< mean over the window's ticks
-        double mean_tick = 0.0;   ///< mean tick number
-        Array6 end_cumulative;    ///< at its last tick
+        Array6 mean_cumulative;  ///< mean over the window's ticks
+        double mean_tick = 0.0;  ///< mean tick number
+        Array6 end_cumulative;   ///< at its last tick
         double end_log_time_s = 0.0;
         long ticks = 0;
     };

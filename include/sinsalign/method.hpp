@@ -7,10 +7,9 @@
 // weights and its own design (AlignmentConfig). It never sees the simulation's truth.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <string_view>
-
-#include <Eigen/Core>
 
 #include "sinsalign/analytic.hpp"
 #include "sinsalign/earth.hpp"
@@ -20,20 +19,20 @@ namespace sinsalign {
 
 /// One sample of the 20 Hz stream (every T).
 struct RateSample {
-    long step = 0;        ///< n: this is the end of T step n (t = n T)
-    double t_s = 0.0;     ///< n T
-    double dt_s = 0.05;   ///< T
-    Array6 rate;          ///< (9): Ω_1^Φ (rad/s), a_1^Φ (m/s²), the filtered stream
-    Array6 rate_raw;      ///< (8): Ω_1^ПФ, a_1^ПФ, after the T1 filter only
+    long step = 0;       ///< n: this is the end of T step n (t = n T)
+    double t_s = 0.0;    ///< n T
+    double dt_s = 0.05;  ///< T
+    Array6 rate;         ///< (9): Ω_1^Φ (rad/s), a_1^Φ (m/s²), the filtered stream
+    Array6 rate_raw;     ///< (8): Ω_1^ПФ, a_1^ПФ, after the T1 filter only
 };
 
 /// What a method estimates. The components are the seed's: the attitude α̂(0) (44), the drift
 /// projections on the meridian plane ε̂_x3, ε̂_y3 (45) (north and up, frame 3), and the vertical
 /// accelerometer error Δâ_y0 (34).
 struct MethodEstimate {
-    Vec3 alpha_rad = Vec3::Zero();                     ///< (α̂_x, α̂_y, α̂_z)
+    Vec3 alpha_rad = Vec3::Zero();                         ///< (α̂_x, α̂_y, α̂_z)
     Eigen::Vector2d eps3_radps = Eigen::Vector2d::Zero();  ///< (ε̂_x3, ε̂_y3), rad/s
-    double delta_ay0_mps2 = 0.0;                       ///< Δâ_y0, m/s²
+    double delta_ay0_mps2 = 0.0;                           ///< Δâ_y0, m/s²
     bool has_covariance = false;
     /// Covariance of (α_x, α_y, α_z, ε_x3, ε_y3, Δa_y0) in rad², (rad/s)², (m/s²)², when
     /// has_covariance.
@@ -49,7 +48,7 @@ enum class TimeLine {
 /// An alignment method. Per-step rules (docs/architecture.md): start(), increment(), step() and
 /// estimate() allocate nothing, throw nothing, do a fixed amount of work and are deterministic.
 class AlignmentMethod {
-public:
+  public:
     virtual ~AlignmentMethod() = default;
 
     /// The name the CLI and JSON use ("luenberger", "kalman", "i0").

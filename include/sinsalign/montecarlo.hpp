@@ -15,9 +15,9 @@
 #include <functional>
 #include <vector>
 
-#include "sinsalign/simulation.hpp"
 #include "sinsalign/dispersion.hpp"
 #include "sinsalign/observers.hpp"
+#include "sinsalign/simulation.hpp"
 
 namespace sinsalign {
 
@@ -31,7 +31,8 @@ using McErrors = Eigen::Array<double, kMcErrorCount, 1>;
 enum McErrorIndex : int { kErrAlphaX, kErrAlphaY, kErrAlphaZ, kErrEps3X, kErrEps3Y, kErrDeltaAy0 };
 
 /// The time-domain (filter) solution's errors; `alpha0_rad` is the run's true α(0).
-McErrors filter_errors(const AlignmentEstimate& f, const StaticTruth& truth, const Vec3& alpha0_rad);
+McErrors filter_errors(const AlignmentEstimate& f, const StaticTruth& truth,
+                       const Vec3& alpha0_rad);
 /// The analytic solution's errors (section 3) against the same truth.
 McErrors analytic_errors(const AnalyticSolution& a, const StaticTruth& truth,
                          const Vec3& alpha0_rad);
@@ -159,9 +160,9 @@ bool noise_path_of(int error_index, int channel, NoisePath* path) noexcept;
 McPrediction predict_monte_carlo(const Scenario& nominal);
 
 struct CampaignOptions {
-    long runs = 100;         ///< >= 1
-    std::uint64_t seed = 1;  ///< the campaign seed S
-    int threads = 0;         ///< worker threads; 0 = all cores
+    long runs = 100;                    ///< >= 1
+    std::uint64_t seed = 1;             ///< the campaign seed S
+    int threads = 0;                    ///< worker threads; 0 = all cores
     std::string method = "luenberger";  ///< the alignment method of every run
     /// Polled between batches of runs (on the workers; must be cheap and thread-safe): true
     /// stops the campaign, which then keeps the longest prefix 0..k−1 of finished runs

@@ -18,10 +18,10 @@
 #include <cmath>
 #include <vector>
 
-#include "sinsalign/simulation.hpp"
 #include "sinsalign/quaternion.hpp"
 #include "sinsalign/scenario.hpp"
 #include "sinsalign/sensor_sim.hpp"
+#include "sinsalign/simulation.hpp"
 
 namespace sinsalign {
 
@@ -256,7 +256,6 @@ struct FlightResult {
 /// draw the scenario's random errors from `noise_stream` when given (flight_stream()).
 FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
                              std::vector<FlightSample>* history = nullptr,
-                             double history_period_s = 0.1,
-                             const Rng* noise_stream = nullptr);
+                             double history_period_s = 0.1, const Rng* noise_stream = nullptr);
 
 }  // namespace sinsalign

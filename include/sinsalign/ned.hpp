@@ -18,8 +18,8 @@ Quat q_ned_3();
 
 /// The body's attitude in NED, scalar first: v_NED = q v_body q* (the rotation taking body-1
 /// components to NED components; in the project's naming, the body is NED turned by q).
-/// q_0_1 is S_α (or its estimate M_α, S_β): q_ned_body = X(−90°) ∘ S_N ∘ q_0_1 with S_N = site.q_3_0.
-/// Returned with a non-negative scalar part (q and −q are the same turn).
+/// q_0_1 is S_α (or its estimate M_α, S_β): q_ned_body = X(−90°) ∘ S_N ∘ q_0_1 with S_N =
+/// site.q_3_0. Returned with a non-negative scalar part (q and −q are the same turn).
 Quat q_ned_body(const Site& site, const Quat& q_0_1);
 
 /// ZYX Euler angles (yaw ψ, pitch θ, roll φ) in radians of the body axes x1, y1, z1 relative to

@@ -7,9 +7,9 @@
 // by Y(N) (that is frame 3 turned by Y(α_y)); Λ ≈ Y(α_y) turns frame 3 into frame 4.
 #pragma once
 
+#include "sinsalign/config.hpp"
 #include "sinsalign/earth.hpp"
 #include "sinsalign/quaternion.hpp"
-#include "sinsalign/config.hpp"
 
 namespace sinsalign {
 
@@ -20,11 +20,11 @@ namespace sinsalign {
 ///  azimuth (35)-(36), with σ̇_y normalised by Ω cos(φ+μ): s² + K_α̇ s + K_α = s² + 2ζω s + ω²;
 ///  drift (38): s² + K_Ω s + K_θ = s² + 2ζω s + ω².
 struct ObserverGains {
-    double l_qdd = 0, l_qd = 0, l_q = 0;  ///< L_q̈ (s), L_q̇ (1/s... see docs), L_q, horizontal
-    double yaw_rate = 0;                  ///< first-order gain of P's yaw-keeping channel (d_31)
-    double k_vdot = 0, k_v = 0;           ///< K_V̇ (1/s), K_V (1/s²) of (34)
-    double k_alpha_rate = 0, k_alpha = 0; ///< K_α̇ (1/s), K_α (1/s²) of (36)
-    double k_omega = 0, k_theta = 0;      ///< K_Ω (1/s), K_θ (1/s²) of (38)
+    double l_qdd = 0, l_qd = 0, l_q = 0;   ///< L_q̈ (s), L_q̇ (1/s... see docs), L_q, horizontal
+    double yaw_rate = 0;                   ///< first-order gain of P's yaw-keeping channel (d_31)
+    double k_vdot = 0, k_v = 0;            ///< K_V̇ (1/s), K_V (1/s²) of (34)
+    double k_alpha_rate = 0, k_alpha = 0;  ///< K_α̇ (1/s), K_α (1/s²) of (36)
+    double k_omega = 0, k_theta = 0;       ///< K_Ω (1/s), K_θ (1/s²) of (38)
 };
 
 /// Gains from the closed-loop design; g is the site's gravity.
@@ -33,7 +33,7 @@ ObserverGains design_observer_gains(const ObserverDesign& d, double g_mps2);
 /// Leveling (30)-(33) and vertical accelerometer error (34). A value type: the site and the gains
 /// are passed to every step, so a copy is as good as the original.
 class LevelingObserver {
-public:
+  public:
     LevelingObserver() = default;
     /// Starts from the tilt quaternion p_2_1 (from identity or a coarse solution) and an initial
     /// vertical error estimate.
@@ -47,7 +47,7 @@ public:
     double delta_ay0() const noexcept { return delta_ay0_; }  ///< Δâ_y0 (34)
     const Vec3& delta_v() const noexcept { return dv_; }      ///< ΔV_0 = V_0 − V_0^H
 
-private:
+  private:
     Quat p_ = Quat::Identity();
     Vec3 dv_ = Vec3::Zero();
     Vec3 q_ = Vec3::Zero();
@@ -57,7 +57,7 @@ private:
 
 /// Azimuth (35)-(37) and the drift projections on the meridian plane (38).
 class AzimuthObserver {
-public:
+  public:
     AzimuthObserver() = default;
     void start(const Quat& lambda_3_4, const Eigen::Vector2d& eps5_radps) noexcept;
     /// One step with the filtered rate Ω_1^Φ (body, rad/s) and the current tilt P.
@@ -65,10 +65,10 @@ public:
               double t_s) noexcept;
 
     const Quat& lambda() const noexcept { return lambda_; }
-    double azimuth() const noexcept;                              ///< α̂_y (37)
-    const Eigen::Vector2d& eps5() const noexcept { return eps5_; } ///< ε̂_x5, ε̂_y5 (38), rad/s
+    double azimuth() const noexcept;                                ///< α̂_y (37)
+    const Eigen::Vector2d& eps5() const noexcept { return eps5_; }  ///< ε̂_x5, ε̂_y5 (38), rad/s
 
-private:
+  private:
     Quat lambda_ = Quat::Identity();
     Vec3 sigma_ = Vec3::Zero();
     Eigen::Vector2d theta_ = Eigen::Vector2d::Zero();

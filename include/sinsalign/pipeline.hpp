@@ -41,17 +41,18 @@ struct HistoryRow {
 
 /// A method's result at the end of the record: (44)-(45) for the seed's observers.
 struct AlignmentEstimate {
-    std::string method;      ///< the method's name
-    Vec3 alpha_rad;          ///< α̂(0) = (m_χ1, m_χ2, m_χ3) (44)
-    Quat q_0_1;              ///< M_α = M_αy ∘ M_αz ∘ M_αx (44; printed order reversed)
-    Vec3 eps3_radps;         ///< ε̂_3 = (m_χ4, m_χ5, 0) (45)
-    Vec3 eps0_radps;         ///< ε̂_0 (45)
-    Vec3 eps1_radps;         ///< ε̂_1 = M̃_α ∘ ε̂_0 ∘ M_α (45)
+    std::string method;           ///< the method's name
+    Vec3 alpha_rad;               ///< α̂(0) = (m_χ1, m_χ2, m_χ3) (44)
+    Quat q_0_1;                   ///< M_α = M_αy ∘ M_αz ∘ M_αx (44; printed order reversed)
+    Vec3 eps3_radps;              ///< ε̂_3 = (m_χ4, m_χ5, 0) (45)
+    Vec3 eps0_radps;              ///< ε̂_0 (45)
+    Vec3 eps1_radps;              ///< ε̂_1 = M̃_α ∘ ε̂_0 ∘ M_α (45)
     double delta_ay0_mps2 = 0.0;  ///< Δâ_y0, averaged like χ (34)
-    AnalyticSolution coarse; ///< the coarse start of the method
-    long averaged_steps = 0; ///< T steps in the running mean (0 for a last-estimate method)
+    AnalyticSolution coarse;      ///< the coarse start of the method
+    long averaged_steps = 0;      ///< T steps in the running mean (0 for a last-estimate method)
     bool has_covariance = false;
-    Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  ///< see MethodEstimate
+    Eigen::Matrix<double, 6, 6> covariance =
+        Eigen::Matrix<double, 6, 6>::Zero();  ///< see MethodEstimate
 };
 
 /// The pipeline on any source of per-tick cumulative readings. It runs one method, or several
@@ -59,7 +60,7 @@ struct AlignmentEstimate {
 /// and the coarse start are shared; each method has its own time line state (a *track*).
 /// Copyable (the methods are cloned) and movable; nothing in it points into another object.
 class Aligner {
-public:
+  public:
     /// The pipeline with the method registered under `method` (methods/registry.hpp); throws
     /// std::invalid_argument for an unknown name.
     explicit Aligner(const AlignmentConfig& config, std::string_view method = "luenberger");
@@ -108,7 +109,7 @@ public:
     long steps() const noexcept { return pre_.steps(); }
     long ticks() const noexcept { return ticks_; }
 
-private:
+  private:
     /// One method's time line: smoothing (40)-(41) and the running mean (42)-(43) of its χ.
     struct Track {
         std::unique_ptr<AlignmentMethod> method;

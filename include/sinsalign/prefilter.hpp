@@ -15,7 +15,7 @@ namespace sinsalign {
 /// the first T step at or after `t_filter_start_s` from the steady state of its input there
 /// (IirFilter::reset); before that its output is its input.
 class Prefilter {
-public:
+  public:
     Prefilter() = default;
     Prefilter(const SeedFilters& filters, const Timing& timing, double t_filter_start_s);
 
@@ -28,11 +28,11 @@ public:
     /// numbers as `ticks` calls of tick().
     bool tick_filtered(const Array6& y, int ticks = 1) noexcept;
 
-    const Array6& rate_raw() const noexcept { return raw_; }   ///< (8): Ω_1^ПФ, a_1^ПФ
-    const Array6& rate() const noexcept { return out_; }       ///< (9): Ω_1^Φ, a_1^Φ
-    long steps() const noexcept { return n_t_; }               ///< T steps completed
+    const Array6& rate_raw() const noexcept { return raw_; }  ///< (8): Ω_1^ПФ, a_1^ПФ
+    const Array6& rate() const noexcept { return out_; }      ///< (9): Ω_1^Φ, a_1^Φ
+    long steps() const noexcept { return n_t_; }              ///< T steps completed
 
-private:
+  private:
     IirFilter<6> f_t1_;
     IirFilter<6> f_t_;
     int ratio_ = 50;

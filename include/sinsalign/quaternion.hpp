@@ -80,5 +80,4 @@ inline double wrap_pi(double a) noexcept {
     return r;
 }
 
-
 }  // namespace sinsalign

@@ -9,11 +9,10 @@
 // polar method (no trigonometric functions; std::sqrt is exact, std::log is the platform libm's).
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <random>
-
-#include <Eigen/Core>
 
 #include "sinsalign/truth.hpp"
 

@@ -3,10 +3,9 @@
 // run reads from (a simulation, a recorded log, a Monte Carlo run: docs/architecture.md).
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
-
-#include <Eigen/Core>
 
 namespace sinsalign {
 
@@ -21,7 +20,7 @@ using PulseCounts = std::array<std::int64_t, 6>;
 /// the record. A source of pulse counts converts them with the nominal weights the estimator is
 /// configured with (PulseWeights), never with the true ones.
 class ReadingSource {
-public:
+  public:
     virtual ~ReadingSource() = default;
     virtual bool next(Array6& cumulative) = 0;
 };

@@ -27,8 +27,8 @@ struct Dispersion {
 /// Powered flight off the launcher (section 6).
 struct Flight {
     bool present = false;
-    double thrust_mps2 = 30.0;          ///< specific force along the longitudinal axis y1
-    double pitch_rate_radps = 0.0;      ///< turn rate about the body z axis
+    double thrust_mps2 = 30.0;      ///< specific force along the longitudinal axis y1
+    double pitch_rate_radps = 0.0;  ///< turn rate about the body z axis
     double duration_s = 60.0;
 };
 

@@ -26,7 +26,7 @@ void cos_sin_cycles(double cycles, double& c, double& s);
 /// and the count is E{φ_1,i / ((1 + δK_m,i) Δφ_H1)} (floor) of the cumulative value, so the
 /// quantization error is below one pulse at every tick and never accumulates.
 class SensorSimulator {
-public:
+  public:
     /// The sensors of a body at rest with the truth's attitude and errors; the pulse weights are
     /// the configuration's nominal ones times (1 + δK_m).
     SensorSimulator(const AlignmentConfig& config, const SimulationTruth& truth,
@@ -56,15 +56,15 @@ public:
     /// The closed form at an arbitrary time (for tests; not the per-tick path).
     Array6 true_cumulative_at(double t_s) const;
 
-private:
+  private:
     friend class SensorLanes;  // reads the constants below to run many simulators in lock-step
-    Array6 rate_;     ///< Ω_1S, a_1S (+ A sin Φ when f = 0)
-    Array6 amp_cos_;  ///< (A/ω) cos Φ
-    Array6 amp_sin_;  ///< (A/ω) sin Φ
-    Array6 weight_;   ///< actual pulse weight (1 + δK_m) × nominal
+    Array6 rate_;              ///< Ω_1S, a_1S (+ A sin Φ when f = 0)
+    Array6 amp_cos_;           ///< (A/ω) cos Φ
+    Array6 amp_sin_;           ///< (A/ω) sin Φ
+    Array6 weight_;            ///< actual pulse weight (1 + δK_m) × nominal
     Array6 nominal_;
     double t1_s_;
-    double f_t1_;     ///< f·T1, cycles per tick
+    double f_t1_;  ///< f·T1, cycles per tick
     double cos_step_, sin_step_;
     double c_ = 1.0, s_ = 0.0;  ///< cos ωt, sin ωt at the current tick
     int resync_every_;

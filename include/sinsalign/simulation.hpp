@@ -63,7 +63,7 @@ inline std::uint64_t sway_seed(std::uint64_t seed, long run_index) {
 
 /// A ReadingSource of simulated pulses: the counts of SensorSimulator times the nominal weights.
 class SimulatedSource final : public ReadingSource {
-public:
+  public:
     explicit SimulatedSource(SensorSimulator sim) : sim_(std::move(sim)) {}
     bool next(Array6& cumulative) noexcept override {
         sim_.next();
@@ -72,7 +72,7 @@ public:
     }
     const SensorSimulator& simulator() const noexcept { return sim_; }
 
-private:
+  private:
     SensorSimulator sim_;
 };
 
@@ -84,8 +84,8 @@ AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o = {});
 /// Every method on the same simulated pulses (`sinsalign compare`): one simulation, one shared
 /// prefilter and coarse start, a track per method.
 struct ComparisonRun {
-    AlignmentRun truth;                          ///< truth, analytic limit (no filter)
-    std::vector<AlignmentEstimate> estimates;    ///< one per method, in `methods` order
+    AlignmentRun truth;                              ///< truth, analytic limit (no filter)
+    std::vector<AlignmentEstimate> estimates;        ///< one per method, in `methods` order
     std::vector<std::vector<HistoryRow>> histories;  ///< when o.keep_history
 };
 ComparisonRun compare_methods(const Scenario& s, const std::vector<std::string>& methods,

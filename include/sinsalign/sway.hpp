@@ -38,7 +38,6 @@ namespace sinsalign {
 /// Six channels: gyro x, y, z (rad), accelerometer x, y, z (m/s), body axes (the same alias as in
 /// sensor_chain.hpp).
 
-
 /// Exact discretization of the unit-variance 2nd-order process x = [θ, θ̇] over one step h:
 /// x[k+1] = phi x[k] + w, Cov w = q; stationary covariance diag(1, ω_n²)
 /// (white-noise PSD 4ζω_n³). Scaling and squaring of the Taylor series of e^{Ah} and of
@@ -53,7 +52,7 @@ SecondOrderDiscrete discretize_second_order(double omega_n_radps, double zeta, d
 /// Copyable and movable (the random stream is held by value); per tick: no allocation, no
 /// exception, the same bits for the same seed.
 class SwayMotion {
-public:
+  public:
     /// Throws std::invalid_argument for t1_s <= 0, a negative or non-finite parameter, or a random
     /// RMS > 0 without random_frequency_hz > 0 and random_damping > 0. Draws the random part's
     /// initial states (two normals per axis with RMS > 0, axes x, y, z) from the stream `seed`.
@@ -89,24 +88,24 @@ public:
     const Vec3& a_1_static() const noexcept { return a_1n_; }
     const SwayParams& params() const noexcept { return p_; }
 
-private:
-    struct Node {  // a Gauss–Legendre node inside the tick (or its end, c = 1)
-        double cos_d, sin_d;          // cos, sin of ω c T1
-        double h00, h10, h01, h11;    // Hermite basis (h10, h11 already times T1)
-        double d00, d10, d01, d11;    // their time derivatives
+  private:
+    struct Node {                   // a Gauss–Legendre node inside the tick (or its end, c = 1)
+        double cos_d, sin_d;        // cos, sin of ω c T1
+        double h00, h10, h01, h11;  // Hermite basis (h10, h11 already times T1)
+        double d00, d10, d01, d11;  // their time derivatives
     };
-    void eval(const Vec3& th, const Vec3& thd, Vec3& gyro, Vec3& accel, Vec3& omega_rel) const
-        noexcept;
+    void eval(const Vec3& th, const Vec3& thd, Vec3& gyro, Vec3& accel,
+              Vec3& omega_rel) const noexcept;
 
     SwayParams p_;
     Quat q_0_1m_;
     Vec3 omega_1n_, a_1n_;
     double t1_s_;
-    double omega_;       // 2πf
-    double f_t1_;        // f T1, cycles per tick
+    double omega_;  // 2πf
+    double f_t1_;   // f T1, cycles per tick
     bool harmonic_ = false;
     bool random_ = false;
-    Node nodes_[4]{};    // three Gauss–Legendre nodes, then the tick's end
+    Node nodes_[4]{};  // three Gauss–Legendre nodes, then the tick's end
     double weights_[3]{};
     SecondOrderDiscrete disc_{};
     Eigen::Matrix2d chol_ = Eigen::Matrix2d::Zero();  // Cholesky factor of disc_.q (unit RMS)

@@ -50,7 +50,7 @@ struct SwayCompensatorParams {
 
 /// Per tick: no allocation, no exception. Copyable.
 class SwayCompensator {
-public:
+  public:
     /// Throws std::invalid_argument for t1_s <= 0 or τ <= 0 (or NaN).
     SwayCompensator(const SwayCompensatorParams& p, double t1_s);
 
@@ -78,10 +78,10 @@ public:
     /// A vector estimated in D axes (a drift, a bias) in the mean body axes.
     Vec3 to_mean_body(const Vec3& v_D) const noexcept;
 
-private:
+  private:
     double t1_s_;
-    double k_;         // 1/τ
-    double lag_gain_;  // 1 − e^{−2k T1}
+    double k_;               // 1/τ
+    double lag_gain_;        // 1 − e^{−2k T1}
     Vec3 b_ = Vec3::Zero();  // D's inertial rate, D axes
     long mean_from_tick_;
     long n_ = 0;

@@ -17,12 +17,12 @@ struct TriadErrors {
 
 /// Random sensor errors (docs/montecarlo.md); all zero = off.
 struct RandomErrors {
-    double gyro_arw_radprs = 0.0;                ///< angle random walk, rad/√s
-    double accel_vrw_mpsprs = 0.0;               ///< velocity random walk, (m/s)/√s
-    double gyro_bias_instability_radps = 0.0;    ///< Gauss-Markov σ, rad/s
-    double gyro_bias_correlation_s = 0.0;        ///< Gauss-Markov τ
-    double accel_bias_instability_mps2 = 0.0;    ///< Gauss-Markov σ, m/s²
-    double accel_bias_correlation_s = 0.0;       ///< Gauss-Markov τ
+    double gyro_arw_radprs = 0.0;              ///< angle random walk, rad/√s
+    double accel_vrw_mpsprs = 0.0;             ///< velocity random walk, (m/s)/√s
+    double gyro_bias_instability_radps = 0.0;  ///< Gauss-Markov σ, rad/s
+    double gyro_bias_correlation_s = 0.0;      ///< Gauss-Markov τ
+    double accel_bias_instability_mps2 = 0.0;  ///< Gauss-Markov σ, m/s²
+    double accel_bias_correlation_s = 0.0;     ///< Gauss-Markov τ
     bool any() const {
         return gyro_arw_radprs > 0 || accel_vrw_mpsprs > 0 || gyro_bias_instability_radps > 0 ||
                accel_bias_instability_mps2 > 0;
@@ -36,7 +36,7 @@ struct SimulationTruth {
     double disturbance_frequency_hz = 0.0;      ///< f of (3)
     Vec3 disturbance_phase_rad = Vec3::Zero();  ///< Φ of (3)
     RandomErrors random;
-    SwayParams sway;                            ///< the launcher's physical sway (docs/sway.md)
+    SwayParams sway;  ///< the launcher's physical sway (docs/sway.md)
 };
 
 }  // namespace sinsalign

@@ -1,8 +1,7 @@
 #include "sinsalign/methods/i0.hpp"
 
-#include <cmath>
-
 #include <Eigen/SVD>
+#include <cmath>
 
 namespace sinsalign {
 

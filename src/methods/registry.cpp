@@ -60,7 +60,8 @@ std::unique_ptr<AlignmentMethod> make_method(std::string_view name, const Alignm
         if (name == e.name) return e.make(config, site);
     std::string known;
     for (const Entry& e : kMethods) known += (known.empty() ? "" : ", ") + std::string(e.name);
-    throw std::invalid_argument("unknown method '" + std::string(name) + "' (known: " + known + ")");
+    throw std::invalid_argument("unknown method '" + std::string(name) + "' (known: " + known +
+                                ")");
 }
 
 }  // namespace sinsalign

@@ -14,17 +14,16 @@
 // It estimates the attitude only (ε̂_3 = 0); Δâ_y0 is the least-squares scale of the fit, |a| − g.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <string_view>
-
-#include <Eigen/Core>
 
 #include "sinsalign/method.hpp"
 
 namespace sinsalign {
 
 class I0Alignment final : public AlignmentMethod {
-public:
+  public:
     /// t1_s: the sensor tick T1; the fit takes one sample of (V_ib0, V_i0) every fit_every ticks
     /// (50: every T).
     I0Alignment(const Site& site, double t1_s, int fit_every = 50);
@@ -54,7 +53,7 @@ public:
     /// V_i0(t): the integral of gravity's specific force in i0 (frame 3 at t = 0), m/s.
     Vec3 gravity_integral_i0(double t_s) const noexcept;
 
-private:
+  private:
     Site site_;
     double t1_s_;
     int fit_every_;
@@ -68,7 +67,7 @@ private:
     long n_ = 0;
     Vec3 mean_b_ = Vec3::Zero(), mean_i_ = Vec3::Zero();
     Eigen::Matrix3d comoment_ = Eigen::Matrix3d::Zero();  ///< Σ (V_b − m_b)(V_i − m_i)ᵀ
-    double ss_i_ = 0.0;                                    ///< Σ |V_i − m_i|²
+    double ss_i_ = 0.0;                                   ///< Σ |V_i − m_i|²
 };
 
 /// The i0 solution as a coarse start for kalman or luenberger (I0Alignment::solution()).

@@ -4,7 +4,8 @@
 //
 // Per channel i (gyro x, y, z, accelerometer x, y, z; body frame 1) the measurement is the
 // telescoped sum of the raw stream (8) since start(),
-//     Y_i[k] = T Σ_{j ≤ k} r_i^ПФ[j] = y_i(t_k) − y_i(t_0)        (y: the T1-filtered cumulative (6))
+//     Y_i[k] = T Σ_{j ≤ k} r_i^ПФ[j] = y_i(t_k) − y_i(t_0)        (y: the T1-filtered cumulative
+//     (6))
 // and the model is
 //     Y = p + d + v,
 //     p' = c + n          (n white, PSD N² = ARW² or VRW²: the cumulative reading is a random walk)
@@ -26,22 +27,20 @@
 // are exactly the mean readings.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <string_view>
-
-#include <Eigen/Core>
 
 #include "sinsalign/config.hpp"
 #include "sinsalign/method.hpp"
 
 namespace sinsalign {
 
-
 /// One triad's filter model (public for the tests and the docs' numbers).
 struct KalmanTriadModel {
     Eigen::Matrix4d phi = Eigen::Matrix4d::Identity();  ///< transition over T
     Eigen::Matrix4d q = Eigen::Matrix4d::Zero();        ///< process noise over T
-    double r = 0.0;              ///< measurement noise variance of Y
+    double r = 0.0;                                     ///< measurement noise variance of Y
     Eigen::Matrix4d p0 = Eigen::Matrix4d::Zero();       ///< prior covariance (before Y_0 = 0)
 };
 
@@ -55,7 +54,7 @@ KalmanTriadModel make_kalman_triad_model(double dt_s, double noise_density, doub
 /// The Kalman alignment as an AlignmentMethod. Per step (step(), estimate()): no allocation, no
 /// exception, fixed work, deterministic.
 class KalmanAlignment final : public AlignmentMethod {
-public:
+  public:
     /// t_s: the step T of the 20 Hz stream.
     KalmanAlignment(const Site& site, const KalmanDesign& d, double t_s);
 
@@ -79,7 +78,7 @@ public:
     const KalmanTriadModel& gyro_model() const noexcept { return model_[0]; }
     const KalmanTriadModel& accel_model() const noexcept { return model_[1]; }
 
-private:
+  private:
     using Vec4 = Eigen::Vector4d;
     void update(int triad, const double* z) noexcept;
 
@@ -87,8 +86,8 @@ private:
     KalmanDesign design_;
     double t_s_;
     KalmanTriadModel model_[2];
-    Eigen::Matrix4d p_[2];   ///< covariance per triad
-    Vec4 x_[6];              ///< state per channel (p, c, x1, x2)
+    Eigen::Matrix4d p_[2];       ///< covariance per triad
+    Vec4 x_[6];                  ///< state per channel (p, c, x1, x2)
     Array6 y_ = Array6::Zero();  ///< Y, the telescoped sum of (8) since start()
     long steps_ = 0;
     bool started_ = false;

@@ -11,7 +11,7 @@
 namespace sinsalign {
 
 class LuenbergerAlignment final : public AlignmentMethod {
-public:
+  public:
     LuenbergerAlignment(const AlignmentConfig& config, const Site& site);
 
     std::string_view name() const noexcept override { return "luenberger"; }
@@ -27,7 +27,7 @@ public:
     const LevelingObserver& leveling() const noexcept { return level_; }
     const AzimuthObserver& azimuth() const noexcept { return azimuth_; }
 
-private:
+  private:
     Site site_;
     ObserverGains gains_;
     LevelingObserver level_;
