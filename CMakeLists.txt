@@ -56,17 +56,49 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 
-# --- core library: Eigen only, no files, no terminal -------------------------------------------
-file(GLOB_RECURSE SINSALIGN_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# --- the three libraries: core <- estimator <- sim (docs/architecture.md) ----------------------
+# The seam is enforced by the include roots: core and estimator compile against per-library roots
+# generated in the build tree (build/include-core/sinsalign/core, build/include-estimator/
+# sinsalign/{core,estimator}: symlinks into include/), so an estimator file that includes a sim
+# header does not compile (test Layout.EstimatorCannotIncludeSim). The whole include/ is a
+# public include directory only from sinsalign_sim on.
+set(SINSALIGN_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/include/sinsalign)
+foreach(root core estimator)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/include-${root}/sinsalign)
+endforeach()
+file(CREATE_LINK ${SINSALIGN_INCLUDE}/core
+     ${CMAKE_CURRENT_BINARY_DIR}/include-core/sinsalign/core SYMBOLIC)
+foreach(part core estimator)
+  file(CREATE_LINK ${SINSALIGN_INCLUDE}/${part}
+       ${CMAKE_CURRENT_BINARY_DIR}/include-estimator/sinsalign/${part} SYMBOLIC)
+endforeach()
+
+# core: quaternions, units, the Earth, NED angles, numerics. Eigen only.
+file(GLOB_RECURSE SINSALIGN_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
 add_library(sinsalign_core ${SINSALIGN_CORE_SOURCES})
-target_include_directories(sinsalign_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sinsalign_core PUBLIC Eigen3::Eigen Threads::Threads)
+target_include_directories(sinsalign_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/include-core)
+target_link_libraries(sinsalign_core PUBLIC Eigen3::Eigen)
+
+# estimator: what an onboard computer runs (configuration, readings, filters, methods, pipeline,
+# strapdown); it sees core and itself, never the simulation's truth.
+file(GLOB_RECURSE SINSALIGN_ESTIMATOR_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/estimator/*.cpp)
+add_library(sinsalign_estimator ${SINSALIGN_ESTIMATOR_SOURCES})
+target_include_directories(sinsalign_estimator PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/include-estimator)
+target_link_libraries(sinsalign_estimator PUBLIC sinsalign_core)
+
+# sim: truth, simulated sensors, sway, dispersions, flight truth, runs and Monte Carlo campaigns;
+# it runs the estimator on simulated readings.
+file(GLOB_RECURSE SINSALIGN_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cpp)
+add_library(sinsalign_sim ${SINSALIGN_SIM_SOURCES})
+target_include_directories(sinsalign_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(sinsalign_sim PUBLIC sinsalign_estimator Threads::Threads)
 
 # --- I/O library used by the CLI and the tests: TOML scenarios, JSON, CSV ----------------------
 file(GLOB SINSALIGN_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/io/*.cpp)
 add_library(sinsalign_io ${SINSALIGN_IO_SOURCES})
 target_include_directories(sinsalign_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
-target_link_libraries(sinsalign_io PUBLIC sinsalign_core ${SINSALIGN_TOML}
+target_link_libraries(sinsalign_io PUBLIC sinsalign_sim ${SINSALIGN_TOML}
                       nlohmann_json::nlohmann_json)
 include(GNUInstallDirs)
 # The plot tools: installed beside the binary as <prefix>/share/sinsalign/tools; the binary finds
@@ -121,6 +153,49 @@ if(BUILD_TESTING)
   add_dependencies(sinsalign_tests sinsalign)
   include(GoogleTest)
   gtest_discover_tests(sinsalign_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+  # The seam, proved by the build (tests/layout/): a probe compiled with a library's own flags
+  # (an object library linking it, built only by the test). Including a header of a library above
+  # must fail with "not found" for that header; the controls, a header of the same library, must
+  # compile, so that the failing probes fail for the right reason.
+  set(_layout_missing "(No such file or directory|file not found)")
+  foreach(probe estimator_includes_sim:sinsalign_estimator:EstimatorCannotIncludeSim:sim/truth
+                estimator_includes_estimator:sinsalign_estimator:EstimatorIncludesEstimator:
+                core_includes_estimator:sinsalign_core:CoreCannotIncludeEstimator:estimator/readings
+                core_includes_core:sinsalign_core:CoreIncludesCore:)
+    string(REPLACE ":" ";" probe "${probe}")
+    list(GET probe 0 file)
+    list(GET probe 1 lib)
+    list(GET probe 2 name)
+    list(LENGTH probe n)
+    add_library(layout_${file} OBJECT EXCLUDE_FROM_ALL
+                ${CMAKE_CURRENT_SOURCE_DIR}/tests/layout/${file}.cpp)
+    target_link_libraries(layout_${file} PRIVATE ${lib})
+    add_test(NAME Layout.${name}
+             COMMAND ${CMAKE_COMMAND} --build ${CMAKE_CURRENT_BINARY_DIR} --target layout_${file})
+    set_tests_properties(Layout.${name} PROPERTIES RESOURCE_LOCK layout_probes TIMEOUT 300)
+    if(n GREATER 3)
+      list(GET probe 3 header)
+      if(header)
+        set_tests_properties(Layout.${name} PROPERTIES PASS_REGULAR_EXPRESSION
+                             "sinsalign/${header}[.]hpp[:' ]+${_layout_missing}")
+      endif()
+    endif()
+  endforeach()
+
+  # Every repository path README.md and docs/*.md name exists (tools/check_doc_paths.py); the
+  # checker itself must find the three missing paths of its fixture.
+  find_program(SINSALIGN_DOCS_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(SINSALIGN_DOCS_PYTHON NAMES python3)
+  if(SINSALIGN_DOCS_PYTHON)
+    add_test(NAME Docs.EveryPathNamedExists
+             COMMAND ${SINSALIGN_DOCS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_doc_paths.py)
+    add_test(NAME Docs.CheckerFindsMissingPaths
+             COMMAND ${SINSALIGN_DOCS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_doc_paths.py
+                     --files ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/doc_paths_missing.md)
+    set_tests_properties(Docs.CheckerFindsMissingPaths PROPERTIES PASS_REGULAR_EXPRESSION
+      "no_such_header[.]hpp.*no_such_bare_header[.]hpp.*no_such_doc[.]md.*3 path[(]s[)] named")
+  endif()
 endif()
 
 # --- fuzz targets (issue 16): fuzz/README.md ------------------------------------------------------
@@ -157,7 +232,8 @@ include(CMakeDependentOption)
 cmake_dependent_option(SINSALIGN_PYTHON "build the Python module sinsalign (pybind11)" ON
                        "pybind11_FOUND" OFF)
 if(SINSALIGN_PYTHON)
-  set_target_properties(sinsalign_core sinsalign_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(sinsalign_core sinsalign_estimator sinsalign_sim sinsalign_io
+                        PROPERTIES POSITION_INDEPENDENT_CODE ON)
   pybind11_add_module(sinsalign_python MODULE ${CMAKE_CURRENT_SOURCE_DIR}/python/sinsalign_module.cpp)
   set_target_properties(sinsalign_python PROPERTIES OUTPUT_NAME sinsalign
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -3,8 +3,8 @@
 #include <benchmark/benchmark.h>
 
 #include "io/scenario_toml.hpp"
-#include "sinsalign/observers.hpp"
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/estimator/observers.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 using namespace sinsalign;
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "io/scenario_toml.hpp"
-#include "sinsalign/montecarlo.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
 
 using namespace sinsalign;
 

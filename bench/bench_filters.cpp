@@ -1,8 +1,8 @@
 // One step of the runtime filters on the per-tick path (docs/filters.md quotes the numbers).
 #include <benchmark/benchmark.h>
 
-#include "sinsalign/filters.hpp"
-#include "sinsalign/scenario.hpp"
+#include "sinsalign/estimator/filters.hpp"
+#include "sinsalign/sim/scenario.hpp"
 
 using namespace sinsalign;
 

@@ -3,11 +3,11 @@
 // increment.
 #include <benchmark/benchmark.h>
 
-#include "sinsalign/analytic.hpp"
-#include "sinsalign/methods/i0.hpp"
-#include "sinsalign/methods/kalman.hpp"
-#include "sinsalign/sensor.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/analytic.hpp"
+#include "sinsalign/estimator/methods/i0.hpp"
+#include "sinsalign/estimator/methods/kalman.hpp"
+#include "sinsalign/sim/sensor.hpp"
 
 using namespace sinsalign;
 using namespace sinsalign::units;

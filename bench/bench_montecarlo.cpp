@@ -6,8 +6,8 @@
 #include <string>
 
 #include "io/scenario_toml.hpp"
-#include "sinsalign/montecarlo.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
 
 using namespace sinsalign;
 

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "sinsalign/navigation.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/flight.hpp"
 
 using namespace sinsalign;
 

@@ -29,11 +29,11 @@
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
-#include "sinsalign/dispersion.hpp"
-#include "sinsalign/log_checks.hpp"
-#include "sinsalign/methods/registry.hpp"
-#include "sinsalign/montecarlo.hpp"
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/estimator/log_checks.hpp"
+#include "sinsalign/estimator/methods/registry.hpp"
+#include "sinsalign/sim/dispersion.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 #ifndef SINSALIGN_VERSION
 #define SINSALIGN_VERSION "0.0.0"

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <random>
 
-#include "sinsalign/random.hpp"
-#include "sinsalign/scenario.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/random.hpp"
+#include "sinsalign/sim/scenario.hpp"
 
 namespace sinsalign::testing {
 

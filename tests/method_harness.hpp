@@ -1,6 +1,6 @@
 // Test-only: runs one AlignmentMethod end to end on a simulated scenario, the way the pipeline
-// does (Aligner in src/pipeline.cpp): SensorSimulator -> counts × nominal weights -> Prefilter
-// (6)-(10); the coarse solution is the analytic solution of the mean of (8) over
+// does (Aligner in src/estimator/pipeline.cpp): SensorSimulator -> counts × nominal weights ->
+// Prefilter (6)-(10); the coarse solution is the analytic solution of the mean of (8) over
 // [coarse_from_s, start_s), exactly as Aligner::start_observers computes it; then start() and a
 // step() every T (from the start step on), the 1 kHz increments from the first tick when the
 // method wants them.
@@ -9,13 +9,13 @@
 #include <cmath>
 #include <functional>
 
-#include "sinsalign/analytic.hpp"
-#include "sinsalign/filters.hpp"
-#include "sinsalign/method.hpp"
-#include "sinsalign/prefilter.hpp"
-#include "sinsalign/random.hpp"
-#include "sinsalign/sensor.hpp"
-#include "sinsalign/sensor_sim.hpp"
+#include "sinsalign/estimator/analytic.hpp"
+#include "sinsalign/estimator/filters.hpp"
+#include "sinsalign/estimator/method.hpp"
+#include "sinsalign/estimator/prefilter.hpp"
+#include "sinsalign/sim/random.hpp"
+#include "sinsalign/sim/sensor.hpp"
+#include "sinsalign/sim/sensor_sim.hpp"
 
 namespace sinsalign::testing {
 

@@ -8,8 +8,8 @@
 
 #include "envelope.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/simulation.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/simulation.hpp"
 #include "test_helpers.hpp"
 
 using namespace sinsalign;

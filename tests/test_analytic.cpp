@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include "sinsalign/methodical_errors.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/methodical_errors.hpp"
 #include "test_helpers.hpp"
 
 using namespace sinsalign;

@@ -5,10 +5,10 @@
 #include <cmath>
 
 #include "envelope.hpp"
-#include "sinsalign/analytic.hpp"
-#include "sinsalign/information_bound.hpp"
-#include "sinsalign/random.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/analytic.hpp"
+#include "sinsalign/estimator/information_bound.hpp"
+#include "sinsalign/sim/random.hpp"
 #include "test_helpers.hpp"
 
 using namespace sinsalign;

@@ -20,8 +20,8 @@
 
 #include "io/progress.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/montecarlo.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
 
 using namespace sinsalign;
 namespace fs = std::filesystem;

@@ -13,8 +13,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "sinsalign/filters.hpp"
-#include "sinsalign/scenario.hpp"
+#include "sinsalign/estimator/filters.hpp"
+#include "sinsalign/sim/scenario.hpp"
 
 using namespace sinsalign;
 

@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 #include <sstream>
 
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 namespace sinsalign::testing {
 

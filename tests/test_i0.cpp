@@ -9,9 +9,9 @@
 #include "envelope.hpp"
 #include "io/scenario_toml.hpp"
 #include "method_harness.hpp"
-#include "sinsalign/methods/i0.hpp"
-#include "sinsalign/methods/kalman.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/methods/i0.hpp"
+#include "sinsalign/estimator/methods/kalman.hpp"
 #include "test_helpers.hpp"
 
 using namespace sinsalign;

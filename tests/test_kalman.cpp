@@ -11,10 +11,10 @@
 #include "envelope.hpp"
 #include "io/scenario_toml.hpp"
 #include "method_harness.hpp"
-#include "sinsalign/information_bound.hpp"
-#include "sinsalign/methods/kalman.hpp"
-#include "sinsalign/random.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/information_bound.hpp"
+#include "sinsalign/estimator/methods/kalman.hpp"
+#include "sinsalign/sim/random.hpp"
 #include "test_helpers.hpp"
 
 using namespace sinsalign;

@@ -22,9 +22,9 @@
 
 #include "io/montecarlo_report.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/montecarlo.hpp"
-#include "sinsalign/observers.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/observers.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
 
 using namespace sinsalign;
 

@@ -17,9 +17,9 @@
 
 #include "io/flight_report.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/navigation.hpp"
-#include "sinsalign/simulation.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/flight.hpp"
+#include "sinsalign/sim/simulation.hpp"
 #include "test_helpers.hpp"
 
 using namespace sinsalign;

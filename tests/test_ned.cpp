@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "sinsalign/earth.hpp"
-#include "sinsalign/ned.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/earth.hpp"
+#include "sinsalign/core/ned.hpp"
+#include "sinsalign/core/units.hpp"
 
 using namespace sinsalign;
 using sinsalign::units::deg_to_rad;

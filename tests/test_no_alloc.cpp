@@ -7,7 +7,7 @@
 #include <new>
 
 #include "envelope.hpp"
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -87,7 +87,7 @@ TEST(NoAllocation, PerTickPathAllocatesNothing) {
 }
 
 #include "io/scenario_toml.hpp"
-#include "sinsalign/navigation.hpp"
+#include "sinsalign/sim/flight.hpp"
 
 TEST(NoAllocation, FlightPerTickPathAllocatesNothing) {
     const Scenario s =

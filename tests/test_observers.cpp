@@ -6,9 +6,9 @@
 #include <algorithm>
 
 #include "envelope.hpp"
-#include "sinsalign/methodical_errors.hpp"
-#include "sinsalign/observers.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/observers.hpp"
+#include "sinsalign/sim/methodical_errors.hpp"
 #include "test_helpers.hpp"
 
 using namespace sinsalign;

@@ -20,8 +20,8 @@
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/tools_dir.hpp"
-#include "sinsalign/ned.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/ned.hpp"
+#include "sinsalign/core/units.hpp"
 
 namespace fs = std::filesystem;
 using namespace sinsalign;

@@ -8,8 +8,8 @@
 
 #include "envelope.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/methods/registry.hpp"
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/estimator/methods/registry.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 using namespace sinsalign;
 

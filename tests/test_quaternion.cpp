@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-#include "sinsalign/quaternion.hpp"
+#include "sinsalign/core/quaternion.hpp"
 #include "test_helpers.hpp"
 
 using namespace sinsalign;

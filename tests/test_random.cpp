@@ -11,9 +11,9 @@
 #include <set>
 #include <vector>
 
-#include "sinsalign/dispersion.hpp"
-#include "sinsalign/readings.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/readings.hpp"
+#include "sinsalign/sim/dispersion.hpp"
 
 using namespace sinsalign;
 

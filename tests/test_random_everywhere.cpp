@@ -12,9 +12,9 @@
 #include <string>
 
 #include "io/scenario_toml.hpp"
-#include "sinsalign/montecarlo.hpp"
-#include "sinsalign/simulation.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 namespace fs = std::filesystem;
 using namespace sinsalign;

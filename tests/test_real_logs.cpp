@@ -23,8 +23,8 @@
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
-#include "sinsalign/log_checks.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/log_checks.hpp"
 
 using namespace sinsalign;
 using namespace sinsalign::units;

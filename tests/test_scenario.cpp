@@ -11,8 +11,8 @@
 
 #include "io/errors.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/scenario.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/scenario.hpp"
 
 namespace {
 

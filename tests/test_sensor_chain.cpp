@@ -5,9 +5,9 @@
 #include <cstring>
 
 #include "envelope.hpp"
-#include "sinsalign/sensor_sim.hpp"
-#include "sinsalign/simulation.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/sensor_sim.hpp"
+#include "sinsalign/sim/simulation.hpp"
 #include "test_helpers.hpp"
 
 using namespace sinsalign;

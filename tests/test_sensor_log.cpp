@@ -26,7 +26,7 @@
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/sim/simulation.hpp"
 #include "test_helpers.hpp"
 using namespace sinsalign;
 using io::LogFormat;

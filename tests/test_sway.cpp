@@ -8,9 +8,9 @@
 #include <cstring>
 #include <vector>
 
-#include "sinsalign/random.hpp"
-#include "sinsalign/sway.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/random.hpp"
+#include "sinsalign/sim/sway.hpp"
 
 using namespace sinsalign;
 using namespace sinsalign::units;

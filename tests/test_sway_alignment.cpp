@@ -7,9 +7,9 @@
 #include <cmath>
 
 #include "envelope.hpp"
-#include "sinsalign/simulation.hpp"
-#include "sinsalign/sway.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/simulation.hpp"
+#include "sinsalign/sim/sway.hpp"
 
 using namespace sinsalign;
 using namespace sinsalign::units;

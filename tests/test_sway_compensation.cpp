@@ -7,10 +7,10 @@
 #include <iterator>
 #include <limits>
 
-#include "sinsalign/random.hpp"
-#include "sinsalign/sway.hpp"
-#include "sinsalign/sway_compensation.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/sway_compensation.hpp"
+#include "sinsalign/sim/random.hpp"
+#include "sinsalign/sim/sway.hpp"
 
 using namespace sinsalign;
 using namespace sinsalign::units;

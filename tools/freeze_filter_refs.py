@@ -11,7 +11,7 @@ reference numbers come from.
 
 What is frozen, for each parameter set (order n, ripple r dB, edge f_e, period T, zeros m):
   * the digital poles of scipy.signal.cheby1(n, r, f_e, fs=1/T, output='zpk'), an independent
-    implementation of the prototype + prewarp + bilinear chain of src/filters.cpp;
+    implementation of the prototype + prewarp + bilinear chain of src/estimator/filters.cpp;
   * the seed's direct-form coefficients of (7)/(10)/(41), computed here with numpy from those
     poles and the project's zero/gain rule: m zeros at z = -1, gain so that H(1) = 1,
         H(z) = K (1 + z^-1)^m / prod_i (1 - p_i z^-1),   K = prod_i (1 - p_i) / 2^m,

@@ -9,7 +9,7 @@
 #include "common.hpp"
 #include "io/errors.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
 
 namespace sinsalign::cli {
 

@@ -3,8 +3,8 @@
 #include <charconv>
 
 #include "io/errors.hpp"
-#include "sinsalign/dispersion.hpp"
-#include "sinsalign/methods/registry.hpp"
+#include "sinsalign/estimator/methods/registry.hpp"
+#include "sinsalign/sim/dispersion.hpp"
 
 namespace sinsalign::cli {
 

@@ -7,8 +7,8 @@
 #include <functional>
 #include <string>
 
-#include "sinsalign/scenario.hpp"
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/sim/scenario.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 namespace sinsalign::cli {
 

@@ -10,7 +10,7 @@
 #include "io/errors.hpp"
 #include "io/output.hpp"
 #include "io/scenario_toml.hpp"
-#include "sinsalign/methods/registry.hpp"
+#include "sinsalign/estimator/methods/registry.hpp"
 
 namespace sinsalign::cli {
 

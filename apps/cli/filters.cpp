@@ -1,6 +1,6 @@
 // `sinsalign filters [FILE]`: the designed filters (7), (10), (41) and the running mean (43):
 // coefficients, frequency responses as CSV and their plots.
-#include "sinsalign/filters.hpp"
+#include "sinsalign/estimator/filters.hpp"
 
 #include <cstdio>
 #include <memory>

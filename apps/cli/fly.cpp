@@ -17,8 +17,8 @@
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
 #include "plot_options.hpp"
-#include "sinsalign/navigation.hpp"
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/sim/flight.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 namespace sinsalign::cli {
 

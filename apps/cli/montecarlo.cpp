@@ -20,7 +20,7 @@
 #include "io/scenario_toml.hpp"
 #include "mpi/mpi_campaign.hpp"
 #include "plot_options.hpp"
-#include "sinsalign/methods/registry.hpp"
+#include "sinsalign/estimator/methods/registry.hpp"
 
 namespace sinsalign::cli {
 

@@ -31,8 +31,8 @@
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
 #include "mpi/mpi_campaign.hpp"
-#include "sinsalign/methods/registry.hpp"
-#include "sinsalign/montecarlo.hpp"
+#include "sinsalign/estimator/methods/registry.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
 
 namespace sinsalign::cli {
 

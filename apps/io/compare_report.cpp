@@ -5,7 +5,7 @@
 #include <string>
 
 #include "io/report.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
 
 namespace sinsalign::io {
 

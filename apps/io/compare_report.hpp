@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
-#include "sinsalign/information_bound.hpp"
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/estimator/information_bound.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 namespace sinsalign::io {
 

@@ -7,8 +7,8 @@
 #include <ostream>
 #include <vector>
 
-#include "sinsalign/navigation.hpp"
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/sim/flight.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 namespace sinsalign::io {
 

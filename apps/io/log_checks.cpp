@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "io/report.hpp"
-#include "sinsalign/analytic.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/analytic.hpp"
 
 namespace sinsalign::io {
 

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
-#include "sinsalign/montecarlo.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
 
 namespace sinsalign::io {
 

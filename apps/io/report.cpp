@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <string>
 
-#include "sinsalign/ned.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/ned.hpp"
+#include "sinsalign/core/units.hpp"
 
 namespace sinsalign::io {
 

@@ -6,7 +6,7 @@
 #include <ostream>
 #include <vector>
 
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 namespace sinsalign::io {
 

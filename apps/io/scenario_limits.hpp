@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "sinsalign/scenario.hpp"
+#include "sinsalign/sim/scenario.hpp"
 
 namespace sinsalign::io {
 

@@ -21,7 +21,7 @@
 
 #include "io/scenario_limits.hpp"
 #include "io/toml_show.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
 
 namespace sinsalign::io {
 

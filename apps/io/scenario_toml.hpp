@@ -8,7 +8,7 @@
 #include <string_view>
 
 #include "io/errors.hpp"
-#include "sinsalign/scenario.hpp"
+#include "sinsalign/sim/scenario.hpp"
 
 namespace sinsalign::io {
 

@@ -10,7 +10,7 @@
 
 #include "io/imu_text.hpp"
 #include "io/output.hpp"
-#include "sinsalign/units.hpp"
+#include "sinsalign/core/units.hpp"
 
 namespace sinsalign::io {
 

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "io/errors.hpp"
-#include "sinsalign/log_checks.hpp"
-#include "sinsalign/simulation.hpp"
+#include "sinsalign/estimator/log_checks.hpp"
+#include "sinsalign/sim/simulation.hpp"
 
 namespace sinsalign::io {
 

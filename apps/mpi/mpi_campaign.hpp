@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "sinsalign/montecarlo.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
 
 namespace sinsalign::mpi {
 

@@ -1,0 +1,121 @@
+// Physics checks of a recorded log (issue 13, docs/raw_log.md "Checks"): is it a static pad at
+// the configured site? Streaming: LogChecker takes the cumulative readings of each T1 tick (the
+// same φ_1*, W_1* the pipeline gets) and keeps only per-window sums, so a log of any length
+// costs a few kilobytes. No I/O: finish() returns the numbers and the findings; the caller
+// decides what to print and whether a refusal stands (--force).
+//
+// Whole record: the mean specific force f̄ = W*(D)/D and the mean rate ω̄ = φ*(D)/D (exact: the
+// cumulative readings start at zero at t = 0), checked against the site's g, the Earth rate Ω
+// and the latitude they imply: sin(φ_geodetic) = (ω̄·f̄)/(|ω̄||f̄|).
+// Motion: the record is cut into windows of window_s; the mean cumulative reading of each window
+// is compared with the next one's. Their difference, less the mean rate times the distance of
+// the window centres, is the turn across the boundary (a triangular-weighted comparison: a
+// zero-mean oscillation shorter than the window averages out, a step does not).
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "sinsalign/estimator/config.hpp"
+#include "sinsalign/estimator/readings.hpp"
+
+namespace sinsalign {
+
+/// Thresholds of the checks (docs/raw_log.md gives the reasons).
+struct LogCheckThresholds {
+    double window_s = 10.0;           ///< motion windows; physics needs >= 2 windows
+    double gravity_warn_mps2 = 0.05;  ///< ||f̄| - g| beyond the record's uncertainty
+    double gravity_refuse_mps2 = 0.5;
+    double earth_rate_rel = 0.2;  ///< ||ω̄|/Ω - 1|: warn; the latitude check needs less
+    double latitude_warn_deg = 3.0;
+    double latitude_refuse_deg = 10.0;
+    double turn_floor_arcsec = 10.0;  ///< a turn across a window boundary flagged above
+    double tilt_floor_arcsec = 60.0;  ///< a change of the specific force direction
+    double force_floor_mps2 = 0.02;   ///< a change of the specific force magnitude
+    double motion_factor = 6.0;       ///< ... and above this many medians of the record's own
+};
+
+enum class Severity { note, warning, refusal };
+const char* severity_name(Severity s);
+
+/// One finding: a code ("gravity", "earth_rate", "latitude", "turn", "tilt", "force",
+/// "short_record"), a one-line message with the numbers, and for motion where and how large.
+struct LogFinding {
+    Severity severity = Severity::note;
+    std::string code;
+    std::string message;
+    double value = 0.0;      ///< the size (m/s², relative, deg, arcsec)
+    double threshold = 0.0;  ///< the limit it was judged by
+    double t_s = std::numeric_limits<double>::quiet_NaN();         ///< record time of a motion
+    double log_time_s = std::numeric_limits<double>::quiet_NaN();  ///< the log's own time there
+};
+
+/// One window boundary of the motion check.
+struct MotionSample {
+    double t_s = 0.0;          ///< record time of the boundary (s from the start)
+    double turn_arcsec = 0.0;  ///< |turn across the boundary| less the record's median turn
+    double tilt_arcsec = 0.0;  ///< direction of the local mean specific force vs the median
+    double force_mps2 = 0.0;   ///< its magnitude less the median magnitude
+};
+
+struct LogCheckResult {
+    long ticks = 0;
+    double duration_s = 0.0;
+    Vec3 mean_specific_force_mps2 = Vec3::Zero();  ///< f̄, body frame
+    Vec3 mean_rate_radps = Vec3::Zero();           ///< ω̄, body frame
+    double specific_force_norm_mps2 = 0.0;
+    double site_g_mps2 = 0.0;
+    double specific_force_uncertainty_mps2 = 0.0;  ///< of |f̄| from the record's own scatter
+    double rate_norm_radps = 0.0;
+    double earth_rate_radps = 0.0;
+    double rate_uncertainty_radps = 0.0;
+    bool latitude_conclusive = false;  ///< ||ω̄| - Ω| small enough to judge the latitude
+    double latitude_measured_rad = 0.0;  ///< geocentric, from the geodetic asin((ω̄·f̄)/(|ω̄||f̄|))
+    double latitude_site_rad = 0.0;  ///< the configuration's (geocentric)
+    double latitude_uncertainty_rad = 0.0;
+    bool physics_checked = false;  ///< false for a record shorter than 2 windows
+    long windows = 0;
+    double window_s = 0.0;
+    double turn_median_arcsec = 0.0, turn_threshold_arcsec = 0.0;
+    double tilt_median_arcsec = 0.0, tilt_threshold_arcsec = 0.0;
+    double force_median_mps2 = 0.0, force_threshold_mps2 = 0.0;
+    std::vector<MotionSample> samples;  ///< every window boundary
+    std::vector<LogFinding> findings;
+
+    bool refused() const;
+};
+
+class LogChecker {
+  public:
+    explicit LogChecker(const AlignmentConfig& config, LogCheckThresholds th = {});
+    /// The cumulative readings after the next tick and the log's own time stamp of it (n·T1 for
+    /// a log without one). No allocation except when a window closes.
+    void add(const Array6& cumulative, double log_time_s);
+    LogCheckResult finish() const;
+    const LogCheckThresholds& thresholds() const noexcept { return th_; }
+
+  private:
+    struct Window {
+        Array6 mean_cumulative;  ///< mean over the window's ticks
+        double mean_tick = 0.0;  ///< mean tick number
+        Array6 end_cumulative;   ///< at its last tick
+        double end_log_time_s = 0.0;
+        long ticks = 0;
+    };
+    void close_window();
+
+    AlignmentConfig config_;
+    LogCheckThresholds th_;
+    long per_window_ = 1;
+    long n_ = 0;
+    Array6 sum_ = Array6::Zero();
+    double sum_tick_ = 0.0;
+    long in_window_ = 0;
+    Array6 last_ = Array6::Zero();
+    double last_log_time_ = 0.0;
+    double first_log_time_ = 0.0;
+    std::vector<Window> windows_;
+};
+
+}  // namespace sinsalign

@@ -1,0 +1,202 @@
+// Monte Carlo campaigns (issue 6): many independent alignments of one scenario with its
+// [dispersion] spreads and random sensor errors, their error statistics, and the linearized
+// prediction of each error's standard deviation to judge the sample by. No I/O: the CLI
+// (apps/cli/montecarlo.cpp) reads the scenario and writes JSON/CSV/plots. docs/montecarlo.md.
+//
+// Reproducibility: run k draws everything (dispersed values first, then the sensor noise) from
+// one stream seeded with run_stream_seed(S, k), so it depends on (S, k) alone; results are stored
+// by index and every statistic is computed in index order after all runs, so the thread count
+// never changes a number.
+#pragma once
+
+#include <array>
+#include <complex>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "sinsalign/estimator/observers.hpp"
+#include "sinsalign/sim/dispersion.hpp"
+#include "sinsalign/sim/simulation.hpp"
+
+namespace sinsalign {
+
+/// The six compared errors, estimate minus truth (SI, radians), in this order:
+///  α_x, α_y, α_z: α̂(0) − α(0) (rad; α_y wrapped to (−π, π]);
+///  ε_x3, ε_y3: ε̂_3 − ε_3^Σ (rad/s), the drift totals of (12);
+///  Δa_y0: Δâ_y0 − Δa_y0^Σ (m/s²), the accelerometer total of (12).
+/// Note the seed's methodical errors (20), (26), (29) are truth minus estimate: the opposite sign.
+inline constexpr int kMcErrorCount = 6;
+using McErrors = Eigen::Array<double, kMcErrorCount, 1>;
+enum McErrorIndex : int { kErrAlphaX, kErrAlphaY, kErrAlphaZ, kErrEps3X, kErrEps3Y, kErrDeltaAy0 };
+
+/// The time-domain (filter) solution's errors; `alpha0_rad` is the run's true α(0).
+McErrors filter_errors(const AlignmentEstimate& f, const StaticTruth& truth,
+                       const Vec3& alpha0_rad);
+/// The analytic solution's errors (section 3) against the same truth.
+McErrors analytic_errors(const AnalyticSolution& a, const StaticTruth& truth,
+                         const Vec3& alpha0_rad);
+
+/// One run of a campaign.
+struct McRun {
+    long index = 0;
+    std::uint64_t stream_seed = 0;  ///< run_stream_seed(campaign seed, index)
+    DispersedValues values;         ///< what this run drew
+    McErrors filter = McErrors::Zero();
+    McErrors analytic = McErrors::Zero();
+};
+
+/// Run `index` of the campaign seeded with `campaign_seed`: a pure function of its arguments.
+McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, long index,
+                          const RunOptions& options = {});
+
+/// The runs `indices` of the campaign seeded with `campaign_seed` at once: the same McRun, bit
+/// for bit, as run_monte_carlo_one for each index (in the order of `indices`). Up to
+/// kMcBatchLanes runs go through the 1 kHz chain (the sensors' closed form, the pulses and the
+/// filter (6)) in lock-step, one SIMD lane each, sharing the disturbance's cos/sin; the 20 Hz part
+/// runs per run. A batch whose runs cannot share the lock-step (sway compensation, a method that
+/// reads the increments, different timing or filters) is run one by one. docs/montecarlo.md.
+inline constexpr int kMcBatchLanes = 8;
+std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t campaign_seed,
+                                         const std::vector<long>& indices,
+                                         const RunOptions& options = {});
+
+/// Sample statistics of one error over the runs: mean, standard deviation (n − 1; 0 for one run),
+/// root mean square and the largest magnitude.
+struct ErrorStats {
+    double mean = 0.0;
+    double std = 0.0;
+    double rms = 0.0;
+    double max_abs = 0.0;
+};
+using McStats = std::array<ErrorStats, kMcErrorCount>;
+/// Statistics in index order (the order of `runs`) of the filter's or the analytic errors.
+McStats error_statistics(const std::vector<McRun>& runs, bool analytic);
+
+/// The paths by which a random sensor error reaches an estimate (docs/montecarlo.md). Each is the
+/// chain T1 filter (6) × differencing (8) × T filter (9) × loop(s) × χ filter (40) × running mean
+/// (42), the loops being:
+///  level: the third-order leveling loop (30)-(32), tilt from the horizontal accelerometer error;
+///  vertical: the vertical-error loop (34); azimuth: the azimuth loop (35)-(36) on the east rate
+///  error; drift: the drift loop (38) on the north and vertical rate errors;
+///  level_azimuth, level_drift: a tilt error from the leveling loop leaking Ω into the azimuth or
+///  drift loop.
+enum class NoisePath : int { level, vertical, azimuth, drift, level_azimuth, level_drift };
+inline constexpr int kNoisePathCount = 6;
+const char* noise_path_name(NoisePath p) noexcept;
+
+/// The linear model of the estimation chain of a scenario's design, for random inputs: every
+/// path's transfer function H(f) from a rate (or acceleration) error to the final estimate, with
+/// unit DC gain (the DC gains are the Jacobian of McPrediction). The loops are the continuous
+/// closed loops of docs/observers.md (their Euler steps at T differ by O(ωT) = 0.3 %), the
+/// filters and the mean their exact discrete responses.
+class NoiseChainModel {
+  public:
+    explicit NoiseChainModel(const Scenario& s);
+
+    /// |H(f)|² of a path (1 at f = 0).
+    double gain_sq(NoisePath p, double f_hz) const;
+    /// The loop part of a path alone (complex, 1 at f = 0): for the azimuth loop, the estimate's
+    /// error over the east rate error / Ω cos(φ+μ), (K_α̇ s + K_α) / (s² + K_α̇ s + K_α).
+    std::complex<double> loop_response(NoisePath p, double f_hz) const;
+    /// The noise-equivalent averaging time T_eff = 1 / ∫_{−∞}^{∞} |H(f)|² df: white noise of PSD
+    /// N² at the input leaves a standard deviation N/√T_eff at the output (T_eff = T_w, the
+    /// window, for the running mean alone). Simpson's rule on [0, f_max].
+    double noise_equivalent_time_s(NoisePath p) const;
+    /// The fraction of a stationary Gauss-Markov input's variance σ² (correlation time τ) that
+    /// reaches the output: ∫ S(f)|H(f)|² df / σ² with S = 2σ²τ / (1 + (2πfτ)²); → 1 for τ → ∞
+    /// (a constant bias), → 2τ/T_eff for τ → 0 (white noise of PSD 2σ²τ).
+    double gauss_markov_fraction(NoisePath p, double tau_s) const;
+    /// The averaging window T_w = n·T of (42).
+    double window_s() const noexcept { return n_mean_ * t_s_; }
+    /// Closed-form T_eff of the loop and the mean alone (no prefilters, no χ filter):
+    /// T_w² / (T_w + 2 ∫_0^∞ (1 − h_step(t))² dt), with ∫(1 − h_step)² = 1/(2·2ζω) for the
+    /// second-order loops and 1/(3ω) for the third-order leveling loop (docs/montecarlo.md).
+    /// Defined for level, vertical, azimuth and drift; 0 for the two-loop paths.
+    double loop_only_time_s(NoisePath p) const noexcept;
+
+  private:
+    SeedFilters filters_;
+    ObserverGains gains_;
+    double g_ = 9.8;
+    int ratio_ = 50;
+    double t1_s_ = 0.001, t_s_ = 0.05;
+    int n_mean_ = 3000;
+    double f_max_hz_ = 1.0;
+    long intervals_ = 2;
+    /// Σ Simpson weights × integrand over the grid of [0, f_max].
+    template <class F>
+    double integrate(F&& integrand) const;
+};
+
+/// The linearized prediction of the campaign's statistics.
+struct McPrediction {
+    McErrors nominal_error = McErrors::Zero();  ///< analytic error of the nominal scenario
+    McErrors mean = McErrors::Zero();           ///< nominal + the second-order shift ½ tr(HΣ)
+    /// From the [dispersion] spreads: the linear term Σ (J_j σ_j)² and the second-order term
+    /// ½ Σ (H_jk σ_j σ_k)² (H the Hessian of the analytic error, by central differences).
+    McErrors std_dispersion = McErrors::Zero();
+    McErrors std_dispersion_linear = McErrors::Zero();  ///< the linear term alone
+    McErrors std_random = McErrors::Zero();             ///< from the random sensor errors
+    McErrors std_total = McErrors::Zero();              ///< √(dispersion² + random²)
+    /// ∂ analytic error / ∂ (Δa_1, ε_1, δK_m^W, δK_m^φ, α(0)), each x, y, z: 15 columns, central
+    /// differences on static_truth + analytic_alignment.
+    Eigen::Matrix<double, kMcErrorCount, 15> jacobian_dispersion;
+    /// ∂ analytic estimate / ∂ reading (Ω_1^c x, y, z, a_1^c x, y, z): the DC gains of the noise
+    /// paths (the truth stays put when only the readings are noisy).
+    Eigen::Matrix<double, kMcErrorCount, 6> jacobian_reading;
+    std::array<double, kNoisePathCount> t_eff_s{};        ///< NoiseChainModel, per NoisePath
+    std::array<double, kNoisePathCount> t_loop_only_s{};  ///< the closed forms, per NoisePath
+    double window_s = 0.0;
+};
+
+/// Which path carries reading channel j (gyro x, y, z, accel x, y, z) to error i; false when
+/// none does (the Jacobian entry is zero then).
+bool noise_path_of(int error_index, int channel, NoisePath* path) noexcept;
+
+/// The prediction for a scenario: dispersion through the Jacobian, random errors through the
+/// Jacobian of the readings and the chain model (docs/montecarlo.md). Phase dispersion is not
+/// predicted (the analytic solution does not see the disturbance).
+McPrediction predict_monte_carlo(const Scenario& nominal);
+
+struct CampaignOptions {
+    long runs = 100;                    ///< >= 1
+    std::uint64_t seed = 1;             ///< the campaign seed S
+    int threads = 0;                    ///< worker threads; 0 = all cores
+    std::string method = "luenberger";  ///< the alignment method of every run
+    /// Polled between batches of runs (on the workers; must be cheap and thread-safe): true
+    /// stops the campaign, which then keeps the longest prefix 0..k−1 of finished runs
+    /// (Campaign::partial). Empty: never stops.
+    std::function<bool()> stop;
+    /// Only these run indices (each in [0, runs), increasing), e.g. one MPI rank's share; empty
+    /// = all of 0..runs−1. With a subset the statistics are those of the subset and `partial`
+    /// refers to the subset's own prefix.
+    std::vector<long> indices;
+    /// Runs per lock-step batch (1 = the scalar path, run_monte_carlo_one); 0 = kMcBatchLanes.
+    int batch = 0;
+    bool predict = true;  ///< compute Campaign::prediction (predict_monte_carlo)
+};
+
+/// Called on the calling thread while the workers run (about every 0.2 s) and once at the end.
+using ProgressCallback = std::function<void(long done, long total)>;
+
+struct Campaign {
+    /// Runs in the summary: all requested ones, or k after a stop (the finished prefix).
+    long runs = 0;
+    long requested_runs = 0;
+    bool partial = false;  ///< stopped: `results` holds the prefix 0..k−1 of the requested runs
+    std::uint64_t seed = 0;
+    int threads = 0;             ///< workers used (not part of any result)
+    std::vector<McRun> results;  ///< by index
+    McStats filter_stats{};
+    McStats analytic_stats{};
+    McPrediction prediction;
+};
+
+/// Runs the campaign: `threads` workers pull batches of run indices from an atomic counter. Throws
+/// std::invalid_argument for bad options (runs < 1 or > 1e7, threads < 0 or > 1024); an exception
+/// in a run stops the campaign and is rethrown here after every worker has finished.
+Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
+                      const ProgressCallback& progress = {});
+
+}  // namespace sinsalign

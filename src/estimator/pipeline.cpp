@@ -1,0 +1,228 @@
+#include "sinsalign/estimator/pipeline.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "sinsalign/estimator/methods/registry.hpp"
+
+namespace sinsalign {
+
+namespace {
+std::unique_ptr<AlignmentMethod> checked(std::unique_ptr<AlignmentMethod> m) {
+    if (!m) throw std::invalid_argument("Aligner: no method");
+    return m;
+}
+}  // namespace
+
+Aligner::Aligner(const AlignmentConfig& config, std::string_view method)
+    : Aligner(config, make_method(method, config, config.site())) {}
+
+Aligner::Aligner(const AlignmentConfig& config, const std::vector<std::string>& methods)
+    : Aligner(config, make_method(methods.empty() ? std::string_view() : methods.front(), config,
+                                  config.site())) {
+    for (std::size_t i = 1; i < methods.size(); ++i)
+        add_track(make_method(methods[i], config, site_));
+}
+
+Aligner::Aligner(const AlignmentConfig& s, std::unique_ptr<AlignmentMethod> method)
+    : config_(s),
+      site_(s.site()),
+      time_line_(resolve_time_line(s.observer, s.timing)),
+      filters_(design_seed_filters(s.filters, s.timing.t1_s, s.timing.t_s)),
+      pre_(filters_, s.timing, time_line_.filter_start_s) {
+    tracks_.reserve(8);
+    add_track(checked(std::move(method)));
+    for (int i = 0; i < 3; ++i) {
+        weights_[i] = s.pulses.gyro_rad;
+        weights_[3 + i] = s.pulses.accel_mps;
+    }
+    const double t = s.timing.t_s;
+    coarse_from_step_ = step_at(time_line_.coarse_from_s, t);
+    start_step_ = step_at(time_line_.start_s, t);
+    average_from_step_ = step_at(s.timing.average_from_s, t);
+    if (s.compensate_sway) {
+        SwayCompensatorParams p;
+        p.mean_from_s = s.timing.average_from_s;
+        compensator_.emplace(p, s.timing.t1_s);
+    }
+}
+
+void Aligner::add_track(std::unique_ptr<AlignmentMethod> method) {
+    if (tracks_.size() == tracks_.capacity())
+        throw std::invalid_argument("Aligner: at most 8 methods side by side");
+    Track k;
+    k.averaged = method->time_line() == TimeLine::smooth_and_average;
+    increments_ = increments_ || method->wants_increments();
+    k.method = std::move(method);
+    k.f_chi = IirFilter<6>(filters_.chi);
+    tracks_.push_back(std::move(k));
+}
+
+Aligner::Aligner(const Aligner& o)
+    : config_(o.config_),
+      site_(o.site_),
+      time_line_(o.time_line_),
+      filters_(o.filters_),
+      pre_(o.pre_),
+      increments_(o.increments_),
+      coarse_mean_(o.coarse_mean_),
+      weights_(o.weights_),
+      previous_(o.previous_),
+      coarse_from_step_(o.coarse_from_step_),
+      start_step_(o.start_step_),
+      average_from_step_(o.average_from_step_),
+      ticks_(o.ticks_),
+      observing_(o.observing_),
+      coarse_(o.coarse_),
+      keep_history_(o.keep_history_),
+      compensator_(o.compensator_),
+      raw_previous_(o.raw_previous_) {
+    tracks_.reserve(o.tracks_.capacity());
+    for (const Track& t : o.tracks_) {
+        Track k;
+        k.method = t.method->clone();
+        k.averaged = t.averaged;
+        k.f_chi = t.f_chi;
+        k.mean = t.mean;
+        k.chi = t.chi;
+        k.last = t.last;
+        k.history = t.history;
+        if (keep_history_) k.history.reserve(t.history.capacity());
+        tracks_.push_back(std::move(k));
+    }
+}
+
+Aligner& Aligner::operator=(const Aligner& o) {
+    if (this != &o) {
+        Aligner copy(o);
+        *this = std::move(copy);
+    }
+    return *this;
+}
+
+void Aligner::keep_history() {
+    keep_history_ = true;
+    for (Track& k : tracks_)
+        k.history.reserve(k.history.size() + static_cast<size_t>(config_.timing.ticks_t()) + 1);
+}
+
+bool Aligner::tick(const PulseCounts& counts) noexcept {
+    Array6 cum;
+    for (int i = 0; i < 6; ++i)
+        cum[i] = static_cast<double>(counts[static_cast<size_t>(i)]) * weights_[i];
+    return tick(cum);
+}
+
+bool Aligner::tick(const Array6& reading) noexcept {
+    ++ticks_;
+    if (compensator_ || increments_) return tick_with_extras(reading);
+    if (!pre_.tick(reading)) return false;
+    t_step();
+    return true;
+}
+
+bool Aligner::tick_with_extras(const Array6& reading) noexcept {
+    const Array6* in = &reading;
+    if (compensator_) {  // the readings in D from here on
+        const Array6 increment = reading - raw_previous_;
+        raw_previous_ = reading;
+        in = &compensator_->tick(increment);
+    }
+    const Array6& cumulative = *in;
+    if (increments_) {
+        const Array6 delta = cumulative - previous_;
+        previous_ = cumulative;
+        for (Track& k : tracks_)
+            if (k.method->wants_increments()) k.method->increment(delta);
+    }
+    if (!pre_.tick(cumulative)) return false;
+    t_step();
+    return true;
+}
+
+bool Aligner::tick_prefiltered(const Array6& y_t1, int ticks) noexcept {
+    ticks_ += ticks;
+    if (!pre_.tick_filtered(y_t1, ticks)) return false;
+    t_step();
+    return true;
+}
+
+void Aligner::t_step() noexcept {
+    const long n = pre_.steps();
+    const Array6& r = pre_.rate();
+    if (!observing_) {
+        if (n > coarse_from_step_) coarse_mean_.add(pre_.rate_raw());
+        if (n >= start_step_) {
+            const Array6& m = coarse_mean_.mean();
+            coarse_ = analytic_alignment(site_, m.tail<3>().matrix(), m.head<3>().matrix());
+            for (Track& k : tracks_) k.method->start(coarse_);
+            observing_ = true;
+        }
+    }
+    if (observing_) {
+        RateSample sample;
+        sample.step = n;
+        sample.t_s = static_cast<double>(n) * config_.timing.t_s;
+        sample.dt_s = config_.timing.t_s;
+        sample.rate = r;
+        sample.rate_raw = pre_.rate_raw();
+        for (Track& k : tracks_) step_track(k, sample);
+    }
+    if (keep_history_)
+        for (Track& k : tracks_) record(k, r);
+}
+
+void Aligner::step_track(Track& k, const RateSample& sample) noexcept {
+    const long n = sample.step;
+    k.method->step(sample);
+    k.last = k.method->estimate();
+    // α̂_y is kept continuous (no jump at ±180°) so that smoothing and averaging work for any
+    // azimuth; the result is wrapped back into (−π, π].
+    const double az = k.last.alpha_rad.y();
+    const double az_cont = n == start_step_ ? az : k.chi[1] + wrap_pi(az - k.chi[1]);
+    k.chi << k.last.alpha_rad.x(), az_cont, k.last.alpha_rad.z(), k.last.eps3_radps.x(),
+        k.last.eps3_radps.y(), k.last.delta_ay0_mps2;
+    if (k.averaged) {
+        if (n == start_step_) k.f_chi.reset(k.chi);
+        const Chi& chi_f = k.f_chi.step(k.chi);         // (40)
+        if (n > average_from_step_) k.mean.add(chi_f);  // (42)
+    }
+}
+
+void Aligner::record(Track& k, const Array6& rate) noexcept {
+    if (k.history.size() >= k.history.capacity()) return;  // never reallocates per tick
+    HistoryRow row;
+    row.t_s = static_cast<double>(pre_.steps()) * config_.timing.t_s;
+    row.rate = rate;
+    row.chi = k.chi;
+    row.chi_f = k.averaged ? k.f_chi.output() : k.chi;
+    row.mean = k.averaged ? k.mean.mean() : k.chi;
+    if (k.last.has_covariance) row.sigma = k.last.covariance.diagonal().array().sqrt();
+    row.observing = observing_;
+    k.history.push_back(row);
+}
+
+AlignmentEstimate Aligner::result(std::size_t i) const {
+    const Track& k = tracks_.at(i);
+    AlignmentEstimate f;
+    f.method = std::string(k.method->name());
+    const Chi& m = k.averaged ? k.mean.mean() : k.chi;
+    f.alpha_rad = Vec3(m[0], wrap_pi(m[1]), m[2]);
+    f.q_0_1 = body_turn(f.alpha_rad);  // (44)
+    f.eps3_radps = Vec3(m[3], m[4], 0.0);
+    f.eps0_radps = to_turned(site_.q_3_0, f.eps3_radps);  // (45): frame 3 -> frame 0
+    f.eps1_radps = to_turned(f.q_0_1, f.eps0_radps);      // (45): frame 0 -> frame 1
+    if (compensator_) {  // D's attitude -> the body's mean attitude (docs/sway.md)
+        f.q_0_1 = compensator_->mean_body_attitude(f.q_0_1);
+        f.alpha_rad = body_angles(f.q_0_1);
+        f.eps1_radps = to_turned(f.q_0_1, f.eps0_radps);
+    }
+    f.delta_ay0_mps2 = m[5];
+    f.coarse = coarse_;
+    f.averaged_steps = k.averaged ? k.mean.count() : 0;
+    f.has_covariance = k.last.has_covariance;
+    f.covariance = k.last.covariance;
+    return f;
+}
+
+}  // namespace sinsalign

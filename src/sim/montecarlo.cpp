@@ -1,0 +1,544 @@
+#include "sinsalign/sim/montecarlo.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "sinsalign/estimator/observers.hpp"
+
+namespace sinsalign {
+
+// ---------------------------------------------------------------------------------------------
+// Errors of one run
+
+namespace {
+/// Estimate minus truth of one solution (the filter's or the analytic one).
+McErrors estimate_errors(const Vec3& alpha, const Vec3& eps3, double delta_ay0,
+                         const StaticTruth& t, const Vec3& alpha0) {
+    McErrors e;
+    e[kErrAlphaX] = alpha.x() - alpha0.x();
+    e[kErrAlphaY] = wrap_pi(alpha.y() - alpha0.y());
+    e[kErrAlphaZ] = alpha.z() - alpha0.z();
+    e[kErrEps3X] = eps3.x() - t.eps3_sigma.x();
+    e[kErrEps3Y] = eps3.y() - t.eps3_sigma.y();
+    e[kErrDeltaAy0] = delta_ay0 - t.delta_a0_sigma.y();
+    return e;
+}
+}  // namespace
+
+McErrors filter_errors(const AlignmentEstimate& f, const StaticTruth& t, const Vec3& alpha0) {
+    return estimate_errors(f.alpha_rad, f.eps3_radps, f.delta_ay0_mps2, t, alpha0);
+}
+
+McErrors analytic_errors(const AnalyticSolution& a, const StaticTruth& t, const Vec3& alpha0) {
+    return estimate_errors(a.beta_rad, a.eps3_radps, a.delta_ay0_mps2, t, alpha0);
+}
+
+McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, long index,
+                          const RunOptions& options) {
+    McRun r;
+    r.index = index;
+    r.stream_seed = run_stream_seed(campaign_seed, static_cast<std::uint64_t>(index));
+    Rng rng(r.stream_seed);
+    r.values = sample_dispersion(nominal, rng);  // first the dispersed values, ...
+    const Scenario s = apply_dispersion(nominal, r.values);
+    // ... then the sensor noise, from the same stream (simulation.hpp: noise_stream)
+    RunOptions o = options;
+    o.seed = campaign_seed;
+    o.run_index = index;
+    const AlignmentRun run = simulate_alignment(s, o);
+    r.filter = filter_errors(run.filter, run.truth, s.alpha0_rad);
+    r.analytic = analytic_errors(run.analytic, run.truth, s.alpha0_rad);
+    return r;
+}
+
+McStats error_statistics(const std::vector<McRun>& runs, bool analytic) {
+    McStats st{};
+    const double n = static_cast<double>(runs.size());
+    if (runs.empty()) return st;
+    for (int i = 0; i < kMcErrorCount; ++i) {
+        const auto value = [&](const McRun& r) { return analytic ? r.analytic[i] : r.filter[i]; };
+        // two passes in index order, shifted by the first value (a constant sample then has a
+        // mean equal to it and a spread of exactly zero)
+        const double shift = value(runs.front());
+        double sum = 0.0, sum_sq = 0.0, max_abs = 0.0;
+        for (const McRun& r : runs) {
+            const double v = value(r);
+            sum += v - shift;
+            sum_sq += v * v;
+            max_abs = std::max(max_abs, std::fabs(v));
+        }
+        const double mean_shifted = sum / n;
+        const double mean = shift + mean_shifted;
+        double dev_sq = 0.0;
+        for (const McRun& r : runs) {
+            const double d = (value(r) - shift) - mean_shifted;
+            dev_sq += d * d;
+        }
+        ErrorStats& e = st[static_cast<std::size_t>(i)];
+        e.mean = mean;
+        e.std = runs.size() > 1 ? std::sqrt(dev_sq / (n - 1.0)) : 0.0;
+        e.rms = std::sqrt(sum_sq / n);
+        e.max_abs = max_abs;
+    }
+    return st;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The chain model for random inputs
+
+const char* noise_path_name(NoisePath p) noexcept {
+    switch (p) {
+        case NoisePath::level:
+            return "level";
+        case NoisePath::vertical:
+            return "vertical";
+        case NoisePath::azimuth:
+            return "azimuth";
+        case NoisePath::drift:
+            return "drift";
+        case NoisePath::level_azimuth:
+            return "level_azimuth";
+        case NoisePath::level_drift:
+            return "level_drift";
+    }
+    return "?";
+}
+
+NoiseChainModel::NoiseChainModel(const Scenario& s)
+    : filters_(design_seed_filters(s.filters, s.timing.t1_s, s.timing.t_s)),
+      gains_(design_observer_gains(s.observer, s.site().g_mps2)),
+      g_(s.site().g_mps2),
+      ratio_(s.timing.ratio()),
+      t1_s_(s.timing.t1_s),
+      t_s_(s.timing.t_s) {
+    const long avg_from = std::lround(std::ceil(s.timing.average_from_s / t_s_ - 1e-9));
+    n_mean_ = static_cast<int>(std::max(1L, s.timing.ticks_t() - avg_from));
+    // Beyond 20 times the higher filter edge |H|² is below 1e-20 (the T filter and the χ filter
+    // fall as f^-2 and f^-4 in amplitude); the step resolves each lobe of the running mean (42)
+    // with 64 intervals and each loop's resonance with hundreds.
+    const double edge = std::max(s.filters.t.edge_hz, s.filters.chi.edge_hz);
+    f_max_hz_ = std::min(0.5 / t_s_, 20.0 * edge);
+    const double df = 1.0 / (64.0 * window_s());
+    intervals_ = std::clamp(static_cast<long>(std::ceil(f_max_hz_ / df)), 2000L, 4000000L);
+    if (intervals_ % 2 != 0) ++intervals_;
+}
+
+std::complex<double> NoiseChainModel::loop_response(NoisePath p, double f) const {
+    using C = std::complex<double>;
+    const C s(0.0, 2.0 * std::numbers::pi * f);
+    const ObserverGains& k = gains_;
+    // second-order loops (34), (35)-(36), (38): e.g. azimuth, with u = ε_east / Ω cos(φ+μ):
+    // σ̇ = δ − u, δ̇ = ω = −(K_α̇ σ̇ + K_α σ)  =>  δ = (K_α̇ s + K_α) / (s² + K_α̇ s + K_α) u
+    const auto second = [&s](double a1, double a0) {
+        return (a1 * s + a0) / (s * s + a1 * s + a0);
+    };
+    // leveling (30)-(32): θ = −g(L_q̈ s² + L_q̇ s + L_q) / (s³ + g L_q̈ s² + g L_q̇ s + g L_q) Δa/g
+    const C level = g_ * ((k.l_qdd * s + k.l_qd) * s + k.l_q) /
+                    (((s + g_ * k.l_qdd) * s + g_ * k.l_qd) * s + g_ * k.l_q);
+    switch (p) {
+        case NoisePath::level:
+            return level;
+        case NoisePath::vertical:
+            return second(k.k_vdot, k.k_v);
+        case NoisePath::azimuth:
+            return second(k.k_alpha_rate, k.k_alpha);
+        case NoisePath::drift:
+            return second(k.k_omega, k.k_theta);
+        case NoisePath::level_azimuth:
+            return level * second(k.k_alpha_rate, k.k_alpha);
+        case NoisePath::level_drift:
+            return level * second(k.k_omega, k.k_theta);
+    }
+    return 1.0;
+}
+
+double NoiseChainModel::gain_sq(NoisePath p, double f) const {
+    const double common = std::norm(frequency_response(filters_.t1, f)) *
+                          std::norm(running_mean_response(ratio_, f, t1_s_)) *  // (8)
+                          std::norm(frequency_response(filters_.t, f)) *
+                          std::norm(frequency_response(filters_.chi, f)) *
+                          std::norm(running_mean_response(n_mean_, f, t_s_));
+    return common * std::norm(loop_response(p, f));
+}
+
+template <class F>
+double NoiseChainModel::integrate(F&& integrand) const {
+    const double h = f_max_hz_ / static_cast<double>(intervals_);
+    double sum = integrand(0.0) + integrand(f_max_hz_);
+    for (long i = 1; i < intervals_; ++i)
+        sum += (i % 2 == 1 ? 4.0 : 2.0) * integrand(h * static_cast<double>(i));
+    return sum * h / 3.0;
+}
+
+double NoiseChainModel::noise_equivalent_time_s(NoisePath p) const {
+    const double one_sided = integrate([&](double f) { return gain_sq(p, f); });
+    return 1.0 / (2.0 * one_sided);
+}
+
+double NoiseChainModel::gauss_markov_fraction(NoisePath p, double tau) const {
+    if (!(tau > 0.0)) return 0.0;
+    const double w = 2.0 * std::numbers::pi * tau;
+    // ∫ S|H|² = σ² + 2∫_0^∞ S (|H|² − 1): the sharp peak of S at f = 0 (width 1/(2πτ)) meets
+    // |H|² − 1 = O(f²) there, so the integrand stays smooth for any τ; beyond f_max |H|² = 0.
+    const double inner = integrate([&](double f) {
+        const double s = 2.0 * tau / (1.0 + (w * f) * (w * f));
+        return s * (gain_sq(p, f) - 1.0);
+    });
+    const double tail =
+        (2.0 / std::numbers::pi) * (0.5 * std::numbers::pi - std::atan(w * f_max_hz_));
+    return std::max(0.0, 1.0 + 2.0 * inner - tail);
+}
+
+double NoiseChainModel::loop_only_time_s(NoisePath p) const noexcept {
+    const double tw = window_s();
+    const ObserverGains& k = gains_;
+    double u2 = 0.0;  // ∫_0^∞ (1 − h_step)² dt = ‖(1 − L(s))/s‖²_2
+    switch (p) {
+        case NoisePath::level: {
+            // (1 − L)/s = s² / (s³ + a2 s² + a1 s + a0): ‖·‖² = a1 / (2 (a1 a2 − a0))
+            const double a2 = g_ * k.l_qdd, a1 = g_ * k.l_qd, a0 = g_ * k.l_q;
+            u2 = a1 / (2.0 * (a1 * a2 - a0));
+            break;
+        }
+        case NoisePath::vertical:  // (1 − L)/s = s/(s² + a1 s + a0): ‖·‖² = 1/(2 a1)
+            u2 = 1.0 / (2.0 * k.k_vdot);
+            break;
+        case NoisePath::azimuth:
+            u2 = 1.0 / (2.0 * k.k_alpha_rate);
+            break;
+        case NoisePath::drift:
+            u2 = 1.0 / (2.0 * k.k_omega);
+            break;
+        default:
+            return 0.0;
+    }
+    // ∫ (1 − h_step) dt = 0: the loops are of type 2 (3 for leveling), their step responses
+    // overshoot by exactly as much as they lag.
+    return tw * tw / (tw + 2.0 * u2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The linearized prediction
+
+namespace {
+
+/// The 15 dispersed parameters as one vector: Δa_1, ε_1, δK_m^W, δK_m^φ, α(0).
+using Params = Eigen::Matrix<double, 15, 1>;
+
+Params params_of(const Scenario& s) {
+    Params p;
+    p << s.accel.bias, s.gyro.bias, s.accel.scale_error, s.gyro.scale_error, s.alpha0_rad;
+    return p;
+}
+
+McErrors analytic_error_at(const Scenario& s, const Site& site, const Params& p) {
+    TriadErrors accel = s.accel, gyro = s.gyro;
+    accel.bias = p.segment<3>(0);
+    gyro.bias = p.segment<3>(3);
+    accel.scale_error = p.segment<3>(6);
+    gyro.scale_error = p.segment<3>(9);
+    const Vec3 alpha0 = p.segment<3>(12);
+    const StaticTruth t = static_truth(site, alpha0, accel, gyro);
+    const AnalyticSolution a = analytic_alignment(site, t.a_1c, t.omega_1c);
+    return analytic_errors(a, t, alpha0);
+}
+
+McErrors analytic_estimate_at(const Site& site, const Vec3& a_1c, const Vec3& omega_1c) {
+    const AnalyticSolution a = analytic_alignment(site, a_1c, omega_1c);
+    McErrors e;
+    e << a.beta_rad.x(), a.beta_rad.y(), a.beta_rad.z(), a.eps3_radps.x(), a.eps3_radps.y(),
+        a.delta_ay0_mps2;
+    return e;
+}
+
+}  // namespace
+
+bool noise_path_of(int i, int j, NoisePath* path) noexcept {
+    const bool gyro = j < 3;
+    NoisePath p{};
+    switch (i) {
+        case kErrAlphaX:
+        case kErrAlphaZ:
+            if (gyro) return false;
+            p = NoisePath::level;
+            break;
+        case kErrAlphaY:
+            p = gyro ? NoisePath::azimuth : NoisePath::level_azimuth;
+            break;
+        case kErrEps3X:
+        case kErrEps3Y:
+            p = gyro ? NoisePath::drift : NoisePath::level_drift;
+            break;
+        case kErrDeltaAy0:
+            if (gyro) return false;
+            p = NoisePath::vertical;
+            break;
+        default:
+            return false;
+    }
+    if (path != nullptr) *path = p;
+    return true;
+}
+
+McPrediction predict_monte_carlo(const Scenario& s) {
+    McPrediction pr;
+    const Site site = s.site();
+    const Params p0 = params_of(s);
+    pr.nominal_error = analytic_error_at(s, site, p0);
+
+    // Dispersion: central differences, steps small against any spread worth simulating and
+    // large against rounding (the errors are smooth in every parameter).
+    const double kStep[5] = {1e-6, 1e-11, 1e-7, 1e-7, 1e-7};  // m/s², rad/s, 1, 1, rad
+    Params sigma;
+    sigma << s.dispersion.accel_bias_sigma_mps2, s.dispersion.gyro_drift_sigma_radps,
+        s.dispersion.accel_scale_sigma, s.dispersion.gyro_scale_sigma,
+        s.dispersion.alpha0_sigma_rad;
+    McErrors var_d = McErrors::Zero();
+    for (int j = 0; j < 15; ++j) {
+        const double h = kStep[j / 3];
+        Params up = p0, down = p0;
+        up[j] += h;
+        down[j] -= h;
+        const McErrors d =
+            (analytic_error_at(s, site, up) - analytic_error_at(s, site, down)) / (2.0 * h);
+        pr.jacobian_dispersion.col(j) = d.matrix();
+        var_d += (d * sigma[j]).square();
+    }
+    pr.std_dispersion_linear = var_d.sqrt();
+    // Second order: for e = e0 + J p + ½ pᵀ H p with p ~ N(0, Σ), Σ diagonal,
+    //   E e = e0 + ½ Σ_j H_jj σ_j²,   Var e = Σ_j (J_j σ_j)² + ½ Σ_jk (H_jk σ_j σ_k)².
+    // It matters where the first order nearly vanishes: Δâ_y0 − Δa_y0^Σ = |a| − g − Δa_y0 is
+    // quadratic in the horizontal accelerometer error, (Δa_h)²/(2g). H by central differences
+    // with steps of σ/10 over the dispersed parameters only.
+    std::vector<int> active;
+    for (int j = 0; j < 15; ++j)
+        if (sigma[j] > 0.0) active.push_back(j);
+    const McErrors e0 = pr.nominal_error;
+    McErrors mean_shift = McErrors::Zero();
+    const auto at = [&](int j, double dj, int k, double dk) {
+        Params q = p0;
+        q[j] += dj;
+        q[k] += dk;
+        return analytic_error_at(s, site, q);
+    };
+    for (std::size_t a = 0; a < active.size(); ++a) {
+        const int j = active[a];
+        const double hj = 0.1 * sigma[j];
+        const McErrors hjj = (at(j, hj, j, 0.0) - 2.0 * e0 + at(j, -hj, j, 0.0)) / (hj * hj);
+        mean_shift += 0.5 * hjj * sigma[j] * sigma[j];
+        var_d += 0.5 * (hjj * sigma[j] * sigma[j]).square();
+        for (std::size_t b = a + 1; b < active.size(); ++b) {
+            const int k = active[b];
+            const double hk = 0.1 * sigma[k];
+            const McErrors hjk =
+                (at(j, hj, k, hk) - at(j, hj, k, -hk) - at(j, -hj, k, hk) + at(j, -hj, k, -hk)) /
+                (4.0 * hj * hk);
+            var_d += 2.0 * 0.5 * (hjk * sigma[j] * sigma[k]).square();  // H_jk and H_kj
+        }
+    }
+    pr.mean = e0 + mean_shift;
+    pr.std_dispersion = var_d.sqrt();
+
+    // Random errors: DC gains from the readings, shapes from the chain model.
+    const StaticTruth t = static_truth(site, s.alpha0_rad, s.accel, s.gyro);
+    for (int j = 0; j < 6; ++j) {
+        const double h = j < 3 ? 1e-11 : 1e-6;
+        Vec3 w_up = t.omega_1c, w_dn = t.omega_1c, a_up = t.a_1c, a_dn = t.a_1c;
+        if (j < 3) {
+            w_up[j] += h;
+            w_dn[j] -= h;
+        } else {
+            a_up[j - 3] += h;
+            a_dn[j - 3] -= h;
+        }
+        McErrors diff =
+            analytic_estimate_at(site, a_up, w_up) - analytic_estimate_at(site, a_dn, w_dn);
+        diff[kErrAlphaY] = wrap_pi(diff[kErrAlphaY]);  // β_y is an azimuth: it may sit at ±π
+        const McErrors d = diff / (2.0 * h);
+        pr.jacobian_reading.col(j) = d.matrix();
+    }
+    const NoiseChainModel model(s);
+    pr.window_s = model.window_s();
+    for (int k = 0; k < kNoisePathCount; ++k) {
+        pr.t_eff_s[static_cast<std::size_t>(k)] =
+            model.noise_equivalent_time_s(static_cast<NoisePath>(k));
+        pr.t_loop_only_s[static_cast<std::size_t>(k)] =
+            model.loop_only_time_s(static_cast<NoisePath>(k));
+    }
+    const RandomErrors& r = s.random;
+    std::array<double, kNoisePathCount> gm_gyro{}, gm_accel{};
+    for (int k = 0; k < kNoisePathCount; ++k) {
+        const auto path = static_cast<NoisePath>(k);
+        if (r.gyro_bias_instability_radps > 0.0)
+            gm_gyro[static_cast<std::size_t>(k)] =
+                model.gauss_markov_fraction(path, r.gyro_bias_correlation_s);
+        if (r.accel_bias_instability_mps2 > 0.0)
+            gm_accel[static_cast<std::size_t>(k)] =
+                model.gauss_markov_fraction(path, r.accel_bias_correlation_s);
+    }
+    McErrors var_r = McErrors::Zero();
+    for (int i = 0; i < kMcErrorCount; ++i) {
+        for (int j = 0; j < 6; ++j) {
+            NoisePath path{};
+            if (!noise_path_of(i, j, &path)) continue;
+            const auto k = static_cast<std::size_t>(path);
+            const bool gyro = j < 3;
+            const double n = gyro ? r.gyro_arw_radprs : r.accel_vrw_mpsprs;
+            const double gm = gyro ? r.gyro_bias_instability_radps : r.accel_bias_instability_mps2;
+            const double frac = gyro ? gm_gyro[k] : gm_accel[k];
+            const double jac = pr.jacobian_reading(i, j);
+            var_r[i] += jac * jac * (n * n / pr.t_eff_s[k] + gm * gm * frac);
+        }
+    }
+    pr.std_random = var_r.sqrt();
+    pr.std_total = (var_d + var_r).sqrt();
+    return pr;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The campaign
+
+Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
+                      const ProgressCallback& progress) {
+    if (o.runs < 1 || o.runs > 10000000)
+        throw std::invalid_argument("montecarlo: runs = " + std::to_string(o.runs) +
+                                    ": must be in [1, 10000000]");
+    if (o.threads < 0 || o.threads > 1024)
+        throw std::invalid_argument("montecarlo: threads = " + std::to_string(o.threads) +
+                                    ": must be in [0, 1024] (0 = all cores)");
+    if (o.batch < 0 || o.batch > kMcBatchLanes)
+        throw std::invalid_argument("montecarlo: batch = " + std::to_string(o.batch) +
+                                    ": must be in [0, " + std::to_string(kMcBatchLanes) + "]");
+    std::vector<long> indices = o.indices;
+    if (indices.empty()) {
+        indices.resize(static_cast<std::size_t>(o.runs));
+        for (long i = 0; i < o.runs; ++i) indices[static_cast<std::size_t>(i)] = i;
+    } else {
+        for (std::size_t k = 0; k < indices.size(); ++k)
+            if (indices[k] < 0 || indices[k] >= o.runs || (k > 0 && indices[k] <= indices[k - 1]))
+                throw std::invalid_argument(
+                    "montecarlo: run indices must increase within [0, runs)");
+    }
+    const long total = static_cast<long>(indices.size());
+    const long batch = o.batch == 0 ? kMcBatchLanes : o.batch;
+    const long batches = (total + batch - 1) / batch;
+    Campaign c;
+    c.runs = total;
+    c.requested_runs = total;
+    c.seed = o.seed;
+    if (o.predict) c.prediction = predict_monte_carlo(nominal);
+    int threads = o.threads;
+    if (threads == 0) threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+    threads = static_cast<int>(std::max<long>(1, std::min<long>(threads, batches)));
+    c.threads = threads;
+    c.results.resize(static_cast<std::size_t>(total));
+    std::vector<char> finished(static_cast<std::size_t>(total), 0);
+    RunOptions run_opts;
+    run_opts.method = o.method;
+
+    std::atomic<long> next{0};
+    std::atomic<long> done{0};
+    std::atomic<bool> stop{false};
+    std::atomic<bool> stopped_by_request{false};
+    std::exception_ptr error;
+    std::mutex mutex;
+    std::condition_variable cv;
+    const auto worker = [&]() {
+        for (;;) {
+            if (stop.load(std::memory_order_relaxed)) break;
+            if (o.stop && o.stop()) {
+                stopped_by_request.store(true);
+                stop.store(true);
+                break;
+            }
+            const long b = next.fetch_add(1, std::memory_order_relaxed);
+            if (b >= batches) break;
+            const long from = b * batch, to = std::min(total, from + batch);
+            try {
+                if (batch == 1) {
+                    c.results[static_cast<std::size_t>(from)] = run_monte_carlo_one(
+                        nominal, o.seed, indices[static_cast<std::size_t>(from)], run_opts);
+                } else {
+                    const std::vector<long> part(indices.begin() + from, indices.begin() + to);
+                    std::vector<McRun> r = run_monte_carlo_batch(nominal, o.seed, part, run_opts);
+                    for (long k = from; k < to; ++k)
+                        c.results[static_cast<std::size_t>(k)] =
+                            std::move(r[static_cast<std::size_t>(k - from)]);
+                }
+            } catch (...) {
+                std::lock_guard<std::mutex> lock(mutex);
+                if (!error) error = std::current_exception();
+                stop.store(true);
+            }
+            {
+                std::lock_guard<std::mutex> lock(mutex);
+                for (long k = from; k < to; ++k) finished[static_cast<std::size_t>(k)] = 1;
+                done.fetch_add(to - from, std::memory_order_release);
+            }
+            cv.notify_one();
+        }
+        std::lock_guard<std::mutex> lock(mutex);  // wake the waiting thread once this one is done
+        cv.notify_one();
+    };
+    std::vector<std::thread> pool;
+    pool.reserve(static_cast<std::size_t>(threads));
+    try {
+        for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    } catch (...) {
+        stop.store(true);
+        for (auto& th : pool) th.join();
+        throw;
+    }
+    std::exception_ptr progress_error;
+    {
+        std::unique_lock<std::mutex> lock(mutex);
+        const auto all_done = [&] {
+            return done.load(std::memory_order_acquire) >= total || stop.load();
+        };
+        long reported = -1;
+        while (!all_done()) {
+            cv.wait_for(lock, std::chrono::milliseconds(200), all_done);
+            const long d = done.load(std::memory_order_acquire);
+            if (!progress || d == reported || d >= total) continue;
+            lock.unlock();
+            try {
+                progress(d, total);
+            } catch (...) {
+                progress_error = std::current_exception();
+                stop.store(true);
+            }
+            lock.lock();
+            reported = d;
+        }
+    }
+    for (auto& th : pool) th.join();
+    if (error) std::rethrow_exception(error);
+    if (progress_error) std::rethrow_exception(progress_error);
+    if (stopped_by_request.load()) {
+        // the longest prefix of finished runs: a run in the middle is dropped, never half-counted
+        long k = 0;
+        while (k < total && finished[static_cast<std::size_t>(k)] != 0) ++k;
+        if (k < total) {
+            c.partial = true;
+            c.runs = k;
+            c.results.resize(static_cast<std::size_t>(k));
+        }
+    }
+    if (progress) progress(c.runs, total);
+    c.filter_stats = error_statistics(c.results, false);
+    c.analytic_stats = error_statistics(c.results, true);
+    return c;
+}
+
+}  // namespace sinsalign

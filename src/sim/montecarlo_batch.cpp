@@ -1,0 +1,357 @@
+// The lock-step Monte Carlo batch (issue 15): up to kMcBatchLanes runs of a campaign through the
+// 1 kHz chain at once, one SIMD lane per run. Bit-identical to run_monte_carlo_one: every lane
+// does the scalar path's operations (+ − × ÷, floor) on the same operands in the same order, with
+// no FMA (the build's -ffp-contract=off; the kernels below are compiled for AVX2 / AVX-512 by
+// target_clones, which changes the width of the instructions, never an operation). The
+// disturbance's cos/sin recurrence depends on the tick alone and is computed once per batch.
+//
+// What is shared and why it is exact:
+//  * the closed form of SensorSimulator::next, x = Ω t + (A/ω) cos Φ (1 − cos ωt) + (A/ω) sin Φ
+//    sin ωt: t, 1 − cos ωt and sin ωt are the same numbers for every run of a campaign;
+//  * the pulse count E{x / w} times the nominal weight: the scalar path converts floor(x/w) to
+//    int64 and back, the identity for every count below 2^53 (a count that large is undefined
+//    behaviour in the scalar path's cast anyway); here floor(x/w) × nominal directly;
+//  * the filter (6): the same second-order sections (checked) with the same coefficients.
+// The random sensor errors and the sway stay per run (their own streams, scalar code) between
+// the closed form and the count.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <optional>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define SINSALIGN_X86_KERNELS 1
+#endif
+
+#include "sinsalign/sim/montecarlo.hpp"
+
+namespace sinsalign {
+
+namespace {
+
+constexpr int kW = kMcBatchLanes;
+constexpr int kN = 6 * kW;  // element e = lane · 6 + channel
+
+struct alignas(64) LaneState {
+    double rate[kN], amp_cos[kN], amp_sin[kN], weight[kN], nominal[kN];
+    double rinv[kN];  // 1 / weight, rounded: the fast count, checked (count_fast)
+    double x[kN];     // the true cumulative values of the current tick
+    double y[kN];     // the filter (6) output
+    double x1[2][kN], x2[2][kN], y1[2][kN], dy1[2][kN];
+};
+
+struct Sec {
+    double c, e, g;
+    int zeros;
+};
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define SINSALIGN_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define SINSALIGN_SIMD_CLONES
+#endif
+
+/// in = floor(x / weight) × nominal, the scalar path's count, without a division per element:
+/// q' = x · fl(1/w) differs from the scalar's q = fl(x/w) by at most 3u|q'| (u = 2^-53), so
+/// when q' lies farther than m = 2^-49 |q'| (16u, with room for the rounding of the test) from
+/// every integer, floor(q) = floor(q'). Otherwise (an element within m of an integer: about
+/// one in 10^8, or x = 0, or a NaN) the whole tick is redone with the exact division.
+inline __attribute__((always_inline)) void count_fast(const double* x, const LaneState& L,
+                                                      double* in) {
+    int near = 0;
+    for (int e = 0; e < kN; ++e) {
+        const double q = x[e] * L.rinv[e];
+        const double k = std::floor(q);
+        const double f = q - k;
+        const double m = std::fabs(q) * 0x1p-49 + 0x1p-1000;
+        near |= static_cast<int>(!(f > m && f < 1.0 - m));
+        in[e] = k * L.nominal[e];
+    }
+    if (near != 0)
+        for (int e = 0; e < kN; ++e) in[e] = std::floor(x[e] / L.weight[e]) * L.nominal[e];
+}
+
+/// x = rate·t + amp_cos·(1 − c) + amp_sin·s for every element (SensorSimulator::next's order).
+SINSALIGN_SIMD_CLONES void closed_form(LaneState& L, double t, double omc, double s) {
+    for (int e = 0; e < kN; ++e) L.x[e] = (L.rate[e] * t + L.amp_cos[e] * omc) + L.amp_sin[e] * s;
+}
+
+/// The counts × nominal weights, then the filter (6) (IirFilter::step's order).
+SINSALIGN_SIMD_CLONES void count_and_filter(LaneState& L, const Sec* sec, int nsec) {
+    double in[kN];
+    count_fast(L.x, L, in);
+    for (int k = 0; k < nsec; ++k) {
+        const Sec q = sec[k];
+        double* x1 = L.x1[k];
+        double* x2 = L.x2[k];
+        double* y1 = L.y1[k];
+        double* dy1 = L.dy1[k];
+        for (int e = 0; e < kN; ++e) {
+            double n;
+            if (q.zeros == 2)
+                n = (in[e] + x2[e]) + 2.0 * x1[e];
+            else if (q.zeros == 1)
+                n = in[e] + x1[e];
+            else
+                n = in[e];
+            const double r = (q.g * n - q.c * y1[e]) - q.e * dy1[e];
+            const double dy = dy1[e] + r;
+            const double y = y1[e] + dy;
+            x2[e] = x1[e];
+            x1[e] = in[e];
+            dy1[e] = dy;
+            y1[e] = y;
+            in[e] = y;
+        }
+    }
+    for (int e = 0; e < kN; ++e) L.y[e] = in[e];
+}
+
+/// Both for `count` ticks whose shared t, 1 − cos ωt, sin ωt are given (no per-run part).
+SINSALIGN_SIMD_CLONES void ticks_block(LaneState& L, const Sec* sec, int nsec, const double* t,
+                                       const double* omc, const double* s, int count) {
+    double in[kN];
+    for (int j = 0; j < count; ++j) {
+        double x[kN];
+        for (int e = 0; e < kN; ++e)
+            x[e] = (L.rate[e] * t[j] + L.amp_cos[e] * omc[j]) + L.amp_sin[e] * s[j];
+        count_fast(x, L, in);
+        for (int k = 0; k < nsec; ++k) {
+            const Sec q = sec[k];
+            double* x1 = L.x1[k];
+            double* x2 = L.x2[k];
+            double* y1 = L.y1[k];
+            double* dy1 = L.dy1[k];
+            if (q.zeros == 2) {
+                for (int e = 0; e < kN; ++e) {
+                    const double n = (in[e] + x2[e]) + 2.0 * x1[e];
+                    const double r = (q.g * n - q.c * y1[e]) - q.e * dy1[e];
+                    const double dy = dy1[e] + r;
+                    const double y = y1[e] + dy;
+                    x2[e] = x1[e];
+                    x1[e] = in[e];
+                    dy1[e] = dy;
+                    y1[e] = y;
+                    in[e] = y;
+                }
+            } else {
+                for (int e = 0; e < kN; ++e) {
+                    const double n = q.zeros == 1 ? in[e] + x1[e] : in[e];
+                    const double r = (q.g * n - q.c * y1[e]) - q.e * dy1[e];
+                    const double dy = dy1[e] + r;
+                    const double y = y1[e] + dy;
+                    x2[e] = x1[e];
+                    x1[e] = in[e];
+                    dy1[e] = dy;
+                    y1[e] = y;
+                    in[e] = y;
+                }
+            }
+        }
+    }
+    for (int e = 0; e < kN; ++e) L.y[e] = in[e];
+}
+
+#ifdef SINSALIGN_X86_KERNELS
+#define SINSALIGN_KERNEL_NAME ticks_block_avx2
+#define SINSALIGN_KERNEL_TARGET "avx2"
+#include "montecarlo_batch_kernel.inc"
+#undef SINSALIGN_KERNEL_NAME
+#undef SINSALIGN_KERNEL_TARGET
+#define SINSALIGN_KERNEL_NAME ticks_block_avx512vl
+#define SINSALIGN_KERNEL_TARGET "avx2,avx512f,avx512vl"
+#include "montecarlo_batch_kernel.inc"
+#undef SINSALIGN_KERNEL_NAME
+#undef SINSALIGN_KERNEL_TARGET
+#endif
+
+using TicksBlock = void (*)(LaneState&, const Sec*, int, const double*, const double*,
+                            const double*, int);
+
+/// The kernel for this machine: AVX2 intrinsics (with 32 registers under AVX-512VL) for a filter
+/// (6) of one or two sections, else the portable loops.
+TicksBlock pick_kernel(const Sec* sec, int nsec) {
+    (void)sec;
+    if (nsec < 1 || nsec > 2) return ticks_block;
+#ifdef SINSALIGN_X86_KERNELS
+    if (__builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx2"))
+        return ticks_block_avx512vl;
+    if (__builtin_cpu_supports("avx2")) return ticks_block_avx2;
+#endif
+    return ticks_block;
+}
+
+}  // namespace
+
+/// Reads the simulators' constants (a friend of SensorSimulator).
+class SensorLanes {
+  public:
+    static bool same_clock(const SensorSimulator& a, const SensorSimulator& b) {
+        return a.t1_s_ == b.t1_s_ && a.f_t1_ == b.f_t1_ && a.cos_step_ == b.cos_step_ &&
+               a.sin_step_ == b.sin_step_ && a.resync_every_ == b.resync_every_ && a.n_ == 0 &&
+               b.n_ == 0 && a.c_ == b.c_ && a.s_ == b.s_;
+    }
+    static void load(const SensorSimulator& sim, LaneState& L, int lane) {
+        for (int i = 0; i < 6; ++i) {
+            const int e = lane * 6 + i;
+            L.rate[e] = sim.rate_[i];
+            L.amp_cos[e] = sim.amp_cos_[i];
+            L.amp_sin[e] = sim.amp_sin_[i];
+            L.weight[e] = sim.weight_[i];
+            L.nominal[e] = sim.nominal_[i];
+            L.rinv[e] = 1.0 / sim.weight_[i];
+        }
+    }
+    static bool has_per_run_part(const SensorSimulator& sim) {
+        return sim.noise_.has_value() || sim.sway_.has_value();
+    }
+    /// The per-run part of next() after the closed form: sway, then the random errors.
+    static void per_run(SensorSimulator& sim, double* lane_x) {
+        Array6 v = Eigen::Map<const Array6>(lane_x);
+        if (sim.sway_) v += sim.sway_->next();
+        if (sim.noise_) sim.noise_->add(v);
+        Eigen::Map<Array6> out(lane_x);
+        out = v;
+    }
+    static double t1(const SensorSimulator& sim) { return sim.t1_s_; }
+    static double f_t1(const SensorSimulator& sim) { return sim.f_t1_; }
+    static double cos_step(const SensorSimulator& sim) { return sim.cos_step_; }
+    static double sin_step(const SensorSimulator& sim) { return sim.sin_step_; }
+    static int resync(const SensorSimulator& sim) { return sim.resync_every_; }
+};
+
+namespace {
+
+struct LaneRun {
+    McRun run;
+    Scenario s;
+    AlignmentRun alignment;
+    std::optional<SensorSimulator> sim;
+    std::optional<Aligner> aligner;
+};
+
+bool same_sections(const detail::Sections& a, const detail::Sections& b) {
+    if (a.count != b.count) return false;
+    for (int i = 0; i < a.count; ++i) {
+        const auto& p = a.s[static_cast<std::size_t>(i)];
+        const auto& q = b.s[static_cast<std::size_t>(i)];
+        if (p.c != q.c || p.e != q.e || p.g != q.g || p.zeros != q.zeros) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t seed,
+                                         const std::vector<long>& indices,
+                                         const RunOptions& options) {
+    std::vector<McRun> out;
+    out.reserve(indices.size());
+    for (std::size_t from = 0; from < indices.size(); from += kW) {
+        const int lanes = static_cast<int>(std::min<std::size_t>(kW, indices.size() - from));
+        std::vector<LaneRun> lr(static_cast<std::size_t>(lanes));
+        bool lockstep = !options.keep_history;
+        for (int l = 0; l < lanes; ++l) {
+            LaneRun& x = lr[static_cast<std::size_t>(l)];
+            const long index = indices[from + static_cast<std::size_t>(l)];
+            // as run_monte_carlo_one: the dispersed values first, then the sensors' streams
+            x.run.index = index;
+            x.run.stream_seed = run_stream_seed(seed, static_cast<std::uint64_t>(index));
+            Rng rng(x.run.stream_seed);
+            x.run.values = sample_dispersion(nominal, rng);
+            x.s = apply_dispersion(nominal, x.run.values);
+            // as simulate_alignment
+            x.alignment = static_run(x.s);
+            x.sim.emplace(make_sensors(x.s, x.alignment.truth, seed, index));
+            x.aligner.emplace(x.s.config(), options.method);
+            lockstep = lockstep && x.aligner->accepts_prefiltered() &&
+                       x.s.timing.ticks_t1() == lr[0].s.timing.ticks_t1() &&
+                       x.s.timing.ratio() == lr[0].s.timing.ratio() &&
+                       SensorLanes::same_clock(*x.sim, *lr[0].sim) &&
+                       same_sections(detail::make_sections(x.aligner->filters().t1),
+                                     detail::make_sections(lr[0].aligner->filters().t1));
+        }
+        if (!lockstep) {  // the scalar path, run by run
+            for (int l = 0; l < lanes; ++l) {
+                RunOptions o = options;
+                o.keep_history = false;
+                out.push_back(run_monte_carlo_one(nominal, seed,
+                                                  indices[from + static_cast<std::size_t>(l)], o));
+            }
+            continue;
+        }
+        static thread_local LaneState L;
+        // unused lanes repeat lane 0 (their numbers are computed and never read)
+        for (int l = 0; l < kW; ++l)
+            SensorLanes::load(*lr[static_cast<std::size_t>(l < lanes ? l : 0)].sim, L, l);
+        const detail::Sections secs = detail::make_sections(lr[0].aligner->filters().t1);
+        Sec sec[2]{};
+        for (int k = 0; k < secs.count; ++k) {
+            const auto& q = secs.s[static_cast<std::size_t>(k)];
+            sec[k] = Sec{q.c, q.e, q.g, q.zeros};
+        }
+        // IirFilter's initial state: reset(0)
+        for (int k = 0; k < 2; ++k)
+            for (int e = 0; e < kN; ++e) L.x1[k][e] = L.x2[k][e] = L.y1[k][e] = L.dy1[k][e] = 0.0;
+        const TicksBlock kernel = pick_kernel(sec, secs.count);
+        bool per_run = false;
+        for (int l = 0; l < lanes; ++l)
+            per_run =
+                per_run || SensorLanes::has_per_run_part(*lr[static_cast<std::size_t>(l)].sim);
+
+        const SensorSimulator& clock = *lr[0].sim;
+        const double t1 = SensorLanes::t1(clock), f_t1 = SensorLanes::f_t1(clock);
+        const double cs = SensorLanes::cos_step(clock), ss = SensorLanes::sin_step(clock);
+        const int resync = SensorLanes::resync(clock);
+        const int ratio = lr[0].s.timing.ratio();
+        const long ticks = lr[0].s.timing.ticks_t1();
+        // Ticks after the last T step change nothing in the result: stop there.
+        const long last = ticks / ratio * ratio;
+        double c = 1.0, s = 0.0;
+        std::vector<double> tb(static_cast<std::size_t>(ratio)), ob(tb.size()), sb(tb.size());
+        long n = 0;
+        while (n < last) {
+            const int block = static_cast<int>(std::min<long>(ratio - n % ratio, last - n));
+            for (int j = 0; j < block; ++j) {  // SensorSimulator::next's recurrence
+                ++n;
+                if (n % resync == 0) {
+                    cos_sin_cycles(f_t1 * static_cast<double>(n), c, s);
+                } else {
+                    const double cn = c * cs - s * ss;
+                    s = s * cs + c * ss;
+                    c = cn;
+                }
+                tb[static_cast<std::size_t>(j)] = static_cast<double>(n) * t1;
+                ob[static_cast<std::size_t>(j)] = 1.0 - c;
+                sb[static_cast<std::size_t>(j)] = s;
+            }
+            if (!per_run) {
+                kernel(L, sec, secs.count, tb.data(), ob.data(), sb.data(), block);
+            } else {
+                for (int j = 0; j < block; ++j) {
+                    closed_form(L, tb[static_cast<std::size_t>(j)], ob[static_cast<std::size_t>(j)],
+                                sb[static_cast<std::size_t>(j)]);
+                    for (int l = 0; l < lanes; ++l)
+                        SensorLanes::per_run(*lr[static_cast<std::size_t>(l)].sim, &L.x[l * 6]);
+                    count_and_filter(L, sec, secs.count);
+                }
+            }
+            for (int l = 0; l < lanes; ++l) {
+                const Array6 y = Eigen::Map<const Array6>(&L.y[l * 6]);
+                lr[static_cast<std::size_t>(l)].aligner->tick_prefiltered(y, block);
+            }
+        }
+        for (int l = 0; l < lanes; ++l) {
+            LaneRun& x = lr[static_cast<std::size_t>(l)];
+            const AlignmentEstimate f = x.aligner->result();
+            x.run.filter = filter_errors(f, x.alignment.truth, x.s.alpha0_rad);
+            x.run.analytic =
+                analytic_errors(x.alignment.analytic, x.alignment.truth, x.s.alpha0_rad);
+            out.push_back(x.run);
+        }
+    }
+    return out;
+}
+
+}  // namespace sinsalign
