@@ -2,7 +2,6 @@
 #pragma once
 
 #include <cmath>
-#include <random>
 
 #include "sinsalign/core/units.hpp"
 #include "sinsalign/sim/random.hpp"
@@ -33,32 +32,9 @@ inline Scenario seed_scenario() {
 /// within ±30°, α_z 0-60°, biases up to 5e-3 m/s², drifts up to 0.67 °/h, scale errors up to 1e-3,
 /// disturbance frequency in [f_lo, f_hi] (log-uniform) with amplitudes up to the seed's on every
 /// axis and any phases, pulse weights 1e-4…1e-3 m/s and 0.05…0.1″.
-inline Scenario envelope_scenario(std::mt19937_64& rng, double f_lo = 0.25, double f_hi = 500.0) {
-    using namespace sinsalign::units;
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    const auto U = [&](double a, double b) { return a + (b - a) * u(rng); };
-    Scenario s;
-    s.latitude_rad = deg_to_rad(U(-70, 70));
-    s.azimuth_rad = deg_to_rad(U(-180, 180));
-    s.alpha0_rad = Vec3(deg_to_rad(U(-30, 30)), deg_to_rad(U(-30, 30)), deg_to_rad(U(0, 60)));
-    for (int i = 0; i < 3; ++i) {
-        s.accel.bias[i] = U(-5e-3, 5e-3);
-        s.gyro.bias[i] = degph_to_radps(U(-0.67, 0.67));
-        s.accel.scale_error[i] = U(-1e-3, 1e-3);
-        s.gyro.scale_error[i] = U(-1e-3, 1e-3);
-        s.accel.disturbance[i] = U(0, 2.934);
-        s.gyro.disturbance[i] = degph_to_radps(U(0, 4.512));
-        s.disturbance_phase_rad[i] = U(-kPi, kPi);
-    }
-    s.disturbance_frequency_hz = std::exp(U(std::log(f_lo), std::log(f_hi)));
-    s.pulses.accel_mps = U(1e-4, 1e-3);
-    s.pulses.gyro_rad = arcsec_to_rad(U(0.05, 0.1));
-    return s;
-}
-
-/// The same envelope drawn with the project's own generator (random.hpp): numbers that repeat on
-/// every standard library.
-inline Scenario envelope_scenario_rng(Rng& rng, double f_lo = 0.25, double f_hi = 500.0) {
+/// Drawn with the project's own generator (random.hpp): numbers that repeat on every standard
+/// library.
+inline Scenario envelope_scenario(Rng& rng, double f_lo = 0.25, double f_hi = 500.0) {
     using namespace sinsalign::units;
     const auto U = [&](double a, double b) { return rng.uniform(a, b); };
     Scenario s;

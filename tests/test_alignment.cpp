@@ -54,7 +54,7 @@ TEST(Alignment, SeedCaseReachesTheAnalyticLimit) {
 }
 
 TEST(Alignment, EnvelopeSampleReachesTheAnalyticLimit) {
-    std::mt19937_64 rng(20261214);
+    Rng rng(20261214);
     Diff worst{0, 0, 0, 0};
     const int n = 48;
     for (int k = 0; k < n; ++k) {
@@ -87,7 +87,7 @@ TEST(Alignment, EnvelopeSampleReachesTheAnalyticLimit) {
 TEST(Alignment, ErrorFreeStationaryRunGivesTheTruth) {
     // No errors, no disturbance, fine pulses: the observers must end at α(0) (within what one
     // pulse over the window allows) and at zero drift and vertical error.
-    std::mt19937_64 rng(5);
+    Rng rng(5);
     for (int k = 0; k < 4; ++k) {
         Scenario s = sinsalign::testing::envelope_scenario(rng);
         sinsalign::testing::remove_sensor_errors(s);
@@ -123,7 +123,7 @@ TEST(Alignment, ClosedFormLevelAndAzimuthErrorsInTheTimeDomain) {
 }
 
 TEST(Alignment, SameInputsSameBits) {
-    std::mt19937_64 rng(11);
+    Rng rng(11);
     const Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 2.0);
     const AlignmentRun a = simulate_alignment(s);
     const AlignmentRun b = simulate_alignment(s);

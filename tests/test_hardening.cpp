@@ -25,51 +25,21 @@
 #include "io/scenario_limits.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
+#include "support/cli.hpp"
+#include "support/temp_dir.hpp"
 
 extern char** environ;
 
 using namespace sinsalign;
+using sinsalign::testing::Cli;
+using sinsalign::testing::CliRun;
+using sinsalign::testing::read_text;
+using sinsalign::testing::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
 
 // --- helpers ------------------------------------------------------------------------------------
-
-/// A fresh directory of this test, removed at the end.
-class TempDir {
-  public:
-    TempDir() {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        path_ = fs::temp_directory_path() /
-                ("sinsalign_hardening_" + std::to_string(::getpid()) + "_" + info->name());
-        fs::remove_all(path_);
-        fs::create_directories(path_);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path_, ec);
-    }
-    const fs::path& path() const { return path_; }
-    std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-    /// The names in the directory (hidden ones included), sorted.
-    std::vector<std::string> entries() const { return entries_of(path_); }
-    static std::vector<std::string> entries_of(const fs::path& p) {
-        std::vector<std::string> v;
-        for (const auto& e : fs::directory_iterator(p)) v.push_back(e.path().filename().string());
-        std::sort(v.begin(), v.end());
-        return v;
-    }
-
-  private:
-    fs::path path_;
-};
-
-std::string read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
 
 void write_text(const std::string& path, const std::string& text) {
     std::ofstream(path, std::ios::binary) << text;
@@ -77,7 +47,7 @@ void write_text(const std::string& path, const std::string& text) {
 
 std::string source(const std::string& rel) { return std::string(SINSALIGN_SOURCE_DIR) + "/" + rel; }
 
-std::string seed_text() { return read_file(source("scenarios/seed.toml")); }
+std::string seed_text() { return read_text(source("scenarios/seed.toml")); }
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {
     const auto pos = s.find(from);
@@ -107,64 +77,6 @@ std::string refusal(const std::string& text, const std::string& name = "t.toml")
     }
     return "";
 }
-
-struct CliRun {
-    int status = -1;  ///< exit status, or 128 + signal
-    std::string out, err;
-    double seconds = 0.0;
-};
-
-/// Runs the command with an argument vector (no shell), standard output and error to files.
-class Cli {
-  public:
-    explicit Cli(const TempDir& dir) : out_(dir / ".stdout"), err_(dir / ".stderr") {}
-
-    pid_t start(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
-        std::vector<std::string> words = {SINSALIGN_CLI};
-        words.insert(words.end(), args.begin(), args.end());
-        std::vector<char*> argv;
-        for (auto& w : words) argv.push_back(w.data());
-        argv.push_back(nullptr);
-        std::vector<std::string> env_words;
-        for (char** e = environ; *e != nullptr; ++e) env_words.emplace_back(*e);
-        env_words.insert(env_words.end(), env.begin(), env.end());
-        std::vector<char*> envp;
-        for (auto& w : env_words) envp.push_back(w.data());
-        envp.push_back(nullptr);
-        posix_spawn_file_actions_t fa;
-        posix_spawn_file_actions_init(&fa);
-        posix_spawn_file_actions_addopen(&fa, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        posix_spawn_file_actions_addopen(&fa, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        pid_t pid = 0;
-        const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), envp.data());
-        posix_spawn_file_actions_destroy(&fa);
-        EXPECT_EQ(rc, 0);
-        t0_ = std::chrono::steady_clock::now();
-        return pid;
-    }
-
-    CliRun wait(pid_t pid) {
-        int status = 0;
-        while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-        }
-        CliRun r;
-        r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-        r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        r.out = read_file(out_);
-        r.err = read_file(err_);
-        fs::remove(out_);
-        fs::remove(err_);
-        return r;
-    }
-
-    CliRun run(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
-        return wait(start(args, env));
-    }
-
-  private:
-    std::string out_, err_;
-    std::chrono::steady_clock::time_point t0_;
-};
 
 /// The one-line contract: "sinsalign: error: ...\n", nothing else, no control characters.
 ::testing::AssertionResult one_line_error(const CliRun& r) {
@@ -276,7 +188,7 @@ TEST(ScenarioLimits, NonAsciiOutsideCommentsIsRefusedBeforeToml) {
     }
     EXPECT_NO_THROW(io::check_toml_limits("\xEF\xBB\xBF# φ = 45°, Результаты\na = 1 # α′\n", "x"));
     const std::string crash =
-        read_file(source("fuzz/corpus/scenario/"
+        read_text(source("fuzz/corpus/scenario/"
                          "crash-toml-unreachable-6d42113aafd1413670e00451f4c1efcc8b57a88e.toml"));
     ASSERT_FALSE(crash.empty());
     EXPECT_NE(refusal(crash).find("non-ASCII"), std::string::npos);
@@ -292,7 +204,7 @@ TEST(ScenarioLimits, ValuesInMessagesAreShownWithoutTomlFormatter) {
             "site.latitude_deg = [1e-04, -0.5, inf, nan, 3, \"s\\\"\", true]: must be a number"),
         std::string::npos)
         << why;
-    const std::string crash = read_file(source(
+    const std::string crash = read_text(source(
         "fuzz/corpus/scenario/crash-toml-formatter-fafe567c95af4996ddc526514bb0a9d2432c11f4.toml"));
     ASSERT_FALSE(crash.empty());
     EXPECT_NE(refusal(crash), "");
@@ -306,7 +218,7 @@ TEST(ScenarioLimits, AHeaderWithoutAKeyIsRefusedBeforeToml) {
     EXPECT_NO_THROW(
         io::check_toml_limits("[a]\n[[b]]\n[ \"c\" ]\n['d']\nx = [[1], [2]]\n  [e]\n", "x"));
     const std::string crash =
-        read_file(source("fuzz/corpus/scenario/"
+        read_text(source("fuzz/corpus/scenario/"
                          "crash-toml-header-assert-1ac38034c887aadfcfcf8c0484529b250e7af03f.toml"));
     ASSERT_FALSE(crash.empty());
     EXPECT_NE(refusal(crash), "");
@@ -314,7 +226,7 @@ TEST(ScenarioLimits, AHeaderWithoutAKeyIsRefusedBeforeToml) {
 
 TEST(ScenarioLimits, EveryShippedScenarioPasses) {
     for (const auto& e : fs::directory_iterator(source("scenarios")))
-        EXPECT_NO_THROW(io::check_toml_limits(read_file(e.path().string()), e.path().string()))
+        EXPECT_NO_THROW(io::check_toml_limits(read_text(e.path().string()), e.path().string()))
             << e.path();
 }
 
@@ -438,7 +350,7 @@ TEST(OutputTransaction, CommitsEveryFileAndKeepsTheMode) {
     out.after_commit([&] { after = true; });
     out.commit();
     EXPECT_TRUE(after);
-    EXPECT_EQ(read_file(d / "old.txt"), "new\n");
+    EXPECT_EQ(read_text(d / "old.txt"), "new\n");
     struct stat st {};
     ASSERT_EQ(::stat((d / "old.txt").c_str(), &st), 0);
     EXPECT_EQ(st.st_mode & 0777, 0640u);
@@ -465,8 +377,8 @@ TEST(OutputTransaction, ASymlinkIsWrittenThrough) {
     io::write_file_atomically(d / "dangling.json", [](std::ostream& os) { os << "made\n"; });
     EXPECT_TRUE(fs::is_symlink(d.path() / "link.json"));
     EXPECT_TRUE(fs::is_symlink(d.path() / "dangling.json"));
-    EXPECT_EQ(read_file(d / "real.json"), "new\n");
-    EXPECT_EQ(read_file(d / "made.json"), "made\n");
+    EXPECT_EQ(read_text(d / "real.json"), "new\n");
+    EXPECT_EQ(read_text(d / "made.json"), "made\n");
     EXPECT_EQ(d.entries(),
               (std::vector<std::string>{"dangling.json", "link.json", "made.json", "real.json"}));
 }
@@ -487,7 +399,7 @@ TEST(OutputTransaction, DevicesAndFifosAreWrittenNeverReplaced) {
     TempDir d;
     ASSERT_EQ(::mkfifo((d / "fifo").c_str(), 0600), 0);
     std::string got;
-    std::thread reader([&] { got = read_file(d / "fifo"); });
+    std::thread reader([&] { got = read_text(d / "fifo"); });
     io::write_file_atomically(d / "fifo", [](std::ostream& os) { os << "through the pipe\n"; });
     reader.join();
     EXPECT_EQ(got, "through the pipe\n");
@@ -508,8 +420,8 @@ TEST(OutputTransaction, APlantedTempNameIsNeverFollowed) {
             if (n.rfind(".victim.json.", 0) == 0) seen_temp = n;
         os << "{}\n";
     });
-    EXPECT_EQ(read_file(d / "target.txt"), "precious\n");
-    EXPECT_EQ(read_file(d / "victim.json"), "{}\n");
+    EXPECT_EQ(read_text(d / "target.txt"), "precious\n");
+    EXPECT_EQ(read_text(d / "victim.json"), "{}\n");
     EXPECT_EQ(d.entries().size(), 3u);
     // .victim.json.<16 random hex digits>.tmp
     ASSERT_EQ(seen_temp.size(), std::string(".victim.json.").size() + 16 + 4) << seen_temp;
@@ -580,7 +492,7 @@ TEST(HardeningCli, AlignOutputsAreAllOrNothing) {
 
 TEST(HardeningCli, MontecarloOutputsAreAllOrNothing) {
     TempDir d;
-    write_text(d / "mc.toml", short_seed(read_file(source("scenarios/seed_montecarlo.toml"))));
+    write_text(d / "mc.toml", short_seed(read_text(source("scenarios/seed_montecarlo.toml"))));
     fs::create_directory(d / "dir");
     Cli cli(d);
     const CliRun r = cli.run({"montecarlo", d / "mc.toml", "--runs", "2", "--seed", "1", "-q",
@@ -602,9 +514,9 @@ TEST(HardeningCli, AFullDiskLeavesNoFile) {
     const int rc = std::system(("/bin/bash -c \"" + cmd + "\"").c_str());
     ASSERT_TRUE(WIFEXITED(rc));
     EXPECT_EQ(WEXITSTATUS(rc), 2);
-    EXPECT_NE(read_file(d / "err").find("big.csv: write failed (File too large)"),
+    EXPECT_NE(read_text(d / "err").find("big.csv: write failed (File too large)"),
               std::string::npos)
-        << read_file(d / "err");
+        << read_text(d / "err");
     fs::remove(d / "err");
     EXPECT_EQ(d.entries(), std::vector<std::string>{"s.toml"});
 }
@@ -646,7 +558,7 @@ TEST(HardeningCli, DeviceSymlinkAndPlantedTargets) {
     r = cli.run({"align", d / "s.toml", "-q", "--json", d / "link.json"});
     EXPECT_EQ(r.status, 0) << r.err;
     EXPECT_TRUE(fs::is_symlink(d.path() / "link.json"));
-    EXPECT_NE(read_file(d / "real.json").find("\"filter\""), std::string::npos);
+    EXPECT_NE(read_text(d / "real.json").find("\"filter\""), std::string::npos);
     r = cli.run({"align", d / "s.toml", "-q", "--json", "-"});
     EXPECT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("\"filter\""), std::string::npos);
@@ -668,7 +580,7 @@ TEST(HardeningCli, PlotPathNeverReachesAShell) {
     EXPECT_EQ(r.status, 0) << r.err;
     EXPECT_FALSE(fs::exists(d.path() / "PWNED"));
     EXPECT_FALSE(fs::exists("PWNED"));
-    EXPECT_EQ(read_file(evil + "/argv.txt"), evil + "/history.csv\n" + evil + "/result.json\n" +
+    EXPECT_EQ(read_text(evil + "/argv.txt"), evil + "/history.csv\n" + evil + "/result.json\n" +
                                                  evil + "\n--format\npng\n--title\ns");
 }
 
@@ -749,5 +661,5 @@ TEST(HardeningCli, DataFromDevZeroIsBounded) {
                             (d / "s.toml") + "' -q --data - 2>'" + (d / "err") + "'";
     const int rc = std::system(("/bin/bash -c \"" + cmd + "\"").c_str());
     EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 2) << rc;
-    EXPECT_NE(read_file(d / "err").find("no header in the first 1000 lines"), std::string::npos);
+    EXPECT_NE(read_text(d / "err").find("no header in the first 1000 lines"), std::string::npos);
 }

@@ -59,7 +59,7 @@ TEST(I0, GravityIntegralIsTheIntegralOfTheRotatingSpecificForce) {
 }
 
 TEST(I0, ErrorFreeBaseGivesTheTruth) {
-    std::mt19937_64 rng(5);
+    Rng rng(5);
     for (int k = 0; k < 4; ++k) {
         Scenario s = sinsalign::testing::envelope_scenario(rng);
         sinsalign::testing::remove_sensor_errors(s);
@@ -100,7 +100,7 @@ TEST(I0, EnvelopeSampleWithinACoarseMethodsReach) {
     // over the envelope: within 4′ of level and 10′ of azimuth of the analytic limit: the
     // unmodelled drifts (up to 0.67·√3 °/h) turn ib0 by ε t, and the fit, centered on the
     // record, leaves about ε T/2 (up to 5.8′) at its end; α_x is about a tilted axis (1/cos α_z)
-    std::mt19937_64 rng(99);
+    Rng rng(99);
     Vec3 worst = Vec3::Zero();
     for (int k = 0; k < 12; ++k) {
         Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, k % 2 ? 4.0 : 500.0);

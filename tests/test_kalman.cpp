@@ -73,7 +73,7 @@ Diff worst_of(const Diff& a, const Diff& b) {
 
 /// The envelope sample of test_alignment.cpp: a third at 0.25-4 Hz, half at the seed's full
 /// amplitudes on every axis.
-Scenario envelope_case(std::mt19937_64& rng, int k) {
+Scenario envelope_case(Rng& rng, int k) {
     Scenario s = k % 3 == 0 ? sinsalign::testing::envelope_scenario(rng, 0.25, 4.0)
                             : sinsalign::testing::envelope_scenario(rng);
     if (k % 2 == 0) {
@@ -103,7 +103,7 @@ TEST(Kalman, SeedCaseReachesTheAnalyticLimit) {
 }
 
 TEST(Kalman, EnvelopeSampleReachesTheAnalyticLimit) {
-    std::mt19937_64 rng(20261214);
+    Rng rng(20261214);
     Diff worst{0, 0, 0, 0};
     const int n = 48;
     for (int k = 0; k < n; ++k) {
@@ -234,7 +234,7 @@ TEST(Kalman, ModelDiscretisationIsExact) {
 }
 
 TEST(Kalman, ErrorFreeStationaryRunGivesTheTruth) {
-    std::mt19937_64 rng(5);
+    Rng rng(5);
     for (int k = 0; k < 4; ++k) {
         Scenario s = sinsalign::testing::envelope_scenario(rng);
         sinsalign::testing::remove_sensor_errors(s);
@@ -270,7 +270,7 @@ TEST(Kalman, ClosedFormLevelAndAzimuthErrors) {
 }
 
 TEST(Kalman, SameInputsSameBitsAndCloneContinues) {
-    std::mt19937_64 rng(11);
+    Rng rng(11);
     const Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 2.0);
     const MethodRun a = run_kalman(s);
     const MethodRun b = run_kalman(s);
@@ -327,7 +327,7 @@ TEST(Kalman, MoonshotSeedCaseIn180Seconds) {
 }
 
 TEST(Kalman, MoonshotEnvelopeIn180Seconds) {
-    std::mt19937_64 rng(20261214);
+    Rng rng(20261214);
     Diff worst{0, 0, 0, 0};
     const int n = 24;
     for (int k = 0; k < n; ++k) {

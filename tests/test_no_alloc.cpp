@@ -71,7 +71,7 @@ void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcep
 using namespace sinsalign;
 
 TEST(NoAllocation, PerTickPathAllocatesNothing) {
-    std::mt19937_64 rng(17);
+    Rng rng(17);
     const Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 10.0);
     const StaticTruth truth = static_truth(s);
     SimulatedSource source(SensorSimulator(s, s, truth));

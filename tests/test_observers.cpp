@@ -70,7 +70,7 @@ TEST(Observers, StationaryAlignedErrorFreeKeepsVelocityZero) {
 TEST(Observers, ConvergeFromASmallErrorToTheExactSolution) {
     // Static, error-free inputs from random envelope orientations, observers started 0.5° off:
     // the signs of every feedback are right if they converge; they must reach the truth exactly.
-    std::mt19937_64 rng(31);
+    Rng rng(31);
     for (int c = 0; c < 20; ++c) {
         const Scenario s = sinsalign::testing::envelope_scenario(rng);
         const Site site = s.site();
@@ -105,7 +105,7 @@ TEST(Observers, ConvergeFromASmallErrorToTheExactSolution) {
 
 TEST(Observers, ConvergeToTheAnalyticSolutionWithSensorErrors) {
     // With static errors the observers' fixed point is the analytic solution of section 3.
-    std::mt19937_64 rng(32);
+    Rng rng(32);
     for (int c = 0; c < 10; ++c) {
         const Scenario s = sinsalign::testing::envelope_scenario(rng);
         const Site site = s.site();

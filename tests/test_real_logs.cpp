@@ -25,41 +25,22 @@
 #include "io/sensor_log.hpp"
 #include "sinsalign/core/units.hpp"
 #include "sinsalign/estimator/log_checks.hpp"
+#include "support/cli.hpp"
+#include "support/temp_dir.hpp"
 
 using namespace sinsalign;
 using namespace sinsalign::units;
 using io::LogFormat;
+using sinsalign::testing::cli_path;
+using sinsalign::testing::CliRun;
+using sinsalign::testing::read_text;
+using sinsalign::testing::run_cli;
+using sinsalign::testing::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
 
-class TempDir {
-  public:
-    TempDir() {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() /
-               ("sinsalign_real_logs_" + std::to_string(::getpid()) + "_" + info->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  private:
-    fs::path dir_;
-};
-
 std::string source(const std::string& rel) { return std::string(SINSALIGN_SOURCE_DIR) + "/" + rel; }
-
-std::string read_text(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::string s;
-    std::getline(in, s, '\0');
-    return s;
-}
 
 void write_text(const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -162,23 +143,6 @@ ImuAxes foreign_axes() {  // body x1 = -imu y, y1 = imu x, z1 = imu z
 double arcmin(double rad) { return rad / kRadPerArcmin; }
 
 // --- the command line ---------------------------------------------------------------------------
-
-struct Exec {
-    int status = -1;
-    std::string out, err;
-};
-
-Exec run_cli(const std::string& args, const TempDir& tmp) {
-    const std::string out = tmp.path("stdout.txt"), err = tmp.path("stderr.txt");
-    const std::string cmd =
-        "'" + std::string(SINSALIGN_CLI) + "' " + args + " >'" + out + "' 2>'" + err + "'";
-    const int rc = std::system(cmd.c_str());
-    Exec e;
-    e.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    e.out = read_text(out);
-    e.err = read_text(err);
-    return e;
-}
 
 }  // namespace
 
@@ -284,7 +248,7 @@ TEST(Configuration, AlignsALogWithoutTruth) {
 
     // the command line: align works, the simulating commands refuse
     const std::string js = tmp.path("out.json");
-    Exec e = run_cli("align '" + cfg + "' --data '" + log + "' --json '" + js + "'", tmp);
+    CliRun e = run_cli("align '" + cfg + "' --data '" + log + "' --json '" + js + "'", tmp);
     ASSERT_EQ(e.status, 0) << e.err;
     const auto out = nlohmann::json::parse(read_text(js));
     EXPECT_FALSE(out.contains("truth"));
@@ -346,7 +310,7 @@ TEST(LogChecks, LogOfAnotherLatitudeIsRefusedNamingTheLatitude) {
     const std::string cfg = tmp.path("at62.toml");
     write_text(cfg, replace(read_text(source("scenarios/seed.toml")), "latitude_deg = 45.0",
                             "latitude_deg = 62.0"));
-    Exec e = run_cli("align '" + cfg + "' -q --data '" + log + "' --json '" + js + "'", tmp);
+    CliRun e = run_cli("align '" + cfg + "' -q --data '" + log + "' --json '" + js + "'", tmp);
     EXPECT_EQ(e.status, 2);
     EXPECT_NE(e.err.find("latitude_deg = 45"), std::string::npos) << e.err;
     EXPECT_NE(e.err.find("62"), std::string::npos) << e.err;
@@ -611,10 +575,10 @@ TEST(ImuText, AxesTable) {
 TEST(ImuText, TheExampleLogAligns) {
     TempDir tmp;
     const std::string js = tmp.path("ex.json");
-    const Exec e = run_cli("align '" + source("scenarios/imu_text_example.toml") + "' --data '" +
-                               source("tests/data/imu_text_example.txt") +
-                               "' --data-format imu-text --json '" + js + "'",
-                           tmp);
+    const CliRun e = run_cli("align '" + source("scenarios/imu_text_example.toml") + "' --data '" +
+                                 source("tests/data/imu_text_example.txt") +
+                                 "' --data-format imu-text --json '" + js + "'",
+                             tmp);
     ASSERT_EQ(e.status, 0) << e.err;
     EXPECT_EQ(e.err, "");
     const auto j = nlohmann::json::parse(read_text(js));

@@ -14,7 +14,7 @@ using namespace sinsalign;
 using namespace sinsalign::units;
 
 TEST(SensorChain, ClosedFormIntegrationMatchesQuadrature) {
-    std::mt19937_64 rng(3);
+    Rng rng(3);
     for (int k = 0; k < 10; ++k) {
         const Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 50.0);
         const StaticTruth truth = static_truth(s);
@@ -51,7 +51,7 @@ TEST(SensorChain, ClosedFormIntegrationMatchesQuadrature) {
 }
 
 TEST(SensorChain, QuantizationErrorStaysBelowOnePulse) {
-    std::mt19937_64 rng(4);
+    Rng rng(4);
     Scenario s = sinsalign::testing::envelope_scenario(rng, 0.25, 500.0);
     const StaticTruth truth = static_truth(s);
     SensorSimulator sim(s, s, truth);
@@ -77,7 +77,7 @@ TEST(SensorChain, QuantizationErrorStaysBelowOnePulse) {
 TEST(SensorChain, FilteredOutputsAverageToTheStaticModel) {
     // Issue 3: over the averaging window the (9) outputs average to a_1^c, Ω_1^c within 1e-5 m/s²
     // and 0.001 °/h for disturbances in 3.7-480 Hz anywhere in the envelope.
-    std::mt19937_64 rng(6);
+    Rng rng(6);
     for (int k = 0; k < 12; ++k) {
         Scenario s = sinsalign::testing::envelope_scenario(rng, 3.7, 480.0);
         for (int i = 0; i < 3; ++i) {  // the seed's amplitudes
@@ -103,7 +103,7 @@ TEST(SensorChain, FilteredOutputsAverageToTheStaticModel) {
 }
 
 TEST(SensorChain, SameInputsSameBits) {
-    std::mt19937_64 rng(8);
+    Rng rng(8);
     const Scenario s = sinsalign::testing::envelope_scenario(rng);
     const std::vector<HistoryRow> a =
         simulate_alignment(s, sinsalign::testing::with_history()).history;

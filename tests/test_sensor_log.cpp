@@ -27,9 +27,16 @@
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
 #include "sinsalign/sim/simulation.hpp"
+#include "support/cli.hpp"
+#include "support/temp_dir.hpp"
 #include "test_helpers.hpp"
 using namespace sinsalign;
 using io::LogFormat;
+using sinsalign::testing::cli_path;
+using sinsalign::testing::CliRun;
+using sinsalign::testing::read_text;
+using sinsalign::testing::run_cli;
+using sinsalign::testing::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
@@ -37,26 +44,6 @@ namespace {
 // --- files --------------------------------------------------------------------------------------
 
 /// A fresh directory of this test under /tmp, removed at the end of the test.
-class TempDir {
-  public:
-    TempDir() {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() /
-               ("sinsalign_sensor_log_" + std::to_string(::getpid()) + "_" + info->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string path(const std::string& name) const { return (dir_ / name).string(); }
-    const fs::path& dir() const { return dir_; }
-
-  private:
-    fs::path dir_;
-};
-
 std::string seed_toml() { return std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed.toml"; }
 
 std::vector<std::string> read_lines(const std::string& path) {
@@ -237,7 +224,7 @@ TEST(RawLog, EnvelopeCasesFromTheLogGiveTheSimulatedNumbers) {
     round_trip(
         io::load_scenario(std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/envelope_example.toml"),
         tmp);
-    std::mt19937_64 rng(7007);
+    Rng rng(7007);
     round_trip(sinsalign::testing::envelope_scenario(rng), tmp);
 }
 
@@ -532,31 +519,10 @@ TEST_F(Damage, MetadataOfAnotherScenario) {
 
 namespace {
 
-std::string cli() {
-    const char* env = std::getenv("SINSALIGN_TEST_CLI");  // to try another build of the CLI
-    return env != nullptr ? env : SINSALIGN_CLI;
-}
-
-struct Exec {
-    int status = -1;
-    std::string err;
-};
-
-Exec run_cli(const std::string& args, const TempDir& tmp) {
-    const std::string err = tmp.path("stderr.txt");
-    const std::string cmd = "'" + cli() + "' " + args + " >/dev/null 2>'" + err + "'";
-    const int rc = std::system(cmd.c_str());
-    Exec e;
-    e.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    std::ifstream in(err);
-    std::getline(in, e.err, '\0');
-    return e;
-}
-
 /// The --data option is wired into the CLI's `command` (apps/cli/main.cpp, fly.cpp).
 bool cli_reads_logs(const TempDir& tmp, const std::string& command = "align") {
     const std::string out = tmp.path("help.txt");
-    const std::string cmd = "'" + cli() + "' " + command + " --help >'" + out + "' 2>&1";
+    const std::string cmd = "'" + cli_path() + "' " + command + " --help >'" + out + "' 2>&1";
     if (std::system(cmd.c_str()) != 0) return false;
     std::ifstream in(out);
     std::string text;
@@ -567,7 +533,7 @@ bool cli_reads_logs(const TempDir& tmp, const std::string& command = "align") {
 /// Runs the CLI with `args` (standard output dropped) and returns its peak resident memory in KiB,
 /// or -1 when it fails.
 long max_rss_kib(const std::vector<std::string>& args) {
-    std::vector<std::string> all = {cli()};
+    std::vector<std::string> all = {cli_path()};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (std::string& a : all) argv.push_back(a.data());
@@ -605,11 +571,11 @@ TEST(RawLogCli, SimulateRawThenAlignOnItGivesTheSameJson) {
         SCOPED_TRACE(f);
         const std::string raw = tmp.path(std::string(f) + ".csv");
         const std::string js = tmp.path(std::string(f) + ".json");
-        const Exec w =
+        const CliRun w =
             run_cli("simulate '" + scen + "' --raw '" + raw + "' --raw-format " + f, tmp);
         ASSERT_EQ(w.status, 0) << w.err;
         EXPECT_EQ(static_cast<long>(read_lines(raw).size()), s.timing.ticks_t1() + 10);
-        const Exec a =
+        const CliRun a =
             run_cli("align '" + scen + "' -q --data '" + raw + "' --json '" + js + "'", tmp);
         ASSERT_EQ(a.status, 0) << a.err;
         auto log = read_json(js);
@@ -654,7 +620,7 @@ TEST(RawLogCli, DamagedLogIsRefusedAndNothingIsWritten) {
         c.damage(l);
         const std::string bad = tmp.path("bad.csv");
         write_lines(bad, l);
-        const Exec e = run_cli(
+        const CliRun e = run_cli(
             "align '" + scen + "' -q --data '" + bad + "' --json '" + js + "' --csv '" + csv + "'",
             tmp);
         EXPECT_EQ(e.status, 2);
@@ -704,16 +670,16 @@ TEST(RawLogCli, FlyFromTheLoggedAlignmentGivesTheSameJson) {
     const std::string scen = std::string(SINSALIGN_SOURCE_DIR) + "/scenarios/seed_flight.toml";
     const std::string raw = tmp.path("raw.csv");
     ASSERT_EQ(run_cli("simulate '" + scen + "' --raw '" + raw + "'", tmp).status, 0);
-    const Exec a = run_cli("fly '" + scen + "' -q --json '" + tmp.path("sim.json") + "'", tmp);
+    const CliRun a = run_cli("fly '" + scen + "' -q --json '" + tmp.path("sim.json") + "'", tmp);
     ASSERT_EQ(a.status, 0) << a.err;
-    const Exec b = run_cli(
+    const CliRun b = run_cli(
         "fly '" + scen + "' -q --data '" + raw + "' --json '" + tmp.path("log.json") + "'", tmp);
     ASSERT_EQ(b.status, 0) << b.err;
     expect_same_numbers(read_json(tmp.path("sim.json")), read_json(tmp.path("log.json")), 0.0);
     std::vector<std::string> l = read_lines(raw);
     l.resize(l.size() / 2);
     write_lines(raw, l);
-    const Exec c = run_cli(
+    const CliRun c = run_cli(
         "fly '" + scen + "' -q --data '" + raw + "' --json '" + tmp.path("bad.json") + "'", tmp);
     EXPECT_EQ(c.status, 2);
     EXPECT_NE(c.err.find(raw + ":" + std::to_string(l.size() + 1) + ": the log ends after"),

@@ -41,7 +41,7 @@ AnalyticSolution analytic_of_actual_means(const Scenario& s, const StaticTruth& 
 }
 
 Scenario sway_only(Rng& rng) {
-    Scenario s = sinsalign::testing::envelope_scenario_rng(rng);
+    Scenario s = sinsalign::testing::envelope_scenario(rng);
     s.accel.disturbance.setZero();
     s.gyro.disturbance.setZero();
     for (int i = 0; i < 3; ++i) {
@@ -93,7 +93,7 @@ TEST(SwayAlignment, InPhaseSwayStaysOnTheStaticLimit) {
     // In phase there is no coning; at 60″, 1.1 Hz and 2 m the lever-arm term is below target.
     Rng rng(7);
     for (int k = 0; k < 3; ++k) {
-        Scenario s = sinsalign::testing::envelope_scenario_rng(rng);
+        Scenario s = sinsalign::testing::envelope_scenario(rng);
         s.accel.disturbance.setZero();
         s.gyro.disturbance.setZero();
         const double phase = rng.uniform(-kPi, kPi);
