@@ -1,0 +1,112 @@
+// The overlapping Allan variance, streamed, and the fit of its noise terms (allan.hpp;
+// docs/noise.md gives the rules and the figures they were chosen on).
+#include "sinsalign/estimator/allan.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sinsalign {
+
+namespace {
+
+// Cluster sizes per level: level 0 every tick, level j ≥ 1 m = 2^j r with step 2^j.
+constexpr std::array<int, 16> kLevel0 = {1, 2, 3, 4, 5, 6, 8, 10, 13, 16, 20, 25, 32, 40, 50, 63};
+constexpr std::array<int, 3> kUpper = {40, 50, 63};
+
+int cluster_count(int level) { return level == 0 ? 16 : 3; }
+int cluster_ratio(int level, int i) { return level == 0 ? kLevel0[i] : kUpper[i]; }
+
+// Equivalent degrees of freedom of the overlapping AVAR of n rate samples at cluster size m
+// (Howe, Allan & Barnes 1981): white rate noise and random-walk rate noise; the smaller.
+double edf(double n, double m) {
+    const double white =
+        (3.0 * (n - 1.0) / (2.0 * m) - 2.0 * (n - 2.0) / n) * 4.0 * m * m / (4.0 * m * m + 5.0);
+    const double rw = (n - 2.0) / m * ((n - 1.0) * (n - 1.0) - 3.0 * m * (n - 1.0) + 4.0 * m * m) /
+                      ((n - 3.0) * (n - 3.0));
+    return std::max(1.0, std::min(white, rw));
+}
+
+}  // namespace
+
+AllanAccumulator::AllanAccumulator(double period_s) : period_s_(period_s) {
+    for (int j = 0; j < kLevels; ++j) push(j, 0.0);  // θ(0) = 0 is every level's first sample
+}
+
+void AllanAccumulator::push(int level, double value) noexcept {
+    Level& l = levels_[level];
+    const std::int64_t i = l.samples++;
+    l.ring[i % kRing] = value;
+    for (int c = 0; c < cluster_count(level); ++c) {
+        const int r = cluster_ratio(level, c);
+        if (i < 2 * r) break;
+        const double d = value - 2.0 * l.ring[(i - r) % kRing] + l.ring[(i - 2 * r) % kRing];
+        l.sum[c] += d * d;
+        ++l.count[c];
+    }
+}
+
+void AllanAccumulator::add(double increment) noexcept {
+    if (!have_reference_) {
+        reference_ = increment;
+        have_reference_ = true;
+    }
+    // Neumaier's compensated sum of the increments less the reference ramp.
+    const double x = increment - reference_;
+    const double t = sum_ + x;
+    comp_ += std::abs(sum_) >= std::abs(x) ? (sum_ - t) + x : (x - t) + sum_;
+    sum_ = t;
+    const double theta = sum_ + comp_;
+    const std::int64_t k = ++ticks_;
+    for (int j = 0; j < kLevels; ++j) {
+        if ((k & ((std::int64_t{1} << j) - 1)) != 0) break;
+        push(j, theta);
+    }
+}
+
+AllanCurve AllanAccumulator::curve() const {
+    AllanCurve c;
+    c.period_s = period_s_;
+    c.ticks = ticks_;
+    for (int j = 0; j < kLevels; ++j) {
+        const Level& l = levels_[j];
+        for (int i = 0; i < cluster_count(j); ++i) {
+            if (l.count[i] == 0) continue;
+            const int r = cluster_ratio(j, i);
+            const double tau = std::ldexp(static_cast<double>(r), j) * period_s_;
+            c.tau_s.push_back(tau);
+            c.avar.push_back(l.sum[i] / (2.0 * tau * tau * static_cast<double>(l.count[i])));
+            c.edf.push_back(edf(static_cast<double>(l.samples - 1), r));
+            c.terms.push_back(l.count[i]);
+        }
+    }
+    return c;
+}
+
+double gauss_markov_avar(double tau_s, double correlation_s) noexcept {
+    const double x = tau_s / correlation_s;
+    if (x < 1e-3) return (2.0 / 3.0) * x - 0.5 * x * x + (7.0 / 30.0) * x * x * x;
+    return (2.0 * x - 3.0 + 4.0 * std::exp(-x) - std::exp(-2.0 * x)) / (x * x);
+}
+
+double detect_quantum(const std::vector<double>& increments) {
+    if (increments.size() < 8) return 0.0;
+    std::vector<double> u(increments);
+    std::sort(u.begin(), u.end());
+    // values that differ by rounding only (a difference of counts times a weight) are one value
+    const double scale = std::max(std::abs(u.front()), std::abs(u.back()));
+    std::vector<double> levels{u.front()};
+    for (double v : u)
+        if (v - levels.back() > 1e-9 * scale) levels.push_back(v);
+    if (levels.size() < 2 || levels.size() > increments.size() / 4) return 0.0;
+    double q = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 1; i < levels.size(); ++i) q = std::min(q, levels[i] - levels[i - 1]);
+    for (double v : levels) {
+        const double k = v / q;
+        if (std::abs(k - std::round(k)) > 1e-6 * std::max(1.0, std::abs(k))) return 0.0;
+    }
+    return q;
+}
+
+}  // namespace sinsalign
