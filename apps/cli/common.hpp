@@ -40,5 +40,6 @@ void add_compare_command(CLI::App& app, Action& action);     // compare.cpp
 void add_init_command(CLI::App& app, Action& action);        // init.cpp
 void add_check_command(CLI::App& app, Action& action);       // check.cpp
 void add_sweep_command(CLI::App& app, Action& action);       // sweep.cpp
+void add_noise_command(CLI::App& app, Action& action);       // noise.cpp
 
 }  // namespace sinsalign::cli

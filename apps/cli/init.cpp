@@ -2,12 +2,14 @@
 // standard output without OUT). --seed-case (the default): the seed's case, the contents of
 // scenarios/seed.toml with its comments. --real-log: a configuration for aligning a recorded log
 // (site, timing, pulse weights, filter and observer design; no simulated truth).
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "common.hpp"
 #include "io/errors.hpp"
+#include "io/noise_report.hpp"
 #include "io/output.hpp"
 
 namespace sinsalign::cli {
@@ -104,19 +106,39 @@ start_s = 60.0        # the observers start here from the coarse (analytic) solu
 struct InitOptions {
     bool seed_case = false;
     bool real_log = false;
+    bool force = false;
+    std::string noise_from, noise_config;
     std::string out;
 };
 
 int run_init(const InitOptions& o) {
     if (o.seed_case && o.real_log)
         throw io::InputError("init: give --seed-case or --real-log, not both");
-    const char* text = o.real_log ? kRealLogTemplate : kSeedTemplate;
+    if (!o.noise_config.empty() && o.noise_from.empty())
+        throw io::InputError("init: --noise-config applies to --noise-from LOG");
+    std::string text = o.real_log ? kRealLogTemplate : kSeedTemplate;
     const std::string out = o.out.empty() ? "-" : o.out;
+    std::error_code ec;
+    if (out != "-" && !o.force && std::filesystem::is_regular_file(out, ec))
+        throw io::InputError("init: " + out +
+                             " exists: refusing to overwrite it (--force to "
+                             "replace it)");
     io::check_output_paths({&out});
+    if (!o.noise_from.empty()) {
+        io::NoiseInput in;
+        in.log = o.noise_from;
+        in.config = o.noise_config;
+        const io::NoiseReport r = io::measure_noise(in);
+        for (const std::string& w : r.warnings) std::cerr << "sinsalign: warning: " << w << '\n';
+        text +=
+            "\n# The sensors' noise, measured (docs/noise.md): the Kalman filter's assumptions.\n" +
+            io::kalman_toml(r);
+    }
     io::write_file_atomically(out, [&](std::ostream& os) { os << text; });
     if (out != "-")
-        std::cout << out << ": written (" << (o.real_log ? "real-log" : "seed-case")
-                  << " template; check it with `sinsalign check " << out << "`)\n";
+        std::cout << out << ": written (" << (o.real_log ? "real-log" : "seed-case") << " template"
+                  << (o.noise_from.empty() ? "" : ", [kalman] from " + o.noise_from)
+                  << "; check it with `sinsalign check " << out << "`)\n";
     return 0;
 }
 
@@ -129,6 +151,13 @@ void add_init_command(CLI::App& app, Action& action) {
     init->add_flag(
         "--real-log", o->real_log,
         "a configuration for aligning a recorded log: site, timing, pulse weights, design");
+    init->add_option("--noise-from", o->noise_from,
+                     "a static log: its measured noise (sinsalign noise) becomes the [kalman] "
+                     "table");
+    init->add_option("--noise-config", o->noise_config,
+                     "configuration giving --noise-from's sampling period and pulse weights when "
+                     "the log's metadata does not");
+    init->add_flag("--force", o->force, "replace OUT if it exists");
     init->add_option("OUT", o->out, "file to write (default: standard output)");
     init->callback([o, &action] { action = [o] { return run_init(*o); }; });
 }

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
     cli::add_init_command(app, action);
     cli::add_check_command(app, action);
     cli::add_sweep_command(app, action);
+    cli::add_noise_command(app, action);
 
     try {
         app.parse(argc, argv);

@@ -229,6 +229,14 @@ NoiseFit to_noise_fit(const TermFit& f, const Points& p, double record_s,
 
 }  // namespace
 
+double noise_model_avar(const NoiseFit& f, double t) noexcept {
+    double v = 3.0 * f.quantization * f.quantization / (t * t) + f.white * f.white / t +
+               f.random_walk * f.random_walk * t / 3.0;
+    if (f.gm_sigma > 0 && f.gm_correlation_s > 0)
+        v += f.gm_sigma * f.gm_sigma * gauss_markov_avar(t, f.gm_correlation_s);
+    return v;
+}
+
 NoiseFit fit_noise(const AllanCurve& c, const NoiseFitOptions& o) {
     const double record_s = static_cast<double>(c.ticks) * c.period_s;
     const double end_s = o.range_end_fraction * record_s;

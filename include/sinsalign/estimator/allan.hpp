@@ -95,6 +95,9 @@ struct NoiseFit {
 /// Fits the model to a curve (docs/noise.md, "The rules").
 NoiseFit fit_noise(const AllanCurve& curve, const NoiseFitOptions& options);
 
+/// The fitted model's AVAR at T (the sum of the terms of the header comment).
+double noise_model_avar(const NoiseFit& f, double tau_s) noexcept;
+
 /// AVAR of a unit-variance first-order Gauss-Markov process at T for correlation time τc.
 double gauss_markov_avar(double tau_s, double correlation_s) noexcept;
 

@@ -1,0 +1,84 @@
+// `sinsalign noise LOG [--config FILE] [--data-format F] [--from S] [--to S] [--json OUT]
+// [--csv OUT] [--plot DIR] [--plot-format F] [-q]` (issue 24): the overlapping Allan deviation of
+// every channel of a static record and the fitted noise terms (docs/noise.md).
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "common.hpp"
+#include "io/errors.hpp"
+#include "io/noise_report.hpp"
+#include "io/output.hpp"
+#include "io/plot_style.hpp"
+#include "plot_options.hpp"
+
+namespace sinsalign::cli {
+
+namespace {
+
+struct NoiseOptions {
+    std::string log, config, json, csv, plot;
+    std::string data_format = "auto";
+    double from_s = 0.0;
+    double to_s = std::numeric_limits<double>::infinity();
+    io::PlotStyle plot_style;
+    bool quiet = false;
+};
+
+int run_noise(const NoiseOptions& o) {
+    io::check_output_paths({&o.json, &o.csv});
+    io::check_output_directory(o.plot);
+    io::NoiseInput in;
+    in.log = o.log;
+    in.config = o.config;
+    in.format = io::parse_log_format(o.data_format);
+    in.from_s = o.from_s;
+    in.to_s = o.to_s;
+    const io::NoiseReport r = io::measure_noise(in);
+    for (const std::string& w : r.warnings) std::cerr << "sinsalign: warning: " << w << '\n';
+    if (!o.quiet && o.json != "-") io::print_noise_table(std::cout, r);
+    const auto json = [&r](std::ostream& os) { os << io::noise_json(r).dump(2) << '\n'; };
+    const auto csv = [&r](std::ostream& os) { io::write_noise_csv(os, r); };
+    io::OutputTransaction out;  // every output of the command, or none
+    if (!o.json.empty()) out.add(o.json, json);
+    if (!o.csv.empty()) out.add(o.csv, csv);
+    if (!o.plot.empty()) {
+        io::PlotStyle style = o.plot_style;
+        style.title = io::scenario_title(o.log);
+        io::plot_with_tool_styled(out, "plot_noise.py", o.plot, "allan.csv", csv, "noise.json",
+                                  json, style);
+    }
+    out.commit();
+    return 0;
+}
+
+}  // namespace
+
+void add_noise_command(CLI::App& app, Action& action) {
+    auto o = std::make_shared<NoiseOptions>();
+    auto* cmd = app.add_subcommand(
+        "noise",
+        "Allan deviation of a static log and its noise: ARW, bias instability, VRW, random walks");
+    cmd->add_option("LOG", o->log, "static sensor log ('-' = standard input)")->required();
+    cmd->add_option("--config", o->config,
+                    "scenario or configuration: the sampling period timing.t1_s, the pulse "
+                    "weights, [imu] (default: the log's '# t1_s', '# gyro_pulse_rad', "
+                    "'# accel_pulse_mps' lines)");
+    cmd->add_option("--data-format", o->data_format,
+                    "format of LOG: auto (from the header), counts, increments or imu-text")
+        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text"}));
+    cmd->add_option("--from", o->from_s, "start of the window, s after the record's start");
+    cmd->add_option("--to", o->to_s, "end of the window, s after the record's start");
+    cmd->add_option("--json", o->json,
+                    "write the fit, the curves and the [kalman] assumptions as JSON ('-' = "
+                    "standard output)");
+    cmd->add_option("--csv", o->csv, "write the Allan deviations and the fitted curves as CSV");
+    cmd->add_option("--plot", o->plot,
+                    "draw the log-log Allan deviation with the fitted terms into this directory");
+    add_plot_format_option(cmd, o->plot_style);
+    cmd->add_flag("-q,--quiet", o->quiet, "do not print the table");
+    cmd->callback([o, &action] { action = [o] { return run_noise(*o); }; });
+}
+
+}  // namespace sinsalign::cli
