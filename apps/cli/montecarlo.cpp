@@ -85,8 +85,9 @@ int run_montecarlo(const MonteCarloOptions& o) {
         j["scenario_file"] = o.file;
         return j;
     };
+    const Site site = s.site();  // for the heading, pitch, roll errors
     if (!o.quiet && o.json != "-") {
-        io::print_montecarlo_table(std::cout, c);
+        io::print_montecarlo_table(std::cout, c, &site);
         std::printf("%ld runs in %.3f s on %d threads x %d ranks (%.1f runs/s)%s\n", c.runs,
                     elapsed, c.threads, mpi::size(), static_cast<double>(c.runs) / elapsed,
                     c.partial ? " [interrupted: partial summary]" : "");
@@ -94,11 +95,12 @@ int run_montecarlo(const MonteCarloOptions& o) {
     io::OutputTransaction out;  // every output of the command, or none
     if (!o.json.empty())
         out.add(o.json, [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
-    if (!o.csv.empty()) out.add(o.csv, [&](std::ostream& os) { io::write_montecarlo_csv(os, c); });
+    if (!o.csv.empty())
+        out.add(o.csv, [&](std::ostream& os) { io::write_montecarlo_csv(os, c, &site); });
     if (!o.plot.empty())
         io::plot_with_tool_styled(
             out, "plot_montecarlo.py", o.plot, "runs.csv",
-            [&](std::ostream& os) { io::write_montecarlo_csv(os, c); }, "summary.json",
+            [&](std::ostream& os) { io::write_montecarlo_csv(os, c, &site); }, "summary.json",
             [&](std::ostream& os) { os << summary().dump(2) << '\n'; },
             {o.plot_style.format, io::scenario_title(o.file)});
     out.commit();

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "io/report.hpp"
+#include "sinsalign/core/ned.hpp"
 #include "sinsalign/core/units.hpp"
 
 namespace sinsalign::io {
@@ -30,6 +31,16 @@ double mc_error_unit(int i) noexcept {
 namespace {
 
 constexpr double kArcmin = 1.0 / kRadPerArcmin;
+
+ordered_json ned_stats_json(const std::array<ErrorStats, 3>& st) {
+    ordered_json j;
+    for (int i = 0; i < 3; ++i)
+        j[kNedErrorNames[i]] = {{"mean", st[i].mean * kArcmin},
+                                {"std", st[i].std * kArcmin},
+                                {"rms", st[i].rms * kArcmin},
+                                {"max_abs", st[i].max_abs * kArcmin}};
+    return j;
+}
 constexpr double kDegph = 1.0 / kRadpsPerDegph;
 constexpr double kDeg = 1.0 / kRadPerDeg;
 
@@ -54,6 +65,23 @@ ordered_json per_error(const McErrors& v) {
 
 }  // namespace
 
+Vec3 mc_ned_errors(const Site& site, const McRun& r, bool analytic) {
+    const McErrors& e = analytic ? r.analytic : r.filter;
+    const Vec3 est = r.values.alpha0_rad + Vec3(e[kErrAlphaX], e[kErrAlphaY], e[kErrAlphaZ]);
+    return euler_ned_difference_rad(q_ned_body(site, body_turn(est)),
+                                    q_ned_body(site, body_turn(r.values.alpha0_rad)));
+}
+
+std::array<ErrorStats, 3> ned_error_statistics(const Site& site, const std::vector<McRun>& runs,
+                                               bool analytic) {
+    std::array<std::vector<double>, 3> v;
+    for (const McRun& r : runs) {
+        const Vec3 d = mc_ned_errors(site, r, analytic);
+        for (int i = 0; i < 3; ++i) v[i].push_back(d[i]);
+    }
+    return {sample_statistics(v[0]), sample_statistics(v[1]), sample_statistics(v[2])};
+}
+
 ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
     const McPrediction& p = c.prediction;
     ordered_json j;
@@ -76,6 +104,9 @@ ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
                           {"accel_bias_correlation_s", r.accel_bias_correlation_s}};
     j["errors"] = stats_json(c.filter_stats);
     j["analytic_errors"] = stats_json(c.analytic_stats);
+    // heading, pitch, roll errors of the body in NED (estimate - truth, arcmin; no prediction)
+    j["errors_ned"] = ned_stats_json(ned_error_statistics(s.site(), c.results, false));
+    j["analytic_errors_ned"] = ned_stats_json(ned_error_statistics(s.site(), c.results, true));
     j["predicted_std"] = per_error(p.std_total);
     j["predicted_std_dispersion"] = per_error(p.std_dispersion);
     j["predicted_std_dispersion_linear"] = per_error(p.std_dispersion_linear);
@@ -104,7 +135,7 @@ ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
     return j;
 }
 
-void write_montecarlo_csv(std::ostream& os, const Campaign& c) {
+void write_montecarlo_csv(std::ostream& os, const Campaign& c, const Site* site) {
     os << "index,stream_seed";
     const char* axes[3] = {"x", "y", "z"};
     const char* values[6][2] = {{"accel_bias", "mps2"}, {"gyro_drift", "degph"},
@@ -115,6 +146,10 @@ void write_montecarlo_csv(std::ostream& os, const Campaign& c) {
             os << ',' << v[0] << '_' << a << (v[1][0] != '\0' ? "_" : "") << v[1];
     for (const char* n : kMcErrorNames) os << ',' << n;
     for (const char* n : kMcErrorNames) os << ",analytic_" << n;
+    if (site != nullptr) {
+        for (const char* n : kNedErrorNames) os << ',' << n;
+        for (const char* n : kNedErrorNames) os << ",analytic_" << n;
+    }
     os << '\n';
     char buf[40];
     const auto put = [&](double v) {
@@ -135,11 +170,15 @@ void write_montecarlo_csv(std::ostream& os, const Campaign& c) {
         put3(r.values.phase_rad, kDeg);
         for (int i = 0; i < kMcErrorCount; ++i) put(r.filter[i] * mc_error_unit(i));
         for (int i = 0; i < kMcErrorCount; ++i) put(r.analytic[i] * mc_error_unit(i));
+        if (site != nullptr) {
+            put3(mc_ned_errors(*site, r, false), kArcmin);
+            put3(mc_ned_errors(*site, r, true), kArcmin);
+        }
         os << '\n';
     }
 }
 
-void print_montecarlo_table(std::ostream& os, const Campaign& c) {
+void print_montecarlo_table(std::ostream& os, const Campaign& c, const Site* site) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
                   "Monte Carlo: %ld runs, seed %" PRIu64 " (errors = estimate - truth)\n", c.runs,
@@ -156,6 +195,15 @@ void print_montecarlo_table(std::ostream& os, const Campaign& c) {
         std::snprintf(buf, sizeof buf, "%-16s %13.5g %12.5g %13.5g %12.5g %12.5g %7.3f\n",
                       kMcErrorNames[i], c.filter_stats[k].mean * u, c.filter_stats[k].std * u,
                       c.analytic_stats[k].mean * u, c.analytic_stats[k].std * u, pred * u, ratio);
+        os << buf;
+    }
+    if (site == nullptr) return;
+    const auto f = ned_error_statistics(*site, c.results, false);
+    const auto a = ned_error_statistics(*site, c.results, true);
+    for (int i = 0; i < 3; ++i) {
+        std::snprintf(buf, sizeof buf, "%-16s %13.5g %12.5g %13.5g %12.5g %12s %7s\n",
+                      kNedErrorNames[i], f[i].mean * kArcmin, f[i].std * kArcmin,
+                      a[i].mean * kArcmin, a[i].std * kArcmin, "-", "-");
         os << buf;
     }
 }

@@ -66,6 +66,17 @@ void add_ned_keys(ordered_json& j, const Scenario& s, const AlignmentRun& run) {
     add("truth", run.truth.q_0_1);
     add("analytic", run.analytic.q_0_1);
     add("filter", run.filter.q_0_1);
+    if (!s.has_truth) return;
+    // estimate minus truth of euler_ned_deg, arcmin, wrapped (docs/cli.md: the signs)
+    const Quat truth = q_ned_body(site, run.truth.q_0_1);
+    const auto error = [&](const char* part, const Quat& q_0_1) {
+        if (!j.contains(part) || !j[part].is_object()) return;
+        const Vec3 d = euler_ned_difference_rad(q_ned_body(site, q_0_1), truth);
+        j[part]["minus_truth"]["euler_ned_arcmin"] = {
+            {"yaw", d[0] * kArcmin}, {"pitch", d[1] * kArcmin}, {"roll", d[2] * kArcmin}};
+    };
+    error("analytic", run.analytic.q_0_1);
+    error("filter", run.filter.q_0_1);
 }
 
 ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool with_filter) {
@@ -75,6 +86,8 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
     const Site site = s.site();
     ordered_json j;
     add_document_header(j);
+    // the method of the result under "filter" (the analytic solution alone for --static)
+    j["method"] = with_filter ? run.filter.method : std::string("analytic");
     j["site"] = {{"latitude_deg", rad_to_deg(s.latitude_rad)},
                  {"azimuth_deg", rad_to_deg(s.azimuth_rad)},
                  {"g_mps2", site.g_mps2},
@@ -137,6 +150,8 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     const MethodErrors& m = run.method;
     os << "Results of the alignment (the seed's section 7 table; angles in arcmin, drifts in "
           "deg/h)\n";
+    os << "method: " << (with_filter ? run.filter.method : std::string("analytic solution only"))
+       << " (its result is the row \"filter\")\n";
     const bool truth = s.has_truth;  // a configuration: the rows of truth are omitted
     row(os, "quantity", "symbol (eq.)", "value", with_filter ? "filter - analytic" : "");
     row(os, "launch latitude, launch azimuth, deg", "phi, N (1)",
@@ -227,6 +242,15 @@ void print_ned_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run
     if (s.has_truth) put("truth", run.truth.q_0_1);
     put("analytic", run.analytic.q_0_1);
     if (with_filter) put("filter", run.filter.q_0_1);
+    if (!s.has_truth) return;
+    const Quat truth = q_ned_body(site, run.truth.q_0_1);
+    const auto err = [&](const char* who, const Quat& q_0_1) {
+        const Vec3 d = euler_ned_difference_rad(q_ned_body(site, q_0_1), truth);
+        row(os, std::string("error in heading, pitch, roll, arcmin, ") + who, "estimate - truth",
+            fmt3("%+.4f", d, kArcmin));
+    };
+    err("analytic", run.analytic.q_0_1);
+    if (with_filter) err("filter", run.filter.q_0_1);
 }
 
 void write_history_csv(std::ostream& os, const std::vector<HistoryRow>& rows) {

@@ -42,6 +42,25 @@ Vec3 euler_ned_rad(const Quat& q_ned_body) {
     return {wrap_pi(yaw), pitch, wrap_pi(roll)};
 }
 
+Vec3 euler_ned_difference_rad(const Quat& q_ned_estimate, const Quat& q_ned_truth) {
+    const Vec3 d = euler_ned_rad(q_ned_estimate) - euler_ned_rad(q_ned_truth);
+    return {wrap_pi(d[0]), wrap_pi(d[1]), wrap_pi(d[2])};
+}
+
+Eigen::Matrix3d euler_ned_jacobian(const Site& site, const Vec3& alpha_rad) {
+    constexpr double h = 1e-6;
+    Eigen::Matrix3d j;
+    for (int k = 0; k < 3; ++k) {
+        Vec3 plus = alpha_rad, minus = alpha_rad;
+        plus[k] += h;
+        minus[k] -= h;
+        j.col(k) = euler_ned_difference_rad(q_ned_body(site, body_turn(plus)),
+                                            q_ned_body(site, body_turn(minus))) /
+                   (2.0 * h);
+    }
+    return j;
+}
+
 Quat q_ned_body_from_euler(const Vec3& ypr) {
     return turn_z(ypr[0]) * turn_y(ypr[1]) * turn_x(ypr[2]);
 }

@@ -62,34 +62,39 @@ McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, 
     return r;
 }
 
+ErrorStats sample_statistics(const std::vector<double>& v) {
+    ErrorStats e;
+    if (v.empty()) return e;
+    const double n = static_cast<double>(v.size());
+    // two passes in index order, shifted by the first value (a constant sample then has a mean
+    // equal to it and a spread of exactly zero)
+    const double shift = v.front();
+    double sum = 0.0, sum_sq = 0.0, max_abs = 0.0;
+    for (double x : v) {
+        sum += x - shift;
+        sum_sq += x * x;
+        max_abs = std::max(max_abs, std::fabs(x));
+    }
+    const double mean_shifted = sum / n;
+    double dev_sq = 0.0;
+    for (double x : v) {
+        const double d = (x - shift) - mean_shifted;
+        dev_sq += d * d;
+    }
+    e.mean = shift + mean_shifted;
+    e.std = v.size() > 1 ? std::sqrt(dev_sq / (n - 1.0)) : 0.0;
+    e.rms = std::sqrt(sum_sq / n);
+    e.max_abs = max_abs;
+    return e;
+}
+
 McStats error_statistics(const std::vector<McRun>& runs, bool analytic) {
     McStats st{};
-    const double n = static_cast<double>(runs.size());
-    if (runs.empty()) return st;
+    std::vector<double> v(runs.size());
     for (int i = 0; i < kMcErrorCount; ++i) {
-        const auto value = [&](const McRun& r) { return analytic ? r.analytic[i] : r.filter[i]; };
-        // two passes in index order, shifted by the first value (a constant sample then has a
-        // mean equal to it and a spread of exactly zero)
-        const double shift = value(runs.front());
-        double sum = 0.0, sum_sq = 0.0, max_abs = 0.0;
-        for (const McRun& r : runs) {
-            const double v = value(r);
-            sum += v - shift;
-            sum_sq += v * v;
-            max_abs = std::max(max_abs, std::fabs(v));
-        }
-        const double mean_shifted = sum / n;
-        const double mean = shift + mean_shifted;
-        double dev_sq = 0.0;
-        for (const McRun& r : runs) {
-            const double d = (value(r) - shift) - mean_shifted;
-            dev_sq += d * d;
-        }
-        ErrorStats& e = st[static_cast<std::size_t>(i)];
-        e.mean = mean;
-        e.std = runs.size() > 1 ? std::sqrt(dev_sq / (n - 1.0)) : 0.0;
-        e.rms = std::sqrt(sum_sq / n);
-        e.max_abs = max_abs;
+        for (std::size_t k = 0; k < runs.size(); ++k)
+            v[k] = analytic ? runs[k].analytic[i] : runs[k].filter[i];
+        st[static_cast<std::size_t>(i)] = sample_statistics(v);
     }
     return st;
 }

@@ -28,6 +28,17 @@ Quat q_ned_body(const Site& site, const Quat& q_0_1);
 /// At θ = ±90° (x1 vertical) roll is set to 0 and the whole turn about the vertical goes to yaw.
 Vec3 euler_ned_rad(const Quat& q_ned_body);
 
+/// Estimate minus truth of the ZYX angles (yaw, pitch, roll) of two attitudes, each difference
+/// wrapped into (−π, π]: a heading error of +1′ is an estimate turned 1′ clockwise seen from above
+/// (towards east from north), a pitch error of +1′ one whose x1 points 1′ higher, a roll error of
+/// +1′ one turned 1′ further about x1 (right side down).
+Vec3 euler_ned_difference_rad(const Quat& q_ned_estimate, const Quat& q_ned_truth);
+
+/// ∂(yaw, pitch, roll)/∂(α_x, α_y, α_z) of the body at S_α = body_turn(α) on the site's launch
+/// frame, by central differences (steps 1e-6 rad, yaw and roll differences wrapped): the map of a
+/// covariance of the seed's angles α to one of the NED angles, C_ned = J C_α Jᵀ.
+Eigen::Matrix3d euler_ned_jacobian(const Site& site, const Vec3& alpha_rad);
+
 /// The inverse of euler_ned_rad: Z(ψ) ∘ Y(θ) ∘ X(φ) from (ψ, θ, φ).
 Quat q_ned_body_from_euler(const Vec3& yaw_pitch_roll_rad);
 

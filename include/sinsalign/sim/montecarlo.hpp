@@ -70,6 +70,8 @@ struct ErrorStats {
     double max_abs = 0.0;
 };
 using McStats = std::array<ErrorStats, kMcErrorCount>;
+/// The statistics of one sample, in index order (the algorithm of error_statistics).
+ErrorStats sample_statistics(const std::vector<double>& values);
 /// Statistics in index order (the order of `runs`) of the filter's or the analytic errors.
 McStats error_statistics(const std::vector<McRun>& runs, bool analytic);
 

@@ -1,0 +1,77 @@
+// Errors in engineers' terms (issue 24): heading, pitch, roll of the body in NED, estimate minus
+// truth. The independent truth: with S_α = Y(α_y) ∘ Z(α_z) ∘ X(α_x) on the launch frame at
+// azimuth N, the NED angles are exactly yaw = N − α_y, pitch = α_z, roll = α_x − 90°
+// (docs/cli.md, "Attitude in NED"), so the errors are (−δα_y, δα_z, δα_x).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "io/montecarlo_report.hpp"
+#include "io/report.hpp"
+#include "io/scenario_toml.hpp"
+#include "sinsalign/core/ned.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/simulation.hpp"
+#include "support/cli.hpp"
+
+using namespace sinsalign;
+using namespace sinsalign::testing;
+
+namespace {
+const std::string kSource = SINSALIGN_SOURCE_DIR;
+}
+
+TEST(NedErrors, DifferenceIsWrapped) {
+    const Quat a = q_ned_body_from_euler(Vec3(units::deg_to_rad(179.5), 0.1, 0.2));
+    const Quat b = q_ned_body_from_euler(Vec3(units::deg_to_rad(-179.5), 0.1, 0.2));
+    const Vec3 d = euler_ned_difference_rad(a, b);
+    EXPECT_NEAR(units::rad_to_deg(d[0]), -1.0, 1e-9);
+    EXPECT_NEAR(d[1], 0.0, 1e-12);
+    EXPECT_NEAR(d[2], 0.0, 1e-12);
+}
+
+TEST(NedErrors, JacobianIsThePermutationOfTheLaunchAngles) {
+    const Scenario s = io::load_scenario(kSource + "/scenarios/seed.toml");
+    const Eigen::Matrix3d j = euler_ned_jacobian(s.site(), s.alpha0_rad);
+    Eigen::Matrix3d want;
+    want << 0, -1, 0, 0, 0, 1, 1, 0, 0;  // yaw = N − α_y, pitch = α_z, roll = α_x − 90°
+    EXPECT_LT((j - want).cwiseAbs().maxCoeff(), 1e-8) << j;
+}
+
+TEST(NedErrors, AlignJsonGivesTheNegatedAzimuthError) {
+    const Scenario s = io::load_scenario(kSource + "/scenarios/seed.toml");
+    const AlignmentRun run = simulate_alignment(s, {});
+    const auto j = io::alignment_json(s, run, true);
+    EXPECT_EQ(j["method"], "luenberger");
+    for (const char* part : {"filter", "analytic"}) {
+        const auto& e = j[part]["minus_truth"]["euler_ned_arcmin"];
+        const Vec3 est =
+            std::string(part) == "filter" ? run.filter.alpha_rad : run.analytic.beta_rad;
+        const Vec3 d = (est - s.alpha0_rad) / units::kRadPerArcmin;
+        EXPECT_NEAR(e["yaw"].get<double>(), -d.y(), 1e-6) << part;
+        EXPECT_NEAR(e["pitch"].get<double>(), d.z(), 1e-6) << part;
+        EXPECT_NEAR(e["roll"].get<double>(), d.x(), 1e-6) << part;
+    }
+    EXPECT_NEAR(j["filter"]["minus_truth"]["euler_ned_arcmin"]["yaw"].get<double>(), -39.828,
+                1e-3);  // the seed's methodical azimuth error, in NED's sign
+}
+
+TEST(NedErrors, MonteCarloRunsCarryTheirOwnTruth) {
+    const Scenario s = io::load_scenario(kSource + "/scenarios/seed_montecarlo.toml");
+    CampaignOptions o;
+    o.runs = 8;
+    o.seed = 3;
+    o.threads = 1;
+    o.predict = false;
+    const Campaign c = run_campaign(s, o);
+    const Site site = s.site();
+    for (const McRun& r : c.results) {
+        const Vec3 d = io::mc_ned_errors(site, r, false);
+        EXPECT_NEAR(d[0], -r.filter[kErrAlphaY], 1e-9);
+        EXPECT_NEAR(d[1], r.filter[kErrAlphaZ], 1e-9);
+        EXPECT_NEAR(d[2], r.filter[kErrAlphaX], 1e-9);
+    }
+    const auto st = io::ned_error_statistics(site, c.results, false);
+    EXPECT_NEAR(st[0].std, c.filter_stats[kErrAlphaY].std, 1e-9);
+    EXPECT_NEAR(st[0].mean, -c.filter_stats[kErrAlphaY].mean, 1e-9);
+}
