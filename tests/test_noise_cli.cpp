@@ -3,6 +3,7 @@
 // the scenario, the counts and increments formats against each other, the refusals.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -152,4 +153,40 @@ TEST(NoiseCli, InitWritesTheKalmanTableOfTheRecord) {
     EXPECT_EQ(read_text(cfg), text);
     EXPECT_EQ(run_cli("init --real-log --force '" + cfg + "'", l.tmp).status, 0);
     EXPECT_EQ(read_text(cfg).find("[kalman]"), std::string::npos);
+}
+
+TEST(InitPresets, TheSetUpIsTheOneAskedFor) {
+    TempDir tmp;
+    const std::string pad = tmp / "pad.toml", res = tmp / "static.json";
+    ASSERT_EQ(run_cli("init --imu tactical --latitude 28.5 --azimuth 90 --elevation 60 "
+                      "--duration 300 '" +
+                          pad + "'",
+                      tmp)
+                  .status,
+              0);
+    ASSERT_EQ(run_cli("align '" + pad + "' --static -q --json '" + res + "'", tmp).status, 0);
+    const json j = json::parse(read_text(res));
+    // the geodetic latitude back from the geocentric one: φ + μ, μ = 0.5 e² sin 2φ
+    const double phi = j["site"]["latitude_deg"].get<double>() * M_PI / 180.0;
+    EXPECT_NEAR((phi + 0.5 * 0.0066937 * std::sin(2.0 * phi)) * 180.0 / M_PI, 28.5, 1e-9);
+    EXPECT_NEAR(j["truth"]["rocket_axis_deg"]["elevation"].get<double>(), 60.0, 1e-9);
+    EXPECT_NEAR(j["truth"]["rocket_axis_deg"]["azimuth"].get<double>(), 90.0, 1e-9);
+    const std::string text = read_text(pad);
+    EXPECT_NE(text.find("arw_deg_rth = 0.1"), std::string::npos);
+    EXPECT_NE(text.find("gyro_drift_sigma_degph = [1.0, 1.0, 1.0]"), std::string::npos);
+    EXPECT_NE(text.find("duration_s = 300.0"), std::string::npos);
+    EXPECT_NE(text.find("average_from_s = 225.0"), std::string::npos);
+    const CliRun c = run_cli("check '" + pad + "'", tmp);
+    EXPECT_EQ(c.status, 0) << c.err;
+    // heading limit of a 1 °/h east drift spread at 28.5°: 1/(15.041 cos 28.5°) rad = 260.1′
+    EXPECT_NE(c.out.find("heading 260.0"), std::string::npos) << c.out;
+    for (const char* g : {"navigation", "industrial", "consumer"}) {
+        const std::string f = tmp / (std::string(g) + ".toml");
+        EXPECT_EQ(run_cli(std::string("init --imu ") + g + " '" + f + "'", tmp).status, 0) << g;
+        EXPECT_EQ(run_cli("check '" + f + "'", tmp).status, 0) << g;
+    }
+    const CliRun low =
+        run_cli("init --imu tactical --elevation 5 '" + (tmp / "low.toml") + "'", tmp);
+    EXPECT_EQ(low.status, 2);
+    EXPECT_NE(low.err.find("--elevation 5.0: must be in (10, 90] deg"), std::string::npos) << low.err;
 }

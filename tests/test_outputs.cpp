@@ -213,7 +213,12 @@ TEST(Outputs, InitSeedTemplateIsTheSeedCase) {
     const CliRun c = cli("check '" + out.string() + "'");
     EXPECT_EQ(c.status, 0) << c.err;
     EXPECT_EQ(c.out.rfind(out.string() + ": valid (", 0), 0u) << c.out;
-    EXPECT_EQ(std::count(c.out.begin(), c.out.end(), '\n'), 1);
+    // then the physical set-up (issue 24): the site, the rocket axis, the biases' limits
+    EXPECT_EQ(std::count(c.out.begin(), c.out.end(), '\n'), 4) << c.out;
+    EXPECT_NE(c.out.find("rocket axis y1 (truth): elevation 42.7080 deg, azimuth 207.8219 deg"),
+              std::string::npos)
+        << c.out;
+    EXPECT_NE(c.out.find("heading -39.744 arcmin"), std::string::npos) << c.out;
 }
 
 TEST(Outputs, InitRealLogTemplate) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "imu_presets.hpp"
 #include "io/errors.hpp"
 #include "io/noise_report.hpp"
 #include "io/output.hpp"
@@ -108,15 +109,29 @@ struct InitOptions {
     bool real_log = false;
     bool force = false;
     std::string noise_from, noise_config;
+    std::string imu;  ///< a grade: navigation, tactical, industrial, consumer
+    SetUp set_up;
     std::string out;
 };
+
+std::string template_text(const InitOptions& o) {
+    if (o.imu.empty()) return o.real_log ? kRealLogTemplate : kSeedTemplate;
+    if (o.seed_case || o.real_log)
+        throw io::InputError(
+            "init: --imu writes a scenario of its own: drop --seed-case/--real-log");
+    const ImuPreset* p = find_imu_preset(o.imu);
+    if (p == nullptr)
+        throw io::InputError("init: --imu " + o.imu +
+                             ": expected navigation, tactical, industrial or consumer");
+    return preset_scenario(*p, o.set_up);
+}
 
 int run_init(const InitOptions& o) {
     if (o.seed_case && o.real_log)
         throw io::InputError("init: give --seed-case or --real-log, not both");
     if (!o.noise_config.empty() && o.noise_from.empty())
         throw io::InputError("init: --noise-config applies to --noise-from LOG");
-    std::string text = o.real_log ? kRealLogTemplate : kSeedTemplate;
+    std::string text = template_text(o);
     const std::string out = o.out.empty() ? "-" : o.out;
     std::error_code ec;
     if (out != "-" && !o.force && std::filesystem::is_regular_file(out, ec))
@@ -136,8 +151,10 @@ int run_init(const InitOptions& o) {
     }
     io::write_file_atomically(out, [&](std::ostream& os) { os << text; });
     if (out != "-")
-        std::cout << out << ": written (" << (o.real_log ? "real-log" : "seed-case") << " template"
-                  << (o.noise_from.empty() ? "" : ", [kalman] from " + o.noise_from)
+        std::cout << out << ": written ("
+                  << (!o.imu.empty() ? o.imu + "-grade IMU"
+                                     : std::string(o.real_log ? "real-log" : "seed-case"))
+                  << " template" << (o.noise_from.empty() ? "" : ", [kalman] from " + o.noise_from)
                   << "; check it with `sinsalign check " << out << "`)\n";
     return 0;
 }
@@ -157,6 +174,20 @@ void add_init_command(CLI::App& app, Action& action) {
     init->add_option("--noise-config", o->noise_config,
                      "configuration giving --noise-from's sampling period and pulse weights when "
                      "the log's metadata does not");
+    init->add_option("--imu", o->imu,
+                     "a simulation scenario of an IMU grade's data-sheet values on a launcher: "
+                     "navigation, tactical, industrial or consumer")
+        ->check(CLI::IsMember({"navigation", "tactical", "industrial", "consumer"}));
+    init->add_option("--latitude", o->set_up.geodetic_latitude_deg,
+                     "with --imu: the site's geodetic latitude, deg (default 45)");
+    init->add_option("--azimuth", o->set_up.azimuth_deg,
+                     "with --imu: the launcher's azimuth, deg from north towards east (default 0)");
+    init->add_option("--elevation", o->set_up.elevation_deg,
+                     "with --imu: the rocket axis's elevation above the horizontal, deg, in (10, "
+                     "90] (default 60)");
+    init->add_option("--duration", o->set_up.duration_s,
+                     "with --imu: the alignment's length, s (default 600; the last quarter is "
+                     "averaged)");
     init->add_flag("--force", o->force, "replace OUT if it exists");
     init->add_option("OUT", o->out, "file to write (default: standard output)");
     init->callback([o, &action] { action = [o] { return run_init(*o); }; });
