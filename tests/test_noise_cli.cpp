@@ -188,5 +188,6 @@ TEST(InitPresets, TheSetUpIsTheOneAskedFor) {
     const CliRun low =
         run_cli("init --imu tactical --elevation 5 '" + (tmp / "low.toml") + "'", tmp);
     EXPECT_EQ(low.status, 2);
-    EXPECT_NE(low.err.find("--elevation 5.0: must be in (10, 90] deg"), std::string::npos) << low.err;
+    EXPECT_NE(low.err.find("--elevation 5.0: must be in (10, 90] deg"), std::string::npos)
+        << low.err;
 }
