@@ -300,11 +300,13 @@ std::uint64_t to_seed(py::handle seed, const std::string& what) {
     return static_cast<std::uint64_t>(v);
 }
 
-/// An integer argument in [lo, hi] with the CLI's message "what V: must be in [lo, hi]...".
+/// An integer argument in [lo, hi] with the CLI's message "what V: must be a decimal integer in
+/// [lo, hi]..." (cli::parse_integer).
 long to_long(py::handle v, const std::string& what, long lo, long hi,
              const std::string& tail = "") {
-    const std::string msg = what + " " + py::str(v).cast<std::string>() + ": must be in [" +
-                            std::to_string(lo) + ", " + std::to_string(hi) + "]" + tail;
+    const std::string msg = what + " " + py::str(v).cast<std::string>() +
+                            ": must be a decimal integer in [" + std::to_string(lo) + ", " +
+                            std::to_string(hi) + "]" + tail;
     if (PyBool_Check(v.ptr()) || !PyIndex_Check(v.ptr())) throw io::InputError(msg);
     py::object i = py::reinterpret_steal<py::object>(PyNumber_Index(v.ptr()));
     if (!i) throw py::error_already_set();
@@ -325,7 +327,7 @@ RunOptions run_options(Scenario& s, const std::string& method, py::handle seed, 
     if (!run.is_none()) {
         o.run_index = to_long(run, "--run", 0, 10000000);
         Rng rng(run_stream_seed(o.seed, static_cast<std::uint64_t>(o.run_index)));
-        s = apply_dispersion(s, sample_dispersion(s, rng));
+        s = apply_dispersion(s, sample_dispersion(s, rng), o.seed, o.run_index);
     }
     return o;
 }

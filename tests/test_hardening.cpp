@@ -27,46 +27,30 @@
 #include "io/sensor_log.hpp"
 #include "support/cli.hpp"
 #include "support/temp_dir.hpp"
+#include "support/text.hpp"
 
 extern char** environ;
 
 using namespace sinsalign;
 using sinsalign::testing::Cli;
 using sinsalign::testing::CliRun;
+using sinsalign::testing::no_control_bytes;
+using sinsalign::testing::one_line_error;
 using sinsalign::testing::read_text;
+using sinsalign::testing::replace;
+using sinsalign::testing::short_seed;
+using sinsalign::testing::source_file;
 using sinsalign::testing::TempDir;
+using sinsalign::testing::write_text;
 namespace fs = std::filesystem;
 
 namespace {
 
 // --- helpers ------------------------------------------------------------------------------------
 
-void write_text(const std::string& path, const std::string& text) {
-    std::ofstream(path, std::ios::binary) << text;
-}
-
-std::string source(const std::string& rel) { return std::string(SINSALIGN_SOURCE_DIR) + "/" + rel; }
+std::string source(const std::string& rel) { return source_file(rel); }
 
 std::string seed_text() { return read_text(source("scenarios/seed.toml")); }
-
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-    const auto pos = s.find(from);
-    EXPECT_NE(pos, std::string::npos) << from;
-    if (pos != std::string::npos) s.replace(pos, from.size(), to);
-    return s;
-}
-
-/// The seed with a one-minute run: quick to align.
-std::string short_seed(const std::string& base = seed_text()) {
-    return replace(replace(base, "duration_s = 600.0", "duration_s = 60.0"),
-                   "average_from_s = 450.0", "average_from_s = 45.0");
-}
-
-bool no_control_bytes(const std::string& s) {
-    for (unsigned char c : s)
-        if (c < 0x20 || c == 0x7f) return false;
-    return true;
-}
 
 /// What parse_scenario() throws for `text` ("" when it accepts it).
 std::string refusal(const std::string& text, const std::string& name = "t.toml") {
@@ -76,19 +60,6 @@ std::string refusal(const std::string& text, const std::string& name = "t.toml")
         return e.what();
     }
     return "";
-}
-
-/// The one-line contract: "sinsalign: error: ...\n", nothing else, no control characters.
-::testing::AssertionResult one_line_error(const CliRun& r) {
-    if (r.status != 2)
-        return ::testing::AssertionFailure() << "status " << r.status << ": " << r.err;
-    if (r.err.rfind("sinsalign: error: ", 0) != 0)
-        return ::testing::AssertionFailure() << "no prefix: " << r.err;
-    if (std::count(r.err.begin(), r.err.end(), '\n') != 1 || r.err.back() != '\n')
-        return ::testing::AssertionFailure() << "not one line: " << r.err;
-    if (!no_control_bytes(r.err.substr(0, r.err.size() - 1)))
-        return ::testing::AssertionFailure() << "control bytes: " << r.err;
-    return ::testing::AssertionSuccess();
 }
 
 bool is_sanitized_build() {
@@ -334,8 +305,8 @@ TEST(OutputTransaction, ADirectoryTargetIsRefusedBeforeAnythingIsWritten) {
     EXPECT_TRUE(TempDir::entries_of(d.path() / "dir").empty());
     const std::string a = d / "a.json";
     const std::string dir = d / "dir";
-    EXPECT_THROW(io::check_output_paths({&a, &dir}), io::InputError);
-    EXPECT_THROW(io::check_output_paths({&a, &a}), io::InputError);
+    EXPECT_THROW(io::check_output_paths({&a, &dir}, {}), io::InputError);
+    EXPECT_THROW(io::check_output_paths({&a, &a}, {}), io::InputError);
 }
 
 TEST(OutputTransaction, CommitsEveryFileAndKeepsTheMode) {

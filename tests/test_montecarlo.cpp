@@ -150,7 +150,7 @@ TEST(MonteCarlo, PredictionMatchesALargeSampleOfTheAnalyticSolution) {
     std::vector<McRun> runs(static_cast<std::size_t>(n));
     for (long k = 0; k < n; ++k) {
         Rng rng(run_stream_seed(99, static_cast<std::uint64_t>(k)));
-        const Scenario d = apply_dispersion(s, sample_dispersion(s, rng));
+        const Scenario d = apply_dispersion(s, sample_dispersion(s, rng), 99, k);
         const StaticTruth t = static_truth(site, d.alpha0_rad, d.accel, d.gyro);
         const AnalyticSolution a = analytic_alignment(site, t.a_1c, t.omega_1c);
         runs[static_cast<std::size_t>(k)].analytic = analytic_errors(a, t, d.alpha0_rad);

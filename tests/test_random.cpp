@@ -266,6 +266,8 @@ TEST(RandomSensorErrors, GaussMarkovIsStationaryAndItsIntegralHasTheExactVarianc
 
 TEST(Dispersion, ZeroSpreadsGiveTheNominalAndAFixedNumberOfDraws) {
     Scenario s;
+    s.pulses.accel_mps = 1e-3;  // a valid nominal: apply_dispersion validates the drawn scenario
+    s.pulses.gyro_rad = 4.8e-7;
     s.accel.bias = Vec3(1e-3, 2e-3, 3e-3);
     s.gyro.bias = Vec3(1e-7, 2e-7, 3e-7);
     s.alpha0_rad = Vec3(0.1, -3.1, 0.8);
@@ -286,7 +288,7 @@ TEST(Dispersion, ZeroSpreadsGiveTheNominalAndAFixedNumberOfDraws) {
     (void)sample_dispersion(d, b);
     EXPECT_EQ(a.bits(), b.bits());
     // apply_dispersion puts every value in its place
-    const Scenario t = apply_dispersion(s, v);
+    const Scenario t = apply_dispersion(s, v, 0, 0);
     EXPECT_TRUE(t.accel.bias == v.accel_bias_mps2);
     EXPECT_TRUE(t.gyro.scale_error == v.gyro_scale_error);
     EXPECT_TRUE(t.disturbance_phase_rad == v.phase_rad);

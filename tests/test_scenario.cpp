@@ -294,7 +294,7 @@ TEST(ScenarioToml, NotToml) {
     } catch (const InputError& e) {
         const std::string m = e.what();
         EXPECT_EQ(m.rfind("bad.toml:2:", 0), 0u) << m;
-        EXPECT_HAS(m, ": not TOML: ");
+        EXPECT_HAS(m, "site.latitude_deg = = 45: not TOML (");
         EXPECT_EQ(m.find('\n'), std::string::npos);
     }
 }

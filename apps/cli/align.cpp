@@ -34,7 +34,9 @@ struct AlignOptions {
 
 int run_align(const AlignOptions& o) {
     Scenario s = io::load_scenario(o.file);
-    io::check_output_paths({&o.json, &o.csv});
+    const std::vector<std::string> inputs = {o.file, o.data};
+    io::check_output_paths({&o.json, &o.csv}, inputs);
+    io::check_output_directory(o.plot, {"history.csv", "result.json"}, inputs);
     if (o.static_only && !o.data.empty())
         throw io::InputError("align: --data LOG needs the time-domain run; drop --static");
     if (o.data.empty()) io::require_truth(s, o.file, "be simulated (align without --data)");
@@ -66,6 +68,7 @@ int run_align(const AlignOptions& o) {
                       << (o.data.empty() ? "" : " from " + o.data) << " in " << elapsed << " s\n";
     }
     io::OutputTransaction out;  // every output of the command, or none
+    out.forbid_inputs(inputs);
     if (!o.json.empty()) {
         auto j = io::alignment_json(s, run, with_filter);
         j["scenario_file"] = o.file;

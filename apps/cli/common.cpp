@@ -5,6 +5,7 @@
 #include "io/errors.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
 #include "sinsalign/sim/dispersion.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
 
 namespace sinsalign::cli {
 
@@ -33,19 +34,28 @@ std::uint64_t parse_seed(const std::string& text, const std::string& what) {
     return v;
 }
 
+long parse_integer(const std::string& text, const std::string& what, long lo, long hi,
+                   const std::string& tail) {
+    long v = 0;
+    const char* end = text.data() + text.size();
+    const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+    const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+    if (!digits || ec != std::errc() || ptr != end || v < lo || v > hi)
+        throw io::InputError(what + " " + io::printable(text, 60) +
+                             ": must be a decimal integer in [" + std::to_string(lo) + ", " +
+                             std::to_string(hi) + "]" + tail);
+    return v;
+}
+
 RunOptions run_options(const RunChoice& c, Scenario& s, bool keep_history) {
     RunOptions o;
     o.method = c.method;
     o.seed = parse_seed(c.seed, "--seed");
     o.keep_history = keep_history;
-    if (c.run >= 0) {
-        if (c.run > 10000000)
-            throw io::InputError("--run " + std::to_string(c.run) + ": must be in [0, 10000000]");
-        o.run_index = c.run;
-        Rng rng(run_stream_seed(o.seed, static_cast<std::uint64_t>(c.run)));
-        s = apply_dispersion(s, sample_dispersion(s, rng));
-    } else if (c.run != -1) {
-        throw io::InputError("--run " + std::to_string(c.run) + ": must be in [0, 10000000]");
+    if (!c.run.empty()) {
+        o.run_index = parse_integer(c.run, "--run", 0, kMaxCampaignRuns);
+        Rng rng(run_stream_seed(o.seed, static_cast<std::uint64_t>(o.run_index)));
+        s = apply_dispersion(s, sample_dispersion(s, rng), o.seed, o.run_index);
     }
     return o;
 }

@@ -16,7 +16,7 @@ namespace sinsalign::cli {
 struct RunChoice {
     std::string method = "luenberger";
     std::string seed = "0";
-    long run = -1;  ///< -1: not given
+    std::string run;  ///< --run K as given ("" = not given)
 };
 
 /// Adds --seed (and --run and --method where asked) to a subcommand.
@@ -25,6 +25,13 @@ void add_run_options(CLI::App* sub, RunChoice& c, bool with_method, bool with_ru
 /// A seed: a decimal integer in [0, 2^64 − 1], nothing else (no sign, no wrap-around); `what`
 /// names the option in the message.
 std::uint64_t parse_seed(const std::string& text, const std::string& what);
+
+/// An integer option: decimal digits only, in [lo, hi] — no sign, no base prefix (CLI11 reads
+/// "010" as octal 8 and "0x10" as 16), no exponent, no clamping. `what` names the option;
+/// `tail` explains the range: "montecarlo: --runs 1e3: must be a decimal integer in [1,
+/// 10000000]".
+long parse_integer(const std::string& text, const std::string& what, long lo, long hi,
+                   const std::string& tail = "");
 
 /// The run options of a choice; with --run K the scenario is replaced by run K's dispersed
 /// values (a replay of Monte Carlo run K of campaign --seed).

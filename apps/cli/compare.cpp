@@ -31,7 +31,9 @@ int run_compare(const CompareOptions& o) {
         throw io::InputError(o.file +
                              ": compare needs a simulation scenario (a [body] and the "
                              "sensor errors); this file is a configuration only");
-    io::check_output_paths({&o.json, &o.csv});
+    const std::vector<std::string> inputs = {o.file};
+    io::check_output_paths({&o.json, &o.csv}, inputs);
+    io::check_output_directory(o.plot, {"compare.csv", "compare.json"}, inputs);
     const bool want_history = !o.csv.empty() || !o.plot.empty();
     const RunOptions ro = run_options(o.run, s, want_history);
     const ComparisonRun c = compare_methods(s, method_names(), ro);
@@ -42,6 +44,7 @@ int run_compare(const CompareOptions& o) {
         return j;
     };
     io::OutputTransaction out;  // every output of the command, or none
+    out.forbid_inputs(inputs);
     if (!o.json.empty()) out.add(o.json, [&](std::ostream& os) { os << json().dump(2) << '\n'; });
     if (!o.csv.empty())
         out.add(o.csv, [&](std::ostream& os) { io::write_comparison_csv(os, s, c); });

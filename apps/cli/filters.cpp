@@ -26,6 +26,9 @@ struct FiltersOptions {
 int run_filters(const FiltersOptions& o) {
     Scenario s;
     if (!o.file.empty()) s = io::load_scenario(o.file);
+    const std::vector<std::string> names = {"filter_t1.csv", "filter_t.csv", "filter_chi.csv",
+                                            "running_mean.csv"};
+    io::check_output_directory(!o.csv_dir.empty() ? o.csv_dir : o.plot_dir, names, {o.file});
     const SeedFilters f = design_seed_filters(s.filters, s.timing.t1_s, s.timing.t_s);
     const auto print = [](const char* name, const DigitalFilterDesign& d) {
         std::printf("%s: order %d, ripple %.3g dB, edge %.6g Hz, T = %.6g s, %d zeros at z = -1\n",
@@ -43,6 +46,7 @@ int run_filters(const FiltersOptions& o) {
     std::string dir = !o.csv_dir.empty() ? o.csv_dir : o.plot_dir;
     if (dir.empty()) return 0;
     io::OutputTransaction out;  // every file of the command, or none
+    out.forbid_inputs({o.file});
     out.add_directory(dir);
     const double nyq1 = 0.5 / s.timing.t1_s, nyq = 0.5 / s.timing.t_s;
     const auto write = [&](const std::string& name, const std::vector<ResponsePoint>& t) {

@@ -44,7 +44,9 @@ int run_fly(const FlyOptions& o) {
     io::require_truth(s, o.file, "fly (the flight's sensors are simulated from the truth)");
     if (!s.flight.present)
         throw io::InputError(o.file + ": no [flight] table; `fly` needs one (docs/scenario.md)");
-    io::check_output_paths({&o.json, &o.csv});
+    const std::vector<std::string> inputs = {o.file, o.data};
+    io::check_output_paths({&o.json, &o.csv}, inputs);
+    io::check_output_directory(o.plot, {"flight.csv", "flight.json"}, inputs);
     // the alignment from the logged stream when given; the flight's sensors are simulated
     const RunOptions ro = run_options(o.run, s, false);
     if (o.force && o.data.empty())
@@ -67,6 +69,7 @@ int run_fly(const FlyOptions& o) {
         simulate_flight(s, run, want_history ? &history : nullptr, kHistoryPeriodS, &flight_noise);
     if (!o.quiet && o.json != "-" && o.csv != "-") io::print_flight_summary(std::cout, f);
     io::OutputTransaction out;  // every output of the command, or none
+    out.forbid_inputs(inputs);
     if (!o.json.empty()) {
         auto j = io::flight_json(s, run, f);
         j["scenario_file"] = o.file;

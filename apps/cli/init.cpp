@@ -138,7 +138,7 @@ int run_init(const InitOptions& o) {
         throw io::InputError("init: " + out +
                              " exists: refusing to overwrite it (--force to "
                              "replace it)");
-    io::check_output_paths({&out});
+    io::check_output_paths({&out}, {o.noise_from, o.noise_config});
     if (!o.noise_from.empty()) {
         io::NoiseInput in;
         in.log = o.noise_from;

@@ -28,10 +28,10 @@ namespace {
 
 struct MonteCarloOptions {
     std::string file;
-    long runs = 0;
+    std::string runs;  ///< the integer options as given (parse_integer)
     std::string seed;
-    int threads = 0;
-    int lanes = 0;
+    std::string threads = "0";
+    std::string lanes = "0";
     std::string json;
     std::string csv;
     std::string plot;
@@ -44,32 +44,35 @@ int run_montecarlo(const MonteCarloOptions& o) {
     const Scenario s = io::load_scenario(o.file);
     io::require_truth(s, o.file, "montecarlo");
     const std::uint64_t seed = parse_seed(o.seed, "montecarlo: --seed");
-    if (o.runs < 1 || o.runs > 10000000)
-        throw io::InputError("montecarlo: --runs " + std::to_string(o.runs) +
-                             ": must be in [1, 10000000]");
-    if (o.threads < 0 || o.threads > 1024)
-        throw io::InputError("montecarlo: --threads " + std::to_string(o.threads) +
-                             ": must be in [0, 1024] (0 = all cores)");
-    io::check_output_paths({&o.json, &o.csv});
+    const long runs = parse_integer(o.runs, "montecarlo: --runs", 1, kMaxCampaignRuns);
+    const int threads = static_cast<int>(
+        parse_integer(o.threads, "montecarlo: --threads", 0, 1024, " (0 = all cores)"));
+    const int lanes =
+        static_cast<int>(parse_integer(o.lanes, "montecarlo: --lanes", 0, kMcBatchLanes,
+                                       " (0 = " + std::to_string(kMcBatchLanes) + ")"));
+    const std::vector<std::string> inputs = {o.file};
+    io::check_output_paths({&o.json, &o.csv}, inputs);
+    // on every rank: a refusal on rank 0 alone would leave the others waiting for it
+    io::check_output_directory(o.plot, {"runs.csv", "summary.json"}, inputs);
     const bool root = mpi::is_root();  // only rank 0 prints and writes (mpi_campaign.hpp)
-    if (root) io::check_output_directory(o.plot);
 
     // Progress (io/progress.hpp) and interruption (io/interrupt.hpp): SIGINT / SIGTERM stop the
     // campaign between runs; the summary of the finished prefix is written, marked partial.
     io::install_interrupt_handlers();
-    io::Progress bar("montecarlo", o.runs, "runs", o.quiet || !root);
+    io::Progress bar("montecarlo", runs, "runs", o.quiet || !root);
     // under MPI rank 0 sees its own share: shown scaled to the whole campaign
-    const ProgressCallback progress = [&bar, runs = o.runs](long done, long total) {
+    const ProgressCallback progress = [&bar, runs = runs](long done, long total) {
         bar.update(total > 0 ? done * runs / total : done);
     };
     CampaignOptions co;
-    co.runs = o.runs;
+    co.runs = runs;
     co.seed = seed;
-    co.threads = o.threads;
+    co.threads = threads;
     co.method = o.method;
-    co.batch = o.lanes;
+    co.batch = lanes;
     int stop_signal = 0;
     const Campaign c = mpi::run_campaign(s, co, progress, &stop_signal);
+    io::end_interruptible();  // from here a signal removes the outputs' temporary files and ends
     const double elapsed = bar.elapsed_s();
     // 128 + the signal when the summary is partial, the same on every rank
     const int status = mpi::broadcast_int(root && c.partial ? 128 + stop_signal : 0);
@@ -93,6 +96,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
                     c.partial ? " [interrupted: partial summary]" : "");
     }
     io::OutputTransaction out;  // every output of the command, or none
+    out.forbid_inputs(inputs);
     if (!o.json.empty())
         out.add(o.json, [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
     if (!o.csv.empty())
@@ -123,8 +127,7 @@ void add_montecarlo_command(CLI::App& app, Action& action) {
     mc->add_option("--threads", o->threads, "worker threads (default 0 = all cores)");
     mc->add_option("--lanes", o->lanes,
                    "runs per lock-step SIMD batch (1 = the scalar path; default 0 = 8); the "
-                   "numbers never depend on it")
-        ->check(CLI::Range(0, kMcBatchLanes));
+                   "numbers never depend on it");
     mc->add_option("--json", o->json, "write the summary as JSON ('-' = standard output)");
     mc->add_option("--csv", o->csv, "write one row per run as CSV");
     mc->add_option("--plot", o->plot, "draw histograms and scatter plots into this directory");

@@ -27,8 +27,9 @@ struct NoiseOptions {
 };
 
 int run_noise(const NoiseOptions& o) {
-    io::check_output_paths({&o.json, &o.csv});
-    io::check_output_directory(o.plot);
+    const std::vector<std::string> inputs = {o.log, o.config};
+    io::check_output_paths({&o.json, &o.csv}, inputs);
+    io::check_output_directory(o.plot, {"allan.csv", "noise.json"}, inputs);
     io::NoiseInput in;
     in.log = o.log;
     in.config = o.config;
@@ -41,6 +42,7 @@ int run_noise(const NoiseOptions& o) {
     const auto json = [&r](std::ostream& os) { os << io::noise_json(r).dump(2) << '\n'; };
     const auto csv = [&r](std::ostream& os) { io::write_noise_csv(os, r); };
     io::OutputTransaction out;  // every output of the command, or none
+    out.forbid_inputs(inputs);
     if (!o.json.empty()) out.add(o.json, json);
     if (!o.csv.empty()) out.add(o.csv, csv);
     if (!o.plot.empty()) {

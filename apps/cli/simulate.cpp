@@ -29,10 +29,12 @@ int run_simulate(const SimulateOptions& o) {
         throw io::InputError("simulate: give --csv OUT and/or --raw OUT");
     const RunOptions ro = run_options(o.run, s, !o.csv.empty());
     const io::LogFormat format = io::parse_log_format(o.raw_format);
-    io::check_output_paths({&o.raw, &o.csv});
+    const std::vector<std::string> inputs = {o.file};
+    io::check_output_paths({&o.raw, &o.csv}, inputs);
     AlignmentRun run;
     io::OutputTransaction out;  // both outputs or none; the raw stream's temp goes on a signal
-    if (!o.raw.empty())         // the 1 kHz stream, written while it is simulated
+    out.forbid_inputs(inputs);
+    if (!o.raw.empty())  // the 1 kHz stream, written while it is simulated
         out.add(o.raw, [&](std::ostream& os) {
             io::LogWriter w(os, format, s, o.file);
             run = io::simulate_with_log(s, w, ro);

@@ -43,8 +43,8 @@ using nlohmann::ordered_json;
 struct SweepOptions {
     std::string file;
     std::vector<std::string> sets;
-    long runs = 0;  ///< 0: a single run per point
-    int threads = 0;
+    std::string runs = "0";  ///< as given (parse_integer); 0: a single run per point
+    std::string threads = "0";
     std::string json, csv, plot;
     bool quiet = false;
     RunChoice run;
@@ -219,12 +219,10 @@ int run_sweep(const SweepOptions& o) {
     const Scenario base = io::load_scenario(o.file);  // the file itself, with its own messages
     (void)base;
     if (o.sets.empty()) throw io::InputError("sweep: at least one --set KEY=V1,V2,... is needed");
-    if (o.runs < 0 || o.runs > 10000000)
-        throw io::InputError("sweep: --runs " + std::to_string(o.runs) +
-                             ": must be in [1, 10000000]");
-    if (o.threads < 0 || o.threads > 1024)
-        throw io::InputError("sweep: --threads " + std::to_string(o.threads) +
-                             ": must be in [0, 1024] (0 = all cores)");
+    const long runs =
+        parse_integer(o.runs, "sweep: --runs", 0, kMaxCampaignRuns, " (0 = one run per point)");
+    const int threads =
+        static_cast<int>(parse_integer(o.threads, "sweep: --threads", 0, 1024, " (0 = all cores)"));
     const std::uint64_t seed = parse_seed(o.run.seed, "sweep: --seed");
     std::vector<Axis> axes;
     for (const auto& spec : o.sets) {
@@ -238,7 +236,9 @@ int run_sweep(const SweepOptions& o) {
         count *= static_cast<long>(a.texts.size());
         if (count > 1000000) throw io::InputError("sweep: more than 10^6 points");
     }
-    io::check_output_paths({&o.json, &o.csv});
+    const std::vector<std::string> inputs = {o.file};
+    io::check_output_paths({&o.json, &o.csv}, inputs);
+    io::check_output_directory(o.plot, {"sweep.csv", "sweep.json"}, inputs);
 
     // Every point's scenario, validated before the first run (the first key varies slowest).
     const std::string text = read_text(o.file);
@@ -273,8 +273,8 @@ int run_sweep(const SweepOptions& o) {
     const bool root_rank = mpi::is_root();
     if (!o.plot.empty() && root_rank) io::make_directory(o.plot);
     io::install_interrupt_handlers();
-    const bool campaign = o.runs > 0;
-    io::Progress bar("sweep", campaign ? count * o.runs : count, "runs", o.quiet || !root_rank);
+    const bool campaign = runs > 0;
+    io::Progress bar("sweep", campaign ? count * runs : count, "runs", o.quiet || !root_rank);
 
     std::vector<std::pair<long, std::string>> local;  // (point, its JSON) computed here
     int stop_signal = 0;
@@ -284,8 +284,8 @@ int run_sweep(const SweepOptions& o) {
         std::vector<long> mine;
         for (long p = 0; p < count; ++p)
             if (p % mpi::size() == mpi::rank()) mine.push_back(p);
-        int threads = o.threads > 0
-                          ? o.threads
+        int threads = threads > 0
+                          ? threads
                           : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
         threads =
             static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(threads, mine.size())));
@@ -343,11 +343,11 @@ int run_sweep(const SweepOptions& o) {
         for (long p = 0; p < count && !stopped; ++p) {
             const Point& pt = points[static_cast<std::size_t>(p)];
             CampaignOptions co;
-            co.runs = o.runs;
+            co.runs = runs;
             co.seed = seed;
-            co.threads = o.threads;
+            co.threads = threads;
             co.method = o.run.method;
-            const ProgressCallback progress = [&bar, p, runs = o.runs](long d, long total) {
+            const ProgressCallback progress = [&bar, p, runs = runs](long d, long total) {
                 bar.update(p * runs + (total > 0 ? d * runs / total : d));
             };
             int sig = 0;
@@ -368,6 +368,7 @@ int run_sweep(const SweepOptions& o) {
             stopped = mpi::broadcast_int(stopped ? 1 : 0) != 0;
         }
     }
+    io::end_interruptible();  // from here a signal removes the outputs' temporary files and ends
     const auto gathered = campaign ? mpi::gather_texts(root_rank ? local : decltype(local){})
                                    : mpi::gather_texts(local);
     if (!root_rank) return mpi::broadcast_int(0);
@@ -381,13 +382,13 @@ int run_sweep(const SweepOptions& o) {
     }
     const bool partial = k < count;
     const int status = mpi::broadcast_int(partial ? 128 + (stop_signal != 0 ? stop_signal : 2) : 0);
-    bar.finish(campaign ? k * o.runs : k, partial);
+    bar.finish(campaign ? k * runs : k, partial);
 
     ordered_json doc;
     doc["scenario_file"] = o.file;
     doc["method"] = o.run.method;
     doc["seed"] = seed;
-    if (campaign) doc["runs"] = o.runs;
+    if (campaign) doc["runs"] = runs;
     ordered_json keys = ordered_json::array(), values = ordered_json::object();
     for (const Axis& a : axes) {
         keys.push_back(a.name);
@@ -413,7 +414,7 @@ int run_sweep(const SweepOptions& o) {
 
     if (!o.quiet && o.json != "-") {
         std::printf("sweep: %ld of %ld points%s (%s)\n", k, count, partial ? " [interrupted]" : "",
-                    campaign ? ("Monte Carlo, " + std::to_string(o.runs) + " runs each").c_str()
+                    campaign ? ("Monte Carlo, " + std::to_string(runs) + " runs each").c_str()
                              : "single runs");
         for (const auto& p : list) {
             std::printf("  %s:", p["set"].dump().c_str());
@@ -428,6 +429,7 @@ int run_sweep(const SweepOptions& o) {
     const auto csv = [&](std::ostream& os) { write_sweep_csv(os, axes, list, campaign); };
     const auto json = [&](std::ostream& os) { os << doc.dump(2) << '\n'; };
     io::OutputTransaction out;  // every output of the command, or none
+    out.forbid_inputs(inputs);
     if (!o.json.empty()) out.add(o.json, json);
     if (!o.csv.empty()) out.add(o.csv, csv);
     if (!o.plot.empty())

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "io/report.hpp"
+#include "sinsalign/core/text.hpp"
 #include "sinsalign/core/units.hpp"
 
 namespace sinsalign::io {
@@ -104,11 +105,11 @@ void print_comparison(std::ostream& os, const Scenario& s, const ComparisonRun& 
                   "vert. acc [m/s2]");
     os << buf;
     const auto line = [&](const std::string& name, const Errors& e) {
-        std::snprintf(buf, sizeof buf, "%-16s %12.5f %12.5f %12.5f %12.6f %12.6f %12.3e\n",
-                      name.c_str(), e.alpha_rad.x() * kArcmin, e.alpha_rad.y() * kArcmin,
-                      e.alpha_rad.z() * kArcmin, e.eps3_radps.x() * kDegph,
-                      e.eps3_radps.y() * kDegph, e.delta_ay0_mps2);
+        std::snprintf(buf, sizeof buf, "%-16s", name.c_str());
         os << buf;
+        for (int i = 0; i < 3; ++i) os << ' ' << format_number("%12.5f", e.alpha_rad[i] * kArcmin);
+        for (int i = 0; i < 2; ++i) os << ' ' << format_number("%12.6f", e.eps3_radps[i] * kDegph);
+        os << ' ' << format_number("%12.3e", e.delta_ay0_mps2) << '\n';
     };
     line("analytic limit", minus_truth(a.beta_rad, a.eps3_radps, a.delta_ay0_mps2, s, t));
     for (const AlignmentEstimate& f : c.estimates)

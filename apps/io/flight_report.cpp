@@ -4,6 +4,7 @@
 #include <string>
 
 #include "io/report.hpp"
+#include "sinsalign/core/text.hpp"
 #include "sinsalign/core/units.hpp"
 
 namespace sinsalign::io {
@@ -24,11 +25,9 @@ ordered_json term_json(const ErrorTerm& e) {
 }
 
 std::string fmt3(const char* f, const Vec3& v, double scale = 1.0) {
-    char buf[64];
     std::string s = "(";
     for (int i = 0; i < 3; ++i) {
-        std::snprintf(buf, sizeof buf, f, v[i] * scale);
-        s += buf;
+        s += format_number(f, v[i] * scale);
         s += i < 2 ? ", " : ")";
     }
     return s;

@@ -1,17 +1,39 @@
-// SIGINT / SIGTERM for the long commands (montecarlo, sweep; issue 15): the handler only records
-// the signal (a sig_atomic_t); a campaign checks interrupted() between runs, stops, and the
-// command writes the summary of the runs finished so far with "partial": true and exits with
-// 128 + the signal (130 for SIGINT, 143 for SIGTERM). Kept minimal so that another handler (the
-// removal of temporary output files) can be merged into the same one.
+// The process's signal handling (issues 15, 16, 21): ONE handler for SIGINT, SIGTERM, SIGHUP,
+// SIGPIPE and SIGXFSZ that serves both the interruption of the long commands and the removal of
+// the output transaction's temporary files.
+//
+//  * While a campaign is interruptible (install_interrupt_handlers() was called and
+//    end_interruptible() was not), the first SIGINT or SIGTERM is only recorded (a sig_atomic_t):
+//    the campaign checks interrupted() between runs (and every 4096 ticks inside one), stops, and
+//    the command writes the summary of the runs finished so far with "partial": true and exits
+//    with 128 + the signal (130 for SIGINT, 143 for SIGTERM).
+//  * Any other case — a second SIGINT/SIGTERM, one that arrives while nothing is interruptible
+//    (the outputs are being written), SIGHUP, SIGPIPE, SIGXFSZ — removes every live temporary
+//    file (register_temp()) and ends the process with the signal's default action.
+// The handler reads only memory that is never freed and calls only async-signal-safe functions
+// (unlink, sigaction, raise).
 #pragma once
+
+#include <signal.h>
+
+#include <string>
 
 namespace sinsalign::io {
 
-/// Installs the handler for SIGINT and SIGTERM (idempotent). A second signal of the same kind
-/// gets the default action (SA_RESETHAND): a second Ctrl-C kills at once.
+/// Installs the handler for SIGINT and SIGTERM (idempotent) and makes the first of them an
+/// interruption request (see above) until end_interruptible().
 void install_interrupt_handlers() noexcept;
 
-/// True once SIGINT or SIGTERM has arrived (or request_interrupt was called).
+/// From now on every signal removes the temporary files and ends the process (the campaign is
+/// over; what follows is the writing of its outputs).
+void end_interruptible() noexcept;
+
+/// Installs the handler for the signals above that still have their default action (an ignored
+/// SIGPIPE or SIGHUP stays ignored; a handler of an embedding program, e.g. Python's SIGINT,
+/// stays). Called by the output transaction before its first temporary file (idempotent).
+void install_cleanup_handlers() noexcept;
+
+/// True once SIGINT or SIGTERM has arrived as an interruption (or request_interrupt was called).
 bool interrupted() noexcept;
 
 /// The signal that arrived first (0 = none).
@@ -25,5 +47,26 @@ void request_interrupt(int signal) noexcept;
 
 /// Forgets a recorded signal (tests).
 void clear_interrupt() noexcept;
+
+/// A temporary file the handler removes: returns its slot, or -1 when the table is full or the
+/// path too long (the caller refuses the output then). Must be called with the handled signals
+/// blocked (SignalBlock) between the file's creation and the registration.
+int register_temp(const std::string& path) noexcept;
+/// Forgets a slot (the file was renamed or removed); -1 is ignored.
+void release_temp(int slot) noexcept;
+/// Points a live slot at another path (the file was moved): `path` must fit (see register_temp).
+bool move_temp(int slot, const std::string& path) noexcept;
+
+/// Blocks the handled signals in this thread for its lifetime.
+class SignalBlock {
+  public:
+    SignalBlock() noexcept;
+    ~SignalBlock();
+    SignalBlock(const SignalBlock&) = delete;
+    SignalBlock& operator=(const SignalBlock&) = delete;
+
+  private:
+    sigset_t old_;
+};
 
 }  // namespace sinsalign::io

@@ -14,6 +14,7 @@
 #include <cerrno>
 #include <chrono>
 #include <climits>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include <streambuf>
 
 #include "io/errors.hpp"
+#include "io/interrupt.hpp"
 
 extern char** environ;
 
@@ -32,87 +34,6 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string reason(int err) { return std::strerror(err); }
-
-// --- temporary files removed on a signal --------------------------------------------------------
-// A fixed table of path buffers, so that the handler only reads memory that is never freed and
-// calls only async-signal-safe functions (unlink, signal, raise).
-
-constexpr int kMaxTemps = 64;
-constexpr std::size_t kTempPathBytes = PATH_MAX + 128;
-constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGXFSZ};
-
-struct TempSlot {
-    std::atomic<int> state{0};  ///< 0 free, 1 being filled, 2 live (the handler unlinks it)
-    char path[kTempPathBytes];
-};
-static_assert(std::atomic<int>::is_always_lock_free);
-TempSlot g_temps[kMaxTemps];
-
-extern "C" void remove_temps_and_reraise(int sig) {
-    const int saved = errno;
-    for (auto& slot : g_temps)
-        if (slot.state.load(std::memory_order_acquire) == 2) ::unlink(slot.path);
-    ::signal(sig, SIG_DFL);
-    ::raise(sig);  // delivered when the handler returns: the default action ends the process
-    errno = saved;
-}
-
-sigset_t handled_signals() {
-    sigset_t set;
-    sigemptyset(&set);
-    for (int s : kSignals) sigaddset(&set, s);
-    return set;
-}
-
-/// Installs the handler once, for each signal that still has its default action (an ignored
-/// SIGPIPE or SIGHUP stays ignored; a handler of the embedding program stays).
-void install_signal_handlers() {
-    static std::once_flag once;
-    std::call_once(once, [] {
-        for (int s : kSignals) {
-            struct sigaction old {};
-            if (::sigaction(s, nullptr, &old) != 0) continue;
-            if ((old.sa_flags & SA_SIGINFO) != 0 || old.sa_handler != SIG_DFL) continue;
-            struct sigaction sa {};
-            sa.sa_handler = remove_temps_and_reraise;
-            sa.sa_mask = handled_signals();
-            sa.sa_flags = SA_RESETHAND;
-            ::sigaction(s, &sa, nullptr);
-        }
-    });
-}
-
-/// Blocks the handled signals in this thread for its lifetime.
-class SignalBlock {
-  public:
-    SignalBlock() {
-        const sigset_t set = handled_signals();
-        ::pthread_sigmask(SIG_BLOCK, &set, &old_);
-    }
-    ~SignalBlock() { ::pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
-    SignalBlock(const SignalBlock&) = delete;
-    SignalBlock& operator=(const SignalBlock&) = delete;
-
-  private:
-    sigset_t old_;
-};
-
-int claim_slot(const std::string& path) {
-    if (path.size() >= kTempPathBytes) return -1;
-    for (int i = 0; i < kMaxTemps; ++i) {
-        int expected = 0;
-        if (g_temps[i].state.compare_exchange_strong(expected, 1)) {
-            std::memcpy(g_temps[i].path, path.c_str(), path.size() + 1);
-            g_temps[i].state.store(2, std::memory_order_release);
-            return i;
-        }
-    }
-    return -1;
-}
-
-void release_slot(int i) {
-    if (i >= 0) g_temps[i].state.store(0, std::memory_order_release);
-}
 
 // --- names ------------------------------------------------------------------------------------
 
@@ -324,11 +245,15 @@ struct OutputTransaction::Impl {
         std::string path;
         OutputWriter writer;
     };
+    /// How a temporary file was put in place, so that a later failure can take it back.
+    enum class Placed { no, exchanged, backed_up, created, replaced_for_good };
     struct Temp {
         std::string tmp;
         std::string target;
         std::string shown;
         int slot = -1;
+        Placed placed = Placed::no;
+        std::string backup;  ///< backed_up: the hard link that keeps the old file
     };
     std::vector<Output> outputs;
     std::vector<std::string> dirs;
@@ -336,12 +261,13 @@ struct OutputTransaction::Impl {
     std::vector<std::string> keys;
     std::vector<std::string> made_dirs;
     std::vector<Temp> temps;
+    std::vector<std::string> inputs;  ///< forbid_inputs()
     bool done = false;
 
     void rollback() noexcept {
         for (auto& t : temps) {
             ::unlink(t.tmp.c_str());
-            release_slot(t.slot);
+            release_temp(t.slot);
         }
         temps.clear();
         for (auto it = made_dirs.rbegin(); it != made_dirs.rend(); ++it) ::rmdir(it->c_str());
@@ -392,6 +318,7 @@ struct OutputTransaction::Impl {
     }
 
     void write_one(const Output& o) {
+        refuse_output_onto_input(o.path, inputs);
         const Target t = resolve(o.path);
         switch (t.kind) {
             case TargetKind::standard_output:
@@ -416,7 +343,7 @@ struct OutputTransaction::Impl {
             case TargetKind::file:
                 break;
         }
-        install_signal_handlers();
+        install_cleanup_handlers();
         std::string base = base_of(t.path);
         if (base.size() > 100) base.resize(100);
         int fd = -1;
@@ -426,14 +353,14 @@ struct OutputTransaction::Impl {
         for (int attempt = 0; fd < 0; ++attempt) {
             temp.tmp = t.dir + "/." + base + "." + random_hex() + ".tmp";
             SignalBlock block;  // a signal between open and claim must not leave the file
-            temp.slot = claim_slot(temp.tmp);
+            temp.slot = register_temp(temp.tmp);
             if (temp.slot < 0)
                 throw InputError(o.path + ": cannot create file (too many outputs at once)");
             fd = ::open(temp.tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
                         0666);
             if (fd < 0) {
                 const int err = errno;
-                release_slot(temp.slot);
+                release_temp(temp.slot);
                 if (err != EEXIST || attempt == 100)
                     throw InputError(o.path + ": cannot create file in " + t.dir + " (" +
                                      reason(err) + ")");
@@ -454,16 +381,92 @@ struct OutputTransaction::Impl {
             throw InputError(o.path + ": write failed (" + reason(errno) + ")");
     }
 
-    void rename_all() {
-        SignalBlock block;  // all targets or none, as far as a signal is concerned
-        for (std::size_t i = 0; i < temps.size(); ++i) {
-            Temp& t = temps[i];
-            if (::rename(t.tmp.c_str(), t.target.c_str()) != 0) {
-                const int err = errno;
-                temps.erase(temps.begin(), temps.begin() + static_cast<std::ptrdiff_t>(i));
-                throw InputError(t.shown + ": cannot write file (" + reason(err) + ")");
+    /// Puts `t` in place of its target, so that take_back() can undo it: an existing target is
+    /// exchanged with the temporary file (renameat2 RENAME_EXCHANGE: the old file lives on under
+    /// the temporary name), or kept by a hard link where the filesystem cannot exchange; a new
+    /// one is made with RENAME_NOREPLACE. Returns 0 or the errno of the refusal.
+    static int place(Temp& t) noexcept {
+        struct stat st {};
+        if (::lstat(t.target.c_str(), &st) == 0) {
+            if (!S_ISREG(st.st_mode)) return S_ISDIR(st.st_mode) ? EISDIR : EEXIST;
+            if (::renameat2(AT_FDCWD, t.tmp.c_str(), AT_FDCWD, t.target.c_str(), RENAME_EXCHANGE) ==
+                0) {
+                t.placed = Placed::exchanged;
+                return 0;
             }
-            release_slot(t.slot);
+            if (errno != EINVAL && errno != ENOSYS && errno != EOPNOTSUPP) return errno;
+            t.backup = t.tmp + ".old";
+            if (::link(t.target.c_str(), t.backup.c_str()) == 0) {
+                if (::rename(t.tmp.c_str(), t.target.c_str()) != 0) {
+                    const int err = errno;
+                    ::unlink(t.backup.c_str());
+                    return err;
+                }
+                t.placed = Placed::backed_up;
+                return 0;
+            }
+            // neither exchange nor hard links (FAT, some FUSE filesystems): replaced for good
+            if (::rename(t.tmp.c_str(), t.target.c_str()) != 0) return errno;
+            t.placed = Placed::replaced_for_good;
+            return 0;
+        }
+        if (errno != ENOENT) return errno;
+        if (::renameat2(AT_FDCWD, t.tmp.c_str(), AT_FDCWD, t.target.c_str(), RENAME_NOREPLACE) ==
+            0) {
+            t.placed = Placed::created;
+            return 0;
+        }
+        if (errno != EINVAL && errno != ENOSYS && errno != EOPNOTSUPP) return errno;
+        if (::link(t.tmp.c_str(), t.target.c_str()) != 0) return errno;
+        ::unlink(t.tmp.c_str());
+        t.placed = Placed::created;
+        return 0;
+    }
+
+    /// Undoes place(): the old file back under the target's name, a new target removed.
+    static void take_back(Temp& t) noexcept {
+        switch (t.placed) {
+            case Placed::exchanged:
+                ::renameat2(AT_FDCWD, t.tmp.c_str(), AT_FDCWD, t.target.c_str(), RENAME_EXCHANGE);
+                break;
+            case Placed::backed_up:
+                ::rename(t.backup.c_str(), t.target.c_str());
+                break;
+            case Placed::created:
+                ::rename(t.target.c_str(), t.tmp.c_str());
+                break;
+            case Placed::no:
+            case Placed::replaced_for_good:
+                break;
+        }
+        t.placed = Placed::no;
+    }
+
+    /// Every temporary file onto its target, or none: a refusal of the k-th takes the k − 1
+    /// before it back (in reverse order) and names the file. The handled signals are blocked
+    /// meanwhile, so that a signal never leaves half of the targets in place.
+    void rename_all() {
+        SignalBlock block;
+        for (std::size_t i = 0; i < temps.size(); ++i) {
+            const int err = place(temps[i]);
+            if (err == 0) continue;
+            for (std::size_t k = i; k-- > 0;) take_back(temps[k]);
+            const Temp& t = temps[i];
+            const std::string what =
+                err == EISDIR   ? "it became a directory while the outputs were written"
+                : err == EEXIST ? "it appeared, or stopped being a regular file, while the "
+                                  "outputs were written"
+                                : reason(err);
+            throw InputError(t.shown + ": cannot " +
+                             (t.placed == Placed::no && ::access(t.target.c_str(), F_OK) == 0
+                                  ? "replace the file ("
+                                  : "create the file (") +
+                             what + "); no output was written");
+        }
+        for (Temp& t : temps) {  // done: the old contents go
+            if (t.placed == Placed::exchanged) ::unlink(t.tmp.c_str());
+            if (t.placed == Placed::backed_up) ::unlink(t.backup.c_str());
+            release_temp(t.slot);
             t.slot = -1;
         }
         temps.clear();
@@ -479,6 +482,7 @@ OutputTransaction::~OutputTransaction() {
 
 void OutputTransaction::add(const std::string& path, OutputWriter writer) {
     if (impl_->done) throw InputError(path + ": output added after the commit");
+    refuse_output_onto_input(path, impl_->inputs);
     try {
         const Target t = resolve(path);
         if (!t.key.empty()) {
@@ -499,6 +503,11 @@ void OutputTransaction::add_directory(const std::string& dir) {
 
 void OutputTransaction::after_commit(std::function<void()> action) {
     impl_->after.push_back(std::move(action));
+}
+
+void OutputTransaction::forbid_inputs(const std::vector<std::string>& inputs) {
+    for (const auto& o : impl_->outputs) refuse_output_onto_input(o.path, inputs);
+    impl_->inputs.insert(impl_->inputs.end(), inputs.begin(), inputs.end());
 }
 
 void OutputTransaction::commit() {
@@ -523,10 +532,25 @@ void write_file_atomically(const std::string& path, const OutputWriter& writer) 
     t.commit();
 }
 
-void check_output_paths(std::initializer_list<const std::string*> paths) {
+void refuse_output_onto_input(const std::string& output, const std::vector<std::string>& inputs) {
+    if (output.empty() || output == "-") return;
+    struct stat out {};
+    if (::stat(output.c_str(), &out) != 0) return;  // a new file is no input
+    for (const auto& in : inputs) {
+        struct stat st {};
+        if (in.empty() || in == "-" || ::stat(in.c_str(), &st) != 0) continue;
+        if (st.st_dev == out.st_dev && st.st_ino == out.st_ino && !S_ISCHR(st.st_mode))
+            throw InputError(output + ": is the input " + in +
+                             "; an output never replaces an input (choose another name)");
+    }
+}
+
+void check_output_paths(std::initializer_list<const std::string*> paths,
+                        const std::vector<std::string>& inputs) {
     std::vector<std::string> keys;
     for (const std::string* p : paths) {
         if (p->empty() || *p == "-") continue;
+        refuse_output_onto_input(*p, inputs);
         const Target t = resolve(*p);
         if (std::find(keys.begin(), keys.end(), t.key) != keys.end())
             throw InputError(*p + ": given as more than one output");
@@ -534,8 +558,10 @@ void check_output_paths(std::initializer_list<const std::string*> paths) {
     }
 }
 
-void check_output_directory(const std::string& dir) {
+void check_output_directory(const std::string& dir, const std::vector<std::string>& names,
+                            const std::vector<std::string>& inputs) {
     if (dir.empty()) return;
+    for (const auto& n : names) refuse_output_onto_input(dir + "/" + n, inputs);
     struct stat st {};
     const std::string top = nearest_existing(dir);
     if (::stat(top.c_str(), &st) != 0)

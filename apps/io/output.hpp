@@ -16,6 +16,19 @@
 //  * anything else (a directory, a block device, a socket) is refused.
 // Every failure throws InputError "PATH: what (reason)". SIGKILL cannot be caught: after it a
 // hidden ".NAME.*.tmp" file may remain.
+//
+// The renames are a journal (issue 21): an existing target is exchanged with its temporary file
+// (renameat2 RENAME_EXCHANGE, so the old file lives on under the temporary name until the last
+// rename succeeded; a hard link keeps it on a filesystem without the exchange), a new one is
+// created with RENAME_NOREPLACE. When the k-th rename is refused (an immutable or foreign file,
+// a target that became a directory), the k − 1 before it are taken back in reverse order and the
+// message names the file: "b.csv: cannot replace the file (Operation not permitted); no output
+// was written". Only on a filesystem with neither exchange nor hard links is a replaced file
+// replaced for good.
+//
+// An output that is one of the command's inputs (the same file by device and inode, whatever
+// the path or link that names it) is refused before anything runs (check_output_paths,
+// check_output_directory with `inputs`) and again at commit (forbid_inputs).
 #pragma once
 
 #include <functional>
@@ -49,6 +62,9 @@ class OutputTransaction {
     /// Runs after a successful commit(), in order (a plot tool reading the files). What it
     /// throws propagates from commit(); the files stay.
     void after_commit(std::function<void()> action);
+    /// The command's inputs: an output that is one of them (the same file by device and inode,
+    /// through any symbolic link or other name) is refused by add() and again at commit().
+    void forbid_inputs(const std::vector<std::string>& inputs);
 
     /// Runs the writers, then renames every temporary file onto its target (with the signals
     /// above blocked, so that a signal never leaves half of the targets renamed). On failure
@@ -66,12 +82,21 @@ void write_file_atomically(const std::string& path, const OutputWriter& writer);
 
 /// Refuses, before any work is done, the output paths of a command that could never be written:
 /// a missing directory, a directory, a block device or socket, an unwritable directory, a path
-/// given twice ("" and "-" pass). Throws InputError naming the path.
-void check_output_paths(std::initializer_list<const std::string*> paths);
+/// given twice, a path that is one of the command's `inputs` (the same file by device and
+/// inode: "s.toml: is the input s.toml; an output never replaces an input"). "" and "-" pass,
+/// as outputs and as inputs. Throws InputError naming the path.
+void check_output_paths(std::initializer_list<const std::string*> paths,
+                        const std::vector<std::string>& inputs);
 
 /// Refuses, before any work is done, a directory that could not be made: it exists and is not
-/// a directory, or its nearest existing ancestor is not a writable directory ("" passes).
-void check_output_directory(const std::string& dir);
+/// a directory, or its nearest existing ancestor is not a writable directory ("" passes); and,
+/// when it exists, a file `names` in it that is one of the `inputs` (a --plot DIR whose
+/// history.csv is the --data log).
+void check_output_directory(const std::string& dir, const std::vector<std::string>& names = {},
+                            const std::vector<std::string>& inputs = {});
+
+/// Throws InputError when `output` (which may not exist) is the same file as one of `inputs`.
+void refuse_output_onto_input(const std::string& output, const std::vector<std::string>& inputs);
 
 /// Creates a directory (and parents) now. Throws InputError naming it on failure.
 void make_directory(const std::string& dir);

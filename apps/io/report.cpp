@@ -4,6 +4,7 @@
 #include <string>
 
 #include "sinsalign/core/ned.hpp"
+#include "sinsalign/core/text.hpp"
 #include "sinsalign/core/units.hpp"
 
 namespace sinsalign::io {
@@ -15,11 +16,7 @@ namespace {
 constexpr double kArcmin = 1.0 / kRadPerArcmin;
 constexpr double kDegph = 1.0 / kRadpsPerDegph;
 
-std::string fmt(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
+std::string fmt(const char* f, double v) { return format_number(f, v); }
 std::string fmt3(const char* f, const Vec3& v, double scale = 1.0) {
     return "(" + fmt(f, v.x() * scale) + ", " + fmt(f, v.y() * scale) + ", " +
            fmt(f, v.z() * scale) + ")";

@@ -461,6 +461,7 @@ class Reader {
             read_table(*it, *node.as_table());
         }
         check_truth(root);
+        check_needed_together();
         for (const auto& t : schema()) {
             if (!t.required || root.contains(t.name)) continue;
             std::vector<std::string_view> keys;
@@ -474,6 +475,34 @@ class Reader {
     }
 
   private:
+    /// Keys with no valid default of their own, needed as soon as the key that switches their
+    /// part on is given non-zero: a harmonic sway needs its frequency, a random (wind) sway the
+    /// natural frequency and damping of its response (a default of 0 would always be refused).
+    void check_needed_together() {
+        struct Need {
+            const char* when;  ///< a vector key: needed when any element is non-zero
+            const char* key;
+            const char* what;
+        };
+        static const Need needs[] = {
+            {"sway.amplitude_arcsec", "sway.frequency_hz", "f of the harmonic sway, Hz, > 0"},
+            {"sway.random_rms_arcsec", "sway.random_frequency_hz",
+             "natural frequency of the wind response, Hz, > 0"},
+            {"sway.random_rms_arcsec", "sway.random_damping",
+             "damping ratio of the wind response, in (0, 10]"},
+        };
+        const SwayParams& w = scenario.sway;
+        for (const Need& n : needs) {
+            if (key_lines.count(n.when) == 0 || key_lines.count(n.key) > 0) continue;
+            const Vec3& v =
+                std::string(n.when) == "sway.amplitude_arcsec" ? w.amplitude_rad : w.random_rms_rad;
+            if ((v.array() == 0.0).all()) continue;
+            problems.push_back({key_lines[n.when], 0,
+                                "missing key '" + std::string(n.key) + "' (" + n.what +
+                                    "): needed with " + n.when + " (it has no default)"});
+        }
+    }
+
     /// The truth keys are all or nothing: all = a simulation scenario, none = a configuration
     /// that only aligns logs (has_truth = false), some = refused, naming the missing ones.
     void check_truth(const toml::table& root) {
@@ -661,6 +690,82 @@ std::string prefix(const std::string& source, long line, long column = 0) {
     throw InputError(std::move(lines));
 }
 
+/// Line `n` (1-based) of `text`, without its end of line ("" past the end).
+std::string_view line_at(std::string_view text, long n) {
+    std::size_t at = 0;
+    for (long i = 1; i < n && at != std::string_view::npos; ++i) {
+        at = text.find('\n', at);
+        if (at != std::string_view::npos) ++at;
+    }
+    if (at == std::string_view::npos || at >= text.size()) return {};
+    const std::size_t end = text.find('\n', at);
+    std::string_view l = text.substr(at, end == std::string_view::npos ? end : end - at);
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    return l;
+}
+
+std::string_view trimmed(std::string_view s) {
+    const auto b = s.find_first_not_of(" \t");
+    if (b == std::string_view::npos) return {};
+    return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+/// A value as written, without a trailing "# comment" (a '#' inside quotes stays).
+std::string_view without_comment(std::string_view v) {
+    char quote = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        const char c = v[i];
+        if (quote != 0) {
+            if (c == '\\' && quote == '"')
+                ++i;
+            else if (c == quote)
+                quote = 0;
+        } else if (c == '"' || c == '\'') {
+            quote = c;
+        } else if (c == '#') {
+            return v.substr(0, i);
+        }
+    }
+    return v;
+}
+
+/// A TOML syntax error in the reader's terms: the key being defined on (or before) line `n` —
+/// its table from the last [header] above it — the value as written, what the key holds, and
+/// toml++'s description: "site.azimuth_deg = 45.0.0: not TOML (expected decimal digit ...);
+/// expected N, launch azimuth ..., deg".
+std::string syntax_problem(std::string_view text, long n, std::string_view description) {
+    std::string table, key, value;
+    long key_line = 0;
+    for (long i = 1; i <= n; ++i) {
+        const std::string_view l = trimmed(line_at(text, i));
+        if (l.empty() || l[0] == '#') continue;
+        if (l[0] == '[') {  // [table] or [[table]]: the name between the brackets
+            std::string_view h = l.substr(l.find_first_not_of('['));
+            h = h.substr(0, h.find(']'));
+            table = std::string(trimmed(h));
+            key.clear();
+            key_line = i;
+            continue;
+        }
+        const auto eq = l.find('=');
+        if (eq == std::string_view::npos) continue;
+        key = std::string(trimmed(l.substr(0, eq)));
+        value = std::string(trimmed(without_comment(l.substr(eq + 1))));
+        key_line = i;
+    }
+    std::string what = "not TOML (" + std::string(description) + ")";
+    if (key_line == 0) return what;
+    if (key.empty()) return "[" + printable(table, 60) + "]: " + what;
+    const std::string full = table.empty() ? key : table + "." + key;
+    std::string out = printable(full, 80) + " = " + printable(value, 60) + ": " + what;
+    for (const auto& t : schema()) {
+        if (t.name != table) continue;
+        for (const auto& f : t.fields)
+            if (f.key == key) out += "; expected " + std::string(f.what);
+    }
+    return out;
+}
+
 /// The line of a validate() key in the file: "t.k[i]" falls back to "t.k"; 0 = not written.
 long violation_line(const std::map<std::string, long>& key_lines, const std::string& key) {
     if (auto it = key_lines.find(key); it != key_lines.end()) return it->second;
@@ -701,7 +806,7 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
         const auto& b = e.source().begin;
         throw InputError(
             one_line(prefix(source_name, static_cast<long>(b.line), static_cast<long>(b.column)) +
-                     "not TOML: " + std::string(e.description())));
+                     syntax_problem(toml_text, static_cast<long>(b.line), e.description())));
     }
 
     Reader reader;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "sinsalign/core/text.hpp"
 #include "sinsalign/core/units.hpp"
 
 namespace sinsalign {
@@ -12,11 +13,7 @@ namespace {
 
 using namespace units;
 
-std::string num(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
+std::string num(const char* f, double v) { return format_number(f, v); }
 
 double median(std::vector<double> v) {
     if (v.empty()) return 0.0;

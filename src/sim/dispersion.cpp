@@ -1,6 +1,8 @@
 #include "sinsalign/sim/dispersion.hpp"
 
 #include <numbers>
+#include <string>
+#include <vector>
 
 namespace sinsalign {
 
@@ -37,7 +39,8 @@ DispersedValues sample_dispersion(const Scenario& s, Rng& rng) noexcept {
     return v;
 }
 
-Scenario apply_dispersion(const Scenario& nominal, const DispersedValues& v) {
+Scenario apply_dispersion(const Scenario& nominal, const DispersedValues& v,
+                          std::uint64_t campaign_seed, long run_index) {
     Scenario s = nominal;
     s.accel.bias = v.accel_bias_mps2;
     s.gyro.bias = v.gyro_drift_radps;
@@ -45,7 +48,17 @@ Scenario apply_dispersion(const Scenario& nominal, const DispersedValues& v) {
     s.gyro.scale_error = v.gyro_scale_error;
     s.alpha0_rad = v.alpha0_rad;
     s.disturbance_phase_rad = v.phase_rad;
-    return s;
+    Scenario drawn = s;  // the run's values; its spreads were judged on the nominal one
+    drawn.dispersion = Dispersion{};
+    const std::vector<Violation> bad = validate(drawn);
+    if (bad.empty()) return s;
+    std::string m = "Monte Carlo run " + std::to_string(run_index) + " of seed " +
+                    std::to_string(campaign_seed) + " drew values outside the envelope: ";
+    for (std::size_t i = 0; i < bad.size(); ++i)
+        m += (i ? "; " : "") + bad[i].key + " = " + bad[i].value + ": " + bad[i].allowed;
+    throw DispersionError(m +
+                          " (the nominal values with this run's draws; a smaller [dispersion] "
+                          "spread keeps every run inside)");
 }
 
 }  // namespace sinsalign

@@ -51,7 +51,7 @@ McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, 
     r.stream_seed = run_stream_seed(campaign_seed, static_cast<std::uint64_t>(index));
     Rng rng(r.stream_seed);
     r.values = sample_dispersion(nominal, rng);  // first the dispersed values, ...
-    const Scenario s = apply_dispersion(nominal, r.values);
+    const Scenario s = apply_dispersion(nominal, r.values, campaign_seed, index);
     // ... then the sensor noise, from the same stream (simulation.hpp: noise_stream)
     RunOptions o = options;
     o.seed = campaign_seed;
@@ -416,7 +416,7 @@ McPrediction predict_monte_carlo(const Scenario& s) {
 
 Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
                       const ProgressCallback& progress) {
-    if (o.runs < 1 || o.runs > 10000000)
+    if (o.runs < 1 || o.runs > kMaxCampaignRuns)
         throw std::invalid_argument("montecarlo: runs = " + std::to_string(o.runs) +
                                     ": must be in [1, 10000000]");
     if (o.threads < 0 || o.threads > 1024)

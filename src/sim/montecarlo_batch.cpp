@@ -260,7 +260,7 @@ std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t 
             x.run.stream_seed = run_stream_seed(seed, static_cast<std::uint64_t>(index));
             Rng rng(x.run.stream_seed);
             x.run.values = sample_dispersion(nominal, rng);
-            x.s = apply_dispersion(nominal, x.run.values);
+            x.s = apply_dispersion(nominal, x.run.values, seed, index);
             // as simulate_alignment
             x.alignment = static_run(x.s);
             x.sim.emplace(make_sensors(x.s, x.alignment.truth, seed, index));

@@ -4,6 +4,7 @@
 // values back in the file's units.
 #include "sinsalign/sim/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -380,20 +381,40 @@ void check_kalman(Checker& c, const KalmanDesign& k) {
 }
 
 // --- [dispersion]
-void check_dispersion(Checker& c, const Dispersion& d) {
+/// A spread around a nominal value that must stay inside |value| < limit: at most
+/// (limit − |nominal|) / 5 (a 5-sigma draw stays inside; Monte Carlo validates every run's draw
+/// too, dispersion.hpp) and at most `cap`.
+void check_spread(Checker& c, const std::string& key, double sigma, double nominal, double limit,
+                  double cap, double to_file, const char* unit, const std::string& nominal_key) {
+    const double room = (limit - std::abs(nominal)) / 5.0;
+    const double hi = std::max(0.0, std::min(cap, room));
+    const std::string why =
+        room < cap ? "a 5-sigma draw around " + nominal_key + " = " + num(nominal * to_file) +
+                         " must stay inside |.| < " + num(limit * to_file)
+                   : "a 5-sigma draw must stay inside |.| < " + num(limit * to_file);
+    c.range(key, sigma, to_file, unit, 0.0, true, hi, true, why);
+}
+
+void check_dispersion(Checker& c, const Scenario& s) {
+    const Dispersion& d = s.dispersion;
     for (int i = 0; i < 3; ++i) {
-        c.range(idx("dispersion.accel_bias_sigma_mps2", i), d.accel_bias_sigma_mps2[i], 1.0,
-                "m/s^2", 0.0, true, 0.1, true, "a 5-sigma draw must stay inside |bias| < 0.5");
-        c.range(idx("dispersion.gyro_drift_sigma_degph", i), d.gyro_drift_sigma_radps[i], to_degph,
-                "deg/h", 0.0, true, degph_to_radps(20.0), true,
-                "a 5-sigma draw must stay inside |drift| < 100");
-        c.range(idx("dispersion.accel_scale_sigma", i), d.accel_scale_sigma[i], 1.0, "1", 0.0, true,
-                0.02, true, "a 5-sigma draw must stay inside |scale error| < 0.1");
-        c.range(idx("dispersion.gyro_scale_sigma", i), d.gyro_scale_sigma[i], 1.0, "1", 0.0, true,
-                0.02, true, "a 5-sigma draw must stay inside |scale error| < 0.1");
-        c.range(idx("dispersion.alpha0_sigma_arcmin", i), d.alpha0_sigma_rad[i], to_arcmin,
-                "arcmin", 0.0, true, arcmin_to_rad(600.0), true);
+        check_spread(c, idx("dispersion.accel_bias_sigma_mps2", i), d.accel_bias_sigma_mps2[i],
+                     s.accel.bias[i], 0.5, 0.1, 1.0, "m/s^2", idx("accel.bias_mps2", i));
+        check_spread(c, idx("dispersion.gyro_drift_sigma_degph", i), d.gyro_drift_sigma_radps[i],
+                     s.gyro.bias[i], degph_to_radps(100.0), degph_to_radps(20.0), to_degph, "deg/h",
+                     idx("gyro.drift_degph", i));
+        check_spread(c, idx("dispersion.accel_scale_sigma", i), d.accel_scale_sigma[i],
+                     s.accel.scale_error[i], 0.1, 0.02, 1.0, "1", idx("accel.scale_error", i));
+        check_spread(c, idx("dispersion.gyro_scale_sigma", i), d.gyro_scale_sigma[i],
+                     s.gyro.scale_error[i], 0.1, 0.02, 1.0, "1", idx("gyro.scale_error", i));
     }
+    // alpha_x and alpha_z within 80 deg (check_body); alpha_y wraps around
+    for (int i : {0, 2})
+        check_spread(c, idx("dispersion.alpha0_sigma_arcmin", i), d.alpha0_sigma_rad[i],
+                     s.alpha0_rad[i], arcmin_to_rad(4800.0), arcmin_to_rad(600.0), to_arcmin,
+                     "arcmin", idx("body.alpha0_arcmin", i));
+    c.range(idx("dispersion.alpha0_sigma_arcmin", 1), d.alpha0_sigma_rad[1], to_arcmin, "arcmin",
+            0.0, true, arcmin_to_rad(600.0), true);
 }
 
 // --- [earth] (1): near the Earth's own values, so every derived quantity stays finite and the
@@ -455,7 +476,7 @@ std::vector<Violation> validate(const Scenario& s) {
     check_filters(c, s.filters, s.timing, t1_ok, t_ok);
     check_observer(c, s.observer, s.timing, t_ok, avg_ok);
     check_kalman(c, s.kalman);
-    if (s.has_truth) check_dispersion(c, s.dispersion);
+    if (s.has_truth) check_dispersion(c, s);
     check_earth(c, s.earth);
     check_flight(c, s.flight, s.timing, t1_ok);
     if (s.has_truth && c.out.empty()) check_counts(c, s);  // the bound needs sane values

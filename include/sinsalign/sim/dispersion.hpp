@@ -2,6 +2,9 @@
 // (docs/montecarlo.md). Simulation side.
 #pragma once
 
+#include <cstdint>
+#include <stdexcept>
+
 #include "sinsalign/sim/random.hpp"
 #include "sinsalign/sim/scenario.hpp"
 
@@ -24,8 +27,19 @@ struct DispersedValues {
 /// spread gives exactly the nominal value.
 DispersedValues sample_dispersion(const Scenario& nominal, Rng& rng) noexcept;
 
-/// The nominal scenario with the drawn values in place of the nominal ones.
-Scenario apply_dispersion(const Scenario& nominal, const DispersedValues& v);
+/// A run whose dispersed values leave the envelope of validate() (apply_dispersion).
+class DispersionError : public std::invalid_argument {
+  public:
+    using std::invalid_argument::invalid_argument;
+};
+
+/// The nominal scenario with the values drawn for run `run_index` of the campaign seeded with
+/// `campaign_seed` in place of the nominal ones, validated like a file (validate()): a value
+/// outside the envelope (a draw far in the tail, or a nominal near its limit) throws
+/// DispersionError "Monte Carlo run K of seed S drew accel.bias_mps2[0] = 0.63: must be in
+/// (-0.5, 0.5) (m/s^2); ...", so that no run outside the model's domain is ever averaged in.
+Scenario apply_dispersion(const Scenario& nominal, const DispersedValues& v,
+                          std::uint64_t campaign_seed, long run_index);
 
 /// The nominal values as a DispersedValues (what a run with all spreads zero draws).
 DispersedValues nominal_values(const Scenario& s);

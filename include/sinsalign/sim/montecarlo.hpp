@@ -27,6 +27,8 @@ namespace sinsalign {
 ///  Δa_y0: Δâ_y0 − Δa_y0^Σ (m/s²), the accelerometer total of (12).
 /// Note the seed's methodical errors (20), (26), (29) are truth minus estimate: the opposite sign.
 inline constexpr int kMcErrorCount = 6;
+/// The most runs a campaign may have (and the largest --run K).
+inline constexpr long kMaxCampaignRuns = 10000000;
 using McErrors = Eigen::Array<double, kMcErrorCount, 1>;
 enum McErrorIndex : int { kErrAlphaX, kErrAlphaY, kErrAlphaZ, kErrEps3X, kErrEps3Y, kErrDeltaAy0 };
 

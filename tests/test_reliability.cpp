@@ -1,0 +1,561 @@
+// Issue 21 (all but the log reading path): no wrong answer with exit 0, no lost work. Each test
+// is a finding of the campaign (docs of the reproducers: the findings table of the issue's
+// closing note) and failed before its fix.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "io/errors.hpp"
+#include "io/interrupt.hpp"
+#include "io/output.hpp"
+#include "io/scenario_toml.hpp"
+#include "sinsalign/core/text.hpp"
+#include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/log_checks.hpp"
+#include "sinsalign/sim/dispersion.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
+#include "support/cli.hpp"
+#include "support/temp_dir.hpp"
+#include "support/text.hpp"
+
+using namespace sinsalign;
+using sinsalign::testing::Cli;
+using sinsalign::testing::CliRun;
+using sinsalign::testing::one_line_error;
+using sinsalign::testing::read_text;
+using sinsalign::testing::replace;
+using sinsalign::testing::short_seed;
+using sinsalign::testing::source_file;
+using sinsalign::testing::TempDir;
+using sinsalign::testing::write_text;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The hidden temporary files of the output transaction in `dir` (".NAME.<hex>.tmp").
+std::vector<std::string> temporaries(const fs::path& dir) {
+    std::vector<std::string> v;
+    for (const auto& n : TempDir::entries_of(dir))
+        if (n.size() > 4 && n[0] == '.' && n.compare(n.size() - 4, 4, ".tmp") == 0) v.push_back(n);
+    return v;
+}
+
+}  // namespace
+
+// --- outputs all or nothing: a refused rename of the second file --------------------------------
+
+TEST(OutputsAllOrNothing, SecondRenameRefusedTakesTheFirstBack) {
+    for (const bool first_exists : {true, false}) {
+        TempDir d;
+        if (first_exists) write_text(d / "a.json", "old a\n");
+        write_text(d / "b.csv", "old b\n");
+        io::OutputTransaction out;
+        out.add(d / "a.json", [](std::ostream& os) { os << "new a\n"; });
+        out.add(d / "b.csv", [&](std::ostream& os) {
+            os << "new b\n";
+            // the second target stops being a file before the renames: its rename is refused
+            fs::remove(d / "b.csv");
+            fs::create_directory(d / "b.csv");
+        });
+        try {
+            out.commit();
+            ADD_FAILURE() << "the commit succeeded";
+        } catch (const io::InputError& e) {
+            const std::string m = e.what();
+            EXPECT_EQ(m.rfind(d / "b.csv" + ": cannot ", 0), 0u) << m;  // names the file
+            EXPECT_NE(m.find("no output was written"), std::string::npos) << m;
+        }
+        if (first_exists) {
+            EXPECT_EQ(read_text(d / "a.json"), "old a\n");
+            EXPECT_EQ(d.entries(), (std::vector<std::string>{"a.json", "b.csv"}));
+        } else {
+            EXPECT_EQ(d.entries(), std::vector<std::string>{"b.csv"});
+        }
+        EXPECT_TRUE(fs::is_directory(d.path() / "b.csv"));
+    }
+}
+
+TEST(OutputsCli, ImmutableSecondTargetChangesNothing) {
+    TempDir d;
+    write_text(d / "s.toml", short_seed());
+    write_text(d / "a.json", "old a\n");
+    write_text(d / "b.csv", "old b\n");
+    // an immutable file refuses to be replaced, even by root (a sticky directory does not)
+    if (std::system(("chattr +i '" + (d / "b.csv") + "' 2>/dev/null").c_str()) != 0)
+        GTEST_SKIP() << "chattr +i needs root and a filesystem with the attribute";
+    Cli cli(d);
+    const CliRun r =
+        cli.run({"align", d / "s.toml", "-q", "--json", d / "a.json", "--csv", d / "b.csv"});
+    (void)std::system(("chattr -i '" + (d / "b.csv") + "'").c_str());
+    EXPECT_TRUE(one_line_error(r));
+    EXPECT_NE(r.err.find(d / "b.csv: cannot replace the file (Operation not permitted)"),
+              std::string::npos)
+        << r.err;
+    EXPECT_TRUE(read_text(d / "a.json") == "old a\n") << "a.json was replaced";
+    EXPECT_TRUE(read_text(d / "b.csv") == "old b\n") << "b.csv was replaced";
+    EXPECT_EQ(d.entries(), (std::vector<std::string>{"a.json", "b.csv", "s.toml"}));
+}
+
+// --- an output that is an input is refused before anything runs --------------------------------
+
+TEST(OutputsCli, AnOutputThatIsAnInputIsRefusedBeforeAnythingRuns) {
+    TempDir d;
+    write_text(d / "s.toml", short_seed());
+    write_text(d / "mc.toml", short_seed(read_text(source_file("scenarios/seed_montecarlo.toml"))));
+    write_text(d / "fly.toml", short_seed(read_text(source_file("scenarios/seed_flight.toml"))));
+    Cli cli(d);
+    ASSERT_EQ(cli.run({"simulate", d / "s.toml", "--raw", d / "log.csv"}).status, 0);
+    fs::create_symlink("s.toml", d.path() / "link.toml");
+    fs::create_directory(d.path() / "plots");
+    fs::create_hard_link(d.path() / "log.csv", d.path() / "plots/history.csv");
+    fs::create_directory(d.path() / "responses");
+    fs::create_hard_link(d.path() / "s.toml", d.path() / "responses/filter_t.csv");
+    const std::string cfg = source_file("scenarios/real_log_config.toml");
+    const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+        {{"align", d / "s.toml", "--json", d / "s.toml"}, "s.toml"},
+        {{"align", d / "link.toml", "--json", d.path().string() + "/./s.toml"}, "s.toml"},
+        {{"align", d / "s.toml", "--csv", d / "link.toml"}, "s.toml"},
+        {{"align", cfg, "--data", d / "log.csv", "--csv", d / "log.csv"}, "log.csv"},
+        {{"align", cfg, "--data", d / "log.csv", "--plot", d / "plots"}, "log.csv"},
+        {{"simulate", d / "s.toml", "--raw", d / "s.toml"}, "s.toml"},
+        {{"simulate", d / "s.toml", "--csv", d / "link.toml"}, "s.toml"},
+        {{"fly", d / "fly.toml", "--json", d / "fly.toml"}, "fly.toml"},
+        {{"compare", d / "s.toml", "--csv", d / "s.toml"}, "s.toml"},
+        {{"montecarlo", d / "mc.toml", "--runs", "2", "--seed", "1", "--csv", d / "mc.toml"},
+         "mc.toml"},
+        {{"sweep", d / "s.toml", "--set", "site.azimuth_deg=10,20", "--json", d / "s.toml"},
+         "s.toml"},
+        {{"filters", d / "s.toml", "--csv", d / "responses"}, "s.toml"},
+    };
+    for (const auto& [args, victim] : cases) {
+        const std::string before = read_text(d / victim);
+        const CliRun r = cli.run(args);
+        EXPECT_TRUE(one_line_error(r)) << args[0] << " " << args.back();
+        EXPECT_NE(r.err.find("is the input"), std::string::npos) << r.err;
+        EXPECT_TRUE(r.out.empty()) << "ran before refusing: " << r.out;
+        EXPECT_TRUE(read_text(d / victim) == before) << args[0] << " changed " << victim;
+        EXPECT_TRUE(temporaries(d.path()).empty());
+    }
+}
+
+// --- one signal handler: a second Ctrl-C while writing removes the temporary files --------------
+
+TEST(SignalCleanup, SecondSigintWhileWritingRemovesTheTemporaries) {
+    for (const bool campaign_over : {true, false}) {
+        TempDir d;
+        const pid_t pid = ::fork();
+        ASSERT_GE(pid, 0);
+        if (pid == 0) {
+            io::install_interrupt_handlers();  // a campaign command
+            if (campaign_over) io::end_interruptible();
+            io::OutputTransaction out;
+            out.add(d / "a.json", [](std::ostream& os) { os << "{}\n"; });
+            out.add(d / "b.csv", [](std::ostream& os) {
+                os << std::string(1 << 20, 'x');
+                os.flush();
+                ::raise(SIGINT);  // the first: recorded while the campaign is interruptible
+                ::raise(SIGINT);  // the second (or the first after the campaign) ends it
+            });
+            out.commit();
+            ::_exit(0);
+        }
+        int status = 0;
+        ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+        EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
+        EXPECT_TRUE(d.entries().empty()) << d.entries().size() << " files left";
+    }
+}
+
+TEST(InterruptCli, TwoSigintsWhileMontecarloWritesLeaveNoTemporary) {
+    TempDir d;
+    std::string mc = read_text(source_file("scenarios/seed_montecarlo.toml"));
+    mc = replace(replace(mc, "duration_s = 600.0", "duration_s = 1.0"), "average_from_s = 450.0",
+                 "average_from_s = 0.5");
+    write_text(d / "mc.toml", mc);
+    Cli cli(d);
+    const pid_t pid =
+        cli.start({"montecarlo", d / "mc.toml", "--runs", "400000", "--seed", "1", "--threads", "2",
+                   "-q", "--csv", d / "runs.csv", "--json", d / "mc.json"});
+    bool seen = false;
+    for (int i = 0; i < 12000 && !seen; ++i) {  // until a temporary file exists (at most 120 s)
+        seen = !temporaries(d.path()).empty();
+        if (!seen) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_TRUE(seen);
+    ::kill(pid, SIGINT);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ::kill(pid, SIGINT);
+    const CliRun r = cli.wait(pid);
+    EXPECT_EQ(r.status, 130) << r.err;
+    EXPECT_TRUE(temporaries(d.path()).empty()) << temporaries(d.path()).front();
+}
+
+// --- integer options: decimal digits in the range, nothing else ---------------------------------
+
+TEST(CliOptions, IntegerOptionsAreStrictDecimal) {
+    TempDir d;
+    std::string mc = read_text(source_file("scenarios/seed_montecarlo.toml"));
+    mc = replace(replace(mc, "duration_s = 600.0", "duration_s = 1.0"), "average_from_s = 450.0",
+                 "average_from_s = 0.5");
+    write_text(d / "mc.toml", mc);
+    write_text(d / "s.toml", short_seed());
+    Cli cli(d);
+    // "010" is ten runs (CLI11 read it as octal 8)
+    CliRun r = cli.run({"montecarlo", d / "mc.toml", "--runs", "010", "--seed", "1", "-q", "--json",
+                        d / "mc.json"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(read_text(d / "mc.json").find("\"runs\": 10,"), std::string::npos);
+    const std::vector<std::pair<std::vector<std::string>, std::string>> refused = {
+        {{"montecarlo", d / "mc.toml", "--runs", "0x10", "--seed", "1"},
+         "montecarlo: --runs 0x10: must be a decimal integer in [1, 10000000]"},
+        {{"montecarlo", d / "mc.toml", "--runs", "1e3", "--seed", "1"},
+         "montecarlo: --runs 1e3: must be a decimal integer in [1, 10000000]"},
+        {{"montecarlo", d / "mc.toml", "--runs", "99999999999999999999999", "--seed", "1"},
+         "montecarlo: --runs 99999999999999999999999: must be a decimal integer in [1, 10000000]"},
+        {{"montecarlo", d / "mc.toml", "--runs", "4", "--seed", "1", "--threads", "-1"},
+         "montecarlo: --threads -1: must be a decimal integer in [0, 1024] (0 = all cores)"},
+        {{"montecarlo", d / "mc.toml", "--runs", "4", "--seed", "1", "--lanes", "9"},
+         "montecarlo: --lanes 9: must be a decimal integer in [0, 8]"},
+        {{"sweep", d / "s.toml", "--set", "site.azimuth_deg=1,2", "--runs", "1e3"},
+         "sweep: --runs 1e3: must be a decimal integer in [0, 10000000] (0 = one run per point)"},
+        {{"align", d / "s.toml", "--run", "0b11"},
+         "--run 0b11: must be a decimal integer in [0, 10000000]"},
+    };
+    for (const auto& [args, message] : refused) {
+        r = cli.run(args);
+        EXPECT_TRUE(one_line_error(r)) << args[0];
+        EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    }
+}
+
+// --- numbers in messages are never cut ----------------------------------------------------------
+
+TEST(Format, HugeNumbersAreNeverCut) {
+    EXPECT_EQ(format_number("%.1f", 1e65), "1e+65");
+    EXPECT_EQ(format_number("%+.4f", -2.5e300), "-2.5e+300");
+    EXPECT_EQ(format_number("%12.5f", 1e20), "       1e+20");
+    EXPECT_EQ(format_number("%.1f", 0.25), "0.2");
+    EXPECT_EQ(format_number("%.3f", 123456789012.0), "123456789012.000");
+    EXPECT_EQ(format_number("%.6g", 1e300), "1e+300");
+    EXPECT_EQ(format_number("%.1f", std::numeric_limits<double>::infinity()), "inf");
+    // the log checks' messages (they printed 1e65 as 63 of its 66 digits)
+    Scenario s;
+    LogChecker checker(s.config());
+    Array6 cum = Array6::Zero();
+    for (long n = 1; n <= 200000; ++n) {
+        cum[4] += 1e62;  // dv_y of 1e62 m/s per tick: |f| = 1e65 m/s^2
+        checker.add(cum, static_cast<double>(n) * s.timing.t1_s);
+    }
+    const LogCheckResult res = checker.finish();
+    ASSERT_FALSE(res.findings.empty());
+    for (const LogFinding& f : res.findings) {
+        int run = 0, longest = 0;
+        for (char ch : f.message) {
+            run = std::isdigit(static_cast<unsigned char>(ch)) ? run + 1 : 0;
+            longest = std::max(longest, run);
+        }
+        EXPECT_LE(longest, 17) << f.message;
+    }
+}
+
+// --- TOML syntax errors name the key, the value and what it holds ------------------------------
+
+TEST(ScenarioSyntax, ErrorsNameTheKeyTheValueAndWhatIsExpected) {
+    const std::string seed = read_text(source_file("scenarios/seed.toml"));
+    const auto refusal = [](const std::string& text) {
+        try {
+            (void)io::parse_scenario(text, "s.toml");
+        } catch (const io::InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("accepted");
+    };
+    std::string m = refusal(replace(seed, "azimuth_deg = 45.0", "azimuth_deg = 45.0.0"));
+    EXPECT_EQ(m.rfind("s.toml:7:", 0), 0u) << m;
+    EXPECT_NE(m.find("site.azimuth_deg = 45.0.0"), std::string::npos) << m;
+    EXPECT_NE(m.find(": not TOML ("), std::string::npos) << m;
+    EXPECT_NE(m.find("; expected N, launch azimuth"), std::string::npos) << m;
+    m = refusal(replace(seed, "latitude_deg = 45.0", "latitude_deg = 45.0\nlatitude_deg = 46"));
+    EXPECT_NE(m.find("site.latitude_deg = 46: not TOML ("), std::string::npos) << m;
+    m = refusal(replace(seed, "quantum_mps = 1e-3", "quantum_mps = \"abc"));
+    EXPECT_NE(m.find("accel.quantum_mps = \"abc: not TOML ("), std::string::npos) << m;
+    m = refusal(replace(seed, "[timing]", "[timing"));
+    EXPECT_NE(m.find("[timing]: not TOML ("), std::string::npos) << m;
+}
+
+// --- defaults valid on their own: a sway part needs its frequency -------------------------------
+
+TEST(ScenarioDefaults, ASwayPartNeedsItsOwnFrequencyAndNoDefaultIsBlamed) {
+    const std::string seed = read_text(source_file("scenarios/seed.toml"));
+    const auto refusal = [](const std::string& text) {
+        try {
+            (void)io::parse_scenario(text, "s.toml");
+        } catch (const io::InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("accepted");
+    };
+    std::string m = refusal(seed + "[sway]\nrandom_rms_arcsec = [10.0, 10.0, 10.0]\n");
+    EXPECT_NE(m.find("missing key 'sway.random_frequency_hz'"), std::string::npos) << m;
+    EXPECT_NE(m.find("missing key 'sway.random_damping'"), std::string::npos) << m;
+    EXPECT_EQ(m.find("(default)"), std::string::npos) << m;
+    m = refusal(seed + "[sway]\namplitude_arcsec = [10.0, 0.0, 0.0]\n");
+    EXPECT_NE(m.find("missing key 'sway.frequency_hz'"), std::string::npos) << m;
+    EXPECT_EQ(m.find("(default)"), std::string::npos) << m;
+    EXPECT_EQ(
+        refusal(seed + "[sway]\nrandom_rms_arcsec = [10.0, 10.0, 10.0]\nrandom_frequency_hz = "
+                       "0.7\nrandom_damping = 0.3\namplitude_arcsec = [10.0, 0.0, 0.0]\n"
+                       "frequency_hz = 1.0\n"),
+        "accepted");
+    EXPECT_EQ(refusal(seed + "[sway]\nlever_arm_m = [1.0, 0.0, 0.0]\n"), "accepted");
+}
+
+// --- every dispersed value of a Monte Carlo run is validated ------------------------------------
+
+TEST(MonteCarloDispersion, ASpreadAroundANominalNearItsLimitIsRefused) {
+    std::string mc = read_text(source_file("scenarios/seed_montecarlo.toml"));
+    mc = replace(mc, "bias_mps2 = [0.001, 0.001, 0.001]", "bias_mps2 = [0.45, 0.001, 0.001]");
+    mc = replace(mc, "accel_bias_sigma_mps2 = [1e-3, 1e-3, 1e-3]",
+                 "accel_bias_sigma_mps2 = [0.1, 1e-3, 1e-3]");
+    try {
+        (void)io::parse_scenario(mc, "mc.toml");
+        ADD_FAILURE() << "accepted";
+    } catch (const io::InputError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("dispersion.accel_bias_sigma_mps2[0] = 0.1: must be in [0, 0.01]"),
+                  std::string::npos)
+            << m;
+        EXPECT_NE(m.find("around accel.bias_mps2[0] = 0.45"), std::string::npos) << m;
+    }
+}
+
+TEST(MonteCarloDispersion, EveryRunsDrawIsValidatedWithItsIndex) {
+    // built in code (no reader): a spread that throws most runs outside |alpha_x| < 80 deg
+    Scenario s = io::parse_scenario(read_text(source_file("scenarios/seed_montecarlo.toml")), "x");
+    s.timing.duration_s = 1.0;
+    s.timing.average_from_s = 0.5;
+    s.observer.start_s = 0.2;
+    s.observer.coarse_from_s = 0.0;
+    s.observer.filter_start_s = 0.0;
+    s.alpha0_rad.x() = units::arcmin_to_rad(4700.0);
+    s.dispersion.alpha0_sigma_rad.x() = units::arcmin_to_rad(600.0);
+    long refused = 0;
+    for (long k = 0; k < 16; ++k) {
+        try {
+            (void)run_monte_carlo_one(s, 1, k);
+        } catch (const DispersionError& e) {
+            ++refused;
+            const std::string m = e.what();
+            EXPECT_EQ(m.rfind("Monte Carlo run " + std::to_string(k) + " of seed 1 drew", 0), 0u)
+                << m;
+            EXPECT_NE(m.find("body.alpha0_arcmin[0] = "), std::string::npos) << m;
+            EXPECT_NE(m.find("must be in (-4800, 4800) (arcmin)"), std::string::npos) << m;
+        }
+    }
+    EXPECT_GE(refused, 4);  // P(z > 1/6) = 0.43 per run
+    CampaignOptions co;
+    co.runs = 16;
+    co.seed = 1;
+    co.threads = 2;
+    EXPECT_THROW((void)run_campaign(s, co), DispersionError);
+}
+
+// --- the ranges of docs/scenario.md are the reader's --------------------------------------------
+
+namespace {
+
+/// One bound of an "allowed" cell; T1 and T in it stand for the seed's 0.001 s and 0.05 s.
+struct DocBound {
+    bool present = false;
+    bool closed = false;
+    double value = 0.0;
+};
+
+struct DocRange {
+    bool each = false;          ///< a vector key: every element
+    bool outside_only = false;  ///< more conditions follow: only the refusals are probed
+    DocBound lo, hi;
+};
+
+double doc_number(std::string t) {
+    double div = 1.0;
+    if (const auto slash = t.find('/'); slash != std::string::npos) {
+        const std::string d = t.substr(slash + 1);
+        div = d == "T1" ? 0.001 : d == "T" ? 0.05 : std::nan("");
+        t = t.substr(0, slash);
+    }
+    std::size_t used = 0;
+    const double v = std::stod(t, &used);
+    return used == t.size() ? v / div : std::nan("");
+}
+
+/// The first clause of an "allowed" cell in the grammar the tables use: "(a, b)", "[a, b]",
+/// "> a", "≥ a", "< b", "\|·\| < b", "\|·\| ≤ b", each optionally after "each " or "each in ";
+/// false for anything else (a bound naming another key, prose).
+bool parse_doc_range(std::string cell, DocRange& r) {
+    r.outside_only = false;
+    cell = cell.substr(0, cell.find(';'));
+    if (const auto more = cell.find(", a whole"); more != std::string::npos) {
+        r.outside_only = true;
+        cell = cell.substr(0, more);
+    }
+    for (const std::string each : {"each in ", "each "})
+        if (cell.rfind(each, 0) == 0) {
+            r.each = true;
+            cell = cell.substr(each.size());
+        }
+    if (cell.find('`') != std::string::npos) return false;
+    const auto bound = [](const std::string& t, bool closed) {
+        DocBound b{true, closed, doc_number(t)};
+        return b;
+    };
+    try {
+        if ((cell[0] == '(' || cell[0] == '[') && (cell.back() == ')' || cell.back() == ']')) {
+            const auto comma = cell.find(", ");
+            if (comma == std::string::npos) return false;
+            r.lo = bound(cell.substr(1, comma - 1), cell[0] == '[');
+            r.hi = bound(cell.substr(comma + 2, cell.size() - comma - 3), cell.back() == ']');
+        } else if (cell.rfind("> ", 0) == 0) {
+            r.lo = bound(cell.substr(2), false);
+        } else if (cell.rfind("≥ ", 0) == 0) {
+            r.lo = bound(cell.substr(4), true);
+        } else if (cell.rfind("\\|·\\| < ", 0) == 0 || cell.rfind("\\|·\\| ≤ ", 0) == 0) {
+            const bool closed = cell.find("≤") != std::string::npos;
+            r.hi = bound(cell.substr(cell.find(closed ? "≤" : "<") + (closed ? 4 : 2)), closed);
+            r.lo = {true, closed, -r.hi.value};
+        } else {
+            return false;
+        }
+    } catch (const std::exception&) {
+        return false;
+    }
+    return !(r.lo.present && std::isnan(r.lo.value)) && !(r.hi.present && std::isnan(r.hi.value));
+}
+
+/// `text` with `table.key = value` set (the key's old line in that table removed).
+std::string with_key(const std::string& text, const std::string& table, const std::string& key,
+                     const std::string& value) {
+    std::istringstream in(text);
+    std::string out, line, current;
+    bool placed = false;
+    while (std::getline(in, line)) {
+        const std::string t = line.substr(0, line.find_first_of(" =#"));
+        if (!line.empty() && line[0] == '[') current = line.substr(1, line.find(']') - 1);
+        if (current == table && t == key) continue;
+        out += line + "\n";
+        if (!line.empty() && line[0] == '[' && current == table && !placed) {
+            out += key + " = " + value + "\n";
+            placed = true;
+        }
+    }
+    if (!placed) out += "[" + table + "]\n" + key + " = " + value + "\n";
+    return out;
+}
+
+/// The problems of the reader naming `full` ("table.key" or "table.key[i]") for `text`.
+std::vector<std::string> problems_of(const std::string& text, const std::string& full) {
+    std::vector<std::string> out;
+    try {
+        (void)io::parse_scenario(text, "d.toml");
+    } catch (const io::InputError& e) {
+        for (const auto& p : e.problems()) {
+            const std::string rest = p.substr(p.find(": ") + 2);  // after "d.toml:LINE: "
+            if (rest.rfind(full + " = ", 0) == 0 || rest.rfind(full + "[", 0) == 0)
+                out.push_back(p);
+        }
+    }
+    return out;
+}
+
+std::string doc_value(double v, bool each) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    std::string s = buf;
+    if (s.find_first_of(".en") == std::string::npos) s += ".0";
+    return each ? "[" + s + ", " + s + ", " + s + "]" : s;
+}
+
+}  // namespace
+
+/// The cells of a Markdown table row ("\\|" inside a cell is not a separator), trimmed.
+std::vector<std::string> table_cells(const std::string& row) {
+    std::vector<std::string> cells;
+    std::string cur;
+    for (std::size_t i = 1; i < row.size(); ++i) {
+        if (row[i] == '\\' && i + 1 < row.size() && row[i + 1] == '|') {
+            cur += "\\|";
+            ++i;
+        } else if (row[i] == '|') {
+            const auto b = cur.find_first_not_of(' '), e = cur.find_last_not_of(' ');
+            cells.push_back(b == std::string::npos ? "" : cur.substr(b, e - b + 1));
+            cur.clear();
+        } else {
+            cur += row[i];
+        }
+    }
+    return cells;
+}
+
+TEST(DocsScenario, AllowedColumnMatchesTheReader) {
+    std::string base = read_text(source_file("scenarios/seed_montecarlo.toml")) +
+                       "[flight]\n[kalman]\n[sway]\namplitude_arcsec = [10.0, 10.0, 10.0]\n"
+                       "frequency_hz = 1.0\nrandom_rms_arcsec = [5.0, 5.0, 5.0]\n"
+                       "random_frequency_hz = 0.7\nrandom_damping = 0.3\n";
+    ASSERT_NO_THROW((void)io::parse_scenario(base, "d.toml"));
+    std::istringstream doc(read_text(source_file("docs/scenario.md")));
+    std::string line, table;
+    std::size_t allowed_col = 0;
+    int probed = 0;
+    while (std::getline(doc, line)) {
+        if (line.rfind("### `[", 0) == 0) table = line.substr(6, line.find(']') - 6);
+        if (line.rfind("| key |", 0) == 0) {
+            const auto head = table_cells(line);
+            allowed_col = std::find(head.begin(), head.end(), "allowed") - head.begin();
+        }
+        if (line.rfind("| `", 0) != 0 || table.empty() || table == "imu") continue;
+        const std::vector<std::string> cells = table_cells(line);
+        if (allowed_col >= cells.size()) continue;
+        std::string key = cells[0].substr(1, cells[0].find('`', 1) - 1), tbl = table;
+        if (const auto dot = key.find('.'); dot != std::string::npos) {
+            tbl = key.substr(0, dot);
+            key = key.substr(dot + 1);
+        }
+        const std::string& cell = cells[allowed_col];
+        DocRange r;
+        if (!parse_doc_range(cell, r)) continue;
+        const std::string full = tbl + "." + key;
+        for (const DocBound* b : {&r.lo, &r.hi}) {
+            if (!b->present) continue;
+            const double step = 1e-6 * std::max(1.0, std::abs(b->value));
+            const double out = b == &r.lo ? b->value - step : b->value + step;
+            const double in = b->closed ? b->value : b == &r.lo ? b->value + step : b->value - step;
+            const auto probe = [&](double v) {
+                return problems_of(with_key(base, tbl, key, doc_value(v, r.each)), full);
+            };
+            if (!r.outside_only)
+                EXPECT_TRUE(probe(in).empty())
+                    << full << " = " << in << " refused (" << probe(in)[0] << "); docs: " << cell;
+            EXPECT_FALSE(probe(out).empty()) << full << " = " << out << " accepted; docs: " << cell;
+            if (!b->closed)
+                EXPECT_FALSE(probe(b->value).empty())
+                    << full << " = " << b->value << " (an open bound) accepted; docs: " << cell;
+            ++probed;
+        }
+    }
+    EXPECT_GE(probed, 60);  // every numeric key of the tables, most with two bounds
+}
