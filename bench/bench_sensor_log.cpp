@@ -57,16 +57,14 @@ void read_all(benchmark::State& state, LogFormat f) {
     const LogFile& file = log_file(f);
     std::int64_t rows = 0;
     for (auto _ : state) {
-        io::LogReader r(file.path(), f, seed().timing.t1_s);
-        std::int64_t sum = 0;
-        while (r.next()) {
-            if (f == LogFormat::counts)
-                sum += r.counts()[4];
-            else
-                benchmark::DoNotOptimize(r.increments());
-        }
-        benchmark::DoNotOptimize(sum);
-        rows += r.tick();
+        io::LogSpec spec;
+        spec.format = f;
+        spec.t1_s = seed().timing.t1_s;
+        spec.pulses = seed().pulses;
+        io::LogTicks r(file.path(), spec);
+        io::LogTick t;
+        while (r.next(t)) benchmark::DoNotOptimize(t.cumulative);
+        rows += r.rows();
     }
     state.SetItemsProcessed(rows);  // items/s = rows/s
     state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * file.bytes());

@@ -1,7 +1,7 @@
-// libFuzzer target: the raw sensor log reader (io::LogReader: comment and metadata lines, the
-// header, every row). The input is the whole file, given to the reader through a memfd; every
-// input must be read to its end (at most 100000 rows) or refused with a one-line InputError.
-// SINSALIGN_FUZZ_STATS=1 prints the count of each outcome at exit. See fuzz/README.md.
+// libFuzzer target: the raw sensor log reader (io::LogTicks over the one line reader: comment and
+// metadata lines, the header, every row). The input is the whole file, given to the reader through
+// a memfd; every input must be read to its end (at most 100000 rows) or refused with a one-line
+// InputError. SINSALIGN_FUZZ_STATS=1 prints the count of each outcome at exit. See fuzz/README.md.
 #include <sys/mman.h>
 #include <unistd.h>
 
@@ -48,8 +48,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                         : size > 0 && data[0] == 'i' ? sinsalign::io::LogFormat::increments
                                                      : sinsalign::io::LogFormat::automatic;
     try {
-        sinsalign::io::LogReader r(path, format, 0.001);
-        for (long rows = 0; rows < 100000 && r.next(); ++rows) {
+        sinsalign::io::LogSpec spec;
+        spec.format = format;
+        spec.t1_s = 0.001;
+        spec.pulses = {4.84813681109536e-07, 1e-3};
+        sinsalign::io::LogTicks r(path, spec);
+        sinsalign::io::LogTick t;
+        for (long rows = 0; rows < 100000 && r.next(t); ++rows) {
         }
         ++outcomes.accepted;
     } catch (const sinsalign::io::InputError& e) {

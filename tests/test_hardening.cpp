@@ -251,10 +251,12 @@ TEST(ScenarioLimits, ScenarioFromADeviceIsReadNoFurtherThanTheLimit) {
 
 TEST(LogLimits, DevZeroIsRefusedAtTheLineLimit) {
     try {
-        io::LogReader r("/dev/zero", io::LogFormat::automatic, 0.001);
+        io::LogSpec spec;
+        spec.t1_s = 0.001;
+        io::LogTicks r("/dev/zero", spec);
         FAIL();
     } catch (const io::InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("/dev/zero:1: line longer than 16 KiB"),
+        EXPECT_NE(std::string(e.what()).find("/dev/zero:1: line longer than 64 KiB"),
                   std::string::npos)
             << e.what();
     }
@@ -266,7 +268,9 @@ TEST(LogLimits, EndlessCommentLinesAreRefused) {
     for (int i = 0; i < 5000; ++i) text += "# key" + std::to_string(i) + " = 1\n";
     write_text(d / "log.csv", text);
     try {
-        io::LogReader r(d / "log.csv", io::LogFormat::automatic, 0.001);
+        io::LogSpec spec;
+        spec.t1_s = 0.001;
+        io::LogTicks r(d / "log.csv", spec);
         FAIL();
     } catch (const io::InputError& e) {
         EXPECT_NE(std::string(e.what()).find(":1001: no header in the first 1000 lines"),
@@ -619,7 +623,7 @@ TEST(HardeningCli, DataFromDevZeroIsBounded) {
     Cli cli(d);
     CliRun r = cli.run({"align", d / "s.toml", "-q", "--data", "/dev/zero"});
     EXPECT_TRUE(one_line_error(r));
-    EXPECT_NE(r.err.find("line longer than 16 KiB"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("line longer than 64 KiB"), std::string::npos) << r.err;
     if (!is_sanitized_build()) {  // a sanitizer's shadow memory does not fit in 1 GB of address
                                   // space
         const std::string cmd = "ulimit -v 1000000; exec '" + std::string(SINSALIGN_CLI) +

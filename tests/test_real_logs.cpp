@@ -18,7 +18,6 @@
 #include <vector>
 
 #include "envelope.hpp"
-#include "io/imu_text.hpp"
 #include "io/log_checks.hpp"
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
@@ -83,10 +82,14 @@ struct Row {
 
 /// The rows of an increments log (the header and comments skipped).
 std::vector<Row> read_increments(const std::string& path, const Scenario& s) {
-    io::LogReader r(path, LogFormat::increments, s.timing.t1_s);
+    io::LogSpec spec;
+    spec.format = LogFormat::increments;
+    spec.t1_s = s.timing.t1_s;
+    io::LogTicks r(path, spec);
     std::vector<Row> rows;
     rows.reserve(static_cast<std::size_t>(s.timing.ticks_t1()));
-    while (r.next()) rows.push_back({r.t_s(), r.increments()});
+    io::LogTick t;
+    while (r.next(t)) rows.push_back({t.time_s, t.increment});
     return rows;
 }
 

@@ -289,12 +289,17 @@ TEST(RawLog, FormatComesFromTheHeaderOrMustMatchIt) {
     const std::string p = tmp.path("counts.csv");
     write_lines(p, counts.lines);
     {
-        io::LogReader r(p, LogFormat::automatic, s.timing.t1_s);
+        io::LogSpec spec;
+        spec.t1_s = s.timing.t1_s;
+        spec.pulses = s.pulses;
+        io::LogTicks r(p, spec);
         EXPECT_EQ(r.format(), LogFormat::counts);
-        ASSERT_TRUE(r.next());
-        EXPECT_EQ(r.tick(), 1);
+        io::LogTick t;
+        ASSERT_TRUE(r.next(t));
+        EXPECT_EQ(t.row, 1);
+        EXPECT_EQ(t.index, 1);
         EXPECT_EQ(r.line(), counts.first_row_line);
-        EXPECT_EQ(r.t_s(), s.timing.t1_s);
+        EXPECT_EQ(t.time_s, s.timing.t1_s);
     }
     EXPECT_NO_THROW(io::align_from_log(s, p, LogFormat::counts));
     expect_refused(s, p, counts.first_row_line - 1,

@@ -106,10 +106,12 @@ void add_align_command(CLI::App& app, Action& action) {
                       "align on the sensor readings of this raw log instead of simulating them "
                       "(docs/raw_log.md; '-' = standard input)");
     align
-        ->add_option("--data-format", o->data_format,
-                     "format of --data: counts, increments or auto (from the header), or "
-                     "imu-text (rows 'time dtheta dv' of a foreign IMU, axes by [imu])")
-        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text"}));
+        ->add_option(
+            "--data-format", o->data_format,
+            "format of --data: counts, increments or auto (from the header), or "
+            "imu-text (rows 'time dtheta dv' of a foreign IMU, axes by [imu]), or psins (the "
+            "PSINS toolbox's .imu: header rows and integer counts)")
+        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text", "psins"}));
     align->add_flag("--force", o->force,
                     "align --data LOG even when its metadata or its physics disagree with the "
                     "configuration (not a static pad at the site): warnings instead of refusals");

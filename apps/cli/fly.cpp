@@ -107,9 +107,10 @@ void add_fly_command(CLI::App& app, std::function<int()>& action) {
     fly->add_option("--data", o->data,
                     "align on the sensor readings of this raw log (docs/raw_log.md); the flight "
                     "is simulated");
-    fly->add_option("--data-format", o->data_format,
-                    "format of --data: counts, increments, auto (from the header) or imu-text")
-        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text"}));
+    fly->add_option(
+           "--data-format", o->data_format,
+           "format of --data: counts, increments, auto (from the header), imu-text or psins")
+        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text", "psins"}));
     fly->add_flag("--force", o->force,
                   "fly from --data LOG even when its metadata or physics disagree with the "
                   "scenario: warnings instead of refusals");

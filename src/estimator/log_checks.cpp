@@ -12,6 +12,9 @@ namespace sinsalign {
 namespace {
 
 using namespace units;
+using Window = LogChecker::Window;
+
+constexpr double kArcsec = 1.0 / kRadPerArcsec;
 
 std::string num(const char* f, double v) { return format_number(f, v); }
 
@@ -40,7 +43,112 @@ double angle_between(const Vec3& a, const Vec3& b) {
     return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
-constexpr double kArcsec = 1.0 / kRadPerArcsec;
+/// The findings of a record, at most LogChecker::kMaxFindings: refusals before warnings before
+/// notes, and within each the largest value over its threshold.
+class Findings {
+  public:
+    explicit Findings(LogCheckResult& r) : r_(r) {}
+    LogFinding* add(Severity s, const char* code, std::string msg, double value, double threshold) {
+        ++r_.findings_total;
+        LogFinding x;
+        x.severity = s;
+        x.code = code;
+        x.message = std::move(msg);
+        x.value = value;
+        x.threshold = threshold;
+        auto& v = r_.findings;
+        if (v.size() == LogChecker::kMaxFindings) {
+            const auto least = std::min_element(v.begin(), v.end(), worse);
+            if (!worse(*least, x)) return &scratch_;
+            v.erase(least);
+        }
+        v.push_back(std::move(x));
+        return &v.back();
+    }
+    /// a before b when a is the less severe or, as severe, the smaller over its threshold.
+    static bool worse(const LogFinding& a, const LogFinding& b) {
+        if (a.severity != b.severity) return a.severity < b.severity;
+        return ratio(a) < ratio(b);
+    }
+    static double ratio(const LogFinding& f) {
+        return f.threshold > 0.0 ? std::abs(f.value) / f.threshold : std::abs(f.value);
+    }
+    void sort() {
+        std::sort(r_.findings.begin(), r_.findings.end(),
+                  [](auto& a, auto& b) { return worse(b, a); });
+    }
+
+  private:
+    LogCheckResult& r_;
+    LogFinding scratch_;  ///< a finding beyond the kept ones (counted, not kept)
+};
+
+/// The motion across the boundaries of windows [k0, k1) of a record with mean rate ω̄.
+struct Motion {
+    std::vector<Vec3> dev;  ///< turn less the median turn, rad
+    std::vector<Vec3> dir;  ///< direction of each window's mean specific force
+    std::vector<double> turn_a, tilt_a, force_a;  ///< per boundary: arcsec, arcsec, m/s² (signed)
+    double turn_median = 0.0, tilt_median = 0.0, force_median = 0.0;
+    double turn_warn = 0.0, tilt_warn = 0.0, force_warn = 0.0;
+    double turn_refuse = 0.0, tilt_refuse = 0.0, force_refuse = 0.0;
+    std::size_t boundaries() const { return turn_a.size(); }
+    bool refused(std::size_t k) const {
+        return turn_a[k] > turn_refuse || tilt_a[k] > tilt_refuse ||
+               std::abs(force_a[k]) > force_refuse;
+    }
+};
+
+Motion analyse_motion(const std::vector<Window>& w, std::size_t k0, std::size_t k1,
+                      const Vec3& omega, const LogCheckThresholds& th, double t1) {
+    Motion m;
+    const std::size_t nb = k1 > k0 + 1 ? k1 - k0 - 1 : 0;
+    if (nb == 0) return m;
+    std::vector<Vec3> turn(nb), force(nb + 1);
+    for (std::size_t k = 0; k <= nb; ++k) {
+        const Window& a = w[k0 + k];
+        const Array6 start = k0 + k == 0 ? Array6::Zero().eval() : w[k0 + k - 1].end_cumulative;
+        force[k] =
+            (a.end_cumulative - start).tail<3>().matrix() / (static_cast<double>(a.ticks) * t1);
+        if (k == nb) break;
+        const Window& b = w[k0 + k + 1];
+        const Array6 delta = b.mean_cumulative - a.mean_cumulative;
+        turn[k] = delta.head<3>().matrix() - omega * ((b.mean_tick - a.mean_tick) * t1);
+    }
+    const Vec3 turn_med = median3(turn);
+    m.dev.resize(nb);
+    m.dir.resize(nb + 1);
+    for (std::size_t k = 0; k <= nb; ++k) m.dir[k] = force[k].normalized();
+    m.turn_a.resize(nb);
+    m.tilt_a.resize(nb);
+    m.force_a.resize(nb);
+    std::vector<double> force_abs(nb);
+    for (std::size_t k = 0; k < nb; ++k) {
+        m.dev[k] = turn[k] - turn_med;
+        m.turn_a[k] = m.dev[k].norm() * kArcsec;
+        m.tilt_a[k] = angle_between(force[k], force[k + 1]) * kArcsec;
+        m.force_a[k] = force[k + 1].norm() - force[k].norm();
+        force_abs[k] = std::abs(m.force_a[k]);
+    }
+    m.turn_median = median(m.turn_a);
+    m.tilt_median = median(m.tilt_a);
+    m.force_median = median(force_abs);
+    m.turn_warn = std::max(th.turn_floor_arcsec, th.motion_factor * m.turn_median);
+    m.tilt_warn = std::max(th.tilt_floor_arcsec, th.motion_factor * m.tilt_median);
+    m.force_warn = std::max(th.force_floor_mps2, th.motion_factor * m.force_median);
+    m.turn_refuse = std::max(th.turn_refuse_arcsec, th.motion_refuse_factor * m.turn_median);
+    m.tilt_refuse = std::max(th.tilt_refuse_arcsec, th.motion_refuse_factor * m.tilt_median);
+    m.force_refuse = std::max(th.force_refuse_mps2, th.motion_refuse_factor * m.force_median);
+    return m;
+}
+
+/// The full windows' mean rate: (end - start of the range) / its length.
+Vec3 range_rate(const std::vector<Window>& w, std::size_t k0, std::size_t k1, double t1) {
+    const Array6 start = k0 == 0 ? Array6::Zero().eval() : w[k0 - 1].end_cumulative;
+    long ticks = 0;
+    for (std::size_t k = k0; k < k1; ++k) ticks += w[k].ticks;
+    return (w[k1 - 1].end_cumulative - start).head<3>().matrix() /
+           (static_cast<double>(ticks) * t1);
+}
 
 }  // namespace
 
@@ -61,8 +169,20 @@ bool LogCheckResult::refused() const {
                        [](const LogFinding& f) { return f.severity == Severity::refusal; });
 }
 
-LogChecker::LogChecker(const AlignmentConfig& config, LogCheckThresholds th)
-    : config_(config), th_(th) {
+const LogFinding* LogCheckResult::worst_refusal() const {
+    const LogFinding* best = nullptr;
+    for (const LogFinding& f : findings)
+        if (f.severity == Severity::refusal &&
+            (best == nullptr || Findings::ratio(f) > Findings::ratio(*best)))
+            best = &f;
+    return best;
+}
+
+// --- streaming ----------------------------------------------------------------------------------
+
+LogChecker::LogChecker(const AlignmentConfig& config, LogCheckThresholds th,
+                       std::optional<ExpectedMeans> expected)
+    : config_(config), th_(th), expected_(expected) {
     per_window_ = std::max(1L, std::lround(th_.window_s / config_.timing.t1_s));
 }
 
@@ -73,6 +193,7 @@ void LogChecker::add(const Array6& cumulative, double log_time_s) {
     if (in_window_ == 0) {
         sum_.setZero();
         sum_tick_ = 0.0;
+        window_start_time_ = log_time_s;
     }
     sum_ +=
         cumulative - (windows_.empty() ? Array6::Zero().eval() : windows_.back().end_cumulative);
@@ -89,36 +210,52 @@ void LogChecker::close_window() {
     w.mean_cumulative = base + sum_ / static_cast<double>(in_window_);
     w.mean_tick = sum_tick_ / static_cast<double>(in_window_);
     w.end_cumulative = last_;
+    w.start_log_time_s = window_start_time_;
     w.end_log_time_s = last_log_time_;
     w.ticks = in_window_;
     windows_.push_back(w);
     in_window_ = 0;
+    if (windows_.size() == kMaxWindows) merge_windows();
 }
 
-LogCheckResult LogChecker::finish() const {
-    LogCheckResult r;
-    const double t1 = config_.timing.t1_s;
-    const Site site = config_.site();
-    r.ticks = n_;
-    r.duration_s = static_cast<double>(n_) * t1;
-    r.windows = static_cast<long>(windows_.size());
-    r.window_s = static_cast<double>(per_window_) * t1;
-    r.site_g_mps2 = site.g_mps2;
-    r.earth_rate_radps = config_.earth.omega_radps;
-    r.latitude_site_rad = config_.latitude_rad;
-    if (n_ == 0) return r;
-    const double d = r.duration_s;
-    const Vec3 omega = last_.head<3>().matrix() / d;
-    const Vec3 f = last_.tail<3>().matrix() / d;
-    r.mean_rate_radps = omega;
-    r.mean_specific_force_mps2 = f;
-    r.rate_norm_radps = omega.norm();
-    r.specific_force_norm_mps2 = f.norm();
+void LogChecker::merge_windows() {  // neighbours in pairs: half as many windows, twice as long
+    std::size_t j = 0;
+    for (std::size_t k = 0; k + 1 < windows_.size(); k += 2, ++j) {
+        const Window& a = windows_[k];
+        const Window& b = windows_[k + 1];
+        const double na = static_cast<double>(a.ticks), nb = static_cast<double>(b.ticks);
+        Window m = b;
+        m.mean_cumulative = (a.mean_cumulative * na + b.mean_cumulative * nb) / (na + nb);
+        m.mean_tick = (a.mean_tick * na + b.mean_tick * nb) / (na + nb);
+        m.start_log_time_s = a.start_log_time_s;
+        m.ticks = a.ticks + b.ticks;
+        windows_[j] = m;
+    }
+    windows_.resize(j);
+    per_window_ *= 2;
+}
 
-    // The record's own uncertainty of the means: the windows' integrals less the mean times
-    // their length. A zero-mean oscillation's integral over any stretch is bounded by the same
-    // constant (max), a random walk grows with the root of the length (root of the sum of
-    // squares); either divided by the whole duration bounds the error of the mean.
+// --- the whole record ---------------------------------------------------------------------------
+
+namespace {
+
+/// The site as the configuration gave it: "site.latitude_deg = 45" or
+/// "site.geodetic_latitude_deg = 34.246, height_m = 380: geocentric 34.068".
+std::string site_key(const AlignmentConfig& c) {
+    if (!c.geodetic_site) return "site.latitude_deg = " + num("%.6g", rad_to_deg(c.latitude_rad));
+    return "site.geodetic_latitude_deg = " + num("%.8g", rad_to_deg(c.geodetic_latitude_rad)) +
+           ", height_m = " + num("%.6g", c.height_m) + ": geocentric " +
+           num("%.6g", rad_to_deg(c.latitude_rad)) + " deg";
+}
+
+/// The record's own uncertainty of the means: the windows' integrals less the mean times their
+/// length. A zero-mean oscillation's integral over any stretch is bounded by the same constant
+/// (max), a random walk grows with the root of the length (root of the sum of squares); either
+/// divided by the whole duration bounds the error of the mean.
+void mean_uncertainty(const std::vector<Window>& w, const Array6& last, long open_ticks, double t1,
+                      LogCheckResult& r) {
+    const Vec3& omega = r.mean_rate_radps;
+    const Vec3& f = r.mean_specific_force_mps2;
     double max_g = 0.0, sq_g = 0.0, max_a = 0.0, sq_a = 0.0;
     Array6 start = Array6::Zero();
     const auto integral = [&](const Array6& end, long ticks) {
@@ -131,211 +268,362 @@ LogCheckResult LogChecker::finish() const {
         sq_a += ia.squaredNorm();
         start = end;
     };
-    for (const Window& w : windows_) integral(w.end_cumulative, w.ticks);
-    if (in_window_ > 0) integral(last_, in_window_);
-    r.rate_uncertainty_radps = std::max(max_g, std::sqrt(sq_g)) / d;
-    r.specific_force_uncertainty_mps2 = std::max(max_a, std::sqrt(sq_a)) / d;
+    for (const Window& x : w) integral(x.end_cumulative, x.ticks);
+    if (open_ticks > 0) integral(last, open_ticks);
+    r.rate_uncertainty_radps = std::max(max_g, std::sqrt(sq_g)) / r.duration_s;
+    r.specific_force_uncertainty_mps2 = std::max(max_a, std::sqrt(sq_a)) / r.duration_s;
+}
 
-    const auto add = [&](Severity s, const char* code, std::string msg, double value,
-                         double threshold) {
-        LogFinding x;
-        x.severity = s;
-        x.code = code;
-        x.message = std::move(msg);
-        x.value = value;
-        x.threshold = threshold;
-        r.findings.push_back(std::move(x));
-        return &r.findings.back();
-    };
-
-    // --- a static pad at the site ---------------------------------------------------------
-    r.physics_checked = r.windows >= 2;
-    if (!r.physics_checked) {
-        add(Severity::note, "short_record",
-            "the record is " + num("%.6g", d) + " s long, shorter than 2 windows of " +
-                num("%.6g", th_.window_s) +
-                " s: its means cannot be told from the sensors' oscillations, no physics checks",
-            d, 2.0 * th_.window_s);
-    } else {
-        const double dg = r.specific_force_norm_mps2 - r.site_g_mps2;
-        const double excess = std::abs(dg) - r.specific_force_uncertainty_mps2;
-        const std::string what =
-            "mean specific force |f| = " + num("%.6f", r.specific_force_norm_mps2) +
-            " m/s^2, the site's g = " + num("%.6f", r.site_g_mps2) +
-            " m/s^2 (site.latitude_deg = " + num("%.6g", rad_to_deg(config_.latitude_rad)) +
-            "): off by " + num("%+.4f", dg) + " m/s^2 (record uncertainty " +
-            num("%.2g", r.specific_force_uncertainty_mps2) + ")";
-        if (excess > th_.gravity_refuse_mps2)
-            add(Severity::refusal, "gravity",
-                what + ", beyond " + num("%g", th_.gravity_refuse_mps2) +
-                    " m/s^2: not a static pad, or other pulse weights (accel.quantum_mps)",
-                dg, th_.gravity_refuse_mps2);
-        else if (excess > th_.gravity_warn_mps2)
-            add(Severity::warning, "gravity",
-                what + ", beyond " + num("%g", th_.gravity_warn_mps2) +
+void check_gravity(const AlignmentConfig& c, const LogCheckThresholds& th, LogCheckResult& r,
+                   Findings& out) {
+    const double dg = r.specific_force_norm_mps2 - r.site_g_mps2;
+    const double excess = std::abs(dg) - r.specific_force_uncertainty_mps2;
+    const std::string what =
+        "mean specific force |f| = " + num("%.6f", r.specific_force_norm_mps2) +
+        " m/s^2, the site's g = " + num("%.6f", r.site_g_mps2) + " m/s^2 (" + site_key(c) +
+        "): off by " + num("%+.4f", dg) + " m/s^2 (record uncertainty " +
+        num("%.2g", r.specific_force_uncertainty_mps2) + ")";
+    if (excess > th.gravity_refuse_mps2)
+        out.add(Severity::refusal, "gravity",
+                what + ", beyond " + num("%g", th.gravity_refuse_mps2) +
+                    " m/s^2: not a static pad, accelerometers in other units or other pulse "
+                    "weights (accel.quantum_mps)",
+                dg, th.gravity_refuse_mps2);
+    else if (excess > th.gravity_warn_mps2)
+        out.add(Severity::warning, "gravity",
+                what + ", beyond " + num("%g", th.gravity_warn_mps2) +
                     " m/s^2: more than an accelerometer bias; is the pad static?",
-                dg, th_.gravity_warn_mps2);
+                dg, th.gravity_warn_mps2);
+}
 
-        const double rel = r.rate_norm_radps / r.earth_rate_radps - 1.0;
-        const double rel_u = r.rate_uncertainty_radps / r.earth_rate_radps;
-        r.latitude_conclusive = std::abs(rel) + rel_u <= th_.earth_rate_rel;
-        if (std::abs(rel) - rel_u > th_.earth_rate_rel)
-            add(Severity::warning, "earth_rate",
+void check_earth_rate(const LogCheckThresholds& th, LogCheckResult& r, Findings& out) {
+    const double rel = r.rate_norm_radps / r.earth_rate_radps - 1.0;
+    const double rel_u = r.rate_uncertainty_radps / r.earth_rate_radps;
+    r.latitude_conclusive = std::abs(rel) + rel_u <= th.earth_rate_rel;
+    if (std::abs(rel) - rel_u > th.earth_rate_rel)
+        out.add(Severity::refusal, "earth_rate",
                 "mean rate |omega| = " + num("%.4f", radps_to_degph(r.rate_norm_radps)) +
                     " deg/h, the Earth rate is " + num("%.4f", radps_to_degph(r.earth_rate_radps)) +
                     " deg/h: off by " + num("%+.1f", 100.0 * rel) + " % (beyond " +
-                    num("%g", 100.0 * th_.earth_rate_rel) +
-                    " %): not a static pad, or gyro drifts of this size; the latitude cannot be "
-                    "judged",
-                rel, th_.earth_rate_rel);
+                    num("%g", 100.0 * th.earth_rate_rel) +
+                    " %): not a static pad, gyros in other units (degrees logged as radians?) or "
+                    "other pulse weights (gyro.quantum_arcsec)",
+                rel, th.earth_rate_rel);
+}
 
-        if (r.rate_norm_radps > 0.0 && r.specific_force_norm_mps2 > 0.0) {
-            const double s = std::clamp(
-                omega.dot(f) / (r.rate_norm_radps * r.specific_force_norm_mps2), -1.0, 1.0);
-            const double geodetic = std::asin(s);
-            double phi = geodetic;  // geocentric: φ + 0.5 e² sin 2φ = geodetic
-            for (int i = 0; i < 6; ++i)
-                phi = geodetic - 0.5 * config_.earth.eccentricity_sq * std::sin(2.0 * phi);
-            r.latitude_measured_rad = phi;
-            r.latitude_uncertainty_rad =
-                r.rate_uncertainty_radps / r.rate_norm_radps +
-                r.specific_force_uncertainty_mps2 / r.specific_force_norm_mps2;
-            const double dl = rad_to_deg(phi - config_.latitude_rad);
-            const double excess_l = std::abs(dl) - rad_to_deg(r.latitude_uncertainty_rad);
-            const std::string lat =
-                "the Earth rate the gyros measure gives latitude " + num("%.3f", rad_to_deg(phi)) +
-                " deg (geocentric, from sin(lat) = (omega.f)/(|omega||f|)), the configuration's "
-                "site.latitude_deg = " +
-                num("%.6g", rad_to_deg(config_.latitude_rad)) + ": off by " + num("%+.3f", dl) +
-                " deg";
-            if (r.latitude_conclusive && excess_l > th_.latitude_refuse_deg)
-                add(Severity::refusal, "latitude",
-                    lat + ", beyond " + num("%g", th_.latitude_refuse_deg) +
-                        " deg: the log is not of a static pad at this latitude",
-                    dl, th_.latitude_refuse_deg);
-            else if (excess_l > th_.latitude_warn_deg)
-                add(Severity::warning, "latitude",
-                    lat + ", beyond " + num("%g", th_.latitude_warn_deg) + " deg" +
-                        (r.latitude_conclusive
-                             ? ""
-                             : " (not conclusive: |omega| is not the Earth rate)"),
-                    dl, th_.latitude_warn_deg);
-        }
-    }
+void check_latitude(const AlignmentConfig& c, const LogCheckThresholds& th, LogCheckResult& r,
+                    Findings& out) {
+    const Vec3& omega = r.mean_rate_radps;
+    const Vec3& f = r.mean_specific_force_mps2;
+    if (!(r.rate_norm_radps > 0.0 && r.specific_force_norm_mps2 > 0.0)) return;
+    const double s =
+        std::clamp(omega.dot(f) / (r.rate_norm_radps * r.specific_force_norm_mps2), -1.0, 1.0);
+    const double geodetic = std::asin(s);
+    double phi = geodetic;  // geocentric: φ + 0.5 e² sin 2φ = geodetic
+    for (int i = 0; i < 6; ++i)
+        phi = geodetic - 0.5 * c.earth.eccentricity_sq * std::sin(2.0 * phi);
+    r.latitude_measured_rad = phi;
+    r.latitude_uncertainty_rad = r.rate_uncertainty_radps / r.rate_norm_radps +
+                                 r.specific_force_uncertainty_mps2 / r.specific_force_norm_mps2;
+    const double dl = rad_to_deg(phi - c.latitude_rad);
+    const double excess = std::abs(dl) - rad_to_deg(r.latitude_uncertainty_rad);
+    const std::string lat =
+        "the Earth rate the gyros measure gives latitude " + num("%.3f", rad_to_deg(phi)) +
+        " deg (geocentric, from sin(lat) = (omega.f)/(|omega||f|)), the configuration's " +
+        site_key(c) + ": off by " + num("%+.3f", dl) + " deg";
+    if (r.latitude_conclusive && excess > th.latitude_refuse_deg)
+        out.add(Severity::refusal, "latitude",
+                lat + ", beyond " + num("%g", th.latitude_refuse_deg) +
+                    " deg: the log is not of a static pad at this latitude",
+                dl, th.latitude_refuse_deg);
+    else if (excess > th.latitude_warn_deg)
+        out.add(
+            Severity::warning, "latitude",
+            lat + ", beyond " + num("%g", th.latitude_warn_deg) + " deg" +
+                (r.latitude_conclusive ? "" : " (not conclusive: |omega| is not the Earth rate)"),
+            dl, th.latitude_warn_deg);
+}
 
-    // --- motion during the record -----------------------------------------------------------
-    std::vector<const Window*> full;
-    for (const Window& w : windows_)
-        if (w.ticks == per_window_) full.push_back(&w);
-    if (full.size() < 3) return r;
-    const std::size_t nb = full.size() - 1;
-    std::vector<Vec3> turn(nb), force(nb);
-    for (std::size_t k = 0; k < nb; ++k) {
-        const Array6 delta = full[k + 1]->mean_cumulative - full[k]->mean_cumulative;
-        const double dt = (full[k + 1]->mean_tick - full[k]->mean_tick) * t1;
-        turn[k] = delta.head<3>().matrix() - omega * dt;
-        force[k] = delta.tail<3>().matrix() / dt;
-    }
-    const Vec3 turn_med = median3(turn);
-    const Vec3 force_med = median3(force);
-    std::vector<Vec3> dev(nb);
-    std::vector<double> turn_a(nb), tilt_a(nb), force_a(nb);
-    r.samples.resize(nb);
-    for (std::size_t k = 0; k < nb; ++k) {
-        dev[k] = turn[k] - turn_med;
-        turn_a[k] = dev[k].norm() * kArcsec;
-        tilt_a[k] = angle_between(force[k], force_med) * kArcsec;
-        force_a[k] = force[k].norm() - force_med.norm();
-        MotionSample& m = r.samples[k];
-        m.t_s = static_cast<double>(k + 1) * static_cast<double>(per_window_) * t1;
-        m.turn_arcsec = turn_a[k];
-        m.tilt_arcsec = tilt_a[k];
-        m.force_mps2 = force_a[k];
-    }
-    std::vector<double> force_abs(nb);
-    for (std::size_t k = 0; k < nb; ++k) force_abs[k] = std::abs(force_a[k]);
-    r.turn_median_arcsec = median(turn_a);
-    r.tilt_median_arcsec = median(tilt_a);
-    r.force_median_mps2 = median(force_abs);
-    r.turn_threshold_arcsec =
-        std::max(th_.turn_floor_arcsec, th_.motion_factor * r.turn_median_arcsec);
-    r.tilt_threshold_arcsec =
-        std::max(th_.tilt_floor_arcsec, th_.motion_factor * r.tilt_median_arcsec);
-    r.force_threshold_mps2 =
-        std::max(th_.force_floor_mps2, th_.motion_factor * r.force_median_mps2);
-
-    const double L = static_cast<double>(per_window_) * t1;
-    const auto log_time_at = [&](std::size_t k, double t) {
-        return full[k]->end_log_time_s + (t - r.samples[k].t_s);
+/// A simulation scenario's log: its means against the static model's, within the record's own
+/// uncertainty and a pulse over the record (the quantization of the mean).
+void check_expected(const ExpectedMeans& x, const AlignmentConfig& c, LogCheckResult& r,
+                    Findings& out) {
+    const double d = r.duration_s;
+    const double tol_f = 3.0 * r.specific_force_uncertainty_mps2 + 2.0 * c.pulses.accel_mps / d;
+    const double tol_w = 3.0 * r.rate_uncertainty_radps + 2.0 * c.pulses.gyro_rad / d;
+    const double df = (r.mean_specific_force_mps2 - x.specific_force_mps2).norm();
+    const double dw = (r.mean_rate_radps - x.rate_radps).norm();
+    const auto v3 = [](const Vec3& v, double s, const char* f) {
+        return "(" + num(f, v.x() * s) + ", " + num(f, v.y() * s) + ", " + num(f, v.z() * s) + ")";
     };
-    // Each run of boundaries above the threshold is one event, at its largest boundary.
-    const auto events = [&](const std::vector<double>& v, double threshold, auto&& report) {
-        std::size_t k = 0;
-        while (k < nb) {
-            if (v[k] <= threshold) {
-                ++k;
-                continue;
-            }
-            std::size_t best = k;
-            while (k < nb && v[k] > threshold) {
-                if (v[k] > v[best]) best = k;
-                ++k;
-            }
-            report(best);
+    if (df > tol_f)
+        out.add(Severity::refusal, "scenario",
+                "mean specific force " + v3(r.mean_specific_force_mps2, 1.0, "%.6f") +
+                    " m/s^2 (body axes), the scenario's sensors give a_1^c = " +
+                    v3(x.specific_force_mps2, 1.0, "%.6f") + ": off by " + num("%.3g", df) +
+                    " m/s^2, beyond " + num("%.2g", tol_f) +
+                    " (3 x the record's uncertainty + 2 pulses): the log is not of this "
+                    "scenario's sensors and attitude (an axis swapped, negated or scaled?)",
+                df, tol_f);
+    if (dw > tol_w)
+        out.add(Severity::refusal, "scenario",
+                "mean rate " + v3(r.mean_rate_radps, 1.0 / kRadpsPerDegph, "%.5f") +
+                    " deg/h (body axes), the scenario's sensors give Omega_1^c = " +
+                    v3(x.rate_radps, 1.0 / kRadpsPerDegph, "%.5f") + ": off by " +
+                    num("%.3g", radps_to_degph(dw)) + " deg/h, beyond " +
+                    num("%.2g", radps_to_degph(tol_w)) +
+                    " (3 x the record's uncertainty + 2 pulses): the log is not of this "
+                    "scenario's sensors and attitude (an axis swapped, negated or scaled?)",
+                radps_to_degph(dw), radps_to_degph(tol_w));
+}
+
+/// A step at τ between boundaries k and k+1 shows as (1 - x/L) of it at k and x/L at k + 1
+/// (x = τ - t_k): the neighbours' shares along the turn's axis locate it and add up to its size.
+std::pair<double, double> locate_turn(const Motion& m, std::size_t k, double t_k, double L) {
+    const std::size_t nb = m.boundaries();
+    const Vec3 u = m.dev[k].normalized();
+    const double dk = m.dev[k].dot(u);
+    const double prev = k > 0 ? std::max(0.0, m.dev[k - 1].dot(u)) : 0.0;
+    const double next = k + 1 < nb ? std::max(0.0, m.dev[k + 1].dot(u)) : 0.0;
+    Vec3 total = m.dev[k];
+    double t = t_k;
+    if (next >= prev && next > 0.0) {
+        t += L * next / (dk + next);
+        total += m.dev[k + 1];
+    } else if (prev > 0.0) {
+        t -= L * prev / (dk + prev);
+        total += m.dev[k - 1];
+    }
+    return {total.norm() * kArcsec, t};
+}
+
+/// Each run of boundaries above `warn` is one event, at its largest boundary; `report(k)`.
+template <class Report>
+void events(const std::vector<double>& v, double warn, Report&& report) {
+    std::size_t k = 0;
+    while (k < v.size()) {
+        if (!(std::abs(v[k]) > warn)) {  // a NaN is no event
+            ++k;
+            continue;
         }
+        std::size_t best = k;
+        for (; k < v.size() && std::abs(v[k]) > warn; ++k)
+            if (std::abs(v[k]) > std::abs(v[best])) best = k;
+        report(best);
+    }
+}
+
+void motion_findings(const Motion& m, const std::vector<Window>& w, double L, double t1,
+                     const LogCheckThresholds& th, Findings& out) {
+    const auto at = [&](std::size_t k) { return static_cast<double>(k + 1) * L; };
+    const auto log_time = [&](std::size_t k, double t) {
+        return w[k].end_log_time_s + (t - at(k));
     };
-    events(turn_a, r.turn_threshold_arcsec, [&](std::size_t k) {
-        // A step at τ between boundaries k and k+1 shows as (1 - x/L) of it at k and x/L at
-        // k + 1 (x = τ - t_k): the neighbours' shares along the turn's axis locate it.
-        const Vec3 u = dev[k].normalized();
-        const double dk = dev[k].dot(u);
-        const double prev = k > 0 ? std::max(0.0, dev[k - 1].dot(u)) : 0.0;
-        const double next = k + 1 < nb ? std::max(0.0, dev[k + 1].dot(u)) : 0.0;
-        double t = r.samples[k].t_s;
-        Vec3 total = dev[k];
-        if (next >= prev && next > 0.0) {
-            t += L * next / (dk + next);
-            total += dev[k + 1];
-        } else if (prev > 0.0) {
-            t -= L * prev / (dk + prev);
-            total += dev[k - 1];
+    const auto place = [&](LogFinding* x, std::size_t k, double t) {
+        x->t_s = t;
+        x->log_time_s = log_time(k, t);
+    };
+    const std::string advice = "; align a static stretch: --window auto, or --from/--to";
+    events(m.turn_a, m.turn_warn, [&](std::size_t k) {
+        const auto [size, t] = locate_turn(m, k, at(k), L);
+        const bool refuse = size > m.turn_refuse;
+        const double thr = refuse ? m.turn_refuse : m.turn_warn;
+        place(out.add(refuse ? Severity::refusal : Severity::warning, "turn",
+                      "motion during the record: a turn of " + num("%.1f", size) +
+                          " arcsec at t = " + num("%.1f", t) + " s (log time " +
+                          num("%.3f", log_time(k, t)) + " s), above " + num("%.3g", thr) +
+                          " arcsec (max of " +
+                          num("%g", refuse ? th.turn_refuse_arcsec : th.turn_floor_arcsec) +
+                          " and " + num("%g", refuse ? th.motion_refuse_factor : th.motion_factor) +
+                          " x the record's median " + num("%.2g", m.turn_median) +
+                          "); the launcher moved" + (refuse ? advice : ""),
+                      size, thr),
+              k, t);
+    });
+    events(m.tilt_a, m.tilt_warn, [&](std::size_t k) {
+        const bool refuse = m.tilt_a[k] > m.tilt_refuse;
+        const double thr = refuse ? m.tilt_refuse : m.tilt_warn;
+        place(out.add(refuse ? Severity::refusal : Severity::warning, "tilt",
+                      "motion during the record: the specific force turns by " +
+                          num("%.1f", m.tilt_a[k]) + " arcsec around t = " + num("%.1f", at(k)) +
+                          " s (log time " + num("%.3f", log_time(k, at(k))) + " s), above " +
+                          num("%.3g", thr) + " arcsec" + (refuse ? advice : ""),
+                      m.tilt_a[k], thr),
+              k, at(k));
+    });
+    events(m.force_a, m.force_warn, [&](std::size_t k) {
+        const bool refuse = std::abs(m.force_a[k]) > m.force_refuse;
+        const double thr = refuse ? m.force_refuse : m.force_warn;
+        place(out.add(refuse ? Severity::refusal : Severity::warning, "force",
+                      "motion during the record: the specific force changes by " +
+                          num("%+.4f", m.force_a[k]) + " m/s^2 around t = " + num("%.1f", at(k)) +
+                          " s (log time " + num("%.3f", log_time(k, at(k))) + " s), above " +
+                          num("%.3g", thr) + " m/s^2" + (refuse ? advice : ""),
+                      m.force_a[k], thr),
+              k, at(k));
+    });
+    (void)t1;
+}
+
+/// Gyros against accelerometers: across each boundary the change of the direction u of the
+/// windows' mean specific force against u × θ, θ the turn. A least-squares slope of 1 is a rigid
+/// IMU with its triads in the same axes; a swapped, negated or scaled gyro or accelerometer axis
+/// gives another slope when the record tilts enough to tell (the predicted tilts this many times
+/// the residual).
+void check_consistency(const Motion& m, const LogCheckThresholds& th, LogCheckResult& r,
+                       Findings& out) {
+    double pp = 0.0, pm = 0.0, mm = 0.0;
+    const std::size_t nb = m.boundaries();
+    for (std::size_t k = 0; k < nb; ++k) {
+        const Vec3 measured = m.dir[k + 1] - m.dir[k];
+        const Vec3 predicted = (0.5 * (m.dir[k] + m.dir[k + 1])).cross(m.dev[k]);
+        pp += predicted.squaredNorm();
+        pm += predicted.dot(measured);
+        mm += measured.squaredNorm();
+    }
+    if (nb < 3 || !(pp > 0.0)) return;
+    const double slope = pm / pp;
+    const double residual = std::sqrt(std::max(0.0, mm - 2.0 * slope * pm + slope * slope * pp) /
+                                      (3.0 * static_cast<double>(nb)));
+    r.consistency_slope = slope;
+    r.consistency_snr = residual > 0.0 ? std::sqrt(pp) / residual : 0.0;
+    r.consistency_conclusive = std::sqrt(pp) > th.consistency_snr * residual;
+    if (r.consistency_conclusive && std::abs(slope - 1.0) > th.consistency_slope)
+        out.add(Severity::refusal, "consistency",
+                "the accelerometers do not see the tilts the gyros measure: the direction of the "
+                "specific force changes by " +
+                    num("%.2f", slope) +
+                    " x the turns' u x theta across the windows (1 for a rigid IMU; " +
+                    num("%.1f", r.consistency_snr) +
+                    " x the residual): a gyro or accelerometer axis swapped, negated or scaled, "
+                    "or the two triads logged in different axes",
+                slope - 1.0, th.consistency_slope);
+}
+
+void record_motion(const Motion& m, const std::vector<Window>& w, double L, LogCheckResult& r) {
+    r.turn_median_arcsec = m.turn_median;
+    r.tilt_median_arcsec = m.tilt_median;
+    r.force_median_mps2 = m.force_median;
+    r.turn_threshold_arcsec = m.turn_warn;
+    r.tilt_threshold_arcsec = m.tilt_warn;
+    r.force_threshold_mps2 = m.force_warn;
+    r.turn_refusal_arcsec = m.turn_refuse;
+    r.tilt_refusal_arcsec = m.tilt_refuse;
+    r.force_refusal_mps2 = m.force_refuse;
+    r.samples.resize(m.boundaries());
+    for (std::size_t k = 0; k < m.boundaries(); ++k) {
+        MotionSample& s = r.samples[k];
+        s.t_s = static_cast<double>(k + 1) * L;
+        s.log_time_s = w[k].end_log_time_s;
+        s.turn_arcsec = m.turn_a[k];
+        s.tilt_arcsec = m.tilt_a[k];
+        s.force_mps2 = m.force_a[k];
+        if (s.turn_arcsec > r.largest_turn_arcsec) {
+            r.largest_turn_arcsec = s.turn_arcsec;
+            r.largest_turn_at_s = s.t_s;
         }
-        const double size = total.norm() * kArcsec;
-        LogFinding* x = add(Severity::warning, "turn",
-                            "motion during the record: a turn of " + num("%.1f", size) +
-                                " arcsec at t = " + num("%.1f", t) + " s (log time " +
-                                num("%.3f", log_time_at(k, t)) + " s), above " +
-                                num("%.3g", r.turn_threshold_arcsec) + " arcsec (max of " +
-                                num("%g", th_.turn_floor_arcsec) + " and " +
-                                num("%g", th_.motion_factor) + " x the record's median " +
-                                num("%.2g", r.turn_median_arcsec) + "); the launcher moved",
-                            size, r.turn_threshold_arcsec);
-        x->t_s = t;
-        x->log_time_s = log_time_at(k, t);
-    });
-    events(tilt_a, r.tilt_threshold_arcsec, [&](std::size_t k) {
-        const double t = r.samples[k].t_s;
-        LogFinding* x = add(Severity::warning, "tilt",
-                            "motion during the record: the specific force turns by " +
-                                num("%.1f", tilt_a[k]) + " arcsec around t = " + num("%.1f", t) +
-                                " s (log time " + num("%.3f", log_time_at(k, t)) + " s), above " +
-                                num("%.3g", r.tilt_threshold_arcsec) + " arcsec",
-                            tilt_a[k], r.tilt_threshold_arcsec);
-        x->t_s = t;
-        x->log_time_s = log_time_at(k, t);
-    });
-    events(force_abs, r.force_threshold_mps2, [&](std::size_t k) {
-        const double t = r.samples[k].t_s;
-        LogFinding* x = add(Severity::warning, "force",
-                            "motion during the record: the specific force changes by " +
-                                num("%+.4f", force_a[k]) + " m/s^2 around t = " + num("%.1f", t) +
-                                " s (log time " + num("%.3f", log_time_at(k, t)) + " s), above " +
-                                num("%.3g", r.force_threshold_mps2) + " m/s^2",
-                            force_a[k], r.force_threshold_mps2);
-        x->t_s = t;
-        x->log_time_s = log_time_at(k, t);
-    });
+    }
+}
+
+}  // namespace
+
+LogCheckResult LogChecker::finish() const {
+    LogCheckResult r;
+    const double t1 = config_.timing.t1_s;
+    r.ticks = n_;
+    r.duration_s = static_cast<double>(n_) * t1;
+    r.windows = static_cast<long>(windows_.size());
+    r.window_s = static_cast<double>(per_window_) * t1;
+    r.site_g_mps2 = config_.site().g_mps2;
+    r.earth_rate_radps = config_.earth.omega_radps;
+    r.latitude_site_rad = config_.latitude_rad;
+    if (n_ == 0) return r;
+    r.mean_rate_radps = last_.head<3>().matrix() / r.duration_s;
+    r.mean_specific_force_mps2 = last_.tail<3>().matrix() / r.duration_s;
+    r.rate_norm_radps = r.mean_rate_radps.norm();
+    r.specific_force_norm_mps2 = r.mean_specific_force_mps2.norm();
+    mean_uncertainty(windows_, last_, in_window_, t1, r);
+    Findings out(r);
+    r.physics_checked = r.windows >= 2;
+    if (!r.physics_checked) {
+        out.add(
+            Severity::note, "short_record",
+            "the record is " + num("%.6g", r.duration_s) + " s long, shorter than 2 windows of " +
+                num("%.6g", th_.window_s) +
+                " s: its means cannot be told from the sensors' oscillations, no physics checks",
+            r.duration_s, 2.0 * th_.window_s);
+    } else {
+        check_gravity(config_, th_, r, out);
+        check_earth_rate(th_, r, out);
+        check_latitude(config_, th_, r, out);
+        if (expected_) check_expected(*expected_, config_, r, out);
+    }
+    std::size_t full = 0;  // the complete windows (all but a last, shorter one)
+    while (full < windows_.size() && windows_[full].ticks == per_window_) ++full;
+    if (full >= 3) {
+        const Motion m = analyse_motion(windows_, 0, full, r.mean_rate_radps, th_, t1);
+        record_motion(m, windows_, r.window_s, r);
+        motion_findings(m, windows_, r.window_s, t1, th_, out);
+        check_consistency(m, th_, r, out);
+    }
+    out.sort();
     return r;
+}
+
+// --- the longest static stretch (--window auto)
+// ---------------------------------------------------
+
+namespace {
+
+/// The longest run of windows in [k0, k1) free of refused motion with [k0, k1)'s own medians,
+/// judged again on itself until nothing inside is refused; [0, 0) when none is min_windows long.
+std::pair<std::size_t, std::size_t> static_run(const std::vector<Window>& w, std::size_t k0,
+                                               std::size_t k1, std::size_t min_windows,
+                                               const LogCheckThresholds& th, double t1, int depth) {
+    if (k1 - k0 < min_windows || depth > 64) return {0, 0};
+    const Motion m = analyse_motion(w, k0, k1, range_rate(w, k0, k1, t1), th, t1);
+    std::vector<bool> bad(k1 - k0, false);  // the two windows around a refused boundary
+    bool any = false;
+    for (std::size_t k = 0; k < m.boundaries(); ++k)
+        if (m.refused(k)) bad[k] = bad[k + 1] = any = true;
+    if (!any) return {k0, k1};
+    std::vector<std::pair<std::size_t, std::size_t>> runs;
+    for (std::size_t k = 0; k < bad.size();) {
+        if (bad[k]) {
+            ++k;
+            continue;
+        }
+        const std::size_t s = k;
+        while (k < bad.size() && !bad[k]) ++k;
+        runs.emplace_back(k0 + s, k0 + k);
+    }
+    std::stable_sort(runs.begin(), runs.end(),
+                     [](auto& a, auto& b) { return a.second - a.first > b.second - b.first; });
+    std::pair<std::size_t, std::size_t> best{0, 0};
+    for (const auto& [a, b] : runs) {
+        if (b - a <= best.second - best.first) break;  // sorted: nothing longer follows
+        const auto r = static_run(w, a, b, min_windows, th, t1, depth + 1);
+        if (r.second - r.first > best.second - best.first) best = r;
+    }
+    return best;
+}
+
+}  // namespace
+
+std::optional<StaticStretch> LogChecker::longest_static_stretch(double min_s) const {
+    const double t1 = config_.timing.t1_s;
+    std::size_t full = 0;
+    while (full < windows_.size() && windows_[full].ticks == per_window_) ++full;
+    const auto min_windows = static_cast<std::size_t>(
+        std::max(3.0, std::ceil(min_s / (static_cast<double>(per_window_) * t1))));
+    const auto [a, b] = static_run(windows_, 0, full, min_windows, th_, t1, 0);
+    if (b <= a) return std::nullopt;
+    StaticStretch s;
+    s.first_tick = static_cast<long>(a) * per_window_ + 1;
+    s.last_tick = static_cast<long>(b) * per_window_;
+    s.first_log_time_s = windows_[a].start_log_time_s;
+    s.last_log_time_s = windows_[b - 1].end_log_time_s;
+    return s;
 }
 
 }  // namespace sinsalign

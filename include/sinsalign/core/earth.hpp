@@ -43,6 +43,18 @@ struct Site {
 };
 
 /// Builds the site of eq. (1) from the constants, the geocentric latitude and the launch azimuth.
-Site make_site(const EarthConstants& earth, double latitude_rad, double azimuth_rad);
+/// `g_mps2` > 0 replaces (1)'s gravity (a site given by geodetic latitude and height: WGS-84
+/// normal gravity, below); 0 keeps g = g_e (1 + β sin² φ).
+Site make_site(const EarthConstants& earth, double latitude_rad, double azimuth_rad,
+               double g_mps2 = 0.0);
+
+/// The geocentric latitude φ of the seed's frames for a geodetic latitude: φ + μ(φ) = geodetic,
+/// μ = 0.5 e² sin 2φ (1), solved by fixed-point iteration to the last bit.
+double geocentric_from_geodetic(double geodetic_rad, double eccentricity_sq);
+
+/// WGS-84 normal gravity (NIMA TR8350.2, eq. 4-1 and 4-3) at a geodetic latitude and a height
+/// above the ellipsoid: Somigliana's closed form γ = γ_e (1 + k sin² φ) / √(1 − e² sin² φ) and
+/// the second-order height term γ_h = γ [1 − 2/a (1 + f + m − 2 f sin² φ) h + 3 h²/a²].
+double wgs84_normal_gravity(double geodetic_rad, double height_m);
 
 }  // namespace sinsalign

@@ -108,6 +108,13 @@ struct AlignmentConfig {
     EarthConstants earth;
     double latitude_rad = 0.0;  ///< φ, geocentric
     double azimuth_rad = 0.0;   ///< N
+    /// The site given as geodetic latitude and height ([site] geodetic_latitude_deg, height_m):
+    /// latitude_rad is then its geocentric φ (φ + μ = the geodetic latitude, (1)) and gravity the
+    /// WGS-84 normal gravity there (gravity_mps2) instead of (1)'s g_e (1 + β sin² φ).
+    bool geodetic_site = false;
+    double geodetic_latitude_rad = 0.0;
+    double height_m = 0.0;
+    double gravity_mps2 = 0.0;  ///< > 0: the site's g (WGS-84 normal gravity); 0: (1)
     PulseWeights pulses;
     Timing timing;
     FilterDesign filters;
@@ -117,7 +124,7 @@ struct AlignmentConfig {
     /// start before they reach the filters, so the sway's rotation never reaches the averaging.
     bool compensate_sway = false;
 
-    Site site() const { return make_site(earth, latitude_rad, azimuth_rad); }
+    Site site() const { return make_site(earth, latitude_rad, azimuth_rad, gravity_mps2); }
 };
 
 /// The observers' time line, resolved (s). Rule for unset keys: the defaults 2, 2 and 60 s suit

@@ -1,19 +1,26 @@
-// Physics checks of a recorded log (issue 13, docs/raw_log.md "Checks"): is it a static pad at
-// the configured site? Streaming: LogChecker takes the cumulative readings of each T1 tick (the
-// same φ_1*, W_1* the pipeline gets) and keeps only per-window sums, so a log of any length
-// costs a few kilobytes. No I/O: finish() returns the numbers and the findings; the caller
-// decides what to print and whether a refusal stands (--force).
+// Physics checks of a recorded log (issues 13, 20, 21; docs/raw_log.md "Checks"): is it a static
+// pad at the configured site, did it move, do its gyros and accelerometers agree? Streaming:
+// LogChecker takes the cumulative readings of each T1 tick (the same φ_1*, W_1* the pipeline
+// gets) and keeps only per-window sums, at most kMaxWindows of them (longer records merge
+// neighbours: the windows grow), so a log of any length costs a few hundred kilobytes at most.
+// No I/O: finish() returns the numbers and the findings (at most kMaxFindings, the worst ones,
+// and how many there were); the caller decides what to print and whether a refusal stands.
 //
 // Whole record: the mean specific force f̄ = W*(D)/D and the mean rate ω̄ = φ*(D)/D (exact: the
 // cumulative readings start at zero at t = 0), checked against the site's g, the Earth rate Ω
-// and the latitude they imply: sin(φ_geodetic) = (ω̄·f̄)/(|ω̄||f̄|).
-// Motion: the record is cut into windows of window_s; the mean cumulative reading of each window
-// is compared with the next one's. Their difference, less the mean rate times the distance of
-// the window centres, is the turn across the boundary (a triangular-weighted comparison: a
-// zero-mean oscillation shorter than the window averages out, a step does not).
+// and the latitude they imply: sin(φ_geodetic) = (ω̄·f̄)/(|ω̄||f̄|); or, when the caller knows the
+// means the sensors should give (a simulation scenario), against those.
+// Motion: the mean cumulative reading of each window is compared with the next one's. Their
+// difference, less the mean rate times the distance of the window centres, is the turn across
+// the boundary (a triangular-weighted comparison: a zero-mean oscillation shorter than the window
+// averages out, a step does not); the direction and size of the windows' mean specific force
+// give the tilt and the force change across it. A rigid IMU's accelerometers see the tilts its
+// gyros integrate: the change of the direction u of f̄ across a boundary is u × θ.
 #pragma once
 
+#include <cstddef>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,25 +29,40 @@
 
 namespace sinsalign {
 
-/// Thresholds of the checks (docs/raw_log.md gives the reasons).
+/// Thresholds of the checks (docs/raw_log.md gives the reasons; chosen on the real log
+/// tests/data/lasergyro.imu: its static stretches pass, its turns between them are refused).
 struct LogCheckThresholds {
-    double window_s = 10.0;           ///< motion windows; physics needs >= 2 windows
-    double gravity_warn_mps2 = 0.05;  ///< ||f̄| - g| beyond the record's uncertainty
-    double gravity_refuse_mps2 = 0.5;
-    double earth_rate_rel = 0.2;  ///< ||ω̄|/Ω - 1|: warn; the latitude check needs less
+    double window_s = 10.0;             ///< motion windows; physics needs >= 2 windows
+    double gravity_warn_mps2 = 0.01;    ///< ||f̄| - g| beyond the record's uncertainty
+    double gravity_refuse_mps2 = 0.05;  ///< beyond any accelerometer of a gyrocompassing IMU
+    double earth_rate_rel = 0.2;  ///< ||ω̄|/Ω - 1| refused beyond this (degrees as radians)
     double latitude_warn_deg = 3.0;
     double latitude_refuse_deg = 10.0;
-    double turn_floor_arcsec = 10.0;  ///< a turn across a window boundary flagged above
-    double tilt_floor_arcsec = 60.0;  ///< a change of the specific force direction
-    double force_floor_mps2 = 0.02;   ///< a change of the specific force magnitude
-    double motion_factor = 6.0;       ///< ... and above this many medians of the record's own
+    double turn_floor_arcsec = 10.0;   ///< a turn across a window boundary: warning above
+    double tilt_floor_arcsec = 60.0;   ///< a change of the specific force direction
+    double force_floor_mps2 = 0.02;    ///< a change of the specific force magnitude
+    double motion_factor = 6.0;        ///< ... and above this many medians of the record's own
+    double turn_refuse_arcsec = 40.0;  ///< refused above max(this, motion_refuse_factor x median)
+    double tilt_refuse_arcsec = 180.0;
+    double force_refuse_mps2 = 0.1;
+    double motion_refuse_factor = 15.0;
+    double consistency_slope = 0.35;  ///< |slope - 1| of the accelerometers' tilt on u × θ
+    double consistency_snr = 5.0;     ///< judged when the predicted tilts are this many residuals
+};
+
+/// The mean readings the sensors should give (a simulation scenario's static model): the
+/// checks then compare the log's means with these instead of g and Ω alone.
+struct ExpectedMeans {
+    Vec3 specific_force_mps2 = Vec3::Zero();  ///< a_1^c, body
+    Vec3 rate_radps = Vec3::Zero();           ///< Ω_1^c, body
 };
 
 enum class Severity { note, warning, refusal };
 const char* severity_name(Severity s);
 
-/// One finding: a code ("gravity", "earth_rate", "latitude", "turn", "tilt", "force",
-/// "short_record"), a one-line message with the numbers, and for motion where and how large.
+/// One finding: a code ("gravity", "earth_rate", "latitude", "scenario", "turn", "tilt",
+/// "force", "consistency", "short_record"), a one-line message with the numbers, and for motion
+/// where and how large.
 struct LogFinding {
     Severity severity = Severity::note;
     std::string code;
@@ -54,9 +76,10 @@ struct LogFinding {
 /// One window boundary of the motion check.
 struct MotionSample {
     double t_s = 0.0;          ///< record time of the boundary (s from the start)
+    double log_time_s = 0.0;   ///< the log's own time there
     double turn_arcsec = 0.0;  ///< |turn across the boundary| less the record's median turn
-    double tilt_arcsec = 0.0;  ///< direction of the local mean specific force vs the median
-    double force_mps2 = 0.0;   ///< its magnitude less the median magnitude
+    double tilt_arcsec = 0.0;  ///< change of the direction of the windows' mean specific force
+    double force_mps2 = 0.0;   ///< change of its magnitude
 };
 
 struct LogCheckResult {
@@ -77,41 +100,67 @@ struct LogCheckResult {
     bool physics_checked = false;  ///< false for a record shorter than 2 windows
     long windows = 0;
     double window_s = 0.0;
-    double turn_median_arcsec = 0.0, turn_threshold_arcsec = 0.0;
-    double tilt_median_arcsec = 0.0, tilt_threshold_arcsec = 0.0;
-    double force_median_mps2 = 0.0, force_threshold_mps2 = 0.0;
-    std::vector<MotionSample> samples;  ///< every window boundary
-    std::vector<LogFinding> findings;
+    double turn_median_arcsec = 0.0, turn_threshold_arcsec = 0.0, turn_refusal_arcsec = 0.0;
+    double tilt_median_arcsec = 0.0, tilt_threshold_arcsec = 0.0, tilt_refusal_arcsec = 0.0;
+    double force_median_mps2 = 0.0, force_threshold_mps2 = 0.0, force_refusal_mps2 = 0.0;
+    double largest_turn_arcsec = 0.0, largest_turn_at_s = 0.0;
+    bool consistency_conclusive = false;  ///< enough motion to compare gyros and accelerometers
+    double consistency_slope = 0.0;       ///< accelerometer tilts against u × θ (1: consistent)
+    double consistency_snr = 0.0;         ///< predicted tilts / residual
+    std::vector<MotionSample> samples;    ///< every window boundary
+    std::vector<LogFinding> findings;     ///< the worst kMaxFindings, refusals first
+    long findings_total = 0;              ///< how many there were
 
     bool refused() const;
+    /// The worst refusal (the largest value over its threshold), or nullptr.
+    const LogFinding* worst_refusal() const;
+};
+
+/// The longest stretch of a record free of refused motion, in ticks of the record.
+struct StaticStretch {
+    long first_tick = 0;  ///< 1-based, inclusive
+    long last_tick = 0;
+    double first_log_time_s = 0.0;  ///< the log's time of the first and last ticks
+    double last_log_time_s = 0.0;
 };
 
 class LogChecker {
   public:
-    explicit LogChecker(const AlignmentConfig& config, LogCheckThresholds th = {});
+    static constexpr std::size_t kMaxWindows = std::size_t{1} << 15;
+    static constexpr std::size_t kMaxFindings = 12;
+
+    explicit LogChecker(const AlignmentConfig& config, LogCheckThresholds th = {},
+                        std::optional<ExpectedMeans> expected = std::nullopt);
     /// The cumulative readings after the next tick and the log's own time stamp of it (n·T1 for
     /// a log without one). No allocation except when a window closes.
     void add(const Array6& cumulative, double log_time_s);
     LogCheckResult finish() const;
+    /// The longest stretch of at least min_s free of refused motion (each stretch judged again
+    /// with its own medians), or none.
+    std::optional<StaticStretch> longest_static_stretch(double min_s) const;
     const LogCheckThresholds& thresholds() const noexcept { return th_; }
 
-  private:
     struct Window {
         Array6 mean_cumulative;  ///< mean over the window's ticks
         double mean_tick = 0.0;  ///< mean tick number
         Array6 end_cumulative;   ///< at its last tick
-        double end_log_time_s = 0.0;
+        double start_log_time_s = 0.0, end_log_time_s = 0.0;
         long ticks = 0;
     };
+
+  private:
     void close_window();
+    void merge_windows();
 
     AlignmentConfig config_;
     LogCheckThresholds th_;
+    std::optional<ExpectedMeans> expected_;
     long per_window_ = 1;
     long n_ = 0;
     Array6 sum_ = Array6::Zero();
     double sum_tick_ = 0.0;
     long in_window_ = 0;
+    double window_start_time_ = 0.0;
     Array6 last_ = Array6::Zero();
     double last_log_time_ = 0.0;
     double first_log_time_ = 0.0;

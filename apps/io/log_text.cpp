@@ -1,0 +1,372 @@
+#include "io/log_text.hpp"
+
+#include <sys/stat.h>
+
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
+#include "io/errors.hpp"
+
+namespace sinsalign::io {
+
+namespace {
+
+bool is_blank(char c) noexcept { return c == ' ' || c == '\t'; }
+bool is_digit(char c) noexcept { return static_cast<unsigned>(c - '0') < 10u; }
+
+}  // namespace
+
+// --- lines ------------------------------------------------------------------------------------
+
+LineReader::LineReader(const std::string& path)
+    : path_(path == "-" ? "standard input" : path), buf_(new char[kBlock]) {
+    if (path == "-") {
+        file_ = stdin;
+    } else {
+        file_ = std::fopen(path.c_str(), "rb");
+        if (file_ == nullptr)
+            fail(0, std::string("cannot open file (") + std::strerror(errno) + ")");
+        struct stat st {};
+        seekable_ = ::fstat(::fileno(file_), &st) == 0 && S_ISREG(st.st_mode);
+    }
+}
+
+LineReader::~LineReader() {
+    if (file_ != nullptr && file_ != stdin) std::fclose(file_);
+}
+
+void LineReader::fail(long line, const std::string& what) const {
+    throw InputError(line > 0 ? path_ + ":" + std::to_string(line) + ": " + what
+                              : path_ + ": " + what);
+}
+
+void LineReader::rewind() {
+    if (!seekable_ || std::fseek(file_, 0, SEEK_SET) != 0)
+        fail(0, "cannot read the log a second time (standard input or a pipe): give a file");
+    std::clearerr(file_);
+    pos_ = end_ = last_ = 0;
+    eof_ = false;
+    line_ = 0;
+}
+
+void LineReader::unread() noexcept {
+    pos_ = last_;
+    --line_;
+}
+
+bool LineReader::fill() {
+    char* base = buf_.get();
+    if (pos_ > 0) {  // keep the partial line, refill behind it
+        std::memmove(base, base + pos_, end_ - pos_);
+        end_ -= pos_;
+        pos_ = 0;
+    }
+    const std::size_t got = std::fread(base + end_, 1, kBlock - end_, file_);
+    if (got == 0) {
+        if (std::ferror(file_)) fail(0, std::string("read error (") + std::strerror(errno) + ")");
+        eof_ = true;
+        return false;
+    }
+    end_ += got;
+    return true;
+}
+
+bool LineReader::next_slowly(const char*& b, const char*& e) {
+    for (;;) {
+        char* base = buf_.get();
+        const std::size_t span = std::min(end_ - pos_, kMaxLine + 2);  // + "\r\n"
+        const void* nl = span > 0 ? std::memchr(base + pos_, '\n', span) : nullptr;
+        if (nl != nullptr) {
+            last_ = pos_;
+            b = base + pos_;
+            e = static_cast<const char*>(nl);
+            pos_ = static_cast<std::size_t>(e - base) + 1;
+            if (++line_ == 1 && e - b >= 3 && std::memcmp(b, "\xEF\xBB\xBF", 3) == 0) b += 3;
+            if (e > b && e[-1] == '\r') --e;
+            return true;
+        }
+        if (span == kMaxLine + 2)
+            fail(line_ + 1, "line longer than " + std::to_string(kMaxLine >> 10) +
+                                " KiB: expected rows of numbers");
+        if (eof_ || !fill()) {
+            if (pos_ < end_)
+                fail(line_ + 1,
+                     "the last line has no newline: the log is cut short; expected every line to "
+                     "end with a newline");
+            return false;
+        }
+    }
+}
+
+// --- numbers ----------------------------------------------------------------------------------
+
+namespace {
+
+constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                               1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                               1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+/// Digits from p on into m (m·10 + d each); returns the end of the digits.
+inline const char* digits(const char* p, const char* e, std::uint64_t& m) noexcept {
+    for (; p < e; ++p) {
+        const auto d = static_cast<unsigned>(*p) - static_cast<unsigned>('0');
+        if (d > 9u) break;
+        m = m * 10u + d;
+    }
+    return p;
+}
+
+}  // namespace
+
+NumberError parse_real(const char* b, const char* e, double& v) noexcept {
+    const char* p = b;
+    const bool neg = p < e && *p == '-';
+    if (p < e && (*p == '-' || *p == '+')) ++p;
+    const char* const start = p;  // std::from_chars takes no '+'
+    if (p < e && (*p == '-' || *p == '+')) return NumberError::syntax;  // "+-1", "--1"
+    std::uint64_t m = 0;
+    const char* q = digits(p, e, m);
+    long nd = q - p;  // digits read (leading zeros included: ≤ 19 cannot overflow m)
+    int exp10 = 0;
+    if (q < e && *q == '.') {
+        const char* f = q + 1;
+        q = digits(f, e, m);
+        nd += q - f;
+        exp10 = -static_cast<int>(q - f);
+    }
+    if (nd > 0 && nd <= 19 && q < e && (*q == 'e' || *q == 'E')) {
+        const char* x = q + 1;
+        const bool xneg = x < e && *x == '-';
+        if (x < e && (*x == '-' || *x == '+')) ++x;
+        std::uint64_t ev = 0;
+        const char* xe = x;
+        if (e - x <= 4) xe = digits(x, e, ev);  // up to 4 exponent digits on the fast path
+        if (xe > x && xe == e) {
+            exp10 += xneg ? -static_cast<int>(ev) : static_cast<int>(ev);
+            q = e;
+        }
+    }
+    // Clinger's fast path: m and 10^|k| are exact doubles, so one multiplication or division
+    // rounds correctly, to the double std::from_chars returns.
+    if (q == e && nd > 0 && nd <= 19 && m <= (std::uint64_t{1} << 53) && exp10 >= -22 &&
+        exp10 <= 22) {
+        const double d = static_cast<double>(m);
+        v = exp10 >= 0 ? d * kPow10[exp10] : d / kPow10[-exp10];
+        if (neg) v = -v;
+        return NumberError::none;
+    }
+    const auto r = std::from_chars(start, e, v);
+    if (r.ec == std::errc::result_out_of_range) return NumberError::range;
+    if (r.ec != std::errc() || r.ptr != e || start == e) return NumberError::syntax;
+    if (!std::isfinite(v)) return NumberError::not_finite;
+    if (neg) v = -v;
+    return NumberError::none;
+}
+
+NumberError parse_integer(const char* b, const char* e, std::int64_t& v) noexcept {
+    const char* p = b;
+    bool neg = false;
+    if (p < e && (*p == '-' || *p == '+')) neg = *p++ == '-';
+    if (p == e) return NumberError::syntax;
+    std::uint64_t m = 0;
+    constexpr std::uint64_t kLimit = std::uint64_t{1} << 63;  // |INT64_MIN|
+    for (; p < e; ++p) {
+        if (!is_digit(*p)) return NumberError::syntax;
+        const auto d = static_cast<unsigned>(*p - '0');
+        if (m > (kLimit - d) / 10) {  // would pass 2^63
+            for (++p; p < e; ++p)
+                if (!is_digit(*p)) return NumberError::syntax;
+            return NumberError::range;
+        }
+        m = m * 10 + d;
+    }
+    if (!neg && m == kLimit) return NumberError::range;
+    v = neg ? static_cast<std::int64_t>(0 - m) : static_cast<std::int64_t>(m);
+    return NumberError::none;
+}
+
+std::string quoted(const char* b, const char* e) {
+    trim_blanks(b, e);
+    const bool cut = e - b > 40;
+    std::string s(b, cut ? b + 40 : e);
+    for (char& c : s)
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+    return "'" + s + (cut ? "...'" : "'");
+}
+
+std::string shortest(double v) {
+    char buf[32];
+    return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
+// --- the fast path of a row ----------------------------------------------------------------------
+
+namespace {
+
+/// Digits up to the first non-digit (the line's sentinel ends every run).
+inline const char* run(const char* p, std::uint64_t& m) noexcept {
+    for (;;) {
+        const auto d = static_cast<unsigned>(static_cast<unsigned char>(*p)) - 48u;
+        if (d > 9u) return p;
+        m = m * 10u + d;
+        ++p;
+    }
+}
+
+/// A plain decimal at p: its end, or nullptr when the fast path cannot convert it exactly.
+inline const char* fast_real(const char* p, double& v) noexcept {
+    const bool neg = *p == '-';
+    p += neg;
+    std::uint64_t m = 0;
+    const char* q = run(p, m);
+    long nd = q - p;
+    if (nd == 0) return nullptr;
+    int exp10 = 0;
+    if (*q == '.') {
+        const char* f = q + 1;
+        q = run(f, m);
+        if (q == f) return nullptr;
+        nd += q - f;
+        exp10 = -static_cast<int>(q - f);
+    }
+    if (nd > 19 || m > (std::uint64_t{1} << 53)) return nullptr;
+    if ((*q | 0x20) == 'e') {
+        const char* x = q + 1;
+        const bool xneg = *x == '-';
+        x += (*x == '-' || *x == '+');
+        std::uint64_t ev = 0;
+        const char* xe = run(x, ev);
+        if (xe == x || xe - x > 3) return nullptr;
+        exp10 += xneg ? -static_cast<int>(ev) : static_cast<int>(ev);
+        if (exp10 < -22 || exp10 > 22) return nullptr;
+        q = xe;
+    }
+    // Clinger: m and 10^|k| are exact, one operation rounds correctly (= std::from_chars)
+    const double d = static_cast<double>(m);
+    v = exp10 >= 0 ? d * kPow10[exp10] : d / kPow10[-exp10];
+    if (neg) v = -v;
+    return q;
+}
+
+inline const char* fast_integer(const char* p, std::int64_t& v) noexcept {
+    const bool neg = *p == '-';
+    p += neg;
+    std::uint64_t m = 0;
+    const char* q = run(p, m);
+    if (q == p || q - p > 18) return nullptr;
+    v = neg ? -static_cast<std::int64_t>(m) : static_cast<std::int64_t>(m);
+    return q;
+}
+
+inline bool blank(char c) noexcept { return c == ' ' || c == '\t'; }
+
+/// One field at p (no blank before it): its end, or nullptr. A lone "0" (half the fields of a
+/// quantized log) takes no conversion.
+inline const char* fast_field(const char* p, bool integer, double& real, std::int64_t& whole) {
+    if (p[0] == '0' && (p[1] == ',' || static_cast<unsigned char>(p[1]) <= ' ')) {
+        real = 0.0;
+        whole = 0;
+        return p + 1;
+    }
+    return integer ? fast_integer(p, whole) : fast_real(p, real);
+}
+
+template <Separators S>
+bool scan_fields(const char* p, const char* e, int n, const bool* integer, double* reals,
+                 std::int64_t* ints) noexcept {
+    for (int i = 0;; ++i) {
+        if (static_cast<unsigned char>(*p) <= ' ')  // a blank (or the line's end)
+            while (p < e && blank(*p)) ++p;
+        if (p >= e) return false;
+        p = fast_field(p, integer[i], reals[i], ints[i]);
+        if (p == nullptr || p > e) return false;
+        const char* s = p;
+        if (static_cast<unsigned char>(*p) <= ' ')
+            while (p < e && blank(*p)) ++p;
+        if (i + 1 == n) return p == e;
+        if constexpr (S == Separators::blank) {
+            if (p == s || p == e) return false;  // one or more blanks between two fields
+        } else if (p < e && *p == ',') {
+            ++p;
+        } else if (S == Separators::comma || p == s || p == e) {
+            return false;
+        }
+    }
+}
+
+}  // namespace
+
+bool scan_row(const char* b, const char* e, Separators s, int n, const bool* integer, double* reals,
+              std::int64_t* ints) noexcept {
+    if (n <= 0) return false;
+    switch (s) {
+        case Separators::comma:
+            return scan_fields<Separators::comma>(b, e, n, integer, reals, ints);
+        case Separators::blank:
+            return scan_fields<Separators::blank>(b, e, n, integer, reals, ints);
+        case Separators::blank_or_comma:
+            break;
+    }
+    return scan_fields<Separators::blank_or_comma>(b, e, n, integer, reals, ints);
+}
+
+// --- fields and comments ------------------------------------------------------------------------
+
+void trim_blanks(const char*& b, const char*& e) noexcept {
+    while (b < e && is_blank(*b)) ++b;
+    while (e > b && is_blank(e[-1])) --e;
+}
+
+void read_metadata(const char* b, const char* e, long line, std::vector<LogMeta>& meta) {
+    const char* p = b + 1;  // after the comment character
+    const char* q = e;
+    trim_blanks(p, q);
+    const char* k = p;
+    while (p < q && (std::isalnum(static_cast<unsigned char>(*p)) || *p == '_' || *p == '.')) ++p;
+    const char* ke = p;
+    while (p < q && is_blank(*p)) ++p;
+    if (ke == k || p == q || *p != '=') return;
+    const char* v = p + 1;
+    trim_blanks(v, q);
+    meta.push_back({std::string(k, ke), std::string(v, q), line});
+}
+
+int split_fields(const char* b, const char* e, Separators s, Field* out, int max) noexcept {
+    int n = 0;
+    const auto put = [&](const char* fb, const char* fe) {
+        if (n < max) out[n] = {fb, fe};
+        ++n;
+    };
+    if (s == Separators::comma) {
+        for (const char* p = b;;) {
+            const void* c = std::memchr(p, ',', static_cast<std::size_t>(e - p));
+            const char* fe = c != nullptr ? static_cast<const char*>(c) : e;
+            const char* fb = p;
+            const char* te = fe;
+            trim_blanks(fb, te);
+            put(fb, te);
+            if (c == nullptr) return n;
+            p = fe + 1;
+        }
+    }
+    const char* p = b;
+    while (p < e && is_blank(*p)) ++p;
+    while (p < e) {
+        const char* q = p;
+        while (q < e && !is_blank(*q) && !(s == Separators::blank_or_comma && *q == ',')) ++q;
+        put(p, q);
+        while (q < e && is_blank(*q)) ++q;
+        if (s == Separators::blank_or_comma && q < e && *q == ',') {
+            ++q;
+            while (q < e && is_blank(*q)) ++q;
+            if (q == e) put(q, q);  // a trailing comma: an empty last field
+        }
+        p = q;
+    }
+    return n;
+}
+
+}  // namespace sinsalign::io
