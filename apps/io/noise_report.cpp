@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <memory>
 
-#include "io/imu_text.hpp"
+#include "io/log_ticks.hpp"
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
 #include "sinsalign/core/units.hpp"
@@ -72,10 +72,15 @@ Setup setup_of(const NoiseInput& in) {
     if (!in.config.empty()) cfg = std::make_unique<Scenario>(load_scenario(in.config));
     std::vector<LogMeta> meta;
     st.format = in.format;
+    double header_t1 = 0.0;  // a psins log's sampling interval
     if (in.format != LogFormat::imu_text && in.log != "-") {
-        const LogReader probe(in.log, in.format, 1.0);  // comments and header only
+        LogSpec probe_spec;
+        probe_spec.format = in.format;
+        probe_spec.t1_s = 1.0;
+        const LogTicks probe(in.log, probe_spec);  // comments and header only
         meta = probe.metadata();
         st.format = probe.format();
+        if (const PsinsHeader* h = probe.psins()) header_t1 = 1e-3 * h->interval_ms;
     }
     const LogMeta* t1 = find_meta(meta, "t1_s");
     if (cfg) {
@@ -86,6 +91,8 @@ Setup setup_of(const NoiseInput& in) {
                              ": the configuration's timing.t1_s is " + num(st.t1_s) + " s");
     } else if (t1 != nullptr) {
         st.t1_s = meta_number(in.log, *t1);
+    } else if (header_t1 > 0.0) {
+        st.t1_s = header_t1;
     } else {
         throw InputError(in.log +
                          ": the sampling period is unknown: give --config FILE (its timing.t1_s) "
@@ -117,35 +124,22 @@ Setup setup_of(const NoiseInput& in) {
 
 // Feeds the window's ticks; returns the time of the last tick read (the log's end, or the
 // first tick past the window).
-template <class Reader, class Increment>
-double feed(Reader& r, const NoiseInput& in, double t1, Accumulators& a, Increment inc) {
+double read_window(const NoiseInput& in, const Setup& st, Accumulators& a) {
+    LogSpec spec;
+    spec.format = st.format;
+    spec.t1_s = st.t1_s;
+    spec.pulses = {st.weights[0], st.weights[3]};
+    spec.rates = st.axes.rates;  // the log's own axes: the noise is per sensor axis
+    LogTicks r(in.log, spec);
+    LogTick tick;
     double t = 0.0;
-    while (r.next()) {
-        t = static_cast<double>(r.tick()) * t1;
-        const Array6 d = inc(r);  // every row, so that counts difference correctly
-        if (t <= in.from_s + 1e-9 * t1) continue;
-        if (t > in.to_s + 1e-9 * t1) break;
-        a.add(d);
+    while (r.next(tick)) {
+        t = static_cast<double>(tick.index) * st.t1_s;
+        if (t <= in.from_s + 1e-9 * st.t1_s) continue;
+        if (t > in.to_s + 1e-9 * st.t1_s) break;
+        a.add(tick.increment);
     }
     return t;
-}
-
-double read_window(const NoiseInput& in, const Setup& st, Accumulators& a) {
-    if (st.format == LogFormat::imu_text) {
-        ImuTextReader r(in.log, st.axes, st.t1_s);
-        return feed(r, in, st.t1_s, a, [](const ImuTextReader& x) { return x.increments(); });
-    }
-    LogReader r(in.log, st.format, st.t1_s);
-    if (st.format == LogFormat::increments)
-        return feed(r, in, st.t1_s, a, [](const LogReader& x) { return x.increments(); });
-    PulseCounts prev{};
-    const Array6 w = st.weights;
-    return feed(r, in, st.t1_s, a, [&prev, w](const LogReader& x) {
-        Array6 d;
-        for (int c = 0; c < 6; ++c) d[c] = static_cast<double>(x.counts()[c] - prev[c]) * w[c];
-        prev = x.counts();
-        return d;
-    });
 }
 
 void check_window(const NoiseInput& in, double end_s, long ticks, double t1) {
