@@ -195,6 +195,33 @@ TEST(ScenarioLimits, AHeaderWithoutAKeyIsRefusedBeforeToml) {
     EXPECT_NE(refusal(crash), "");
 }
 
+TEST(ScenarioLimits, ControlCharactersAndDatesAreRefusedBeforeToml) {
+    // toml++ 3.3 asserts (a release build assumes) that a time after a date's 'T' starts with a
+    // digit (fuzz_scenario: "1979-05-27T\x107:32:00Z"); no scenario value is a date or a time.
+    for (const std::string& t :
+         {std::string("k = 1979-05-27Tx7:32:00Z\n"), std::string("k = 1979-05-27\n"),
+          std::string("k = 07:32:00\n"), std::string("k = [1, 1979-05-27T07:32:00]\n"),
+          std::string("k = {a = 2026-12-18 }\n")}) {
+        EXPECT_NE(refusal(t).find("a date or time value outside quotes"), std::string::npos) << t;
+    }
+    for (const std::string& t : {std::string("k = 1\x10\n"), std::string("# \x01\nk = 1\n"),
+                                 std::string("k = \"a\x7f\"\n"), std::string("k = 1\0\n", 7)}) {
+        EXPECT_NE(refusal(t).find("a control character (0x"), std::string::npos) << t;
+    }
+    EXPECT_NE(refusal("a = 1\nb = 2\x10\n").find(":2: a control character (0x10)"),
+              std::string::npos);
+    // dates inside strings and comments, numbers with exponents and dashes in keys still pass
+    EXPECT_NO_THROW(io::check_toml_limits(
+        "data = \"log-2026-12-18T07:32.csv\" # 2026-12-18 07:32\nx = 1e-05\nrun_2026-12 = "
+        "-1234\ny = [1.5e-3, -2]\r\n\tz = 3\n",
+        "x"));
+    const std::string crash =
+        read_text(source("fuzz/corpus/scenario/"
+                         "crash-toml-time-assert-acdfcf74fdc3fd861faaa2af5869da73f6fc5084.toml"));
+    ASSERT_FALSE(crash.empty());
+    EXPECT_NE(refusal(crash).find("a date or time value outside quotes"), std::string::npos);
+}
+
 TEST(ScenarioLimits, EveryShippedScenarioPasses) {
     for (const auto& e : fs::directory_iterator(source("scenarios")))
         EXPECT_NO_THROW(io::check_toml_limits(read_text(e.path().string()), e.path().string()))

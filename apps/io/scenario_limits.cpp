@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 
@@ -52,6 +53,18 @@ void check_toml_limits(std::string_view text, const std::string& source) {
         dots = 0;
         after_part = false;
     };
+    // TOML allows no control character but tab (and the newline, CR LF) anywhere, comments and
+    // strings included; toml++ 3.3 asserts on some of them after a date's 'T' (fuzz_scenario).
+    const auto refuse_control = [&](std::size_t at) {
+        const auto u = static_cast<unsigned char>(text[at]);
+        if ((u < 0x20 && u != '\t' && u != '\n' && u != '\r') || u == 0x7F) {
+            char code[8];
+            std::snprintf(code, sizeof code, "0x%02X", u);
+            fail(std::string("a control character (") + code +
+                 "); a scenario file holds printable ASCII, tabs and newlines");
+        }
+    };
+
     const std::size_t start = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;  // a BOM
     bool line_start = true;  // only spaces and tabs since the last newline
     for (std::size_t i = start; i < n; ++i) {
@@ -124,6 +137,18 @@ void check_toml_limits(std::string_view text, const std::string& source) {
                 fail("a dotted key of more than " + std::to_string(kMaxTomlKeyParts) +
                      " parts; a scenario file needs at most 2 (table.key)");
             after_part = false;
+        } else if (c == ':' || (c >= '0' && c <= '9' && i + 4 < n && !after_part &&
+                                (i == 0 || !bare_key_char(text[i - 1])) &&
+                                std::all_of(text.begin() + static_cast<std::ptrdiff_t>(i) + 1,
+                                            text.begin() + static_cast<std::ptrdiff_t>(i) + 4,
+                                            [](char d) { return d >= '0' && d <= '9'; }) &&
+                                text[i + 4] == '-')) {
+            // A date or a time (1979-05-27, 07:32:00): no scenario value is one, and toml++ 3.3
+            // asserts instead of checking a malformed time ("1979-05-27Tx7:32", a
+            // __builtin_assume in a release build; fuzz_scenario).
+            fail(
+                "a date or time value outside quotes; a scenario file has none (numbers, "
+                "strings, booleans and arrays of numbers only)");
         } else if (bare_key_char(c)) {
             part();
         } else if (non_ascii(i)) {
@@ -131,6 +156,11 @@ void check_toml_limits(std::string_view text, const std::string& source) {
         } else if (c != ' ' && c != '\t' && c != '\r') {
             reset();
         }
+    }
+    line = 1;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (text[i] == '\n') ++line;
+        refuse_control(i);
     }
 }
 

@@ -27,8 +27,11 @@ inline constexpr std::size_t kMaxSuggestedKey = 64;
 /// outside a # comment (a leading BOM passes). The last rule keeps toml++ 3.3's undefined
 /// behaviour away: its is_non_ascii_horizontal_whitespace() reaches __builtin_unreachable() for
 /// most non-ASCII code points met in a key, in whitespace or after a backslash (found by
-/// fuzz_scenario; fuzz/corpus/scenario/crash-toml-unreachable-*.toml). A lexer that knows TOML's
-/// four string forms and comments; it never recurses.
+/// fuzz_scenario; fuzz/corpus/scenario/crash-toml-unreachable-*.toml). It also refuses an ASCII
+/// control character other than tab, LF and CR (TOML allows none) and a date or time outside
+/// quotes (no scenario value is one; toml++ 3.3 asserts on a malformed time after a date's 'T':
+/// crash-toml-time-assert-*.toml). A lexer that knows TOML's four string forms and comments; it
+/// never recurses.
 void check_toml_limits(std::string_view text, const std::string& source);
 
 /// The text of a scenario file, at most kMaxScenarioBytes (a device such as /dev/zero is read
