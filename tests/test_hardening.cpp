@@ -222,6 +222,18 @@ TEST(ScenarioLimits, ControlCharactersAndDatesAreRefusedBeforeToml) {
     EXPECT_NE(refusal(crash).find("a date or time value outside quotes"), std::string::npos);
 }
 
+TEST(ScenarioLimits, ASyntaxErrorAfterALoneBracketIsNamed) {
+    // the syntax message's own table search read past a line "[" (a fuzz_scenario finding:
+    // std::out_of_range escaped parse_scenario)
+    for (const char* t : {"a = \"\"\"x\n\n[\nd = 'l\n", "[\n", "a = 1\n[[\nb = \"\n"})
+        EXPECT_NE(refusal(t).find("t.toml:"), std::string::npos) << t;
+    const std::string crash = read_text(
+        source("fuzz/corpus/scenario/"
+               "crash-syntax-message-bracket-ff29ca36867fddb6699609b2ccab9166e938efe1.toml"));
+    ASSERT_FALSE(crash.empty());
+    EXPECT_NE(refusal(crash).find("t.toml:"), std::string::npos);
+}
+
 TEST(ScenarioLimits, EveryShippedScenarioPasses) {
     for (const auto& e : fs::directory_iterator(source("scenarios")))
         EXPECT_NO_THROW(io::check_toml_limits(read_text(e.path().string()), e.path().string()))

@@ -740,7 +740,8 @@ std::string syntax_problem(std::string_view text, long n, std::string_view descr
         const std::string_view l = trimmed(line_at(text, i));
         if (l.empty() || l[0] == '#') continue;
         if (l[0] == '[') {  // [table] or [[table]]: the name between the brackets
-            std::string_view h = l.substr(l.find_first_not_of('['));
+            const auto name_at = l.find_first_not_of('[');  // "[" alone: no name
+            std::string_view h = name_at == std::string_view::npos ? "" : l.substr(name_at);
             h = h.substr(0, h.find(']'));
             table = std::string(trimmed(h));
             key.clear();
