@@ -20,10 +20,7 @@
 #include "support/temp_dir.hpp"
 
 using nlohmann::ordered_json;
-using sinsalign::testing::CliRun;
-using sinsalign::testing::read_text;
-using sinsalign::testing::run_cli;
-using sinsalign::testing::TempDir;
+using namespace sinsalign::testing;  // tests/support
 namespace fs = std::filesystem;
 
 namespace {

@@ -30,11 +30,7 @@
 using namespace sinsalign;
 using namespace sinsalign::units;
 using io::LogFormat;
-using sinsalign::testing::cli_path;
-using sinsalign::testing::CliRun;
-using sinsalign::testing::read_text;
-using sinsalign::testing::run_cli;
-using sinsalign::testing::TempDir;
+using namespace sinsalign::testing;  // tests/support
 namespace fs = std::filesystem;
 
 namespace {

@@ -32,11 +32,7 @@
 #include "test_helpers.hpp"
 using namespace sinsalign;
 using io::LogFormat;
-using sinsalign::testing::cli_path;
-using sinsalign::testing::CliRun;
-using sinsalign::testing::read_text;
-using sinsalign::testing::run_cli;
-using sinsalign::testing::TempDir;
+using namespace sinsalign::testing;  // tests/support
 namespace fs = std::filesystem;
 
 namespace {

@@ -7,6 +7,7 @@
 #include "io/report.hpp"
 #include "sinsalign/core/text.hpp"
 #include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
 
 namespace sinsalign::io {
 
@@ -26,11 +27,11 @@ struct Errors {
 
 Errors minus_truth(const Vec3& alpha, const Vec3& eps3, double day0, const Scenario& s,
                    const StaticTruth& t) {
+    const McErrors m = estimate_errors(alpha, eps3, day0, t, s.alpha0_rad);  // montecarlo.hpp
     Errors e;
-    e.alpha_rad = alpha - s.alpha0_rad;
-    e.alpha_rad.y() = wrap_pi(e.alpha_rad.y());
-    e.eps3_radps = eps3 - Vec3(t.eps3_sigma.x(), t.eps3_sigma.y(), 0.0);
-    e.delta_ay0_mps2 = day0 - t.delta_a0_sigma.y();
+    e.alpha_rad = Vec3(m[kErrAlphaX], m[kErrAlphaY], m[kErrAlphaZ]);
+    e.eps3_radps = Vec3(m[kErrEps3X], m[kErrEps3Y], eps3.z());  // ε̂_z3 is not estimated: 0
+    e.delta_ay0_mps2 = m[kErrDeltaAy0];
     return e;
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "io/errors.hpp"
+#include "sinsalign/core/numerics.hpp"
 #include "sinsalign/core/units.hpp"
 
 namespace sinsalign::io {
@@ -100,13 +101,8 @@ const char* log_header(LogFormat f) {
 // --- increments -> cumulative readings --------------------------------------------------------
 
 void IncrementSum::add(const Array6& x) noexcept {
-    // Neumaier, lane by lane (the same IEEE operations as a scalar loop, the same bits)
-    const Array6 t = sum_ + x;
-    const Array6 big = (sum_ - t) + x;    // |sum| >= |x|: the rounding of x is lost in t
-    const Array6 small = (x - t) + sum_;  // otherwise that of sum
-    comp_ += (sum_.abs() >= x.abs()).select(big, small);
-    sum_ = t;
-    value_ = t + comp_;
+    for (int i = 0; i < 6; ++i) neumaier_add(sum_[i], comp_[i], x[i]);  // core/numerics.hpp
+    value_ = sum_ + comp_;
 }
 
 // --- the head: comments, metadata, the header line or the three psins rows

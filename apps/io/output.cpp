@@ -317,6 +317,20 @@ struct OutputTransaction::Impl {
         if (!os || (buf != nullptr && buf->error() != 0)) throw failed();
     }
 
+    /// Runs the writer on the open descriptor fd and closes it (also when the writer throws).
+    static void run_on_fd(const Output& o, int fd) {
+        FdBuf buf(fd);
+        std::ostream os(&buf);
+        try {
+            run(o, os, &buf);
+        } catch (...) {
+            ::close(fd);
+            throw;
+        }
+        if (::close(fd) != 0 && errno != EINTR)
+            throw InputError(o.path + ": write failed (" + reason(errno) + ")");
+    }
+
     void write_one(const Output& o) {
         refuse_output_onto_input(o.path, inputs);
         const Target t = resolve(o.path);
@@ -328,16 +342,7 @@ struct OutputTransaction::Impl {
                 const int fd = ::open(t.path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
                 if (fd < 0)
                     throw InputError(o.path + ": cannot open for writing (" + reason(errno) + ")");
-                FdBuf buf(fd);
-                std::ostream os(&buf);
-                try {
-                    run(o, os, &buf);
-                } catch (...) {
-                    ::close(fd);
-                    throw;
-                }
-                if (::close(fd) != 0 && errno != EINTR)
-                    throw InputError(o.path + ": write failed (" + reason(errno) + ")");
+                run_on_fd(o, fd);
                 return;
             }
             case TargetKind::file:
@@ -369,16 +374,7 @@ struct OutputTransaction::Impl {
             }
         }
         if (t.exists) (void)::fchmod(fd, t.mode);
-        FdBuf buf(fd);
-        std::ostream os(&buf);
-        try {
-            run(o, os, &buf);
-        } catch (...) {
-            ::close(fd);
-            throw;
-        }
-        if (::close(fd) != 0 && errno != EINTR)
-            throw InputError(o.path + ": write failed (" + reason(errno) + ")");
+        run_on_fd(o, fd);
     }
 
     /// Puts `t` in place of its target, so that take_back() can undo it: an existing target is
@@ -590,14 +586,6 @@ void plot_with_tool(OutputTransaction& out, const std::string& script, const std
     out.after_commit([script, csv_path, json_path, dir] {
         run_plot_tool(script, {csv_path, json_path, dir});
     });
-}
-
-void plot_with_tool(const std::string& script, const std::string& dir, const std::string& csv_name,
-                    const OutputWriter& csv, const std::string& json_name,
-                    const OutputWriter& json) {
-    OutputTransaction out;
-    plot_with_tool(out, script, dir, csv_name, csv, json_name, json);
-    out.commit();
 }
 
 void run_plot_tool(const std::string& script, const std::vector<std::string>& args,

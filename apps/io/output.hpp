@@ -108,11 +108,6 @@ void plot_with_tool(OutputTransaction& out, const std::string& script, const std
                     const std::string& csv_name, const OutputWriter& csv,
                     const std::string& json_name, const OutputWriter& json);
 
-/// The same in a transaction of its own, committed before it returns.
-void plot_with_tool(const std::string& script, const std::string& dir, const std::string& csv_name,
-                    const OutputWriter& csv, const std::string& json_name,
-                    const OutputWriter& json);
-
 /// Runs `/usr/bin/python3 tools/<script> args...` (tools/ = $SINSALIGN_TOOLS or the source
 /// tree's) as an argument vector through posix_spawn: no shell ever sees the arguments. An
 /// argument that starts with '-' is passed as "./-...". Throws InputError with the tool's exit

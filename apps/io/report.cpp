@@ -6,6 +6,7 @@
 #include "sinsalign/core/ned.hpp"
 #include "sinsalign/core/text.hpp"
 #include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/montecarlo.hpp"
 
 namespace sinsalign::io {
 
@@ -125,12 +126,15 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
         fj["minus_analytic"] = {{"alpha_arcmin", vec_json(f.alpha_rad - a.beta_rad, kArcmin)},
                                 {"eps3_degph", vec_json(f.eps3_radps - a.eps3_radps, kDegph)},
                                 {"delta_ay0_mps2", f.delta_ay0_mps2 - a.delta_ay0_mps2}};
-        if (s.has_truth)
+        if (s.has_truth) {  // estimate minus truth, the one definition (montecarlo.hpp)
+            const McErrors e = filter_errors(f, t, s.alpha0_rad);
             fj["minus_truth"] = {
-                {"alpha_arcmin", vec_json(f.alpha_rad - s.alpha0_rad, kArcmin)},
+                {"alpha_arcmin",
+                 vec_json(Vec3(e[kErrAlphaX], e[kErrAlphaY], e[kErrAlphaZ]), kArcmin)},
                 {"eps3_degph",
-                 vec_json(f.eps3_radps - Vec3(t.eps3_sigma.x(), t.eps3_sigma.y(), 0.0), kDegph)},
-                {"delta_ay0_mps2", f.delta_ay0_mps2 - t.delta_a0_sigma.y()}};
+                 vec_json(Vec3(e[kErrEps3X], e[kErrEps3Y], f.eps3_radps.z()), kDegph)},
+                {"delta_ay0_mps2", e[kErrDeltaAy0]}};
+        }
         fj["coarse_start"] = {{"beta_arcmin", vec_json(f.coarse.beta_rad, kArcmin)},
                               {"delta_ay0_mps2", f.coarse.delta_ay0_mps2},
                               {"eps3_degph", vec_json(f.coarse.eps3_radps, kDegph)}};

@@ -348,10 +348,4 @@ int broadcast_int(int value) {
     return value;
 }
 
-void barrier() {
-#ifdef SINSALIGN_HAVE_MPI
-    if (g_active && g_size > 1) MPI_Barrier(MPI_COMM_WORLD);
-#endif
-}
-
 }  // namespace sinsalign::mpi

@@ -75,7 +75,4 @@ std::vector<std::pair<long, std::string>> gather_texts(
 /// Rank 0's value on every rank.
 int broadcast_int(int value);
 
-/// Synchronises all ranks (no-op on one rank).
-void barrier();
-
 }  // namespace sinsalign::mpi

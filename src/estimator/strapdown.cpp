@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "sinsalign/core/numerics.hpp"
+
 namespace sinsalign {
 
 // --- gravity ----------------------------------------------------------------------------------
@@ -48,16 +50,14 @@ Strapdown::Strapdown(const GravityModel& gravity, const NavState& initial, doubl
 }
 
 void Strapdown::step(const Vec3& dtheta, const Vec3& dv) noexcept {
-    constexpr double kTwelfth = 1.0 / 12.0;
     const double T = t1_s_;
-    // Attitude: rotation vector of the tick with the two-sample (previous + current) coning term.
-    Vec3 phi = dtheta;
-    if (opt_.coning) phi += kTwelfth * dtheta_prev_.cross(dtheta);
-    // Velocity: the body increment carried to the body frame at the start of the tick, with the
-    // rotation compensation ½ Δθ × Δv and the two-sample sculling term.
-    Vec3 dv_b = dv + 0.5 * dtheta.cross(dv);
-    if (opt_.sculling) dv_b += kTwelfth * (dtheta_prev_.cross(dv) + dv_prev_.cross(dtheta));
-    const Vec3 dv_i = x_.q_i_1 * dv_b;  // to_base(L_{k-1}, ·)
+    // Attitude: rotation vector of the tick with the two-sample (previous + current) coning term;
+    // velocity: the body increment carried to the body frame at the start of the tick, with the
+    // rotation compensation ½ Δθ × Δv and the two-sample sculling term (numerics.hpp).
+    const StrapdownIncrement inc =
+        strapdown_increment(dtheta, dv, dtheta_prev_, dv_prev_, opt_.coning, opt_.sculling);
+    const Vec3& phi = inc.phi_rad;
+    const Vec3 dv_i = x_.q_i_1 * inc.dv_mps;  // to_base(L_{k-1}, ·)
     const Vec3 g_mid = g_.at(x_.p_i + (0.5 * T) * x_.v_i);
     const Vec3 v_new = x_.v_i + dv_i + T * g_mid;
     x_.p_i += (0.5 * T) * (x_.v_i + v_new);

@@ -3,19 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace sinsalign {
+#include "sinsalign/core/numerics.hpp"
 
-namespace {
-inline void neumaier(double& s, double& c, double x) noexcept {
-    const double t = s + x;
-    if (std::abs(s) >= std::abs(x)) {
-        c += (s - t) + x;
-    } else {
-        c += (x - t) + s;
-    }
-    s = t;
-}
-}  // namespace
+namespace sinsalign {
 
 SwayCompensator::SwayCompensator(const SwayCompensatorParams& p, double t1_s) : t1_s_(t1_s) {
     if (!(std::isfinite(t1_s) && t1_s > 0.0))
@@ -33,28 +23,28 @@ SwayCompensator::SwayCompensator(const SwayCompensatorParams& p, double t1_s) : 
 const Array6& SwayCompensator::tick(const Array6& increment) noexcept {
     const Vec3 dth = increment.head<3>().matrix();
     const Vec3 dv = increment.tail<3>().matrix();
-    // body turn over the tick with the two-sample coning correction
-    const Vec3 phi = dth + dth_prev_.cross(dth) / 12.0;
+    // body turn over the tick with the two-sample coning correction, and the body increment with
+    // the rotation and sculling terms (numerics.hpp)
+    const StrapdownIncrement inc = strapdown_increment(dth, dv, dth_prev_, dv_prev_);
     // D's turn over the tick: its rate b held over the tick (D axes)
     const Vec3 u = t1_s_ * b_;
     // dv_D = C_D_1(t_{n-1}) (dv + ½ dθ × dv + sculling) − ½ u × (C_D_1 dv)
-    const Vec3 scul = (dth_prev_.cross(dv) + dv_prev_.cross(dth)) / 12.0;
     const Vec3 dv_d0 = m_ * dv;
-    const Vec3 dv_d = m_ * Vec3(dv + 0.5 * dth.cross(dv) + scul) - 0.5 * u.cross(dv_d0);
+    const Vec3 dv_d = m_ * inc.dv_mps - 0.5 * u.cross(dv_d0);
     // q_D_1 <- exp(−u) ∘ q_D_1 ∘ exp(φ)
-    m_ = from_rotation_vector(-u) * m_ * from_rotation_vector(phi);
+    m_ = from_rotation_vector(-u) * m_ * from_rotation_vector(inc.phi_rad);
     m_.normalize();
     e_ = rotation_vector(m_);
     b_ += lag_gain_ * (k_ * e_ - b_);  // ḃ = 2k (k e − b)
     inc_.head<3>() = u.array();
     inc_.tail<3>() = dv_d.array();
-    for (int i = 0; i < 6; ++i) neumaier(sum_[i], comp_[i], inc_[i]);
+    for (int i = 0; i < 6; ++i) neumaier_add(sum_[i], comp_[i], inc_[i]);
     out_ = sum_ + comp_;
     dth_prev_ = dth;
     dv_prev_ = dv;
     ++n_;
     if (n_ >= mean_from_tick_) {
-        for (int i = 0; i < 3; ++i) neumaier(e_sum_[i], e_comp_[i], e_[i]);
+        for (int i = 0; i < 3; ++i) neumaier_add(e_sum_[i], e_comp_[i], e_[i]);
         ++mean_n_;
     }
     return out_;

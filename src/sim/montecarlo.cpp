@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "sinsalign/estimator/information_bound.hpp"
 #include "sinsalign/estimator/observers.hpp"
 
 namespace sinsalign {
@@ -21,8 +22,6 @@ namespace sinsalign {
 // ---------------------------------------------------------------------------------------------
 // Errors of one run
 
-namespace {
-/// Estimate minus truth of one solution (the filter's or the analytic one).
 McErrors estimate_errors(const Vec3& alpha, const Vec3& eps3, double delta_ay0,
                          const StaticTruth& t, const Vec3& alpha0) {
     McErrors e;
@@ -34,7 +33,6 @@ McErrors estimate_errors(const Vec3& alpha, const Vec3& eps3, double delta_ay0,
     e[kErrDeltaAy0] = delta_ay0 - t.delta_a0_sigma.y();
     return e;
 }
-}  // namespace
 
 McErrors filter_errors(const AlignmentEstimate& f, const StaticTruth& t, const Vec3& alpha0) {
     return estimate_errors(f.alpha_rad, f.eps3_radps, f.delta_ay0_mps2, t, alpha0);
@@ -259,14 +257,6 @@ McErrors analytic_error_at(const Scenario& s, const Site& site, const Params& p)
     return analytic_errors(a, t, alpha0);
 }
 
-McErrors analytic_estimate_at(const Site& site, const Vec3& a_1c, const Vec3& omega_1c) {
-    const AnalyticSolution a = analytic_alignment(site, a_1c, omega_1c);
-    McErrors e;
-    e << a.beta_rad.x(), a.beta_rad.y(), a.beta_rad.z(), a.eps3_radps.x(), a.eps3_radps.y(),
-        a.delta_ay0_mps2;
-    return e;
-}
-
 }  // namespace
 
 bool noise_path_of(int i, int j, NoisePath* path) noexcept {
@@ -357,22 +347,10 @@ McPrediction predict_monte_carlo(const Scenario& s) {
 
     // Random errors: DC gains from the readings, shapes from the chain model.
     const StaticTruth t = static_truth(site, s.alpha0_rad, s.accel, s.gyro);
-    for (int j = 0; j < 6; ++j) {
-        const double h = j < 3 ? 1e-11 : 1e-6;
-        Vec3 w_up = t.omega_1c, w_dn = t.omega_1c, a_up = t.a_1c, a_dn = t.a_1c;
-        if (j < 3) {
-            w_up[j] += h;
-            w_dn[j] -= h;
-        } else {
-            a_up[j - 3] += h;
-            a_dn[j - 3] -= h;
-        }
-        McErrors diff =
-            analytic_estimate_at(site, a_up, w_up) - analytic_estimate_at(site, a_dn, w_dn);
-        diff[kErrAlphaY] = wrap_pi(diff[kErrAlphaY]);  // β_y is an azimuth: it may sit at ±π
-        const McErrors d = diff / (2.0 * h);
-        pr.jacobian_reading.col(j) = d.matrix();
-    }
+    // (the Jacobian of the analytic solution, information_bound.hpp: McErrors has its order)
+    Array6 readings;
+    readings << t.omega_1c.array(), t.a_1c.array();
+    pr.jacobian_reading = analytic_jacobian(site, readings);
     const NoiseChainModel model(s);
     pr.window_s = model.window_s();
     for (int k = 0; k < kNoisePathCount; ++k) {

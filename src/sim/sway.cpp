@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "sinsalign/core/numerics.hpp"
+
 namespace sinsalign {
 
 namespace {
@@ -31,15 +33,6 @@ inline void so3_coeffs(double p2, double& a, double& b, double& c) noexcept {
     }
 }
 
-inline void neumaier(double& s, double& c, double x) noexcept {
-    const double t = s + x;
-    if (std::abs(s) >= std::abs(x)) {
-        c += (s - t) + x;
-    } else {
-        c += (x - t) + s;
-    }
-    s = t;
-}
 }  // namespace
 
 bool SwayParams::any() const noexcept {
@@ -216,7 +209,7 @@ const Array6& SwayMotion::next() noexcept {
     theta_rate_ = thd;
     omega_rel_ = w;
     ++n_;
-    for (int i = 0; i < 6; ++i) neumaier(sum_[i], comp_[i], quad[i]);
+    for (int i = 0; i < 6; ++i) neumaier_add(sum_[i], comp_[i], quad[i]);
     out_ = sum_ + comp_;
     // ∫ ω̇_rel × r dt, telescoped
     out_.tail<3>() += (omega_rel_ - omega_rel_0_).cross(p_.lever_arm_m).array();

@@ -37,6 +37,15 @@ inline Vec3 to_turned(const Quat& q_a_b, const Vec3& r_a) { return q_a_b.conjuga
 /// r_A = Λ ∘ r_B ∘ Λ̃: coordinates in frame a of a vector given in frame b.
 inline Vec3 to_base(const Quat& q_a_b, const Vec3& r_b) { return q_a_b * r_b; }
 
+/// An angle wrapped into (−π, π] (values already there come back unchanged, bit for bit).
+inline double wrap_pi(double a) noexcept {
+    constexpr double pi = 3.14159265358979323846;
+    if (a > -pi && a <= pi) return a;
+    double r = std::remainder(a, 2.0 * pi);  // in [−π, π]
+    if (r <= -pi) r += 2.0 * pi;
+    return r;
+}
+
 /// The seed's S_α = Y(α_y) ∘ Z(α_z) ∘ X(α_x): turns the launch frame 0 into the instrument
 /// frame 1; alpha_rad = (α_x, α_y, α_z). The printed order in (2) and (44) is the reverse; see
 /// docs/conventions.md.
@@ -58,7 +67,7 @@ inline Eigen::Vector2d tilt_from_vertical(const Vec3& u_1) {
 inline Vec3 body_angles(const Quat& q_0_1) {
     const Eigen::Vector2d tilt = tilt_from_vertical(q_0_1.conjugate() * Vec3::UnitY());
     const Quat y = q_0_1 * (turn_z(tilt[1]) * turn_x(tilt[0])).conjugate();  // = Y(α_y)
-    return {tilt[0], std::atan2(2.0 * y.y() * y.w(), y.w() * y.w() - y.y() * y.y()), tilt[1]};
+    return {tilt[0], wrap_pi(2.0 * std::atan2(y.y(), y.w())), tilt[1]};
 }
 
 /// Rotation vector (axis times angle, rad) of a unit quaternion, taking the shorter of q, -q.
@@ -70,14 +79,5 @@ Quat from_rotation_vector(const Vec3& theta_rad);
 
 /// Angle of the turn that takes q1 to q2 (rad, in [0, π]); q and -q are the same turn.
 double turn_angle_between(const Quat& q1, const Quat& q2);
-
-/// An angle wrapped into (−π, π] (values already there come back unchanged, bit for bit).
-inline double wrap_pi(double a) noexcept {
-    constexpr double pi = 3.14159265358979323846;
-    if (a > -pi && a <= pi) return a;
-    double r = std::remainder(a, 2.0 * pi);  // in [−π, π]
-    if (r <= -pi) r += 2.0 * pi;
-    return r;
-}
 
 }  // namespace sinsalign

@@ -32,6 +32,10 @@ inline constexpr long kMaxCampaignRuns = 10000000;
 using McErrors = Eigen::Array<double, kMcErrorCount, 1>;
 enum McErrorIndex : int { kErrAlphaX, kErrAlphaY, kErrAlphaZ, kErrEps3X, kErrEps3Y, kErrDeltaAy0 };
 
+/// Estimate minus truth, the one definition (the Monte Carlo, compare and the JSON's minus_truth):
+/// α − α(0) with α_y wrapped into (−π, π], ε̂_3 − ε_3^Σ (x, y), Δâ_y0 − Δa_y0^Σ.
+McErrors estimate_errors(const Vec3& alpha_rad, const Vec3& eps3_radps, double delta_ay0_mps2,
+                         const StaticTruth& truth, const Vec3& alpha0_rad);
 /// The time-domain (filter) solution's errors; `alpha0_rad` is the run's true α(0).
 McErrors filter_errors(const AlignmentEstimate& f, const StaticTruth& truth,
                        const Vec3& alpha0_rad);

@@ -3,6 +3,8 @@
 #include <Eigen/SVD>
 #include <cmath>
 
+#include "sinsalign/core/numerics.hpp"
+
 namespace sinsalign {
 
 I0Alignment::I0Alignment(const Site& site, double t1_s, int fit_every)
@@ -24,13 +26,11 @@ Vec3 I0Alignment::gravity_integral_i0(double t) const noexcept {
 void I0Alignment::increment(const Array6& delta) noexcept {
     const Vec3 dth = delta.head<3>().matrix();
     const Vec3 dv = delta.tail<3>().matrix();
-    // coning (previous-tick form): φ = Δθ + (1/12) Δθ_prev × Δθ
-    const Vec3 phi = dth + dtheta_prev_.cross(dth) / 12.0;
-    // sculling and rotation: ΔV in the body frame at the start of the tick
-    const Vec3 dv_s =
-        dv + 0.5 * dth.cross(dv) + (dtheta_prev_.cross(dv) + dv_prev_.cross(dth)) / 12.0;
-    v_ib0_ += q_ib0_1_ * dv_s;
-    q_ib0_1_ = (q_ib0_1_ * from_rotation_vector(phi)).normalized();
+    // coning (previous-tick form), sculling and rotation: ΔV in the body frame at the start of
+    // the tick (numerics.hpp)
+    const StrapdownIncrement inc = strapdown_increment(dth, dv, dtheta_prev_, dv_prev_);
+    v_ib0_ += q_ib0_1_ * inc.dv_mps;
+    q_ib0_1_ = (q_ib0_1_ * from_rotation_vector(inc.phi_rad)).normalized();
     dtheta_prev_ = dth;
     dv_prev_ = dv;
     ++ticks_;
@@ -70,19 +70,9 @@ Quat I0Alignment::attitude() const noexcept {
     return (site_.q_3_0.conjugate() * q_3_1).normalized();
 }
 
-namespace {
-Vec3 euler_of(const Quat& q_0_1) {
-    const Vec3 up_1 = to_turned(q_0_1, Vec3(0.0, 1.0, 0.0));
-    const Eigen::Vector2d tilt = tilt_from_vertical(up_1);
-    const Quat q_y = q_0_1 * (turn_z(tilt[1]) * turn_x(tilt[0])).conjugate();
-    const double ay = wrap_pi(2.0 * std::atan2(q_y.y(), q_y.w()));
-    return Vec3(tilt[0], ay, tilt[1]);
-}
-}  // namespace
-
 MethodEstimate I0Alignment::estimate() const noexcept {
     MethodEstimate m;
-    m.alpha_rad = euler_of(attitude());
+    m.alpha_rad = body_angles(attitude());
     m.eps3_radps.setZero();
     // least-squares scale of the fit: |a| ≈ g tr(Rᵀ B) / Σ|ΔV_i|²
     if (n_ >= 3 && ss_i_ > 0.0) {

@@ -72,7 +72,7 @@ KalmanTriadModel make_kalman_triad_model(double dt_s, double noise_density, doub
 }
 
 KalmanAlignment::KalmanAlignment(const Site& site, const KalmanDesign& d, double t_s)
-    : site_(site), design_(d), t_s_(t_s) {
+    : site_(site) {
     const auto rw_psd = [](double sigma, double tau) {
         return sigma > 0.0 && tau > 0.0 ? 2.0 * sigma * sigma / tau : 0.0;
     };
@@ -93,7 +93,7 @@ KalmanAlignment::KalmanAlignment(const Site& site, const KalmanDesign& d, double
 
 void KalmanAlignment::start(const AnalyticSolution& coarse) noexcept {
     // The coarse mean readings: the measured vertical and the measured rate of (21)-(27) seen
-    // back in the body (only a prior; its spread is design_.prior_*).
+    // back in the body (only a prior; its spread is the design's prior_*).
     const Vec3 a_1 = to_turned(coarse.q_0_1, Vec3(0.0, coarse.a_norm_mps2, 0.0));
     const Vec3 w_1 = to_turned(site_.q_3_0 * coarse.q_0_1, coarse.omega_9);
     for (int i = 0; i < 3; ++i) {
@@ -103,7 +103,6 @@ void KalmanAlignment::start(const AnalyticSolution& coarse) noexcept {
     p_[0] = model_[0].p0;
     p_[1] = model_[1].p0;
     y_.setZero();
-    steps_ = 0;
     started_ = true;
     // Y(t0) = 0 by definition: the first measurement, before any step.
     update(0, y_.data());
@@ -131,7 +130,6 @@ void KalmanAlignment::update(int triad, const double* z) noexcept {
 
 void KalmanAlignment::step(const RateSample& s) noexcept {
     if (!started_) return;
-    ++steps_;
     y_ += s.dt_s * s.rate_raw;  // the telescoping sum of (8)
     for (int triad = 0; triad < 2; ++triad) {
         const KalmanTriadModel& m = model_[triad];
@@ -146,9 +144,6 @@ Array6 KalmanAlignment::mean_readings() const noexcept {
     for (int i = 0; i < 6; ++i) c[i] = x_[i][1];
     return c;
 }
-
-double KalmanAlignment::gyro_sigma_radps() const noexcept { return std::sqrt(p_[0](1, 1)); }
-double KalmanAlignment::accel_sigma_mps2() const noexcept { return std::sqrt(p_[1](1, 1)); }
 
 MethodEstimate KalmanAlignment::estimate() const noexcept {
     const Array6 c = mean_readings();

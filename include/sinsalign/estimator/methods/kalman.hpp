@@ -70,26 +70,16 @@ class KalmanAlignment final : public AlignmentMethod {
 
     /// The estimated mean readings ĉ: Ω_1^c (rad/s) then a_1^c (m/s²).
     Array6 mean_readings() const noexcept;
-    /// Their standard deviations √P_cc (the same for the three axes of a triad).
-    double gyro_sigma_radps() const noexcept;
-    double accel_sigma_mps2() const noexcept;
-    /// Steps since start().
-    long steps() const noexcept { return steps_; }
-    const KalmanTriadModel& gyro_model() const noexcept { return model_[0]; }
-    const KalmanTriadModel& accel_model() const noexcept { return model_[1]; }
 
   private:
     using Vec4 = Eigen::Vector4d;
     void update(int triad, const double* z) noexcept;
 
     Site site_;
-    KalmanDesign design_;
-    double t_s_;
     KalmanTriadModel model_[2];
     Eigen::Matrix4d p_[2];       ///< covariance per triad
     Vec4 x_[6];                  ///< state per channel (p, c, x1, x2)
     Array6 y_ = Array6::Zero();  ///< Y, the telescoped sum of (8) since start()
-    long steps_ = 0;
     bool started_ = false;
 };
 
