@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "sinsalign/core/numerics.hpp"
+
 namespace sinsalign {
 
 namespace {
@@ -52,11 +54,8 @@ void AllanAccumulator::add(double increment) noexcept {
         reference_ = increment;
         have_reference_ = true;
     }
-    // Neumaier's compensated sum of the increments less the reference ramp.
-    const double x = increment - reference_;
-    const double t = sum_ + x;
-    comp_ += std::abs(sum_) >= std::abs(x) ? (sum_ - t) + x : (x - t) + sum_;
-    sum_ = t;
+    // Neumaier's compensated sum of the increments less the reference ramp (numerics.hpp).
+    neumaier_add(sum_, comp_, increment - reference_);
     const double theta = sum_ + comp_;
     const std::int64_t k = ++ticks_;
     for (int j = 0; j < kLevels; ++j) {
