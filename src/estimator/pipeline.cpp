@@ -86,6 +86,7 @@ Aligner::Aligner(const Aligner& o)
         k.mean = t.mean;
         k.chi = t.chi;
         k.last = t.last;
+        k.stale = t.stale;
         k.history = t.history;
         if (keep_history_) k.history.reserve(t.history.capacity());
         tracks_.push_back(std::move(k));
@@ -175,18 +176,29 @@ void Aligner::t_step() noexcept {
 void Aligner::step_track(Track& k, const RateSample& sample) noexcept {
     const long n = sample.step;
     k.method->step(sample);
+    // χ is needed at every step only to be smoothed and averaged (40)-(42), or for the history;
+    // otherwise the estimate is asked once, by result()
+    if (!k.averaged && !keep_history_) {
+        k.stale = true;
+        return;
+    }
+    refresh_chi(k, n);
+    if (k.averaged) {
+        if (n == start_step_) k.f_chi.reset(k.chi);
+        const Chi& chi_f = k.f_chi.step(k.chi);         // (40)
+        if (n > average_from_step_) k.mean.add(chi_f);  // (42)
+    }
+}
+
+void Aligner::refresh_chi(Track& k, long n) noexcept {
     k.last = k.method->estimate();
+    k.stale = false;
     // α̂_y is kept continuous (no jump at ±180°) so that smoothing and averaging work for any
     // azimuth; the result is wrapped back into (−π, π].
     const double az = k.last.alpha_rad.y();
     const double az_cont = n == start_step_ ? az : k.chi[1] + wrap_pi(az - k.chi[1]);
     k.chi << k.last.alpha_rad.x(), az_cont, k.last.alpha_rad.z(), k.last.eps3_radps.x(),
         k.last.eps3_radps.y(), k.last.delta_ay0_mps2;
-    if (k.averaged) {
-        if (n == start_step_) k.f_chi.reset(k.chi);
-        const Chi& chi_f = k.f_chi.step(k.chi);         // (40)
-        if (n > average_from_step_) k.mean.add(chi_f);  // (42)
-    }
 }
 
 void Aligner::record(Track& k, const Array6& rate) noexcept {
@@ -206,7 +218,15 @@ AlignmentEstimate Aligner::result(std::size_t i) const {
     const Track& k = tracks_.at(i);
     AlignmentEstimate f;
     f.method = std::string(k.method->name());
-    const Chi& m = k.averaged ? k.mean.mean() : k.chi;
+    // a last-estimate method: its estimate now (asked here when the steps did not ask it)
+    const MethodEstimate last = k.stale ? k.method->estimate() : k.last;
+    Chi m;
+    if (k.averaged) {
+        m = k.mean.mean();
+    } else {
+        m << last.alpha_rad.x(), last.alpha_rad.y(), last.alpha_rad.z(), last.eps3_radps.x(),
+            last.eps3_radps.y(), last.delta_ay0_mps2;
+    }
     f.alpha_rad = Vec3(m[0], wrap_pi(m[1]), m[2]);
     f.q_0_1 = body_turn(f.alpha_rad);  // (44)
     f.eps3_radps = Vec3(m[3], m[4], 0.0);
@@ -220,8 +240,8 @@ AlignmentEstimate Aligner::result(std::size_t i) const {
     f.delta_ay0_mps2 = m[5];
     f.coarse = coarse_;
     f.averaged_steps = k.averaged ? k.mean.count() : 0;
-    f.has_covariance = k.last.has_covariance;
-    f.covariance = k.last.covariance;
+    f.has_covariance = last.has_covariance;
+    f.covariance = last.covariance;
     return f;
 }
 

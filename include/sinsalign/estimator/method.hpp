@@ -65,7 +65,9 @@ class AlignmentMethod {
     virtual void start(const AnalyticSolution& coarse) noexcept = 0;
     /// One T step after start().
     virtual void step(const RateSample& s) noexcept = 0;
-    /// The current estimate (χ of (39) for the seed's observers).
+    /// The current estimate (χ of (39) for the seed's observers). The pipeline asks for it where
+    /// it uses it: after every step for a smooth_and_average time line or when the history is
+    /// kept, otherwise once, at the end (Aligner::result()).
     virtual MethodEstimate estimate() const noexcept = 0;
 
     /// A copy of the running method (values only; no pointers into anything else).

@@ -118,6 +118,9 @@ class Aligner {
         RunningMean<6> mean;
         Chi chi = Chi::Zero();
         MethodEstimate last{};
+        /// Stepped since `last` was asked: a last-estimate track is asked for its estimate only
+        /// where it is used (result(), the history), not at every step.
+        bool stale = false;
         std::vector<HistoryRow> history;
     };
 
@@ -126,6 +129,7 @@ class Aligner {
     [[gnu::noinline]] bool tick_with_extras(const Array6& reading) noexcept;
     void t_step() noexcept;
     void step_track(Track& k, const RateSample& sample) noexcept;
+    void refresh_chi(Track& k, long step) noexcept;
     void record(Track& k, const Array6& rate) noexcept;
 
     AlignmentConfig config_;
