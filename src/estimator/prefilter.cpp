@@ -8,13 +8,13 @@ Prefilter::Prefilter(const SeedFilters& filters, const Timing& timing, double t_
     if (start_step_ < 1) start_step_ = 1;
 }
 
-bool Prefilter::tick(const Array6& cumulative) noexcept {
-    return tick_filtered(f_t1_.step(cumulative));  // (6)
-}
-
 bool Prefilter::tick_filtered(const Array6& y, int ticks) noexcept {
     k_ += ticks;
     if (k_ < ratio_) return false;
+    return complete_step(y);
+}
+
+bool Prefilter::complete_step(const Array6& y) noexcept {
     k_ = 0;
     ++n_t_;
     raw_ = (y - y_prev_) / t_s_;  // (8)

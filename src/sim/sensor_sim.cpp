@@ -43,6 +43,7 @@ SensorSimulator::SensorSimulator(const AlignmentConfig& cfg, const SimulationTru
     f_t1_ = f * t1_s_;
     cos_sin_cycles(f_t1_, cos_step_, sin_step_);
     resync_every_ = cfg.timing.ratio() > 0 ? cfg.timing.ratio() : 50;
+    resync_in_ = resync_every_;
 }
 
 void SensorSimulator::add_random_errors(const RandomErrors& r, const Rng& rng) {
@@ -60,12 +61,13 @@ Array6 SensorSimulator::true_cumulative_at(double t_s) const {
     return rate_ * t_s + amp_cos_ * (1.0 - c) + amp_sin_ * s;
 }
 
-const PulseCounts& SensorSimulator::next() noexcept {
+inline void SensorSimulator::advance() noexcept {  // (used only here)
     ++n_;
     // cos ωt, sin ωt by rotation, re-synchronised with the exact value every T step so that the
     // rounding of the recurrence never accumulates.
-    if (n_ % resync_every_ == 0) {
+    if (--resync_in_ == 0) {
         cos_sin_cycles(f_t1_ * static_cast<double>(n_), c_, s_);
+        resync_in_ = resync_every_;
     } else {
         const double c = c_ * cos_step_ - s_ * sin_step_;
         s_ = s_ * cos_step_ + c_ * sin_step_;
@@ -75,11 +77,31 @@ const PulseCounts& SensorSimulator::next() noexcept {
     x_ = rate_ * t + amp_cos_ * (1.0 - c_) + amp_sin_ * s_;
     if (sway_) x_ += sway_->next();
     if (noise_) noise_->add(x_);
-    for (int i = 0; i < 6; ++i) {
-        counts_[static_cast<std::size_t>(i)] =
-            static_cast<std::int64_t>(std::floor(x_[i] / weight_[i]));
-    }
+}
+
+const PulseCounts& SensorSimulator::next() noexcept {
+    advance();
+    const Array6 q = x_ / weight_;
+    for (int i = 0; i < 6; ++i)
+        counts_[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(std::floor(q[i]));
     return counts_;
+}
+
+void SensorSimulator::next_reading(Array6& cumulative) noexcept {
+    advance();
+    const Array6 q = x_ / weight_;
+    Array6 f;
+    for (int i = 0; i < 6; ++i) {  // floor(q), exact (|q| < 2^63 as for the counts)
+        std::int64_t c = static_cast<std::int64_t>(q[i]);  // towards zero
+        double fc = static_cast<double>(c);
+        if (fc > q[i]) {
+            --c;
+            fc -= 1.0;
+        }
+        counts_[static_cast<std::size_t>(i)] = c;
+        f[i] = fc;
+    }
+    cumulative = f * nominal_;  // = counts × nominal weights (an integer-valued double is exact)
 }
 
 }  // namespace sinsalign

@@ -131,6 +131,13 @@ class IirFilter {
     IirFilter() { reset(Vec::Zero()); }
     explicit IirFilter(const DigitalFilterDesign& d) : sec_(detail::make_sections(d)) {
         reset(Vec::Zero());
+        // the seed's 4-pole designs: the zeros go with the second section (make_sections)
+        seed_structure_ = sec_.count == 2 && sec_.s[0].zeros == 0 && sec_.s[1].zeros == 2;
+        for (int i = 0; i < sec_.count; ++i) {
+            const detail::SectionCoeffs& k = sec_.s[static_cast<std::size_t>(i)];
+            packed_[static_cast<std::size_t>(i)] = {Vec::Constant(k.g), Vec::Constant(k.c),
+                                                    Vec::Constant(k.e)};
+        }
     }
 
     /// State = the steady state for the constant input x (every past input equal to x): the
@@ -156,6 +163,7 @@ class IirFilter {
 
     /// One sample in, one sample out.
     const Vec& step(const Vec& x) noexcept {
+        if (seed_structure_) return step_seed(x);
         Vec in = x;
         for (int i = 0; i < sec_.count; ++i) {
             const detail::SectionCoeffs& k = sec_.s[static_cast<std::size_t>(i)];
@@ -185,6 +193,29 @@ class IirFilter {
     int sections() const noexcept { return sec_.count; }
 
   private:
+    /// step() for the seed's structure, a section without zeros, then one with two: the same
+    /// operations in the same order, without the loop and the branches, the coefficients held per
+    /// channel. (The first section's x1, x2 are never read: left alone.)
+    const Vec& step_seed(const Vec& x) noexcept {
+        State& a = state_[0];
+        const Packed& ka = packed_[0];
+        const Vec r = (ka.g * x - ka.c * a.y1) - ka.e * a.dy1;
+        a.dy1 += r;
+        a.y1 += a.dy1;
+        State& b = state_[1];
+        const Packed& kb = packed_[1];
+        const Vec n = (a.y1 + b.x2) + 2.0 * b.x1;  // exactly 4x for a constant input
+        const Vec rb = (kb.g * n - kb.c * b.y1) - kb.e * b.dy1;
+        b.x2 = b.x1;
+        b.x1 = a.y1;
+        b.dy1 += rb;
+        b.y1 += b.dy1;
+        y_ = b.y1;
+        return y_;
+    }
+    struct Packed {
+        Vec g, c, e;
+    };
     struct State {
         Vec x1, x2;  ///< x[n−1], x[n−2] (section input)
         Vec y1;      ///< y[n−1]
@@ -192,6 +223,8 @@ class IirFilter {
     };
     detail::Sections sec_{};
     std::array<State, 2> state_{};
+    std::array<Packed, 2> packed_{};
+    bool seed_structure_ = false;
     Vec y_;
 };
 

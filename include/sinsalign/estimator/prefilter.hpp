@@ -21,7 +21,11 @@ class Prefilter {
 
     /// Feeds the cumulative readings at the end of one T1 tick. Returns true when a T step has
     /// completed; then rate_raw() and rate() hold its outputs.
-    bool tick(const Array6& cumulative) noexcept;
+    bool tick(const Array6& cumulative) noexcept {
+        const Array6& y = f_t1_.step(cumulative);  // (6)
+        if (++k_ < ratio_) return false;
+        return complete_step(y);
+    }
     /// The part of tick() after the filter (6), for a caller that runs (6) itself (the lock-step
     /// Monte Carlo batch, montecarlo.hpp: run_monte_carlo_batch): `ticks` T1 ticks (at most up to
     /// the next T step) have passed, the last of which gave the filter (6) output `y`. The same
@@ -33,6 +37,8 @@ class Prefilter {
     long steps() const noexcept { return n_t_; }              ///< T steps completed
 
   private:
+    /// The T step at the end of a T1 tick: (8), (9).
+    bool complete_step(const Array6& y) noexcept;
     IirFilter<6> f_t1_;
     IirFilter<6> f_t_;
     int ratio_ = 50;

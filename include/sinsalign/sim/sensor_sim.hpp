@@ -42,6 +42,8 @@ class SensorSimulator {
 
     /// Advances one T1 tick and returns the cumulative counts at its end (t = n·T1, n >= 1).
     const PulseCounts& next() noexcept;
+    /// next(), then reading(): the same numbers, without the round trip through the integers.
+    void next_reading(Array6& cumulative) noexcept;
     /// The readings of the last tick's counts: counts × nominal weights.
     void reading(Array6& cumulative) const noexcept {
         for (int i = 0; i < 6; ++i)
@@ -57,6 +59,7 @@ class SensorSimulator {
     Array6 true_cumulative_at(double t_s) const;
 
   private:
+    void advance() noexcept;
     friend class SensorLanes;  // reads the constants below to run many simulators in lock-step
     Array6 rate_;              ///< Ω_1S, a_1S (+ A sin Φ when f = 0)
     Array6 amp_cos_;           ///< (A/ω) cos Φ
@@ -68,6 +71,7 @@ class SensorSimulator {
     double cos_step_, sin_step_;
     double c_ = 1.0, s_ = 0.0;  ///< cos ωt, sin ωt at the current tick
     int resync_every_;
+    int resync_in_;  ///< ticks to the next re-synchronisation (n_ % resync_every_ == 0 then)
     long n_ = 0;
     Array6 x_ = Array6::Zero();
     PulseCounts counts_{};

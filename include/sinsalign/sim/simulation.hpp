@@ -66,8 +66,7 @@ class SimulatedSource final : public ReadingSource {
   public:
     explicit SimulatedSource(SensorSimulator sim) : sim_(std::move(sim)) {}
     bool next(Array6& cumulative) noexcept override {
-        sim_.next();
-        sim_.reading(cumulative);
+        sim_.next_reading(cumulative);
         return true;
     }
     const SensorSimulator& simulator() const noexcept { return sim_; }
