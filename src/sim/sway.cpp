@@ -1,38 +1,68 @@
 #include "sinsalign/sim/sway.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "sinsalign/core/numerics.hpp"
+#include "sinsalign/sim/sensor_sim.hpp"
 
 namespace sinsalign {
 
 namespace {
 constexpr double kTwoPi = 6.283185307179586476925286766559;
+/// sin, cos ωt are re-synchronised with their exact values every kResync ticks.
+constexpr int kResync = 64;
+/// The remainder's grid: 2π · 2 f_max · H at most this (the remainder's fastest part is at 2f).
+constexpr double kCoarseStep = 0.2;
+/// The random samples: ⅔ ζ ω_n H_s (the share of θ̇_r's variance the cubic leaves out) and
+/// ω_n H_s at most these.
+constexpr double kSampleDeficit = 2e-3;
+constexpr double kSampleSmooth = 0.1;
+constexpr int kMaxSample = 1000;
+/// 3-point Gauss–Legendre on [0, 1].
+constexpr double kGaussNode[3] = {0.5 - 0.3872983346207416885, 0.5, 0.5 + 0.3872983346207416885};
+constexpr double kGaussWeight[3] = {5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
 
 void require(bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("SwayMotion: " + what);
 }
 bool finite(const Vec3& v) { return v.allFinite(); }
 
-/// A = sinφ/φ, B = (1 − cosφ)/φ², C = (φ − sinφ)/φ³ of φ² = p2; series below φ = 1e-2 (the first
-/// term left out is below 1e-22 there).
-inline void so3_coeffs(double p2, double& a, double& b, double& c) noexcept {
+/// A = sinφ/φ, B = (1 − cosφ)/φ², C = (φ − sinφ)/φ³ and 1 − A of φ² = p2; series below
+/// φ = 1e-2 (the first term left out is below 1e-22 there).
+struct So3Coeffs {
+    double a, b, c, one_minus_a;
+};
+inline So3Coeffs so3_coeffs(double p2) noexcept {
+    So3Coeffs k;
     if (p2 < 1e-4) {
-        a = 1.0 - p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0)));
-        b = 0.5 * (1.0 - p2 / 12.0 * (1.0 - p2 / 30.0 * (1.0 - p2 / 56.0 * (1.0 - p2 / 90.0))));
-        c = (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0 * (1.0 - p2 / 110.0)))) / 6.0;
+        k.one_minus_a = p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0)));
+        k.a = 1.0 - k.one_minus_a;
+        k.b = 0.5 * (1.0 - p2 / 12.0 * (1.0 - p2 / 30.0 * (1.0 - p2 / 56.0 * (1.0 - p2 / 90.0))));
+        k.c = (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0 * (1.0 - p2 / 110.0)))) / 6.0;
     } else {
         const double phi = std::sqrt(p2);
         const double s = std::sin(phi);
         const double h = std::sin(0.5 * phi);
-        a = s / phi;
-        b = 2.0 * h * h / p2;
-        c = (phi - s) / (p2 * phi);
+        k.a = s / phi;
+        k.one_minus_a = 1.0 - k.a;
+        k.b = 2.0 * h * h / p2;
+        k.c = (phi - s) / (p2 * phi);
     }
+    return k;
 }
 
+inline void put(Array6& v, const Vec3& g, const Vec3& a) noexcept {
+    v.head<3>() = g.array();
+    v.tail<3>() = a.array();
+}
+
+int clamp_ticks(double ticks, int max) noexcept {
+    if (!(ticks >= 1.0)) return 1;
+    return ticks >= static_cast<double>(max) ? max : static_cast<int>(ticks);
+}
 }  // namespace
 
 bool SwayParams::any() const noexcept {
@@ -91,143 +121,422 @@ SwayMotion::SwayMotion(const SwayParams& p, const Site& site, const Quat& q_0_1_
     f_t1_ = p.frequency_hz * t1_s;
     harmonic_ = p.amplitude_rad.cwiseAbs().maxCoeff() > 0.0;
     random_ = p.random_rms_rad.maxCoeff() > 0.0;
-    if (random_) {
+    if (random_)
         require(std::isfinite(p.random_frequency_hz) && p.random_frequency_hz > 0.0 &&
                     std::isfinite(p.random_damping) && p.random_damping > 0.0,
                 "a random sway needs random_frequency_hz > 0 and random_damping > 0");
-        const double wn = kTwoPi * p.random_frequency_hz;
-        disc_ = discretize_second_order(wn, p.random_damping, t1_s);
-        const double l00 = std::sqrt(std::max(0.0, disc_.q(0, 0)));
-        const double l10 = l00 > 0.0 ? disc_.q(1, 0) / l00 : 0.0;
-        const double l11 = std::sqrt(std::max(0.0, disc_.q(1, 1) - l10 * l10));
-        chol_ << l00, 0.0, l10, l11;
-        for (int i = 0; i < 3; ++i) {  // stationary start: θ ~ N(0, σ²), θ̇ ~ N(0, ω_n² σ²)
-            const double s = p.random_rms_rad[i];
-            if (!(s > 0.0)) continue;
-            const double n1 = rng_.normal();
-            const double n2 = rng_.normal();
-            xr_[i] = s * n1;
-            vr_[i] = s * wn * n2;
-        }
-    }
-    // Gauss–Legendre nodes on [0, 1] and the tick's end
-    const double g = 0.5 * std::sqrt(0.6);
-    const double c[4] = {0.5 - g, 0.5, 0.5 + g, 1.0};
-    weights_[0] = weights_[2] = 5.0 / 18.0;
-    weights_[1] = 8.0 / 18.0;
-    for (int k = 0; k < 4; ++k) {
-        const double s = c[k];
-        Node& nd = nodes_[k];
-        const double d = kTwoPi * (f_t1_ * s);
-        nd.cos_d = std::cos(d);
-        nd.sin_d = std::sin(d);
-        nd.h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s);
-        nd.h10 = s * (1.0 - s) * (1.0 - s) * t1_s;
-        nd.h01 = s * s * (3.0 - 2.0 * s);
-        nd.h11 = s * s * (s - 1.0) * t1_s;
-        nd.d00 = 6.0 * s * (s - 1.0) / t1_s;
-        nd.d10 = (1.0 - s) * (1.0 - 3.0 * s);
-        nd.d01 = -nd.d00;
-        nd.d11 = s * (3.0 * s - 2.0);
-    }
-    // θ(0), θ̇(0), ω_rel(0)
-    for (int i = 0; i < 3; ++i) {
-        const double ph = p.phase_rad[i];
-        theta_[i] = p.amplitude_rad[i] * std::sin(ph) + xr_[i];
-        theta_rate_[i] = p.amplitude_rad[i] * omega_ * std::cos(ph) + vr_[i];
-    }
-    Vec3 gy, ac;
-    eval(theta_, theta_rate_, gy, ac, omega_rel_);
-    omega_rel_0_ = omega_rel_;
+    setup_grid();
+    setup_harmonic();
+    if (random_) setup_random();
+    start_at_zero();
 }
 
-void SwayMotion::eval(const Vec3& th, const Vec3& thd, Vec3& gyro, Vec3& accel,
-                      Vec3& omega_rel) const noexcept {
-    double a, b, c;
-    so3_coeffs(th.squaredNorm(), a, b, c);
-    const Vec3 txd = th.cross(thd);
-    omega_rel = thd - b * txd + c * th.cross(txd);  // J_r(θ) θ̇
-    const Vec3 txo = th.cross(omega_1n_);
-    const Vec3 d_omega = -a * txo + b * th.cross(txo);  // R(θ)ᵀ Ω_1n − Ω_1n
-    const Vec3 txa = th.cross(a_1n_);
-    const Vec3 d_a = -a * txa + b * th.cross(txa);  // R(θ)ᵀ a_1n − a_1n
-    const Vec3 wxr = omega_rel.cross(p_.lever_arm_m);
-    gyro = d_omega + omega_rel;
-    accel = d_a + omega_rel.cross(wxr) + 2.0 * (omega_1n_ + d_omega).cross(wxr);
+void SwayMotion::setup_grid() noexcept {
+    // the remainder's fastest part: products of the sway with itself, at twice its frequencies;
+    // the random part's cubic pieces count as 4 f_n (its driving noise reaches past f_n)
+    const double f_max =
+        std::max(harmonic_ ? p_.frequency_hz : 0.0, random_ ? 4.0 * p_.random_frequency_hz : 0.0);
+    int mc = kMaxCoarse;
+    if (f_max > 0.0) mc = clamp_ticks(kCoarseStep / (kTwoPi * 2.0 * f_max * t1_s_), kMaxCoarse);
+    int ms = mc;
+    if (random_) {
+        const double wn = kTwoPi * p_.random_frequency_hz;
+        const double hs =
+            std::min(1.5 * kSampleDeficit / (p_.random_damping * wn), kSampleSmooth / wn);
+        const int ms_max = clamp_ticks(hs / t1_s_, kMaxSample);
+        if (ms_max < mc) mc = ms_max;
+        ms = mc * (ms_max / mc);
+    }
+    m_coarse_ = mc;
+    m_sample_ = ms;
+    h_coarse_s_ = static_cast<double>(mc) * t1_s_;
+    h_sample_s_ = static_cast<double>(ms) * t1_s_;
+    for (int j = 1; j <= mc; ++j) {  // cubic Hermite on the coarse interval at tick j
+        const double s = static_cast<double>(j) / static_cast<double>(mc);
+        double* w = herm_[j - 1];
+        w[0] = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s);
+        w[1] = s * (1.0 - s) * (1.0 - s) * h_coarse_s_;
+        w[2] = s * s * (3.0 - 2.0 * s);
+        w[3] = s * s * (s - 1.0) * h_coarse_s_;
+    }
+    cos_node_ = std::cos(omega_ * h_coarse_s_);
+    sin_node_ = std::sin(omega_ * h_coarse_s_);
+    for (int q = 0; q < 3; ++q) {
+        gl_cos_[q] = std::cos(kGaussNode[q] * omega_ * h_coarse_s_);
+        gl_sin_[q] = std::sin(kGaussNode[q] * omega_ * h_coarse_s_);
+    }
+}
+
+void SwayMotion::setup_harmonic() noexcept {
+    hp_ = p_.amplitude_rad.cwiseProduct(p_.phase_rad.array().cos().matrix());
+    hq_ = p_.amplitude_rad.cwiseProduct(p_.phase_rad.array().sin().matrix());
+    if (p_.frequency_hz > 0.0) {
+        // The first-order part of the cumulative, closed form (docs/sway.md):
+        //   gyro  θ(t) − θ(0) − Θ(t) × Ω_1n,
+        //   accel −Θ(t) × a_1n + (θ̇(t) − θ̇(0)) × r + 2 Ω_1n × ((θ(t) − θ(0)) × r),
+        // Θ(t) = ∫_0^t θ = (P (1 − cos ωt) + Q sin ωt)/ω: sin ωt and cos ωt − 1 times these.
+        const Vec3& o = omega_1n_;
+        const Vec3& a = a_1n_;
+        const Vec3& r = p_.lever_arm_m;
+        const double w = omega_;
+        put(lin_s_, hp_ - hq_.cross(o) / w,
+            a.cross(hq_) / w - w * hq_.cross(r) + 2.0 * o.cross(hp_.cross(r)));
+        put(lin_c_, hq_ + hp_.cross(o) / w,
+            -a.cross(hp_) / w + w * hp_.cross(r) + 2.0 * o.cross(hq_.cross(r)));
+    } else {  // θ_h = Q, constant: Θ(t) = Q t
+        hp_.setZero();
+        put(lin_t_, -hq_.cross(omega_1n_), a_1n_.cross(hq_));
+    }
+    cos_step_ = std::cos(omega_ * t1_s_);
+    sin_step_ = std::sin(omega_ * t1_s_);
+    resync_in_ = kResync;
+}
+
+void SwayMotion::setup_random() {
+    const double wn = kTwoPi * p_.random_frequency_hz;
+    disc_ = discretize_second_order(wn, p_.random_damping, h_sample_s_);
+    const double l00 = std::sqrt(std::max(0.0, disc_.q(0, 0)));
+    const double l10 = l00 > 0.0 ? disc_.q(1, 0) / l00 : 0.0;
+    const double l11 = std::sqrt(std::max(0.0, disc_.q(1, 1) - l10 * l10));
+    chol_ << l00, 0.0, l10, l11;
+    for (int i = 0; i < 3; ++i) {  // stationary start: θ ~ N(0, σ²), θ̇ ~ N(0, ω_n² σ²)
+        const double s = p_.random_rms_rad[i];
+        if (!(s > 0.0)) continue;
+        const double n1 = rng_.normal();
+        const double n2 = rng_.normal();
+        x1_[i] = s * n1;
+        v1_[i] = s * wn * n2;
+    }
+    xr_0_ = x1_;
+    vr_0_ = v1_;
+    draw_sample();  // the first sample interval [0, H_s]
+}
+
+void SwayMotion::draw_sample() noexcept {
+    x0_ = x1_;
+    v0_ = v1_;
+    for (int i = 0; i < 3; ++i) {  // the exact transition over H_s
+        const double s = p_.random_rms_rad[i];
+        if (!(s > 0.0)) continue;
+        const double n1 = rng_.normal();
+        const double n2 = rng_.normal();
+        x1_[i] = disc_.phi(0, 0) * x0_[i] + disc_.phi(0, 1) * v0_[i] + s * chol_(0, 0) * n1;
+        v1_[i] = disc_.phi(1, 0) * x0_[i] + disc_.phi(1, 1) * v0_[i] +
+                 s * (chol_(1, 0) * n1 + chol_(1, 1) * n2);
+    }
+    // the cubic Hermite of the two states in τ = (t − t_start)/H_s
+    const double h = h_sample_s_;
+    rc_[0] = x0_;
+    rc_[1] = h * v0_;
+    rc_[2] = 3.0 * (x1_ - x0_) - h * (2.0 * v0_ + v1_);
+    rc_[3] = 2.0 * (x0_ - x1_) + h * (v0_ + v1_);
+    random_lin_coeffs();
+}
+
+void SwayMotion::random_lin_coeffs() noexcept {
+    // The random part's first-order cumulative on this interval, a quartic in τ:
+    //   gyro  θ_r − θ_r(0) − R × Ω_1n,
+    //   accel −R × a_1n + (θ̇_r − θ̇_r(0)) × r + 2 Ω_1n × ((θ_r − θ_r(0)) × r),
+    // R = ∫_0^t θ_r = R(t_start) + H_s Σ rc_k τ^{k+1}/(k + 1).
+    const double h = h_sample_s_;
+    const Vec3& o = omega_1n_;
+    const Vec3& a = a_1n_;
+    const Vec3& r = p_.lever_arm_m;
+    const Vec3 r0 = r_int_ + r_int_c_;
+    Vec3 th[5], thd[5], big[5];  // coefficients of τ^k
+    for (int k = 0; k < 5; ++k) {
+        th[k] = k <= 3 ? rc_[k] : Vec3::Zero();
+        thd[k] = k <= 2 ? Vec3(static_cast<double>(k + 1) * rc_[k + 1] / h) : Vec3::Zero();
+        big[k] = k == 0 ? r0 : Vec3(h * rc_[k - 1] / static_cast<double>(k));
+    }
+    th[0] -= xr_0_;
+    thd[0] -= vr_0_;
+    for (int k = 0; k < 5; ++k) {
+        lin_[k].head<3>() = (th[k] - big[k].cross(o)).array();
+        lin_[k].tail<3>() =
+            (a.cross(big[k]) + thd[k].cross(r) + 2.0 * o.cross(th[k].cross(r))).array();
+    }
+}
+
+void SwayMotion::random_state(double tau, Vec3& th, Vec3& thd, Vec3& thdd) const noexcept {
+    const double h = h_sample_s_;
+    th = rc_[0] + tau * (rc_[1] + tau * (rc_[2] + tau * rc_[3]));
+    thd = (rc_[1] + tau * (2.0 * rc_[2] + (3.0 * tau) * rc_[3])) / h;
+    thdd = (2.0 * rc_[2] + (6.0 * tau) * rc_[3]) / (h * h);
+}
+
+void SwayMotion::harmonic_state(double s, double c, Vec3& th, Vec3& thd) const noexcept {
+    if (p_.frequency_hz > 0.0) {
+        th = hp_ * s + hq_ * c;
+        thd = omega_ * (hp_ * c - hq_ * s);
+    } else {
+        th = hq_;
+        thd.setZero();
+    }
+}
+
+void SwayMotion::motion_at(double s, double c, double tau, Vec3& th, Vec3& thd,
+                           Vec3& thdd) const noexcept {
+    th.setZero();
+    thd.setZero();
+    thdd.setZero();
+    if (harmonic_) {
+        harmonic_state(s, c, th, thd);
+        thdd = -(omega_ * omega_) * th;
+    }
+    if (random_) {
+        Vec3 rt, rtd, rtdd;
+        random_state(tau, rt, rtd, rtdd);
+        th += rt;
+        thd += rtd;
+        thdd += rtdd;
+    }
+}
+
+namespace {
+inline void cross(const double* u, const double* v, double* o) noexcept {
+    o[0] = u[1] * v[2] - u[2] * v[1];
+    o[1] = u[2] * v[0] - u[0] * v[2];
+    o[2] = u[0] * v[1] - u[1] * v[0];
+}
+}  // namespace
+
+void SwayMotion::remainder(const Vec3& th_v, const Vec3& thd_v, const Vec3* thdd_v, double* n,
+                           double* v, double* v_dot) const noexcept {
+    // The exact rates minus their first-order parts θ̇ − θ × Ω_1n and −θ × a_1n + θ̈ × r +
+    // 2 Ω_1n × (θ̇ × r) (docs/sway.md); w = ω_rel − θ̇, whose [w × r] (v) is telescoped like
+    // θ̈ × r. Plain arrays: this is the simulation's inner loop.
+    const double* th = th_v.data();
+    const double* thd = thd_v.data();
+    const double* o = omega_1n_.data();
+    const double* a = a_1n_.data();
+    const double* r = p_.lever_arm_m.data();
+    const So3Coeffs k = so3_coeffs(th_v.squaredNorm());
+    double txd[3], u[3], w[3], om[3], txo[3], tto[3], txa[3], tta[3], wxr[3], owr[3], wr[3],
+        o_wr[3], d_o[3], dow[3];
+    cross(th, thd, txd);
+    cross(th, txd, u);
+    for (int i = 0; i < 3; ++i) {
+        w[i] = k.c * u[i] - k.b * txd[i];
+        om[i] = thd[i] + w[i];
+    }
+    cross(th, o, txo);
+    cross(th, txo, tto);
+    cross(th, a, txa);
+    cross(th, txa, tta);
+    cross(om, r, wxr);
+    cross(om, wxr, owr);
+    cross(w, r, wr);
+    cross(o, wr, o_wr);
+    for (int i = 0; i < 3; ++i) {
+        const double d_nl = k.one_minus_a * txo[i] + k.b * tto[i];  // RᵀΩ − Ω + θ × Ω
+        n[i] = w[i] + d_nl;
+        d_o[i] = d_nl - txo[i];
+    }
+    cross(d_o, wxr, dow);
+    for (int i = 0; i < 3; ++i)
+        n[3 + i] = ((k.one_minus_a * txa[i] + k.b * tta[i]) + owr[i]) + 2.0 * (o_wr[i] + dow[i]);
+    if (!v) return;
+    // ẇ to the order that matters (the B', C' terms are of fourth order), for v's derivative
+    const double* thdd = thdd_v->data();
+    double txdd[3], a1[3], a2[3], wd[3];
+    cross(th, thdd, txdd);
+    cross(thd, txd, a1);
+    cross(th, txdd, a2);
+    for (int i = 0; i < 3; ++i) {
+        v[i] = wr[i];
+        wd[i] = k.c * (a1[i] + a2[i]) - k.b * txdd[i];
+    }
+    cross(wd, r, v_dot);
+}
+
+SwayMotion::NodeValues SwayMotion::eval_node(double s, double c, double tau) const noexcept {
+    Vec3 th, thd, thdd;
+    motion_at(s, c, tau, th, thd, thdd);
+    NodeValues v;
+    double vv[3], vd[3];
+    remainder(th, thd, &thdd, v.n.data(), vv, vd);
+    for (int i = 0; i < 3; ++i) {
+        v.y[i] = 0.0;
+        v.y[3 + i] = vv[i];
+        v.dy[i] = 0.0;
+        v.dy[3 + i] = vd[i];
+    }
+    if (random_) {  // the random part's first-order cumulative and its rate: quartics in τ
+        const Array6 val =
+            lin_[0] + tau * (lin_[1] + tau * (lin_[2] + tau * (lin_[3] + tau * lin_[4])));
+        const Array6 der =
+            lin_[1] + tau * (2.0 * lin_[2] + tau * (3.0 * lin_[3] + (4.0 * tau) * lin_[4]));
+        v.y += val;
+        v.dy += der / h_sample_s_;
+    }
+    return v;
+}
+
+Array6 SwayMotion::remainder_at(double s, double c, double tau) const noexcept {
+    Vec3 th, thd, thdd;
+    motion_at(s, c, tau, th, thd, thdd);
+    Array6 n;
+    remainder(th, thd, nullptr, n.data(), nullptr, nullptr);
+    return n;
+}
+
+void SwayMotion::start_at_zero() noexcept {
+    // the motion is one smooth piece per random sample interval (one piece without a random
+    // part): its quadrature never reaches across a jump of θ̈_r
+    piece_intervals_ = random_ ? m_sample_ / m_coarse_ : kMaxCoarse;  // >= 3: 4-node rules
+    ahead_first_ = 0;
+    ahead_[0] = eval_node(0.0, 1.0, 0.0);
+    ahead_count_ = 1;
+    v_0_ = ahead_[0].y;  // the telescoped parts' values at t = 0 (zero but for rounding)
+    y1_.setZero();
+    dy1_ = ahead_[0].n + ahead_[0].dy;
+    node_in_piece_ = 0;
+    sample_start_ = 0;
+    j_ = m_coarse_;  // the first next() opens interval 0
+}
+
+void SwayMotion::node_ahead() noexcept {
+    // node k + ahead_count_ (k: the current interval's start, at tick n_)
+    const int d = ahead_count_;
+    double s = s_, c = c_;
+    for (int i = 0; i < d; ++i) {  // ω H at a time (at most 3)
+        const double s1 = s * cos_node_ + c * sin_node_;
+        c = c * cos_node_ - s * sin_node_;
+        s = s1;
+    }
+    const double tau =
+        static_cast<double>(n_ + static_cast<long>(d) * m_coarse_ - sample_start_) / m_sample_;
+    ahead(d) = eval_node(s, c, tau);
+    ++ahead_count_;
+}
+
+void SwayMotion::start_coarse_interval() noexcept {
+    y0_ = y1_;
+    dy0_ = dy1_;
+    if (random_ && node_in_piece_ == piece_intervals_) {  // a new sample interval
+        add_sample_integral();
+        draw_sample();
+        sample_start_ = n_;
+        node_in_piece_ = 0;
+        ahead_first_ = 0;
+        ahead_[0] = eval_node(s_, c_, 0.0);  // the same θ, θ̇; θ̈_r (so dy) from the new piece
+        ahead_count_ = 1;
+        dy0_ = ahead_[0].n + ahead_[0].dy;
+    }
+    const bool four_nodes = piece_intervals_ >= 3;
+    const int need = four_nodes && node_in_piece_ < 2 ? 4 - node_in_piece_ : 2;
+    while (ahead_count_ < need) node_ahead();
+    const double hc = h_coarse_s_;
+    const NodeValues& next_node = ahead(1);
+    const Array6& n0 = ahead(0).n;
+    const Array6& n1 = next_node.n;
+    Array6 inc;
+    if (!four_nodes) {  // a piece of one or two intervals: 3-point Gauss–Legendre inside
+        const double tau0 = static_cast<double>(n_ - sample_start_) / m_sample_;
+        const double dtau = static_cast<double>(m_coarse_) / m_sample_;
+        inc.setZero();
+        for (int q = 0; q < 3; ++q) {
+            const double sq = s_ * gl_cos_[q] + c_ * gl_sin_[q];
+            const double cq = c_ * gl_cos_[q] - s_ * gl_sin_[q];
+            inc += (kGaussWeight[q] * hc) * remainder_at(sq, cq, tau0 + kGaussNode[q] * dtau);
+        }
+    } else if (node_in_piece_ == 0) {  // the cubic of the piece's nodes 0..3 over [0, 1]
+        inc = (hc / 24.0) * (9.0 * n0 + 19.0 * n1 - 5.0 * ahead(2).n + ahead(3).n);
+    } else if (node_in_piece_ == 1) {  // ... over [1, 2]
+        inc = (hc / 24.0) * (13.0 * n0 + 13.0 * n1 - n_prev_[1] - ahead(2).n);
+    } else {  // Adams–Moulton: the nodes k − 2 .. k + 1 of the piece
+        inc = (hc / 24.0) * (9.0 * n1 + 19.0 * n0 - 5.0 * n_prev_[1] + n_prev_[0]);
+    }
+    for (int i = 0; i < 6; ++i) neumaier_add(cum_[i], cum_c_[i], inc[i]);
+    y1_ = (cum_ + cum_c_) + (next_node.y - v_0_);
+    dy1_ = n1 + next_node.dy;
+    n_prev_[0] = n_prev_[1];
+    n_prev_[1] = n0;
+    ahead_first_ = (ahead_first_ + 1) & 3;
+    --ahead_count_;
+    ++node_in_piece_;
+    j_ = 0;
+}
+
+void SwayMotion::add_sample_integral() noexcept {
+    // ∫ θ_r over the sample interval that ends now: H_s (c0 + c1/2 + c2/3 + c3/4)
+    const Vec3 add = h_sample_s_ * (rc_[0] + rc_[1] / 2.0 + rc_[2] / 3.0 + rc_[3] / 4.0);
+    for (int i = 0; i < 3; ++i) neumaier_add(r_int_[i], r_int_c_[i], add[i]);
 }
 
 const Array6& SwayMotion::next() noexcept {
-    // harmonic phase at the tick's start, reduced to a fraction of a cycle first
-    double sb[3] = {0, 0, 0}, cb[3] = {0, 0, 0};
-    if (harmonic_) {
-        const double cyc = f_t1_ * static_cast<double>(n_);
-        const double frac = cyc - std::floor(cyc);
-        for (int i = 0; i < 3; ++i) {
-            const double beta = kTwoPi * frac + p_.phase_rad[i];
-            sb[i] = std::sin(beta);
-            cb[i] = std::cos(beta);
-        }
-    }
-    // random part: the exact transition over the tick
-    Vec3 x0 = xr_, v0 = vr_;
-    if (random_) {
-        for (int i = 0; i < 3; ++i) {
-            const double s = p_.random_rms_rad[i];
-            if (!(s > 0.0)) continue;
-            const double n1 = rng_.normal();
-            const double n2 = rng_.normal();
-            const double x =
-                disc_.phi(0, 0) * x0[i] + disc_.phi(0, 1) * v0[i] + s * chol_(0, 0) * n1;
-            const double v = disc_.phi(1, 0) * x0[i] + disc_.phi(1, 1) * v0[i] +
-                             s * (chol_(1, 0) * n1 + chol_(1, 1) * n2);
-            xr_[i] = x;
-            vr_[i] = v;
-        }
-    }
-    Vec3 th, thd, gy, ac, w;
-    Array6 quad = Array6::Zero();
-    for (int k = 0; k < 4; ++k) {
-        const Node& nd = nodes_[k];
-        for (int i = 0; i < 3; ++i) {
-            const double sn = sb[i] * nd.cos_d + cb[i] * nd.sin_d;  // sin(β + ω c T1)
-            const double cs = cb[i] * nd.cos_d - sb[i] * nd.sin_d;
-            th[i] = p_.amplitude_rad[i] * sn;
-            thd[i] = p_.amplitude_rad[i] * omega_ * cs;
-        }
-        if (random_) {
-            th += nd.h00 * x0 + nd.h10 * v0 + nd.h01 * xr_ + nd.h11 * vr_;
-            thd += nd.d00 * x0 + nd.d10 * v0 + nd.d01 * xr_ + nd.d11 * vr_;
-        }
-        eval(th, thd, gy, ac, w);
-        if (k < 3) {
-            const double wt = weights_[k] * t1_s_;
-            quad.head<3>() += wt * gy.array();
-            quad.tail<3>() += wt * ac.array();
-        }
-    }
-    theta_ = th;
-    theta_rate_ = thd;
-    omega_rel_ = w;
+    if (j_ == m_coarse_) start_coarse_interval();
     ++n_;
-    for (int i = 0; i < 6; ++i) neumaier_add(sum_[i], comp_[i], quad[i]);
-    out_ = sum_ + comp_;
-    // ∫ ω̇_rel × r dt, telescoped
-    out_.tail<3>() += (omega_rel_ - omega_rel_0_).cross(p_.lever_arm_m).array();
+    const double* w = herm_[j_++];
+    const double w0 = w[0], w1 = w[1], w2 = w[2], w3 = w[3];
+    if (!harmonic_ || !(p_.frequency_hz > 0.0)) {
+        for (int i = 0; i < 6; ++i)
+            out_[i] = (w0 * y0_[i] + w1 * dy0_[i]) + (w2 * y1_[i] + w3 * dy1_[i]);
+        if (harmonic_) out_ += time_s() * lin_t_;  // f = 0: a constant tilt
+        return out_;
+    }
+    if (--resync_in_ == 0) {
+        cos_sin_cycles(f_t1_ * static_cast<double>(n_), c_, s_);
+        resync_in_ = kResync;
+    } else {
+        const double c = c_ * cos_step_ - s_ * sin_step_;
+        s_ = s_ * cos_step_ + c_ * sin_step_;
+        c_ = c;
+    }
+    const double s = s_, cm1 = c_ - 1.0;
+    for (int i = 0; i < 6; ++i)  // the interval's cubic, then the harmonic first-order part
+        out_[i] = ((w0 * y0_[i] + w1 * dy0_[i]) + (w2 * y1_[i] + w3 * dy1_[i])) +
+                  (s * lin_s_[i] + cm1 * lin_c_[i]);
     return out_;
 }
 
-Quat SwayMotion::attitude() const { return q_0_1m_ * from_rotation_vector(theta_); }
+Vec3 SwayMotion::random_theta() const noexcept {
+    if (!random_) return Vec3::Zero();
+    Vec3 th, thd, thdd;
+    random_state(static_cast<double>(n_ - sample_start_) / m_sample_, th, thd, thdd);
+    return th;
+}
+
+Vec3 SwayMotion::random_theta_rate() const noexcept {
+    if (!random_) return Vec3::Zero();
+    Vec3 th, thd, thdd;
+    random_state(static_cast<double>(n_ - sample_start_) / m_sample_, th, thd, thdd);
+    return thd;
+}
+
+Vec3 SwayMotion::theta() const noexcept {
+    Vec3 th = Vec3::Zero(), thd = Vec3::Zero();
+    if (harmonic_) harmonic_state(s_, c_, th, thd);
+    return th + random_theta();
+}
+
+Vec3 SwayMotion::theta_rate() const noexcept {
+    Vec3 th = Vec3::Zero(), thd = Vec3::Zero();
+    if (harmonic_) harmonic_state(s_, c_, th, thd);
+    return thd + random_theta_rate();
+}
+
+Vec3 SwayMotion::relative_rate() const noexcept {
+    const Vec3 th = theta();
+    const Vec3 thd = theta_rate();
+    const So3Coeffs k = so3_coeffs(th.squaredNorm());
+    const Vec3 txd = th.cross(thd);
+    return thd - k.b * txd + k.c * th.cross(txd);  // J_r(θ) θ̇
+}
+
+Quat SwayMotion::attitude() const { return q_0_1m_ * from_rotation_vector(theta()); }
 
 Vec3 SwayMotion::sensor_offset_0() const {
-    double a, b, c;
-    so3_coeffs(theta_.squaredNorm(), a, b, c);
+    const Vec3 th = theta();
+    const So3Coeffs k = so3_coeffs(th.squaredNorm());
     const Vec3& r = p_.lever_arm_m;
-    const Vec3 txr = theta_.cross(r);
-    return to_base(q_0_1m_, Vec3(a * txr + b * theta_.cross(txr)));  // C_0_1m (R(θ) − I) r
+    const Vec3 txr = th.cross(r);
+    return to_base(q_0_1m_, Vec3(k.a * txr + k.b * th.cross(txr)));  // C_0_1m (R(θ) − I) r
 }
 
 Vec3 SwayMotion::sensor_velocity_0() const {
-    return to_base(attitude(), Vec3(omega_rel_.cross(p_.lever_arm_m)));
+    return to_base(attitude(), Vec3(relative_rate().cross(p_.lever_arm_m)));
 }
 
 namespace {

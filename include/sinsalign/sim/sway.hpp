@@ -18,10 +18,17 @@
 // i.e. f_0 = a_0 + p̈_0 + 2Ω_0 × ṗ_0 for the sensor point p_0 = C_0_1 r, rotated into the body
 // (a_0 = (0, g, 0) already holds the Earth's centripetal term; Ω_0 × (Ω_0 × r), ~1e-8 m/s², and
 // the gravity gradient over r are left out: both are static to far below a pulse).
-// Integration per tick: ∫ ω̇_rel × r dt = [ω_rel × r] exactly (telescoped into the cumulative);
-// the rest by 3-point Gauss–Legendre with θ, θ̇ evaluated exactly at the nodes (harmonic part by
-// angle addition from the exactly reduced phase at the tick start; no recurrence). The error is
-// below 1e-6 of a pulse per tick for f ≤ 5 Hz (tests/test_sway.cpp).
+// Integration per tick (docs/sway.md, "Integration"): the first-order parts in closed form,
+// exactly — ∫θ̇ = Δθ, ∫θ for the harmonic part (two precomputed vectors per channel times sin and
+// cos ωt, kept by a rotation recurrence re-synchronised exactly every 64 ticks) and for the random
+// part (the exact integral of its cubic), ∫ ω̇_rel × r = [ω_rel × r]; only the nonlinear remainder
+// (second order and up: coning, centripetal, gravity and Earth rate in tilted axes, Coriolis) by
+// quadrature, on a coarse grid of H = M T1 with 2π·2f_max·H <= 0.2 (M = 1 for fast sway): its
+// cumulative by the 4-node Adams–Moulton rule between grid nodes and the cubic Hermite in
+// between. The random part's exact transition is drawn every m T1 (m a multiple of M), with
+// ⅔ζω_n m T1 <= 2e-3: the cubic between samples keeps the variance of θ̇_r within 0.2 % (the
+// part it leaves out lies above 1/(2 m T1), far beyond every filter edge). The error is below
+// 1e-7 of a pulse per tick (tests/test_sway.cpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -70,12 +77,15 @@ class SwayMotion {
     long tick() const noexcept { return n_; }
     double time_s() const noexcept { return static_cast<double>(n_) * t1_s_; }
     /// θ(t_n), θ̇(t_n) (total: harmonic + random), and ω_rel(t_n) = J_r(θ) θ̇ (body axes).
-    const Vec3& theta() const noexcept { return theta_; }
-    const Vec3& theta_rate() const noexcept { return theta_rate_; }
-    const Vec3& relative_rate() const noexcept { return omega_rel_; }
+    Vec3 theta() const noexcept;
+    Vec3 theta_rate() const noexcept;
+    Vec3 relative_rate() const noexcept;
     /// The random part alone at t_n.
-    const Vec3& random_theta() const noexcept { return xr_; }
-    const Vec3& random_theta_rate() const noexcept { return vr_; }
+    Vec3 random_theta() const noexcept;
+    Vec3 random_theta_rate() const noexcept;
+    /// Ticks per node of the remainder's grid (M) and per random sample (m).
+    int coarse_ticks() const noexcept { return m_coarse_; }
+    int sample_ticks() const noexcept { return m_sample_; }
     /// q_0_1(t_n) = q_0_1m ∘ exp(θ(t_n)).
     Quat attitude() const;
     /// p_0(t_n) − C_0_1m r: the sensor point's displacement from its mean place, launch frame, m.
@@ -89,13 +99,29 @@ class SwayMotion {
     const SwayParams& params() const noexcept { return p_; }
 
   private:
-    struct Node {                   // a Gauss–Legendre node inside the tick (or its end, c = 1)
-        double cos_d, sin_d;        // cos, sin of ω c T1
-        double h00, h10, h01, h11;  // Hermite basis (h10, h11 already times T1)
-        double d00, d10, d01, d11;  // their time derivatives
+    /// The nonlinear remainder and the telescoped parts at one time (see next()).
+    struct NodeValues {
+        Array6 n;   ///< the nonlinear remainder of the rates (gyro rad/s, accel m/s²)
+        Array6 y;   ///< the values interpolated between nodes (without the remainder's integral)
+        Array6 dy;  ///< their time derivatives
     };
-    void eval(const Vec3& th, const Vec3& thd, Vec3& gyro, Vec3& accel,
-              Vec3& omega_rel) const noexcept;
+    NodeValues eval_node(double sin_wt, double cos_wt, double tau) const noexcept;
+    void motion_at(double sin_wt, double cos_wt, double tau, Vec3& th, Vec3& thd,
+                   Vec3& thdd) const noexcept;
+    void remainder(const Vec3& th, const Vec3& thd, const Vec3* thdd, double* n, double* v,
+                   double* v_dot) const noexcept;
+    Array6 remainder_at(double sin_wt, double cos_wt, double tau) const noexcept;
+    void random_state(double tau, Vec3& th, Vec3& thd, Vec3& thdd) const noexcept;
+    void setup_grid() noexcept;
+    void setup_harmonic() noexcept;
+    void setup_random();
+    void start_at_zero() noexcept;
+    void draw_sample() noexcept;
+    void add_sample_integral() noexcept;
+    void random_lin_coeffs() noexcept;
+    void start_coarse_interval() noexcept;
+    void node_ahead() noexcept;
+    void harmonic_state(double s, double c, Vec3& th, Vec3& thd) const noexcept;
 
     SwayParams p_;
     Quat q_0_1m_;
@@ -105,16 +131,45 @@ class SwayMotion {
     double f_t1_;   // f T1, cycles per tick
     bool harmonic_ = false;
     bool random_ = false;
-    Node nodes_[4]{};  // three Gauss–Legendre nodes, then the tick's end
-    double weights_[3]{};
+    // harmonic part: θ_h = P sin ωt + Q cos ωt (f = 0: θ_h = Q)
+    Vec3 hp_ = Vec3::Zero(), hq_ = Vec3::Zero();
+    Array6 lin_s_ = Array6::Zero(), lin_c_ = Array6::Zero();  // first-order cumulative: s, c − 1
+    Array6 lin_t_ = Array6::Zero();                           // f = 0: the slope
+    double cos_step_ = 1.0, sin_step_ = 0.0;                  // cos, sin of ω T1
+    double cos_node_ = 1.0, sin_node_ = 0.0;                  // cos, sin of ω H
+    double gl_cos_[3]{}, gl_sin_[3]{};  // cos, sin of ω c_q H at the Gauss nodes
+    double s_ = 0.0, c_ = 1.0;          // sin, cos of ω t_n
+    int resync_in_ = 0;
+    // coarse grid: M ticks per node interval
+    int m_coarse_ = 1;
+    int j_ = 0;  // ticks done in the current coarse interval
+    double h_coarse_s_ = 0.0;
+    NodeValues ahead_[4]{};  // nodes k, k + 1, ... (k: this interval's start)
+    int ahead_count_ = 0;
+    int ahead_first_ = 0;  // ring: node k + i is ahead_[(first + i) & 3]
+    NodeValues& ahead(int i) noexcept { return ahead_[(ahead_first_ + i) & 3]; }
+    Array6 n_prev_[2]{};       // the remainder at nodes k − 2, k − 1
+    int node_in_piece_ = 0;    // k within the current smooth piece
+    int piece_intervals_ = 1;  // coarse intervals per piece
+    Array6 cum_ = Array6::Zero(),
+           cum_c_ = Array6::Zero();  // Neumaier sum of its integral at node k
+    Array6 y0_ = Array6::Zero(), dy0_ = Array6::Zero(), y1_ = Array6::Zero(), dy1_ = Array6::Zero();
+    static constexpr int kMaxCoarse = 50;
+    double herm_[kMaxCoarse][4]{};  // Hermite weights per tick of an interval
+    // random part: the exact transition every m ticks, the cubic in between
+    int m_sample_ = 1;
+    long sample_start_ = 0;  // its first tick
+    double h_sample_s_ = 0.0;
     SecondOrderDiscrete disc_{};
     Eigen::Matrix2d chol_ = Eigen::Matrix2d::Zero();  // Cholesky factor of disc_.q (unit RMS)
     Rng rng_;
+    Vec3 x0_ = Vec3::Zero(), v0_ = Vec3::Zero(), x1_ = Vec3::Zero(), v1_ = Vec3::Zero();
+    Vec3 rc_[4] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};  // its monomials in τ
+    Vec3 r_int_ = Vec3::Zero(), r_int_c_ = Vec3::Zero();  // ∫θ_r up to the interval (Neumaier)
+    Array6 lin_[5]{};                                 // its first-order cumulative: quartic in τ
+    Vec3 xr_0_ = Vec3::Zero(), vr_0_ = Vec3::Zero();  // θ_r(0), θ̇_r(0)
+    Array6 v_0_ = Array6::Zero();                     // the telescoped [w × r] at t = 0
     long n_ = 0;
-    Vec3 xr_ = Vec3::Zero(), vr_ = Vec3::Zero();  // random θ_r, θ̇_r at t_n
-    Vec3 theta_ = Vec3::Zero(), theta_rate_ = Vec3::Zero(), omega_rel_ = Vec3::Zero();
-    Vec3 omega_rel_0_ = Vec3::Zero();  // ω_rel(0), for the telescoped [ω_rel × r]
-    Array6 sum_ = Array6::Zero(), comp_ = Array6::Zero();  // Neumaier sum of the quadratures
     Array6 out_ = Array6::Zero();
 };
 
