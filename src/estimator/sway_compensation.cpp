@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "sinsalign/core/numerics.hpp"
+#include "sinsalign/core/small_rotation.hpp"
 
 namespace sinsalign {
 
@@ -32,9 +33,9 @@ const Array6& SwayCompensator::tick(const Array6& increment) noexcept {
     const Vec3 dv_d0 = m_ * dv;
     const Vec3 dv_d = m_ * inc.dv_mps - 0.5 * u.cross(dv_d0);
     // q_D_1 <- exp(−u) ∘ q_D_1 ∘ exp(φ)
-    m_ = from_rotation_vector(-u) * m_ * from_rotation_vector(inc.phi_rad);
-    m_.normalize();
-    e_ = rotation_vector(m_);
+    // (the per-tick turns are small: the series of core/small_rotation.hpp, no trigonometry)
+    m_ = renormalized_small(exp_small_rotation(-u) * m_ * exp_small_rotation(inc.phi_rad));
+    e_ = log_small_rotation(m_);
     b_ += lag_gain_ * (k_ * e_ - b_);  // ḃ = 2k (k e − b)
     inc_.head<3>() = u.array();
     inc_.tail<3>() = dv_d.array();
