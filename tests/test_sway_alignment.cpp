@@ -128,29 +128,34 @@ TEST(SwayAlignment, RandomWindSwayIsALimitOfTheRecordItself) {
     // Random sway (a second-order response to white wind) has power down to DC: the body really
     // turns within the averaging window, and that turn is indistinguishable from an Earth-rate or
     // drift error (docs/sway.md). The errors grow linearly with the RMS, compensated or not.
-    // Measured on the seed's case at 1.5 Hz, ζ = 0.05, 2 m, worst of 3 seeds: azimuth 0.07′ per
-    // arcsec of RMS uncompensated, 0.036′–0.07′ compensated; one seed can favour either chain.
+    // The azimuth error is a random variable of the sway's realization: over 12 seeds at 20″
+    // (1.5 Hz, ζ = 0.05, 2 m, uncompensated) its RMS is 0.09′ (per-tick samples, before issue 23)
+    // and 0.12′ (samples every 6 ticks) per arcsec of RMS, single seeds up to 0.22′. So the bound
+    // is on the RMS over 6 seeds, per chain (one seed alone passed 0.1′ by luck: seeds 2, 5, 6 of
+    // the per-tick sampling did not).
     for (double rms_arcsec : {3.0, 20.0}) {
-        double az[2] = {0.0, 0.0};
         for (int comp = 0; comp < 2; ++comp) {
-            Scenario s = sinsalign::testing::seed_scenario();
-            s.accel.disturbance.setZero();
-            s.gyro.disturbance.setZero();
-            s.sway.random_rms_rad = Vec3::Constant(arcsec_to_rad(rms_arcsec));
-            s.sway.random_frequency_hz = 1.5;
-            s.sway.random_damping = 0.05;
-            s.sway.lever_arm_m = Vec3(0.0, 2.0, 0.0);
-            s.compensate_sway = comp == 1;
-            RunOptions o;
-            o.seed = 1;
-            const AlignmentRun r = simulate_alignment(s, o);
-            const Diff d = minus(r.filter, r.analytic);
-            az[comp] = d.azimuth_arcmin;
-            EXPECT_LT(d.azimuth_arcmin, 0.1 * rms_arcsec) << "rms " << rms_arcsec;
-            EXPECT_LT(d.level_arcmin, 0.002 * rms_arcsec) << "rms " << rms_arcsec;
+            double sum_sq = 0.0;
+            const int seeds = 6;
+            for (int seed = 1; seed <= seeds; ++seed) {
+                Scenario s = sinsalign::testing::seed_scenario();
+                s.accel.disturbance.setZero();
+                s.gyro.disturbance.setZero();
+                s.sway.random_rms_rad = Vec3::Constant(arcsec_to_rad(rms_arcsec));
+                s.sway.random_frequency_hz = 1.5;
+                s.sway.random_damping = 0.05;
+                s.sway.lever_arm_m = Vec3(0.0, 2.0, 0.0);
+                s.compensate_sway = comp == 1;
+                RunOptions o;
+                o.seed = static_cast<std::uint64_t>(seed);
+                const AlignmentRun r = simulate_alignment(s, o);
+                const Diff d = minus(r.filter, r.analytic);
+                sum_sq += d.azimuth_arcmin * d.azimuth_arcmin;
+                EXPECT_LT(d.level_arcmin, 0.002 * rms_arcsec) << "rms " << rms_arcsec;
+            }
+            EXPECT_LT(std::sqrt(sum_sq / seeds), 0.15 * rms_arcsec)
+                << "rms " << rms_arcsec << " compensated " << comp;
         }
-        // both chains see the same wander: neither is far better than the other on one seed
-        EXPECT_LT(std::min(az[0], az[1]), 0.1 * rms_arcsec);
     }
 }
 
