@@ -6,6 +6,7 @@
 #include "sinsalign/core/units.hpp"
 #include "sinsalign/estimator/analytic.hpp"
 #include "sinsalign/estimator/methods/i0.hpp"
+#include "sinsalign/estimator/methods/i0kf.hpp"
 #include "sinsalign/estimator/methods/kalman.hpp"
 #include "sinsalign/sim/sensor.hpp"
 
@@ -74,3 +75,38 @@ static void BM_I0Increment(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_I0Increment);
+
+// i0kf: one T1 increment, averaged over whole T steps (the strapdown and sums at every tick, the
+// two-stage filter and the vertical bank every 50th): the per-tick cost of the alignment part.
+static void BM_I0KfIncrement(benchmark::State& state) {
+    Scenario s = bench_scenario();
+    s.pulses.gyro_rad = arcsec_to_rad(0.1);
+    s.pulses.accel_mps = 1e-3;
+    const StaticTruth t = static_truth(s);
+    I0KfAlignment m(s.config(), s.site());
+    Array6 d;
+    d.head<3>() = t.omega_1c.array() * 0.001;
+    d.tail<3>() = t.a_1c.array() * 0.001;
+    for (int i = 0; i < 70000; ++i) m.increment(d);  // past the vertical channel's start (60 s)
+    for (auto _ : state) {
+        m.increment(d);
+        benchmark::DoNotOptimize(m);
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_I0KfIncrement);
+
+// i0kf's estimate() at the end of a record: the Gauss–Newton solves of the bank.
+static void BM_I0KfEstimate(benchmark::State& state) {
+    Scenario s = bench_scenario();
+    s.pulses.gyro_rad = arcsec_to_rad(0.1);
+    s.pulses.accel_mps = 1e-3;
+    const StaticTruth t = static_truth(s);
+    I0KfAlignment m(s.config(), s.site());
+    Array6 d;
+    d.head<3>() = t.omega_1c.array() * 0.001;
+    d.tail<3>() = t.a_1c.array() * 0.001;
+    for (int i = 0; i < 120000; ++i) m.increment(d);
+    for (auto _ : state) benchmark::DoNotOptimize(m.estimate());
+}
+BENCHMARK(BM_I0KfEstimate);

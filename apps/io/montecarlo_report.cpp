@@ -57,9 +57,14 @@ ordered_json stats_json(const McStats& st) {
     return j;
 }
 
-ordered_json per_error(const McErrors& v) {
+ordered_json per_error(const McErrors& v, bool available = true) {
     ordered_json j;
-    for (int i = 0; i < kMcErrorCount; ++i) j[kMcErrorNames[i]] = v[i] * mc_error_unit(i);
+    for (int i = 0; i < kMcErrorCount; ++i) {
+        if (available)
+            j[kMcErrorNames[i]] = v[i] * mc_error_unit(i);
+        else
+            j[kMcErrorNames[i]] = nullptr;
+    }
     return j;
 }
 
@@ -84,10 +89,15 @@ std::array<ErrorStats, 3> ned_error_statistics(const Site& site, const std::vect
 
 ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
     const McPrediction& p = c.prediction;
+    const bool has_prediction = p.source != McPredictionSource::none;
     ordered_json j;
     add_document_header(j);
+    j["method"] = c.method;
     j["runs"] = c.runs;
     j["seed"] = c.seed;
+    j["errors_instant"] = c.errors_instant == AttitudeInstant::last_sample
+                              ? "attitude at the last sample (hand-over)"
+                              : "mean attitude of the record";
     const Dispersion& d = s.dispersion;
     j["dispersion"] = {{"accel_bias_sigma_mps2", vec_json(d.accel_bias_sigma_mps2)},
                        {"gyro_drift_sigma_degph", vec_json(d.gyro_drift_sigma_radps, kDegph)},
@@ -107,11 +117,13 @@ ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
     // heading, pitch, roll errors of the body in NED (estimate - truth, arcmin; no prediction)
     j["errors_ned"] = ned_stats_json(ned_error_statistics(s.site(), c.results, false));
     j["analytic_errors_ned"] = ned_stats_json(ned_error_statistics(s.site(), c.results, true));
-    j["predicted_std"] = per_error(p.std_total);
-    j["predicted_std_dispersion"] = per_error(p.std_dispersion);
-    j["predicted_std_dispersion_linear"] = per_error(p.std_dispersion_linear);
-    j["predicted_std_random"] = per_error(p.std_random);
-    j["predicted_mean"] = per_error(p.mean);
+    j["prediction_source"] = prediction_source_name(p.source);
+    j["prediction_method"] = p.method;
+    j["predicted_std"] = per_error(p.std_total, has_prediction);
+    j["predicted_std_dispersion"] = per_error(p.std_dispersion, has_prediction);
+    j["predicted_std_dispersion_linear"] = per_error(p.std_dispersion_linear, has_prediction);
+    j["predicted_std_random"] = per_error(p.std_random, has_prediction);
+    j["predicted_mean"] = per_error(p.mean, has_prediction);
     j["nominal_analytic_error"] = per_error(p.nominal_error);
     ordered_json ratio;
     for (int i = 0; i < kMcErrorCount; ++i) {
@@ -181,8 +193,10 @@ void write_montecarlo_csv(std::ostream& os, const Campaign& c, const Site* site)
 void print_montecarlo_table(std::ostream& os, const Campaign& c, const Site* site) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
-                  "Monte Carlo: %ld runs, seed %" PRIu64 " (errors = estimate - truth)\n", c.runs,
-                  c.seed);
+                  "Monte Carlo: %s, %ld runs, seed %" PRIu64 " (errors = estimate - truth, %s)\n",
+                  c.method.c_str(), c.runs, c.seed,
+                  c.errors_instant == AttitudeInstant::last_sample ? "at the last sample"
+                                                                   : "of the mean attitude");
     os << buf;
     std::snprintf(buf, sizeof buf, "%-16s %13s %12s %13s %12s %12s %7s\n", "error", "filter mean",
                   "filter std", "analytic mean", "analytic std", "predicted", "ratio");
@@ -190,7 +204,9 @@ void print_montecarlo_table(std::ostream& os, const Campaign& c, const Site* sit
     for (int i = 0; i < kMcErrorCount; ++i) {
         const auto k = static_cast<std::size_t>(i);
         const double u = mc_error_unit(i);
-        const double pred = c.prediction.std_total[i];
+        const double pred = c.prediction.source == McPredictionSource::none
+                                ? std::nan("")
+                                : c.prediction.std_total[i];
         const double ratio = pred > 0.0 ? c.filter_stats[k].std / pred : std::nan("");
         std::snprintf(buf, sizeof buf, "%-16s %13.5g %12.5g %13.5g %12.5g %12.5g %7.3f\n",
                       kMcErrorNames[i], c.filter_stats[k].mean * u, c.filter_stats[k].std * u,

@@ -77,6 +77,39 @@ void add_ned_keys(ordered_json& j, const Scenario& s, const AlignmentRun& run) {
     error("filter", run.filter.q_0_1);
 }
 
+ordered_json hand_over_json(const Site& site, double t_s, const Quat& q_0_1) {
+    ordered_json j;
+    j["t_s"] = t_s;
+    for (const auto& [k, v] : ned_json(site, q_0_1).items()) j[k] = v;
+    return j;
+}
+
+namespace {
+/// filter.hand_over and truth.hand_over (issue 19): the attitude at the record's last sample.
+void add_hand_over(ordered_json& j, const Scenario& s, const AlignmentRun& run) {
+    const Site site = s.site();
+    const HandOver& h = run.filter.hand_over;
+    if (j.contains("filter")) {
+        ordered_json ho = hand_over_json(site, h.t_s, h.q_0_1);
+        ho["from"] = h.estimate_instant == AttitudeInstant::last_sample
+                         ? "the method's estimate (attitude at the last sample)"
+                         : (h.propagated ? "the mean attitude turned on by the measured increments"
+                                         : "the mean attitude (not propagated)");
+        if (s.has_truth) {
+            Vec3 d = body_angles(h.q_0_1) - body_angles(run.truth_hand_over_q_0_1);
+            d.y() = wrap_pi(d.y());
+            ho["minus_truth"] = {{"alpha_arcmin", vec_json(d, kArcmin)}};
+        }
+        j["filter"]["hand_over"] = ho;
+        j["filter"]["estimate_instant"] = h.estimate_instant == AttitudeInstant::last_sample
+                                              ? "last sample"
+                                              : "mean attitude of the record";
+    }
+    if (s.has_truth && j.contains("truth"))
+        j["truth"]["hand_over"] = hand_over_json(site, h.t_s, run.truth_hand_over_q_0_1);
+}
+}  // namespace
+
 ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool with_filter) {
     const StaticTruth& t = run.truth;
     const AnalyticSolution& a = run.analytic;
@@ -142,6 +175,7 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
         j["filter"] = fj;
     }
     add_ned_keys(j, s, run);
+    if (with_filter) add_hand_over(j, s, run);
     return j;
 }
 
@@ -243,15 +277,21 @@ void print_ned_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run
     if (s.has_truth) put("truth", run.truth.q_0_1);
     put("analytic", run.analytic.q_0_1);
     if (with_filter) put("filter", run.filter.q_0_1);
-    if (!s.has_truth) return;
-    const Quat truth = q_ned_body(site, run.truth.q_0_1);
-    const auto err = [&](const char* who, const Quat& q_0_1) {
-        const Vec3 d = euler_ned_difference_rad(q_ned_body(site, q_0_1), truth);
-        row(os, std::string("error in heading, pitch, roll, arcmin, ") + who, "estimate - truth",
-            fmt3("%+.4f", d, kArcmin));
-    };
-    err("analytic", run.analytic.q_0_1);
-    if (with_filter) err("filter", run.filter.q_0_1);
+    if (s.has_truth) {
+        const Quat truth = q_ned_body(site, run.truth.q_0_1);
+        const auto err = [&](const char* who, const Quat& q_0_1) {
+            const Vec3 d = euler_ned_difference_rad(q_ned_body(site, q_0_1), truth);
+            row(os, std::string("error in heading, pitch, roll, arcmin, ") + who,
+                "estimate - truth", fmt3("%+.4f", d, kArcmin));
+        };
+        err("analytic", run.analytic.q_0_1);
+        if (with_filter) err("filter", run.filter.q_0_1);
+    }
+    if (!with_filter) return;
+    const HandOver& h = run.filter.hand_over;
+    os << "Attitude at hand-over (the last sample, t = " << fmt("%.3f", h.t_s) << " s), deg\n";
+    if (s.has_truth) put("truth at hand-over", run.truth_hand_over_q_0_1);
+    put(h.propagated ? "filter at hand-over (mean turned on)" : "filter at hand-over", h.q_0_1);
 }
 
 void write_history_csv(std::ostream& os, const std::vector<HistoryRow>& rows) {

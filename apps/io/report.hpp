@@ -32,6 +32,9 @@ void add_document_header(nlohmann::ordered_json& j);
 /// {elevation, azimuth, roll}.
 nlohmann::ordered_json ned_json(const Site& site, const Quat& q_0_1);
 
+/// The attitude at hand-over: {t_s, and ned_json's keys} (issue 19).
+nlohmann::ordered_json hand_over_json(const Site& site, double t_s, const Quat& q_0_1);
+
 /// Adds ned_json's keys to `truth`, `analytic` and `filter` of an alignment document, where
 /// those parts are present.
 void add_ned_keys(nlohmann::ordered_json& j, const Scenario& s, const AlignmentRun& run);

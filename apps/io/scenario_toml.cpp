@@ -215,6 +215,14 @@ const std::vector<TableSpec>& schema() {
              opt_node("axes", "the IMU axis of body x1, y1, z1, e.g. [\"-y\", \"x\", \"z\"]",
                       read_imu_axes),
              opt_node("rows", "\"increments\" or \"rates\"", read_imu_rows),
+             opt_vec("lever_arm_m",
+                     "r, the sensors' position from the launcher's pivot, body axes, m (i0kf "
+                     "holds its lever-arm estimate near it; unset, it estimates r)",
+                     "m",
+                     [](Scenario& s, const Vec3& v) {
+                         s.lever_arm_m = v;
+                         s.lever_arm_known = true;
+                     }),
          },
          [](Scenario& s) { s.imu.present = true; }},
         {"timing",

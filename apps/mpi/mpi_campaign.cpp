@@ -259,8 +259,9 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
         c = sinsalign::run_campaign(nominal, o, poll);
     } else {  // more ranks than batches: this one has nothing to do
         c.seed = o.seed;
+        c.method = o.method;
         c.threads = 0;
-        if (o.predict) c.prediction = predict_monte_carlo(nominal);
+        if (o.predict) c.prediction = predict_monte_carlo(nominal, o.method, o.seed);
     }
     const int sig = channel.finish();
     if (stop_signal) *stop_signal = sig;
@@ -277,6 +278,8 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
     if (g_rank != 0) return c;
     Campaign out;
     out.seed = options.seed;
+    out.method = c.method;
+    out.errors_instant = c.errors_instant;
     out.threads = c.threads;
     out.prediction = c.prediction;
     out.requested_runs = options.runs;

@@ -75,6 +75,8 @@ Aligner::Aligner(const Aligner& o)
       observing_(o.observing_),
       coarse_(o.coarse_),
       keep_history_(o.keep_history_),
+      line_{o.line_[0], o.line_[1]},
+      phi_(o.phi_),
       compensator_(o.compensator_),
       raw_previous_(o.raw_previous_) {
     tracks_.reserve(o.tracks_.capacity());
@@ -151,6 +153,18 @@ bool Aligner::tick_prefiltered(const Array6& y_t1, int ticks) noexcept {
 void Aligner::t_step() noexcept {
     const long n = pre_.steps();
     const Array6& r = pre_.rate();
+    phi_ += config_.timing.t_s * pre_.rate_raw().head<3>().matrix();
+    const long from[2] = {start_step_, average_from_step_};
+    for (int w = 0; w < 2; ++w) {
+        if (n < from[w]) continue;
+        LineSums& l = line_[w];
+        const double t = static_cast<double>(n - from[w]) * config_.timing.t_s;
+        l.n += 1.0;
+        l.t += t;
+        l.tt += t * t;
+        l.phi += phi_;
+        l.t_phi += t * phi_;
+    }
     if (!observing_) {
         if (n > coarse_from_step_) coarse_mean_.add(pre_.rate_raw());
         if (n >= start_step_) {
@@ -214,6 +228,17 @@ void Aligner::record(Track& k, const Array6& rate) noexcept {
     k.history.push_back(row);
 }
 
+Vec3 Aligner::turn_from_mean(int window) const noexcept {
+    const LineSums& l = line_[window];
+    const long from = window == 0 ? start_step_ : average_from_step_;
+    const double det = l.n * l.tt - l.t * l.t;
+    if (l.n < 3.0 || !(det > 0.0)) return Vec3::Zero();
+    const Vec3 slope = (l.n * l.t_phi - l.t * l.phi) / det;
+    const Vec3 offset = (l.phi - slope * l.t) / l.n;
+    const double t_end = static_cast<double>(pre_.steps() - from) * config_.timing.t_s;
+    return phi_ - (offset + slope * t_end);
+}
+
 AlignmentEstimate Aligner::result(std::size_t i) const {
     const Track& k = tracks_.at(i);
     AlignmentEstimate f;
@@ -242,6 +267,14 @@ AlignmentEstimate Aligner::result(std::size_t i) const {
     f.averaged_steps = k.averaged ? k.mean.count() : 0;
     f.has_covariance = last.has_covariance;
     f.covariance = last.covariance;
+    HandOver& h = f.hand_over;
+    h.t_s = static_cast<double>(ticks_) * config_.timing.t1_s;
+    h.estimate_instant = k.method->attitude_instant();
+    h.q_0_1 = f.q_0_1;
+    if (h.estimate_instant == AttitudeInstant::record_mean && !compensator_) {
+        h.q_0_1 = (f.q_0_1 * from_rotation_vector(turn_from_mean(k.averaged ? 1 : 0))).normalized();
+        h.propagated = true;
+    }
     return f;
 }
 

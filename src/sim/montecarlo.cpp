@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "sinsalign/estimator/information_bound.hpp"
+#include "sinsalign/estimator/methods/registry.hpp"
 #include "sinsalign/estimator/observers.hpp"
 
 namespace sinsalign {
@@ -55,7 +56,10 @@ McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, 
     o.seed = campaign_seed;
     o.run_index = index;
     const AlignmentRun run = simulate_alignment(s, o);
-    r.filter = filter_errors(run.filter, run.truth, s.alpha0_rad);
+    // errors of the reported estimate against the truth of the same instant
+    const bool at_end = run.filter.hand_over.estimate_instant == AttitudeInstant::last_sample;
+    r.filter = filter_errors(run.filter, run.truth,
+                             at_end ? body_angles(run.truth_hand_over_q_0_1) : s.alpha0_rad);
     r.analytic = analytic_errors(run.analytic, run.truth, s.alpha0_rad);
     return r;
 }
@@ -286,6 +290,42 @@ bool noise_path_of(int i, int j, NoisePath* path) noexcept {
     return true;
 }
 
+const char* prediction_source_name(McPredictionSource s) noexcept {
+    switch (s) {
+        case McPredictionSource::chain_model:
+            return "chain model";
+        case McPredictionSource::covariance:
+            return "method covariance";
+        case McPredictionSource::none:
+            return "none";
+    }
+    return "none";
+}
+
+McPrediction predict_monte_carlo(const Scenario& nominal, const std::string& method,
+                                 std::uint64_t seed) {
+    if (method == "luenberger") return predict_monte_carlo(nominal);
+    McPrediction p = predict_monte_carlo(nominal);
+    p.method = method;
+    RunOptions o;
+    o.method = method;
+    o.seed = seed;
+    const AlignmentRun run = simulate_alignment(nominal, o);
+    if (!run.filter.has_covariance) {
+        p = McPrediction{};
+        p.method = method;
+        p.source = McPredictionSource::none;
+        return p;
+    }
+    p.source = McPredictionSource::covariance;
+    for (int i = 0; i < kMcErrorCount; ++i)
+        p.std_random[i] = std::sqrt(run.filter.covariance(i, i));
+    p.std_total = (p.std_dispersion.square() + p.std_random.square()).sqrt();
+    p.t_eff_s.fill(0.0);
+    p.t_loop_only_s.fill(0.0);
+    return p;
+}
+
 McPrediction predict_monte_carlo(const Scenario& s) {
     McPrediction pr;
     const Site site = s.site();
@@ -420,7 +460,9 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& o,
     c.runs = total;
     c.requested_runs = total;
     c.seed = o.seed;
-    if (o.predict) c.prediction = predict_monte_carlo(nominal);
+    c.method = o.method;
+    c.errors_instant = make_method(o.method, nominal.config(), nominal.site())->attitude_instant();
+    if (o.predict) c.prediction = predict_monte_carlo(nominal, o.method, o.seed);
     int threads = o.threads;
     if (threads == 0) threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
     threads = static_cast<int>(std::max<long>(1, std::min<long>(threads, batches)));

@@ -460,6 +460,9 @@ std::vector<Violation> validate(const Scenario& s) {
                                   : "must be a rotation (right-handed): this mapping is a "
                                     "reflection (determinant -1); flip the sign of one axis"});
     }
+    if (s.lever_arm_known)  // [imu] lever_arm_m: the installation's lever arm (estimator side)
+        for (int i = 0; i < 3; ++i)
+            c.abs_below(idx("imu.lever_arm_m", i), s.lever_arm_m[i], 1.0, "m", 100.0, true);
     if (s.has_truth) {
         check_body(c, s);
         check_sensors(c, s);

@@ -10,6 +10,7 @@ AlignmentRun static_run(const Scenario& s) {
     run.truth = static_truth(site, s.alpha0_rad, s.accel, s.gyro);
     run.analytic = analytic_alignment(site, run.truth.a_1c, run.truth.omega_1c);
     run.method = method_errors(site, s.alpha0_rad, run.truth, run.analytic);
+    run.truth_hand_over_q_0_1 = run.truth.q_0_1;
     return run;
 }
 
@@ -34,6 +35,7 @@ AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o) {
     if (o.keep_history) aligner.keep_history();
     run_pipeline(aligner, source, s.timing.ticks_t1());
     run.filter = aligner.result();
+    run.truth_hand_over_q_0_1 = source.simulator().attitude();
     run.history = aligner.take_history();
     return run;
 }
@@ -46,6 +48,7 @@ ComparisonRun compare_methods(const Scenario& s, const std::vector<std::string>&
     Aligner aligner(s.config(), methods);
     if (o.keep_history) aligner.keep_history();
     run_pipeline(aligner, source, s.timing.ticks_t1());
+    c.truth.truth_hand_over_q_0_1 = source.simulator().attitude();
     for (std::size_t i = 0; i < aligner.method_count(); ++i) {
         c.estimates.push_back(aligner.result(i));
         if (o.keep_history) c.histories.push_back(aligner.take_history(i));

@@ -70,6 +70,22 @@ struct KalmanDesign {
     double prior_accel_mps2 = 0.2;
 };
 
+/// Design of the i0kf alignment (docs/methods.md, "i0kf"), SI. Its noise densities are the
+/// KalmanDesign's (the scenario's random-error keys, with the same floors). The disturbance
+/// models need only bounds: of the accelerometer harmonic (3), of the sway's residual velocity and
+/// angle; the wind needs none (the method tests a bank of hypotheses on the data).
+struct I0KfDesign {
+    double disturbance_accel_mps2 = 2.934;       ///< A of (3), an upper bound (the seed's)
+    double disturbance_min_frequency_hz = 0.25;  ///< lowest frequency of (3)
+    double disturbance_damping = 0.5;            ///< ζ of its DC-free model
+    double sway_velocity_mps = 0.1;   ///< velocity left by the sway once r is estimated, bound
+    double sway_frequency_hz = 2.0;   ///< centre of its DC-free model
+    double sway_angle_rad = 1e-3;     ///< vertical sway angle, bound (≈ 206″)
+    double lever_arm_prior_m = 10.0;  ///< σ of the lever arm's prior when not configured
+    double lever_arm_known_m = 1e-3;  ///< σ of the prior about a configured [imu] lever_arm_m
+    double reference_s = 60.0;  ///< t_r: the Earth frame of the vertical channel is fixed here
+};
+
 struct Timing {
     double t1_s = 0.001;            ///< T1, sensor sampling
     double t_s = 0.05;              ///< T, alignment step
@@ -120,6 +136,11 @@ struct AlignmentConfig {
     FilterDesign filters;
     ObserverDesign observer;
     KalmanDesign kalman;
+    I0KfDesign i0kf;
+    /// [imu] lever_arm_m: the sensors' position from the launcher's pivot, body axes, m, when the
+    /// installation gives it (i0kf then holds its estimate near it; otherwise it estimates it).
+    bool lever_arm_known = false;
+    Vec3 lever_arm_m = Vec3::Zero();
     /// The compensated chain (docs/sway.md): the readings are turned into a frame frozen at the
     /// start before they reach the filters, so the sway's rotation never reaches the averaging.
     bool compensate_sway = false;

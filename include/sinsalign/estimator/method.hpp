@@ -45,6 +45,14 @@ enum class TimeLine {
     last_estimate,       ///< the estimate at the end of the record is the result
 };
 
+/// Which instant a method's attitude belongs to: the mean attitude of the record (the seed's
+/// observers, kalman: the pipeline propagates it to the last sample for the hand-over), or the
+/// last sample itself (i0, i0kf: the attitude integrated at T1 up to the end).
+enum class AttitudeInstant {
+    record_mean,
+    last_sample,
+};
+
 /// An alignment method. Per-step rules (docs/architecture.md): start(), increment(), step() and
 /// estimate() allocate nothing, throw nothing, do a fixed amount of work and are deterministic.
 class AlignmentMethod {
@@ -56,6 +64,9 @@ class AlignmentMethod {
     virtual TimeLine time_line() const noexcept = 0;
     /// True if the method wants every 1 kHz increment (from t = 0, before start()).
     virtual bool wants_increments() const noexcept { return false; }
+    virtual AttitudeInstant attitude_instant() const noexcept {
+        return AttitudeInstant::record_mean;
+    }
 
     /// One T1 tick's angle and velocity increments (rad, m/s, body), as read (count × nominal
     /// weight), called from the first tick on when wants_increments().

@@ -40,6 +40,17 @@ struct HistoryRow {
 };
 
 /// A method's result at the end of the record: (44)-(45) for the seed's observers.
+/// The attitude at hand-over: the body's attitude at the record's last sample, when navigation
+/// starts. For a method whose estimate is the record's mean attitude (AttitudeInstant::
+/// record_mean) it is that attitude turned on by the body's measured motion from the mean to the
+/// end (Aligner::result); for i0 and i0kf it is their estimate itself.
+struct HandOver {
+    double t_s = 0.0;                                                 ///< time of the last sample
+    Quat q_0_1 = Quat::Identity();                                    ///< frame 0 → body at t_s
+    AttitudeInstant estimate_instant = AttitudeInstant::record_mean;  ///< of alpha_rad, q_0_1
+    bool propagated = false;  ///< turned on from the mean by the measured increments
+};
+
 struct AlignmentEstimate {
     std::string method;           ///< the method's name
     Vec3 alpha_rad;               ///< α̂(0) = (m_χ1, m_χ2, m_χ3) (44)
@@ -53,6 +64,7 @@ struct AlignmentEstimate {
     bool has_covariance = false;
     Eigen::Matrix<double, 6, 6> covariance =
         Eigen::Matrix<double, 6, 6>::Zero();  ///< see MethodEstimate
+    HandOver hand_over;
 };
 
 /// The pipeline on any source of per-tick cumulative readings. It runs one method, or several
@@ -128,6 +140,10 @@ class Aligner {
     /// tick() with the compensated chain or the 1 kHz increments (kept off the plain path).
     [[gnu::noinline]] bool tick_with_extras(const Array6& reading) noexcept;
     void t_step() noexcept;
+    /// The body's turn (body axes, rad) from its mean attitude over the window from step `from`
+    /// to its attitude at the last step: the residual at the end of a straight-line fit of the
+    /// cumulative T1-filtered gyro angles (Earth rate and drifts are the line).
+    Vec3 turn_from_mean(int window) const noexcept;
     void step_track(Track& k, const RateSample& sample) noexcept;
     void refresh_chi(Track& k, long step) noexcept;
     void record(Track& k, const Array6& rate) noexcept;
@@ -147,6 +163,14 @@ class Aligner {
     bool observing_ = false;
     AnalyticSolution coarse_{};
     bool keep_history_ = false;
+    /// Line-fit sums of the cumulative gyro angles φ (T Σ (8)) over two windows: from the
+    /// method's start and from the averaging start: Σ1, Σt, Σt², Σφ, Σtφ (t from the window start).
+    struct LineSums {
+        double n = 0.0, t = 0.0, tt = 0.0;
+        Vec3 phi = Vec3::Zero(), t_phi = Vec3::Zero();
+    };
+    LineSums line_[2]{};
+    Vec3 phi_ = Vec3::Zero();
     /// The compensated chain (config.compensate_sway, docs/sway.md): the readings turned into
     /// the frame D before everything else; the result turned back to the mean body attitude.
     std::optional<SwayCompensator> compensator_;

@@ -137,8 +137,18 @@ class NoiseChainModel {
     double integrate(F&& integrand) const;
 };
 
+/// Where a campaign's predicted σ comes from.
+enum class McPredictionSource {
+    chain_model,  ///< the seed's observers: the analytic Jacobian and the Luenberger chain's T_eff
+    covariance,   ///< a Kalman-type method: its own reported covariance (random part)
+    none,         ///< the method reports no uncertainty (i0): nothing is predicted
+};
+const char* prediction_source_name(McPredictionSource s) noexcept;
+
 /// The linearized prediction of the campaign's statistics.
 struct McPrediction {
+    std::string method = "luenberger";  ///< the method the prediction is for
+    McPredictionSource source = McPredictionSource::chain_model;
     McErrors nominal_error = McErrors::Zero();  ///< analytic error of the nominal scenario
     McErrors mean = McErrors::Zero();           ///< nominal + the second-order shift ½ tr(HΣ)
     /// From the [dispersion] spreads: the linear term Σ (J_j σ_j)² and the second-order term
@@ -166,6 +176,13 @@ bool noise_path_of(int error_index, int channel, NoisePath* path) noexcept;
 /// Jacobian of the readings and the chain model (docs/montecarlo.md). Phase dispersion is not
 /// predicted (the analytic solution does not see the disturbance).
 McPrediction predict_monte_carlo(const Scenario& nominal);
+/// The prediction for the campaign's method: the chain model for the seed's observers; for a
+/// method with a covariance, the same dispersion part (every unbiased method shares the analytic
+/// limit's errors) and the random part from the covariance the method reports on the nominal
+/// scenario (one simulated run, run 0 of the campaign seed); for a method without one, none
+/// (source none, every σ zero).
+McPrediction predict_monte_carlo(const Scenario& nominal, const std::string& method,
+                                 std::uint64_t seed = 1);
 
 struct CampaignOptions {
     long runs = 100;                    ///< >= 1
@@ -194,6 +211,10 @@ struct Campaign {
     long requested_runs = 0;
     bool partial = false;  ///< stopped: `results` holds the prefix 0..k−1 of the requested runs
     std::uint64_t seed = 0;
+    std::string method = "luenberger";  ///< the alignment method of every run
+    /// The instant of the method's attitude, and so of the truth its errors are taken against:
+    /// the mean attitude α(0) (record_mean) or the true attitude at the last sample.
+    AttitudeInstant errors_instant = AttitudeInstant::record_mean;
     int threads = 0;             ///< workers used (not part of any result)
     std::vector<McRun> results;  ///< by index
     McStats filter_stats{};

@@ -52,6 +52,9 @@ class SensorSimulator {
     /// The true cumulative φ_1, W_1 at the end of the last tick (before quantization).
     const Array6& true_cumulative() const noexcept { return x_; }
     long tick() const noexcept { return n_; }
+    /// The body's true attitude q_0_1 at the end of the last tick: the static S_α, or the swaying
+    /// body's q_0_1m ∘ exp(θ(t)) (sway.hpp) — the truth of a hand-over at this instant.
+    Quat attitude() const { return sway_ ? sway_->attitude() : q_0_1_; }
     /// Nominal pulse weights Δφ_H1, ΔW_H1 (what a reading multiplies a count by).
     const Array6& nominal_weights() const noexcept { return nominal_; }
 
@@ -66,6 +69,7 @@ class SensorSimulator {
     Array6 amp_sin_;           ///< (A/ω) sin Φ
     Array6 weight_;            ///< actual pulse weight (1 + δK_m) × nominal
     Array6 nominal_;
+    Quat q_0_1_;  ///< the static body's S_α
     double t1_s_;
     double f_t1_;  ///< f·T1, cycles per tick
     double cos_step_, sin_step_;

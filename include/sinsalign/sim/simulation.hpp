@@ -20,6 +20,8 @@ struct AlignmentRun {
     AnalyticSolution analytic;
     MethodErrors method;
     AlignmentEstimate filter;  ///< the chosen method's estimate (JSON key "filter")
+    /// The true attitude at the last sample (sway included): the truth of the hand-over.
+    Quat truth_hand_over_q_0_1 = Quat::Identity();
     std::vector<HistoryRow> history;
 };
 
@@ -83,7 +85,7 @@ AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o = {});
 /// Every method on the same simulated pulses (`sinsalign compare`): one simulation, one shared
 /// prefilter and coarse start, a track per method.
 struct ComparisonRun {
-    AlignmentRun truth;                              ///< truth, analytic limit (no filter)
+    AlignmentRun truth;  ///< truth, analytic limit, the true hand-over attitude (no filter)
     std::vector<AlignmentEstimate> estimates;        ///< one per method, in `methods` order
     std::vector<std::vector<HistoryRow>> histories;  ///< when o.keep_history
 };

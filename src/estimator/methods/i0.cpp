@@ -7,20 +7,25 @@
 
 namespace sinsalign {
 
+Vec3 gravity_integral_i0(const Site& site, double t) noexcept {
+    const Vec3 axis = site.omega_3.normalized();
+    const Vec3 f0(0.0, site.g_mps2, 0.0);  // the specific force of a body at rest, frame 3
+    const Vec3 f_par = f0.dot(axis) * axis;
+    const Vec3 f_perp = f0 - f_par;
+    const Vec3 e_x_f_perp = axis.cross(f_perp);
+    const double w = site.earth.omega_radps;
+    const double s = std::sin(0.5 * w * t);
+    // (1 − cos Ωt)/Ω = 2 sin²(Ωt/2)/Ω, without the cancellation of 1 − cos
+    return f_par * t + f_perp * (std::sin(w * t) / w) + e_x_f_perp * (2.0 * s * s / w);
+}
+
 I0Alignment::I0Alignment(const Site& site, double t1_s, int fit_every)
     : site_(site), t1_s_(t1_s), fit_every_(fit_every > 0 ? fit_every : 1) {
     axis_i0_ = site_.omega_3.normalized();
-    const Vec3 f0(0.0, site_.g_mps2, 0.0);  // the specific force of a body at rest, frame 3
-    f_par_ = f0.dot(axis_i0_) * axis_i0_;
-    f_perp_ = f0 - f_par_;
-    e_x_f_perp_ = axis_i0_.cross(f_perp_);
 }
 
 Vec3 I0Alignment::gravity_integral_i0(double t) const noexcept {
-    const double w = site_.earth.omega_radps;
-    const double s = std::sin(0.5 * w * t);
-    // (1 − cos Ωt)/Ω = 2 sin²(Ωt/2)/Ω, without the cancellation of 1 − cos
-    return f_par_ * t + f_perp_ * (std::sin(w * t) / w) + e_x_f_perp_ * (2.0 * s * s / w);
+    return sinsalign::gravity_integral_i0(site_, t);
 }
 
 void I0Alignment::increment(const Array6& delta) noexcept {
@@ -47,16 +52,13 @@ void I0Alignment::increment(const Array6& delta) noexcept {
     ss_i_ += d_i.dot(d_i_new);
 }
 
-namespace {
-/// Wahba's problem: the rotation R (i0 coordinates → ib0 coordinates) maximising tr(Rᵀ B).
-Eigen::Matrix3d wahba_rotation(const Eigen::Matrix3d& b) {
+Eigen::Matrix3d wahba_rotation(const Eigen::Matrix3d& b) noexcept {
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(b, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Eigen::Matrix3d u = svd.matrixU(), v = svd.matrixV();
     Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
     d(2, 2) = (u * v.transpose()).determinant() < 0 ? -1.0 : 1.0;
     return u * d * v.transpose();
 }
-}  // namespace
 
 Quat I0Alignment::attitude() const noexcept {
     if (n_ < 3) return Quat::Identity();

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "sinsalign/estimator/methods/i0.hpp"
+#include "sinsalign/estimator/methods/i0kf.hpp"
 #include "sinsalign/estimator/methods/kalman.hpp"
 #include "sinsalign/estimator/methods/luenberger.hpp"
 
@@ -36,6 +37,7 @@ constexpr Entry kMethods[] = {
     {"luenberger", &make<LuenbergerAlignment>},
     {"kalman", &make_kalman},
     {"i0", &make_i0},
+    {"i0kf", &make<I0KfAlignment>},
 };
 }  // namespace
 

@@ -22,6 +22,11 @@
 
 namespace sinsalign {
 
+/// V_i0(t): the integral of the specific force of a body at rest in i0 (frame 3 at t = 0), m/s.
+Vec3 gravity_integral_i0(const Site& site, double t_s) noexcept;
+/// Wahba's problem by SVD: the rotation R maximising tr(Rᵀ B) (B = Σ b iᵀ of vector pairs).
+Eigen::Matrix3d wahba_rotation(const Eigen::Matrix3d& b) noexcept;
+
 class I0Alignment final : public AlignmentMethod {
   public:
     /// t1_s: the sensor tick T1; the fit takes one sample of (V_ib0, V_i0) every fit_every ticks
@@ -31,6 +36,9 @@ class I0Alignment final : public AlignmentMethod {
     std::string_view name() const noexcept override { return "i0"; }
     TimeLine time_line() const noexcept override { return TimeLine::last_estimate; }
     bool wants_increments() const noexcept override { return true; }
+    AttitudeInstant attitude_instant() const noexcept override {
+        return AttitudeInstant::last_sample;
+    }
 
     void increment(const Array6& delta) noexcept override;
     /// Ignores the coarse solution (the method needs none).
@@ -57,8 +65,7 @@ class I0Alignment final : public AlignmentMethod {
     Site site_;
     double t1_s_;
     int fit_every_;
-    Vec3 f_par_, f_perp_, e_x_f_perp_;  ///< f_∥, f_⊥, e × f_⊥ in i0
-    Vec3 axis_i0_;                      ///< e
+    Vec3 axis_i0_;  ///< e
     Quat q_ib0_1_ = Quat::Identity();
     Vec3 dtheta_prev_ = Vec3::Zero(), dv_prev_ = Vec3::Zero();
     Vec3 v_ib0_ = Vec3::Zero();

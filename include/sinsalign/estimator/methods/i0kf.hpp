@@ -1,0 +1,148 @@
+// Alignment on a moving pad (issue 19, docs/methods.md "i0kf"): the attitude integrated at every
+// T1 tick from the increments (coning and sculling corrected, as i0), and a Kalman filter in the
+// inertial frame i0 on top of it, so that no motion of the body is mistaken for Earth rate.
+//
+// Velocity channel (every T, boxcar means over the step). With C = C_ib0←i0 (i0: frame 3 frozen
+// at t = 0; ib0: the body frozen at t = 0), Q(t) the computed turn ib0 → body, M(t) = ∫ Q dt,
+//     V_ib0(t) = C V_i0(t) + M(t) Δa_1 − K(t) ε_1 + L(t) r + δv + d + v,
+// V_i0 gravity's integral in i0 (i0.hpp), K(t) = ∫ [f̄×] M dt (f̄ = Q f̂_1, f̂_1 the running mean of
+// the body's specific force), L(t) = Q [ω×] (the sensor's velocity about the pivot, r the lever arm
+// in body axes), δv and the tilt ψ random walks (VRW, ARW: δv' = −[f×] ψ), d two DC-free
+// second-order disturbances per axis (the harmonic (3) and the sway's residual), v the
+// quantization. The measurement is linear in vec C: no azimuth linearisation, so the filter starts
+// at t = 0 with no coarse solution. The noise states run one covariance recursion whose gain is
+// applied to the data and to every regressor column (a two-stage, separate-bias Kalman filter);
+// the constant parameters x = (vec C, Δa_1, ε_1, r) collect their normal equations.
+//
+// Vertical channel (from t_r on): the exact Earth-relative turn of the body since t_r in the
+// frame E' (the estimate at t_r), its vertical component z(τ) = c + u_yᵀ(G − I) φ0 +
+// u_yᵀ G C_r (M(t) − M(t_r)) ε_1 + sway + wind, G = exp(−[Ω_3×] τ): it carries the up drift that
+// the velocity sees only through a t³ term. The wind is a white angle noise of PSD S0 tried over a
+// bank of values; the one with the largest likelihood is kept.
+//
+// Estimate: the static limit's parametrisation (C a rotation, Δa_1 along the estimated vertical,
+// ε_1 in the estimated north-up plane: east drift into azimuth, horizontal bias into tilt, as
+// (20), (26)) by Gauss–Newton on the accumulated quadratic forms. The result is the attitude at
+// the last increment (the hand-over), ε̂_3 (north, up), Δâ_y0, and its covariance.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <string_view>
+
+#include "sinsalign/estimator/config.hpp"
+#include "sinsalign/estimator/method.hpp"
+
+namespace sinsalign {
+
+/// The i0kf's solution: the turn C (i0 → ib0 coordinates) and the static-limit parameters.
+struct I0KfSolution {
+    Eigen::Matrix3d c = Eigen::Matrix3d::Identity();   ///< C_ib0←i0, a rotation
+    double delta_a_up_mps2 = 0.0;                      ///< Δa along the vertical (= Δâ_y0)
+    double eps_north_radps = 0.0, eps_up_radps = 0.0;  ///< ε̂_x3, ε̂_y3
+    Vec3 lever_arm_m = Vec3::Zero();                   ///< r, body axes
+    double cost = 0.0;                                 ///< Σ normalised squared innovations
+    int hypothesis = -1;  ///< the wind hypothesis kept (−1: velocity channel alone)
+    Eigen::Matrix<double, 9, 9> hessian = Eigen::Matrix<double, 9, 9>::Zero();
+    /// ε_1: the drift in body axes at t = 0.
+    Vec3 eps_1() const { return eps_north_radps * c.col(0) + eps_up_radps * c.col(1); }
+};
+
+class I0KfAlignment final : public AlignmentMethod {
+  public:
+    static constexpr int kParams = 18;     ///< vec C (9), Δa_1 (3), ε_1 (3), r (3)
+    static constexpr int kNoise = 18;      ///< δv (3), ψ (3), two DC-free pairs per axis (12)
+    static constexpr int kHypotheses = 7;  ///< wind PSD values of the vertical channel
+
+    I0KfAlignment(const AlignmentConfig& config, const Site& site);
+
+    std::string_view name() const noexcept override { return "i0kf"; }
+    TimeLine time_line() const noexcept override { return TimeLine::last_estimate; }
+    AttitudeInstant attitude_instant() const noexcept override {
+        return AttitudeInstant::last_sample;
+    }
+    bool wants_increments() const noexcept override { return true; }
+    void increment(const Array6& delta) noexcept override;
+    /// Needs no coarse solution; the T steps run inside increment().
+    void start(const AnalyticSolution&) noexcept override {}
+    void step(const RateSample&) noexcept override {}
+    MethodEstimate estimate() const noexcept override;
+    std::unique_ptr<AlignmentMethod> clone() const override {
+        return std::make_unique<I0KfAlignment>(*this);
+    }
+
+    /// The full solution (velocity and vertical channels, the most likely wind hypothesis).
+    I0KfSolution solve() const noexcept;
+    /// The velocity channel alone.
+    I0KfSolution solve_velocity() const noexcept;
+    /// q_0_1 at the last increment from a solution.
+    Quat hand_over_attitude(const I0KfSolution& s) const noexcept;
+    /// The wind PSD (rad²·s) of the hypothesis solve() kept; −1 before the vertical channel runs.
+    double wind_psd() const noexcept;
+    double time_s() const noexcept { return static_cast<double>(ticks_) * t1_s_; }
+
+  private:
+    using Mat18 = Eigen::Matrix<double, kNoise, kNoise>;
+    using Cols = Eigen::Matrix<double, kNoise, kParams + 1>;
+    using Mat5 = Eigen::Matrix<double, 5, 5>;
+    using Mat6 = Eigen::Matrix<double, 6, 6>;
+    using Vec6 = Eigen::Matrix<double, 6, 1>;
+    struct Vertical {  ///< one wind hypothesis of the vertical channel
+        Mat5 p = Mat5::Zero();
+        Eigen::Matrix<double, 5, 7> s = Eigen::Matrix<double, 5, 7>::Zero();
+        Mat6 n = Mat6::Zero();
+        Vec6 r = Vec6::Zero();
+        double c = 0.0, logdet = 0.0, r_white = 0.0;
+    };
+
+    void t_step() noexcept;
+    void velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept;
+    void start_vertical() noexcept;
+    void vertical_update() noexcept;
+    Quat attitude_at(const I0KfSolution& s, const Quat& q, const Eigen::Matrix3d& m,
+                     double t_s) const noexcept;
+    Vec3 vertical_offset(const I0KfSolution& s, double frozen_up) const noexcept;
+    double solve_with(I0KfSolution& s, const Vertical* v, double frozen_up) const noexcept;
+    I0KfSolution start_solution() const noexcept;
+
+    Site site_;
+    double t1_s_, t_s_;
+    int ratio_;
+    bool lever_known_;
+    Vec3 lever_prior_m_;
+    double lever_sigma_m_;
+    long reference_step_;
+    // models
+    Eigen::Matrix2d phi_d_[2], q_d_[2];  ///< DC-free pairs (x1, x2): (3), sway residual
+    Eigen::Matrix2d p0_d_[2];
+    double noise_g_, noise_a_, quantum_a_, quantum_g_;
+    Eigen::Matrix2d phi_v_[2], q_v_[2], p0_v_[2];  ///< the vertical channel's DC-free pairs
+    // T1 strapdown and sums
+    Quat q_ib0_1_ = Quat::Identity();
+    Vec3 dtheta_prev_ = Vec3::Zero(), dv_prev_ = Vec3::Zero();
+    Vec3 v_ib0_ = Vec3::Zero(), f_sum_1_ = Vec3::Zero();
+    Eigen::Matrix3d m_ = Eigen::Matrix3d::Zero(), k_ = Eigen::Matrix3d::Zero();
+    Vec3 box_v_ = Vec3::Zero();
+    Eigen::Matrix3d box_m_ = Eigen::Matrix3d::Zero(), box_k_ = Eigen::Matrix3d::Zero(),
+                    box_l_ = Eigen::Matrix3d::Zero();
+    Eigen::Vector4d box_q_ = Eigen::Vector4d::Zero();
+    long ticks_ = 0, steps_ = 0;
+    // velocity filter
+    Mat18 p_ = Mat18::Zero();
+    Cols s_ = Cols::Zero();
+    Eigen::Matrix<double, kParams, kParams> n_ = Eigen::Matrix<double, kParams, kParams>::Zero();
+    Eigen::Matrix<double, kParams, 1> r_ = Eigen::Matrix<double, kParams, 1>::Zero();
+    double c_ = 0.0;
+    // centred Wahba fit of the boxcar V_ib0 against V_i0 (the Gauss-Newton start, as i0)
+    Vec3 mean_b_ = Vec3::Zero(), mean_i_ = Vec3::Zero();
+    Eigen::Matrix3d comoment_ = Eigen::Matrix3d::Zero();
+    // vertical channel
+    bool vertical_ = false;
+    Quat q_e_r_ = Quat::Identity(), q_r_ = Quat::Identity(), e_nom_r_ = Quat::Identity();
+    Eigen::Matrix3d m_r_ = Eigen::Matrix3d::Zero(), c_r_ = Eigen::Matrix3d::Identity();
+    double t_r_ = 0.0;
+    std::array<Vertical, kHypotheses> vert_{};
+};
+
+}  // namespace sinsalign

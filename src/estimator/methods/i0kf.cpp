@@ -1,0 +1,405 @@
+#include "sinsalign/estimator/methods/i0kf.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sinsalign/estimator/methods/i0.hpp"
+#include "sinsalign/estimator/methods/kalman.hpp"
+
+namespace sinsalign {
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+/// The wind hypotheses of the vertical channel: PSD of a white angle noise, rad²·s.
+constexpr double kWindPsd[I0KfAlignment::kHypotheses] = {0.0, 1e-12, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6};
+constexpr int kIterations = 8;  ///< Gauss–Newton iterations (fixed work)
+
+Eigen::Matrix3d skew(const Vec3& v) {
+    Eigen::Matrix3d m;
+    m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+    return m;
+}
+
+/// The (x1, x2) block of a DC-free second-order model whose RMS (of x2) is amplitude/(ω0 √2):
+/// kalman's disturbance model (make_kalman_triad_model), its states 2 and 3.
+void dc_free_pair(double dt_s, double amplitude, double f_hz, double zeta, Eigen::Matrix2d& phi,
+                  Eigen::Matrix2d& q, Eigen::Matrix2d& p0) {
+    const KalmanTriadModel m =
+        make_kalman_triad_model(dt_s, 0.0, 0.0, amplitude, f_hz, zeta, 1.0, 1.0);
+    phi = m.phi.block<2, 2>(2, 2);
+    q = m.q.block<2, 2>(2, 2);
+    p0 = m.p0.block<2, 2>(2, 2);
+}
+
+/// Solves H x = g for a symmetric positive (semi)definite H with a Jacobi scaling (the nine
+/// parameters differ by fifteen orders of magnitude).
+template <int N>
+Eigen::Matrix<double, N, 1> scaled_solve(const Eigen::Matrix<double, N, N>& h,
+                                         const Eigen::Matrix<double, N, 1>& g) {
+    Eigen::Matrix<double, N, 1> d;
+    for (int i = 0; i < N; ++i) d[i] = h(i, i) > 0.0 ? 1.0 / std::sqrt(h(i, i)) : 1.0;
+    const Eigen::Matrix<double, N, N> hs = d.asDiagonal() * h * d.asDiagonal();
+    return d.asDiagonal() * hs.ldlt().solve(d.asDiagonal() * g);
+}
+
+}  // namespace
+
+I0KfAlignment::I0KfAlignment(const AlignmentConfig& c, const Site& site)
+    : site_(site), t1_s_(c.timing.t1_s), t_s_(c.timing.t_s), ratio_(std::max(1, c.timing.ratio())) {
+    const I0KfDesign& d = c.i0kf;
+    noise_g_ = std::max(c.kalman.gyro_arw_radprs, c.kalman.gyro_arw_floor_radprs);
+    noise_a_ = std::max(c.kalman.accel_vrw_mpsprs, c.kalman.accel_vrw_floor_mpsprs);
+    quantum_a_ = c.pulses.accel_mps;
+    quantum_g_ = c.pulses.gyro_rad;
+    const double w_sw = kTwoPi * d.sway_frequency_hz;
+    const double dt = t1_s_ * ratio_;
+    dc_free_pair(dt, d.disturbance_accel_mps2, d.disturbance_min_frequency_hz,
+                 d.disturbance_damping, phi_d_[0], q_d_[0], p0_d_[0]);
+    dc_free_pair(dt, d.sway_velocity_mps * w_sw, d.sway_frequency_hz, 0.5, phi_d_[1], q_d_[1],
+                 p0_d_[1]);
+    const double f_v[2] = {0.2, 2.0};  // the vertical channel's sway: 0.2 and 2 Hz
+    for (int k = 0; k < 2; ++k)
+        dc_free_pair(dt, d.sway_angle_rad * kTwoPi * f_v[k], f_v[k], 0.5, phi_v_[k], q_v_[k],
+                     p0_v_[k]);
+    const double t_r = std::min(d.reference_s, c.timing.duration_s / 3.0);
+    reference_step_ = std::max(1L, step_at(t_r, dt));
+    lever_known_ = c.lever_arm_known;
+    lever_prior_m_ = c.lever_arm_known ? c.lever_arm_m : Vec3::Zero();
+    lever_sigma_m_ = c.lever_arm_known ? d.lever_arm_known_m : d.lever_arm_prior_m;
+    const double w = 1.0 / (lever_sigma_m_ * lever_sigma_m_);
+    n_.block<3, 3>(15, 15) += w * Eigen::Matrix3d::Identity();
+    r_.segment<3>(15) += w * lever_prior_m_;
+    c_ += w * lever_prior_m_.squaredNorm();
+    p_.block<3, 3>(0, 0) = 100.0 * Eigen::Matrix3d::Identity();  // δv: the start's offsets
+    for (int k = 0; k < 6; ++k) p_.block<2, 2>(6 + 2 * k, 6 + 2 * k) = p0_d_[k / 3];
+}
+
+void I0KfAlignment::increment(const Array6& delta) noexcept {
+    const Vec3 dth = delta.head<3>().matrix();
+    const Vec3 dv = delta.tail<3>().matrix();
+    const Vec3 phi = dth + dtheta_prev_.cross(dth) / 12.0;  // coning (as i0)
+    const Vec3 dv_s =
+        dv + 0.5 * dth.cross(dv) + (dtheta_prev_.cross(dv) + dv_prev_.cross(dth)) / 12.0;
+    const Eigen::Matrix3d qm = q_ib0_1_.toRotationMatrix();  // at the tick's start
+    v_ib0_ += qm * dv_s;
+    ++ticks_;
+    const Eigen::Matrix3d m_mid = m_ + (0.5 * t1_s_) * qm;
+    m_ += t1_s_ * qm;
+    f_sum_1_ += dv;
+    const Vec3 f_bar = qm * (f_sum_1_ / static_cast<double>(ticks_));  // f̂ T1, ib0
+    const Vec3 w_ib0 = qm * dth;
+    for (int j = 0; j < 3; ++j) {
+        k_.col(j) += f_bar.cross(m_mid.col(j));
+        box_l_.col(j) += w_ib0.cross(qm.col(j));  // Q [Δθ×] = [(Q Δθ)×] Q
+    }
+    q_ib0_1_ = (q_ib0_1_ * from_rotation_vector(phi)).normalized();
+    dtheta_prev_ = dth;
+    dv_prev_ = dv;
+    box_v_ += v_ib0_;
+    box_m_ += m_;
+    box_k_ += k_;
+    box_q_ += q_ib0_1_.coeffs();
+    if (ticks_ % ratio_ == 0) t_step();
+}
+
+void I0KfAlignment::t_step() noexcept {
+    ++steps_;
+    const double inv = 1.0 / ratio_;
+    const double t_mid = (static_cast<double>(ticks_) - 0.5 * (ratio_ - 1)) * t1_s_;
+    const Vec3 vb = box_v_ * inv;
+    const Vec3 vi = gravity_integral_i0(site_, t_mid);
+    Eigen::Matrix<double, 3, kParams + 1> y = Eigen::Matrix<double, 3, kParams + 1>::Zero();
+    y.col(0) = vb;
+    for (int j = 0; j < 3; ++j) y.block<1, 3>(j, 1 + 3 * j) = vi.transpose();
+    y.block<3, 3>(0, 10) = box_m_ * inv;
+    y.block<3, 3>(0, 13) = -box_k_ * inv;
+    y.block<3, 3>(0, 16) = box_l_ * (inv / t1_s_);
+    velocity_update(y);
+    // Welford's running means and co-moment of the (V_ib0, V_i0) pairs
+    const double inv_n = 1.0 / static_cast<double>(steps_);
+    const Vec3 d_b = vb - mean_b_;
+    mean_b_ += d_b * inv_n;
+    mean_i_ += (vi - mean_i_) * inv_n;
+    comoment_ += d_b * (vi - mean_i_).transpose();
+    if (vertical_) vertical_update();
+    if (steps_ == reference_step_) start_vertical();
+    box_v_.setZero();
+    box_m_.setZero();
+    box_k_.setZero();
+    box_l_.setZero();
+    box_q_.setZero();
+}
+
+void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept {
+    using Mat6 = Eigen::Matrix<double, 6, 6>;
+    // the tilt-to-velocity coupling: gravity's direction in ib0 now, magnitude g
+    Vec3 f = q_ib0_1_ * f_sum_1_;
+    f = f.norm() > 0.0 ? Vec3(f * (site_.g_mps2 / f.norm())) : Vec3(0.0, site_.g_mps2, 0.0);
+    const double t = t1_s_ * ratio_;
+    const Eigen::Matrix3d fx = skew(f);
+    Mat6 phi6 = Mat6::Identity();
+    phi6.block<3, 3>(0, 3) = -t * fx;
+    if (steps_ > 1) {
+        const double g2 = noise_g_ * noise_g_;
+        Mat6 q6 = Mat6::Zero();  // Van Loan in closed form for δv' = −[f×]ψ + w_a, ψ' = w_g
+        q6.block<3, 3>(0, 0) = noise_a_ * noise_a_ * t * Eigen::Matrix3d::Identity() +
+                               g2 * t * t * t / 3.0 * fx * fx.transpose();
+        q6.block<3, 3>(0, 3) = -g2 * t * t / 2.0 * fx;
+        q6.block<3, 3>(3, 0) = q6.block<3, 3>(0, 3).transpose();
+        q6.block<3, 3>(3, 3) = g2 * t * Eigen::Matrix3d::Identity();
+        const Mat6 a = phi6 * p_.block<6, 6>(0, 0) * phi6.transpose() + q6;
+        const Eigen::Matrix<double, 6, 12> b = phi6 * p_.block<6, 12>(0, 6);
+        p_.block<6, 6>(0, 0) = a;
+        for (int k = 0; k < 6; ++k) {
+            const Eigen::Matrix2d& pk = phi_d_[k / 3];
+            p_.block<6, 2>(0, 6 + 2 * k) = b.block<6, 2>(0, 2 * k) * pk.transpose();
+            for (int l = 0; l < 6; ++l)
+                p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) =
+                    pk * p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) * phi_d_[l / 3].transpose();
+            p_.block<2, 2>(6 + 2 * k, 6 + 2 * k) += q_d_[k / 3];
+        }
+        p_.block<12, 6>(6, 0) = p_.block<6, 12>(0, 6).transpose();
+        s_.topRows<6>() = (phi6 * s_.topRows<6>()).eval();
+        for (int k = 0; k < 6; ++k)
+            s_.middleRows<2>(6 + 2 * k) = (phi_d_[k / 3] * s_.middleRows<2>(6 + 2 * k)).eval();
+    }
+    // H: δv_i + x2 of (3) on axis i + x2 of the sway residual on axis i
+    Eigen::Matrix<double, kNoise, 3> ph;
+    Eigen::Matrix<double, 3, kParams + 1> nu;
+    for (int i = 0; i < 3; ++i) {
+        ph.col(i) = p_.col(i) + p_.col(7 + 2 * i) + p_.col(13 + 2 * i);
+        nu.row(i) = y.row(i) - (s_.row(i) + s_.row(7 + 2 * i) + s_.row(13 + 2 * i));
+    }
+    Eigen::Matrix3d sk;
+    for (int i = 0; i < 3; ++i) sk.row(i) = ph.row(i) + ph.row(7 + 2 * i) + ph.row(13 + 2 * i);
+    sk += (quantum_a_ * quantum_a_ / 12.0) * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d sk_inv = sk.inverse();
+    const Eigen::Matrix<double, kNoise, 3> gain = ph * sk_inv;
+    s_.noalias() += gain * nu;
+    p_.noalias() -= gain * ph.transpose();
+    p_ = (0.5 * (p_ + p_.transpose())).eval();
+    const Eigen::Matrix<double, 3, kParams + 1> w = sk_inv * nu;
+    n_.noalias() += nu.rightCols<kParams>().transpose() * w.rightCols<kParams>();
+    r_.noalias() += nu.rightCols<kParams>().transpose() * w.col(0);
+    c_ += nu.col(0).dot(w.col(0));
+}
+
+Quat I0KfAlignment::attitude_at(const I0KfSolution& s, const Quat& q, const Eigen::Matrix3d& m,
+                                double t_s) const noexcept {
+    const Quat q_i0_ib0(Eigen::Matrix3d(s.c.transpose()));
+    const Vec3 psi = m * s.eps_1();  // the computed frame's drift error, ib0
+    const Quat q_i0_3t = from_rotation_vector(site_.omega_3 * t_s);
+    return (q_i0_3t.conjugate() * q_i0_ib0 * from_rotation_vector(-psi) * q).normalized();
+}
+
+void I0KfAlignment::start_vertical() noexcept {
+    const I0KfSolution s = solve_velocity();
+    t_r_ = time_s();
+    q_r_ = q_ib0_1_;
+    m_r_ = m_;
+    q_e_r_ = attitude_at(s, q_r_, m_r_, t_r_);
+    const Quat q_i0_3r = from_rotation_vector(site_.omega_3 * t_r_);
+    c_r_ = (q_i0_3r.conjugate() * Quat(Eigen::Matrix3d(s.c.transpose()))).toRotationMatrix();
+    const double t = t1_s_ * ratio_;
+    for (int h = 0; h < kHypotheses; ++h) {
+        Vertical& v = vert_[static_cast<std::size_t>(h)];
+        v = Vertical{};
+        v.p(0, 0) = 1.0;
+        v.p.block<2, 2>(1, 1) = p0_v_[0];
+        v.p.block<2, 2>(3, 3) = p0_v_[1];
+        v.r_white = quantum_g_ * quantum_g_ / 12.0 + kWindPsd[h] / t;
+    }
+    vertical_ = true;
+}
+
+void I0KfAlignment::vertical_update() noexcept {
+    const double t = t1_s_ * ratio_;
+    const double t_mid = (static_cast<double>(ticks_) - 0.5 * (ratio_ - 1)) * t1_s_;
+    const Quat q_bar = Quat(Eigen::Vector4d(box_q_ / ratio_)).normalized();
+    const Quat g = from_rotation_vector(-(t_mid - t_r_) * site_.omega_3);
+    Quat qz = g * q_e_r_ * (q_r_.conjugate() * q_bar) * q_e_r_.conjugate();
+    if (qz.w() < 0.0) qz.coeffs() = -qz.coeffs();
+    const Eigen::Matrix3d gm = g.toRotationMatrix();
+    Eigen::Matrix<double, 1, 7> y;
+    y[0] = 2.0 * qz.y();
+    y.segment<3>(1) = gm.row(1) - Eigen::RowVector3d(0.0, 1.0, 0.0);
+    y.segment<3>(4) = gm.row(1) * c_r_ * (box_m_ / ratio_ - m_r_);
+    Mat5 phi = Mat5::Zero();
+    phi(0, 0) = 1.0;
+    phi.block<2, 2>(1, 1) = phi_v_[0];
+    phi.block<2, 2>(3, 3) = phi_v_[1];
+    Mat5 q = Mat5::Zero();
+    q(0, 0) = noise_g_ * noise_g_ * t;
+    q.block<2, 2>(1, 1) = q_v_[0];
+    q.block<2, 2>(3, 3) = q_v_[1];
+    const bool first = steps_ == reference_step_ + 1;
+    for (Vertical& v : vert_) {
+        if (!first) {
+            v.p = phi * v.p * phi.transpose() + q;
+            v.s = (phi * v.s).eval();
+        }
+        const Eigen::Matrix<double, 5, 1> ph = v.p.col(0) + v.p.col(2) + v.p.col(4);
+        const double sk = ph[0] + ph[2] + ph[4] + v.r_white;
+        const Eigen::Matrix<double, 1, 7> nu = y - (v.s.row(0) + v.s.row(2) + v.s.row(4));
+        v.s.noalias() += (ph / sk) * nu;
+        v.p.noalias() -= (ph / sk) * ph.transpose();
+        v.n.noalias() += nu.tail<6>().transpose() * nu.tail<6>() / sk;
+        v.r += nu.tail<6>().transpose() * (nu[0] / sk);
+        v.c += nu[0] * nu[0] / sk;
+        v.logdet += std::log(sk);
+    }
+}
+
+I0KfSolution I0KfAlignment::start_solution() const noexcept {
+    I0KfSolution s;
+    s.c = steps_ >= 3 ? wahba_rotation(comoment_) : Eigen::Matrix3d::Identity();
+    s.lever_arm_m = lever_prior_m_;
+    return s;
+}
+
+Vec3 I0KfAlignment::vertical_offset(const I0KfSolution& s, double frozen_up) const noexcept {
+    const Quat a = attitude_at(s, q_r_, m_r_, t_r_);
+    Vec3 phi0 = rotation_vector(q_e_r_ * a.conjugate());
+    if (std::isfinite(frozen_up)) phi0.y() = frozen_up;
+    return phi0;
+}
+
+namespace {
+/// One Gauss–Newton step's parameters applied to a solution: δ (turn of C), Δa, ε_N, ε_U, r.
+I0KfSolution applied(const I0KfSolution& s, const Eigen::Matrix<double, 9, 1>& d) {
+    I0KfSolution o = s;
+    o.c = from_rotation_vector(d.head<3>()).toRotationMatrix() * s.c;
+    o.delta_a_up_mps2 += d[3];
+    o.eps_north_radps += d[4];
+    o.eps_up_radps += d[5];
+    o.lever_arm_m += d.tail<3>();
+    return o;
+}
+}  // namespace
+
+double I0KfAlignment::solve_with(I0KfSolution& s, const Vertical* v,
+                                 double frozen_up) const noexcept {
+    using Vec9 = Eigen::Matrix<double, 9, 1>;
+    using Vec18 = Eigen::Matrix<double, kParams, 1>;
+    Eigen::Matrix<double, 9, 9> h;
+    Vec18 x;
+    Vec6 p;
+    for (int it = 0; it <= kIterations; ++it) {
+        const Vec3 up = s.c.col(1), north = s.c.col(0);
+        for (int j = 0; j < 3; ++j) x.segment<3>(3 * j) = s.c.row(j).transpose();
+        x.segment<3>(9) = s.delta_a_up_mps2 * up;
+        x.segment<3>(12) = s.eps_1();
+        x.segment<3>(15) = s.lever_arm_m;
+        Eigen::Matrix<double, kParams, 9> j = Eigen::Matrix<double, kParams, 9>::Zero();
+        for (int i = 0; i < 3; ++i) {
+            const Eigen::Matrix3d dc = skew(Vec3::Unit(i)) * s.c;
+            for (int r = 0; r < 3; ++r) j.block<3, 1>(3 * r, i) = dc.row(r).transpose();
+            j.block<3, 1>(9, i) = s.delta_a_up_mps2 * dc.col(1);
+            j.block<3, 1>(12, i) = s.eps_north_radps * dc.col(0) + s.eps_up_radps * dc.col(1);
+        }
+        j.block<3, 1>(9, 3) = up;
+        j.block<3, 1>(12, 4) = north;
+        j.block<3, 1>(12, 5) = up;
+        j.block<3, 3>(15, 6) = Eigen::Matrix3d::Identity();
+        const Eigen::Matrix<double, kParams, 9> nj = n_ * j;
+        h = j.transpose() * nj;
+        Vec9 g = j.transpose() * (n_ * x - r_);
+        if (v != nullptr) {
+            p << vertical_offset(s, frozen_up), x.segment<3>(12);
+            Eigen::Matrix<double, 6, 9> jp = Eigen::Matrix<double, 6, 9>::Zero();
+            jp.bottomRows<3>() = j.middleRows<3>(12);
+            const double steps[6] = {1e-7, 1e-7, 1e-7, 0.0, 1e-10, 1e-10};
+            for (int i : {0, 1, 2, 4, 5}) {
+                Vec9 e = Vec9::Zero();
+                e[i] = steps[i];
+                jp.block<3, 1>(0, i) = (vertical_offset(applied(s, e), frozen_up) -
+                                        vertical_offset(applied(s, -e), frozen_up)) /
+                                       (2.0 * steps[i]);
+            }
+            h += jp.transpose() * v->n * jp;
+            g += jp.transpose() * (v->n * p - v->r);
+        }
+        if (it == kIterations) break;
+        s = applied(s, -scaled_solve<9>(h, g));
+    }
+    s.hessian = h;
+    double cost = x.dot(n_ * x) - 2.0 * r_.dot(x) + c_;
+    if (v != nullptr) cost += p.dot(v->n * p) - 2.0 * v->r.dot(p) + v->c;
+    s.cost = cost;
+    return cost;
+}
+
+I0KfSolution I0KfAlignment::solve_velocity() const noexcept {
+    I0KfSolution s = start_solution();
+    solve_with(s, nullptr, std::numeric_limits<double>::quiet_NaN());
+    return s;
+}
+
+I0KfSolution I0KfAlignment::solve() const noexcept {
+    const I0KfSolution sv = solve_velocity();
+    if (!vertical_ || steps_ <= reference_step_ + 2) return sv;
+    // the vertical channel carries the up drift only: E'’s azimuth is the velocity channel's
+    const Vec3 phi0 = vertical_offset(sv, std::numeric_limits<double>::quiet_NaN());
+    if (std::abs(phi0.x()) > 3e-3 || std::abs(phi0.z()) > 3e-3 || std::abs(phi0.y()) > 0.2)
+        return sv;  // E' was fixed from a start the record has since overturned: unusable
+    I0KfSolution best = sv;
+    double best_score = std::numeric_limits<double>::infinity();
+    for (int h = 0; h < kHypotheses; ++h) {
+        I0KfSolution s = sv;
+        const Vertical& v = vert_[static_cast<std::size_t>(h)];
+        const double score = solve_with(s, &v, phi0.y()) + v.logdet;
+        if (score < best_score) {
+            best_score = score;
+            best = s;
+            best.hypothesis = h;
+        }
+    }
+    return best;
+}
+
+double I0KfAlignment::wind_psd() const noexcept {
+    const int h = solve().hypothesis;
+    return h < 0 ? -1.0 : kWindPsd[h];
+}
+
+Quat I0KfAlignment::hand_over_attitude(const I0KfSolution& s) const noexcept {
+    const Quat q_3_1 = attitude_at(s, q_ib0_1_, m_, time_s());
+    return (site_.q_3_0.conjugate() * q_3_1).normalized();
+}
+
+MethodEstimate I0KfAlignment::estimate() const noexcept {
+    MethodEstimate m;
+    if (steps_ < 3) return m;
+    const I0KfSolution s = solve();
+    using Vec9 = Eigen::Matrix<double, 9, 1>;
+    const auto outputs = [&](const I0KfSolution& x) {
+        Eigen::Matrix<double, 6, 1> o;
+        o << body_angles(hand_over_attitude(x)), x.eps_north_radps, x.eps_up_radps,
+            x.delta_a_up_mps2;
+        return o;
+    };
+    const Eigen::Matrix<double, 6, 1> o = outputs(s);
+    m.alpha_rad = o.head<3>();
+    m.eps3_radps = o.segment<2>(3);
+    m.delta_ay0_mps2 = o[5];
+    Eigen::Matrix<double, 6, 9> j;
+    const double steps[9] = {1e-7, 1e-7, 1e-7, 1e-6, 1e-10, 1e-10, 1e-3, 1e-3, 1e-3};
+    for (int i = 0; i < 9; ++i) {
+        Vec9 e = Vec9::Zero();
+        e[i] = steps[i];
+        Eigen::Matrix<double, 6, 1> d = outputs(applied(s, e)) - outputs(applied(s, -e));
+        d[1] = wrap_pi(d[1]);
+        j.col(i) = d / (2.0 * steps[i]);
+    }
+    Eigen::Matrix<double, 9, 9> cov = Eigen::Matrix<double, 9, 9>::Zero();
+    for (int i = 0; i < 9; ++i) cov.col(i) = scaled_solve<9>(s.hessian, Vec9::Unit(i));
+    m.covariance = j * cov * j.transpose();
+    m.has_covariance = m.covariance.allFinite() && m.alpha_rad.allFinite();
+    return m;
+}
+
+}  // namespace sinsalign
