@@ -49,7 +49,10 @@ Eigen::Matrix<double, N, 1> scaled_solve(const Eigen::Matrix<double, N, N>& h,
 }  // namespace
 
 I0KfAlignment::I0KfAlignment(const AlignmentConfig& c, const Site& site)
-    : site_(site), t1_s_(c.timing.t1_s), t_s_(c.timing.t_s), ratio_(std::max(1, c.timing.ratio())) {
+    : site_(site),
+      t1_s_(c.timing.t1_s),
+      t_s_(c.timing.t_s),
+      ratio_(kStepsPerUpdate * std::max(1, c.timing.ratio())) {
     const I0KfDesign& d = c.i0kf;
     noise_g_ = std::max(c.kalman.gyro_arw_radprs, c.kalman.gyro_arw_floor_radprs);
     noise_a_ = std::max(c.kalman.accel_vrw_mpsprs, c.kalman.accel_vrw_floor_mpsprs);
@@ -84,30 +87,38 @@ void I0KfAlignment::increment(const Array6& delta) noexcept {
     const Vec3 phi = dth + dtheta_prev_.cross(dth) / 12.0;  // coning (as i0)
     const Vec3 dv_s =
         dv + 0.5 * dth.cross(dv) + (dtheta_prev_.cross(dv) + dv_prev_.cross(dth)) / 12.0;
-    const Eigen::Matrix3d qm = q_ib0_1_.toRotationMatrix();  // at the tick's start
-    v_ib0_ += qm * dv_s;
+    v_ib0_ += q_ib0_1_ * dv_s;  // rotated with the turn at the tick's start
     ++ticks_;
-    const Eigen::Matrix3d m_mid = m_ + (0.5 * t1_s_) * qm;
-    m_ += t1_s_ * qm;
     f_sum_1_ += dv;
-    const Vec3 f_bar = qm * (f_sum_1_ / static_cast<double>(ticks_));  // f̂ T1, ib0
-    const Vec3 w_ib0 = qm * dth;
-    for (int j = 0; j < 3; ++j) {
-        k_.col(j) += f_bar.cross(m_mid.col(j));
-        box_l_.col(j) += w_ib0.cross(qm.col(j));  // Q [Δθ×] = [(Q Δθ)×] Q
-    }
     q_ib0_1_ = (q_ib0_1_ * from_rotation_vector(phi)).normalized();
     dtheta_prev_ = dth;
     dv_prev_ = dv;
     box_v_ += v_ib0_;
-    box_m_ += m_;
-    box_k_ += k_;
     box_q_ += q_ib0_1_.coeffs();
     if (ticks_ % ratio_ == 0) t_step();
 }
 
+void I0KfAlignment::step_integrals() noexcept {
+    // M = ∫ Q dt and K = ∫ [f̄×] M dt over the step by the trapezoid of its end values (Q turns
+    // by at most the sway's 1e-4 rad in a step: the rest is below 1e-9 of them), and the step's
+    // mean of Q [ω×]: Σ Q [Δθ×] telescopes to Q(end) − Q(start) to second order in Δθ.
+    const double t = t1_s_ * ratio_;
+    const Eigen::Matrix3d q_end = q_ib0_1_.toRotationMatrix();
+    const Eigen::Matrix3d m_start = m_, k_start = k_;
+    m_ += (0.5 * t) * (q_start_ + q_end);
+    const Vec3 f_bar =
+        (0.5 * (q_start_ + q_end)) * (f_sum_1_ / (static_cast<double>(ticks_) * t1_s_));
+    const Eigen::Matrix3d m_mid = 0.5 * (m_start + m_);
+    for (int j = 0; j < 3; ++j) k_.col(j) += t * f_bar.cross(m_mid.col(j));
+    box_m_ = m_mid;
+    box_k_ = 0.5 * (k_start + k_);
+    box_l_ = (q_end - q_start_) / t;
+    q_start_ = q_end;
+}
+
 void I0KfAlignment::t_step() noexcept {
     ++steps_;
+    step_integrals();
     const double inv = 1.0 / ratio_;
     const double t_mid = (static_cast<double>(ticks_) - 0.5 * (ratio_ - 1)) * t1_s_;
     const Vec3 vb = box_v_ * inv;
@@ -115,9 +126,9 @@ void I0KfAlignment::t_step() noexcept {
     Eigen::Matrix<double, 3, kParams + 1> y = Eigen::Matrix<double, 3, kParams + 1>::Zero();
     y.col(0) = vb;
     for (int j = 0; j < 3; ++j) y.block<1, 3>(j, 1 + 3 * j) = vi.transpose();
-    y.block<3, 3>(0, 10) = box_m_ * inv;
-    y.block<3, 3>(0, 13) = -box_k_ * inv;
-    y.block<3, 3>(0, 16) = box_l_ * (inv / t1_s_);
+    y.block<3, 3>(0, 10) = box_m_;
+    y.block<3, 3>(0, 13) = -box_k_;
+    y.block<3, 3>(0, 16) = box_l_;
     velocity_update(y);
     // Welford's running means and co-moment of the (V_ib0, V_i0) pairs
     const double inv_n = 1.0 / static_cast<double>(steps_);
@@ -128,9 +139,6 @@ void I0KfAlignment::t_step() noexcept {
     if (vertical_) vertical_update();
     if (steps_ == reference_step_) start_vertical();
     box_v_.setZero();
-    box_m_.setZero();
-    box_k_.setZero();
-    box_l_.setZero();
     box_q_.setZero();
 }
 
@@ -227,7 +235,7 @@ void I0KfAlignment::vertical_update() noexcept {
     Eigen::Matrix<double, 1, 7> y;
     y[0] = 2.0 * qz.y();
     y.segment<3>(1) = gm.row(1) - Eigen::RowVector3d(0.0, 1.0, 0.0);
-    y.segment<3>(4) = gm.row(1) * c_r_ * (box_m_ / ratio_ - m_r_);
+    y.segment<3>(4) = gm.row(1) * c_r_ * (box_m_ - m_r_);
     Mat5 phi = Mat5::Zero();
     phi(0, 0) = 1.0;
     phi.block<2, 2>(1, 1) = phi_v_[0];

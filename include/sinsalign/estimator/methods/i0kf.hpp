@@ -54,6 +54,9 @@ class I0KfAlignment final : public AlignmentMethod {
     static constexpr int kParams = 18;     ///< vec C (9), Δa_1 (3), ε_1 (3), r (3)
     static constexpr int kNoise = 18;      ///< δv (3), ψ (3), two DC-free pairs per axis (12)
     static constexpr int kHypotheses = 7;  ///< wind PSD values of the vertical channel
+    /// The filters run every second T step (10 Hz, boxcar means over 100 ms: zeros at every
+    /// multiple of 10 Hz, so nothing aliases to DC; the lever arm's velocity is exact in them).
+    static constexpr int kStepsPerUpdate = 2;
 
     I0KfAlignment(const AlignmentConfig& config, const Site& site);
 
@@ -97,6 +100,7 @@ class I0KfAlignment final : public AlignmentMethod {
     };
 
     void t_step() noexcept;
+    void step_integrals() noexcept;
     void velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept;
     void start_vertical() noexcept;
     void vertical_update() noexcept;
@@ -127,6 +131,7 @@ class I0KfAlignment final : public AlignmentMethod {
     Eigen::Matrix3d box_m_ = Eigen::Matrix3d::Zero(), box_k_ = Eigen::Matrix3d::Zero(),
                     box_l_ = Eigen::Matrix3d::Zero();
     Eigen::Vector4d box_q_ = Eigen::Vector4d::Zero();
+    Eigen::Matrix3d q_start_ = Eigen::Matrix3d::Identity();  ///< Q at the step's start
     long ticks_ = 0, steps_ = 0;
     // velocity filter
     Mat18 p_ = Mat18::Zero();
