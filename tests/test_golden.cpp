@@ -186,6 +186,7 @@ std::vector<std::string> diff_csv(const std::string& want, const std::string& go
 TEST(Golden, SeedLuenbergerJson) { expect_seed_json("luenberger"); }
 TEST(Golden, SeedKalmanJson) { expect_seed_json("kalman"); }
 TEST(Golden, SeedI0Json) { expect_seed_json("i0"); }
+TEST(Golden, SeedI0KfJson) { expect_seed_json("i0kf"); }
 
 TEST(Golden, SeedHistoryCsv) {  // the 20 Hz history of the default method
     TempDir tmp;

@@ -68,8 +68,11 @@ I0KfAlignment::I0KfAlignment(const AlignmentConfig& c, const Site& site)
     for (int k = 0; k < 2; ++k)
         dc_free_pair(dt, d.sway_angle_rad * kTwoPi * f_v[k], f_v[k], 0.5, phi_v_[k], q_v_[k],
                      p0_v_[k]);
-    const double t_r = std::min(d.reference_s, c.timing.duration_s / 3.0);
-    reference_step_ = std::max(1L, step_at(t_r, dt));
+    // the vertical channel's frame is fixed at the first check (every 10 s from 20 s) where the
+    // velocity solution has settled, at the latest at reference_s or half the record
+    candidate_step_ = std::max(1L, step_at(20.0, dt));
+    candidate_every_ = std::max(1L, step_at(10.0, dt));
+    latest_step_ = std::max(1L, step_at(std::max(d.reference_s, 0.5 * c.timing.duration_s), dt));
     lever_known_ = c.lever_arm_known;
     lever_prior_m_ = c.lever_arm_known ? c.lever_arm_m : Vec3::Zero();
     lever_sigma_m_ = c.lever_arm_known ? d.lever_arm_known_m : d.lever_arm_prior_m;
@@ -137,7 +140,7 @@ void I0KfAlignment::t_step() noexcept {
     mean_i_ += (vi - mean_i_) * inv_n;
     comoment_ += d_b * (vi - mean_i_).transpose();
     if (vertical_) vertical_update();
-    if (steps_ == reference_step_) start_vertical();
+    if (!vertical_ && steps_ >= candidate_step_) try_start_vertical();
     box_v_.setZero();
     box_q_.setZero();
 }
@@ -204,8 +207,26 @@ Quat I0KfAlignment::attitude_at(const I0KfSolution& s, const Quat& q, const Eige
     return (q_i0_3t.conjugate() * q_i0_ib0 * from_rotation_vector(-psi) * q).normalized();
 }
 
-void I0KfAlignment::start_vertical() noexcept {
+void I0KfAlignment::try_start_vertical() noexcept {
     const I0KfSolution s = solve_velocity();
+    bool settled = false;
+    if (have_candidate_) {  // the turn between this solution and the last, ib0 axes
+        const Vec3 d = rotation_vector(Quat(Eigen::Matrix3d(s.c * candidate_.c.transpose())));
+        const Vec3 up = s.c.col(1);
+        const double vertical = d.dot(up);
+        settled = (d - vertical * up).norm() < 1e-4 && std::abs(vertical) < 3e-3;
+    }
+    if (settled || steps_ >= latest_step_) {
+        start_vertical(s);
+        return;
+    }
+    candidate_ = s;
+    have_candidate_ = true;
+    candidate_step_ += candidate_every_;
+}
+
+void I0KfAlignment::start_vertical(const I0KfSolution& s) noexcept {
+    start_step_ = steps_;
     t_r_ = time_s();
     q_r_ = q_ib0_1_;
     m_r_ = m_;
@@ -244,7 +265,7 @@ void I0KfAlignment::vertical_update() noexcept {
     q(0, 0) = noise_g_ * noise_g_ * t;
     q.block<2, 2>(1, 1) = q_v_[0];
     q.block<2, 2>(3, 3) = q_v_[1];
-    const bool first = steps_ == reference_step_ + 1;
+    const bool first = steps_ == start_step_ + 1;
     for (Vertical& v : vert_) {
         if (!first) {
             v.p = phi * v.p * phi.transpose() + q;
@@ -349,7 +370,7 @@ I0KfSolution I0KfAlignment::solve_velocity() const noexcept {
 
 I0KfSolution I0KfAlignment::solve() const noexcept {
     const I0KfSolution sv = solve_velocity();
-    if (!vertical_ || steps_ <= reference_step_ + 2) return sv;
+    if (!vertical_ || steps_ <= start_step_ + 2) return sv;
     // the vertical channel carries the up drift only: E'’s azimuth is the velocity channel's
     const Vec3 phi0 = vertical_offset(sv, std::numeric_limits<double>::quiet_NaN());
     if (std::abs(phi0.x()) > 3e-3 || std::abs(phi0.z()) > 3e-3 || std::abs(phi0.y()) > 0.2)

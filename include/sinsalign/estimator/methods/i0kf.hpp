@@ -14,11 +14,13 @@
 // applied to the data and to every regressor column (a two-stage, separate-bias Kalman filter);
 // the constant parameters x = (vec C, Δa_1, ε_1, r) collect their normal equations.
 //
-// Vertical channel (from t_r on): the exact Earth-relative turn of the body since t_r in the
-// frame E' (the estimate at t_r), its vertical component z(τ) = c + u_yᵀ(G − I) φ0 +
-// u_yᵀ G C_r (M(t) − M(t_r)) ε_1 + sway + wind, G = exp(−[Ω_3×] τ): it carries the up drift that
-// the velocity sees only through a t³ term. The wind is a white angle noise of PSD S0 tried over a
-// bank of values; the one with the largest likelihood is kept.
+// Vertical channel (from t_r on: the first 10-s check from 20 s where the velocity solution has
+// settled, 0.34′ of level and 10′ of azimuth, at the latest half the record): the exact
+// Earth-relative turn of the body since t_r in the frame E' (the estimate at t_r), its vertical
+// component z(τ) = c + u_yᵀ(G − I) φ0 + u_yᵀ G C_r (M(t) − M(t_r)) ε_1 + sway + wind, G =
+// exp(−[Ω_3×] τ): it carries the up drift that the velocity sees only through a t³ term. The wind
+// is a white angle noise of PSD S0 tried over a bank of values; the one with the largest likelihood
+// is kept.
 //
 // Estimate: the static limit's parametrisation (C a rotation, Δa_1 along the estimated vertical,
 // ε_1 in the estimated north-up plane: east drift into azimuth, horizontal bias into tilt, as
@@ -102,7 +104,8 @@ class I0KfAlignment final : public AlignmentMethod {
     void t_step() noexcept;
     void step_integrals() noexcept;
     void velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept;
-    void start_vertical() noexcept;
+    void try_start_vertical() noexcept;
+    void start_vertical(const I0KfSolution& s) noexcept;
     void vertical_update() noexcept;
     Quat attitude_at(const I0KfSolution& s, const Quat& q, const Eigen::Matrix3d& m,
                      double t_s) const noexcept;
@@ -116,7 +119,9 @@ class I0KfAlignment final : public AlignmentMethod {
     bool lever_known_;
     Vec3 lever_prior_m_;
     double lever_sigma_m_;
-    long reference_step_;
+    long candidate_step_ = 0, candidate_every_ = 1, latest_step_ = 1, start_step_ = 0;
+    I0KfSolution candidate_{};
+    bool have_candidate_ = false;
     // models
     Eigen::Matrix2d phi_d_[2], q_d_[2];  ///< DC-free pairs (x1, x2): (3), sway residual
     Eigen::Matrix2d p0_d_[2];
