@@ -86,6 +86,28 @@ TEST(NoAllocation, PerTickPathAllocatesNothing) {
     EXPECT_TRUE(aligner.result().alpha_rad.allFinite());
 }
 
+// i0kf (issue 19): its T1 strapdown, the filter steps, the vertical channel's start and the
+// final solve allocate nothing either (a swaying body, so every branch runs).
+TEST(NoAllocation, I0KfAllocatesNothing) {
+    Scenario s = sinsalign::testing::seed_scenario();
+    s.timing.duration_s = 60.0;
+    s.timing.average_from_s = 45.0;
+    s.sway.amplitude_rad = Vec3::Constant(3e-4);
+    s.sway.frequency_hz = 1.5;
+    s.sway.lever_arm_m = Vec3(1.0, 2.0, 0.5);
+    const StaticTruth truth = static_truth(s);
+    SensorSimulator sim(s, s, truth);
+    sim.add_sway(s.sway, s.site(), truth.q_0_1, 7);
+    SimulatedSource source(std::move(sim));
+    Aligner aligner(s, "i0kf");
+    const long before = g_allocations.load();
+    const long ticks = s.timing.ticks_t1();
+    EXPECT_EQ(run_pipeline(aligner, source, ticks), ticks);
+    const MethodEstimate e = aligner.method().estimate();
+    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_TRUE(e.alpha_rad.allFinite());
+}
+
 #include "io/scenario_toml.hpp"
 #include "sinsalign/sim/flight.hpp"
 

@@ -80,7 +80,9 @@ void add_ned_keys(ordered_json& j, const Scenario& s, const AlignmentRun& run) {
 ordered_json hand_over_json(const Site& site, double t_s, const Quat& q_0_1) {
     ordered_json j;
     j["t_s"] = t_s;
-    for (const auto& [k, v] : ned_json(site, q_0_1).items()) j[k] = v;
+    const ordered_json ned =
+        ned_json(site, q_0_1);  // a named object: items() of a temporary dangles
+    for (const auto& [k, v] : ned.items()) j[k] = v;
     return j;
 }
 

@@ -120,6 +120,7 @@ bool Aligner::tick(const Array6& reading) noexcept {
     ++ticks_;
     if (compensator_ || increments_) return tick_with_extras(reading);
     if (!pre_.tick(reading)) return false;
+    phi_ = reading.head<3>().matrix();  // at T steps only: the raw cumulative gyro angles
     t_step();
     return true;
 }
@@ -139,6 +140,7 @@ bool Aligner::tick_with_extras(const Array6& reading) noexcept {
             if (k.method->wants_increments()) k.method->increment(delta);
     }
     if (!pre_.tick(cumulative)) return false;
+    phi_ = reading.head<3>().matrix();  // the raw readings, before any compensation
     t_step();
     return true;
 }
@@ -146,6 +148,7 @@ bool Aligner::tick_with_extras(const Array6& reading) noexcept {
 bool Aligner::tick_prefiltered(const Array6& y_t1, int ticks) noexcept {
     ticks_ += ticks;
     if (!pre_.tick_filtered(y_t1, ticks)) return false;
+    phi_ = y_t1.head<3>().matrix();  // only the T1-filtered angles reach this path
     t_step();
     return true;
 }
@@ -153,7 +156,6 @@ bool Aligner::tick_prefiltered(const Array6& y_t1, int ticks) noexcept {
 void Aligner::t_step() noexcept {
     const long n = pre_.steps();
     const Array6& r = pre_.rate();
-    phi_ += config_.timing.t_s * pre_.rate_raw().head<3>().matrix();
     const long from[2] = {start_step_, average_from_step_};
     for (int w = 0; w < 2; ++w) {
         if (n < from[w]) continue;
