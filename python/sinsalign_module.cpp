@@ -471,6 +471,7 @@ py::object align(py::handle scenario, const std::string& method, py::handle seed
         if (ro.keep_history) aligner.keep_history();
         run_pipeline(aligner, source, s.timing.ticks_t1());
         r.filter = aligner.result();
+        r.truth_hand_over_q_0_1 = sim.simulator().attitude();
         r.history = aligner.take_history();
         return finish(s, r, L.name);
     });
