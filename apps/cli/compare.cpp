@@ -4,12 +4,17 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common.hpp"
 #include "io/compare_report.hpp"
 #include "io/errors.hpp"
 #include "io/output.hpp"
+#include "io/paired_report.hpp"
+#include "io/plot_style.hpp"
+#include "io/scenario_edit.hpp"
 #include "io/scenario_toml.hpp"
+#include "plot_options.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
 
 namespace sinsalign::cli {
@@ -23,9 +28,63 @@ struct CompareOptions {
     std::string plot;
     bool quiet = false;
     RunChoice run;
+    // paired Monte Carlo (issue 24): --runs N, and points of --set KEY=V1,... (grid or --zip)
+    std::string runs;     ///< "" = a single run
+    std::string threads;  ///< "" = 0: all cores
+    std::vector<std::string> sets;
+    bool zip = false;
+    io::PlotStyle plot_style;
 };
 
+int run_paired(const CompareOptions& o) {
+    const long runs =
+        parse_integer(o.runs, "compare: --runs", 2, kMaxCampaignRuns, " (a spread needs two runs)");
+    const int threads =
+        static_cast<int>(o.threads.empty() ? 0
+                                           : parse_integer(o.threads, "compare: --threads", 0, 1024,
+                                                           " (0 = all cores)"));
+    if (!o.run.run.empty())
+        throw io::InputError("compare: --run K replays one run; drop it with --runs");
+    const Scenario base = io::load_scenario(o.file);
+    io::require_truth(base, o.file, "be compared over Monte Carlo runs (compare --runs)");
+    const std::uint64_t seed = parse_seed(o.run.seed, "compare: --seed");
+    std::vector<io::EditAxis> axes;
+    for (const std::string& spec : o.sets) axes.push_back(io::parse_edit_axis(spec, "compare"));
+    const std::vector<std::string> inputs = {o.file};
+    io::check_output_paths({&o.json, &o.csv}, inputs);
+    io::check_output_directory(o.plot, {"compare_runs.csv", "compare_runs.json"}, inputs);
+    std::vector<io::EditedPoint> edited;
+    if (axes.empty()) {
+        edited.resize(1);
+        edited[0].scenario = base;
+    } else {
+        edited = io::edited_points(o.file, axes, o.zip, "compare");
+    }
+    std::vector<io::PairedPoint> points;
+    for (const io::EditedPoint& p : edited)
+        points.push_back(io::run_paired_point(p, method_names(), runs, seed, threads));
+    if (!o.quiet && o.json != "-") io::print_paired_table(std::cout, points, runs, seed);
+    const auto json = [&](std::ostream& os) {
+        auto j = io::paired_json(points, axes, runs, seed);
+        j["scenario_file"] = o.file;
+        os << j.dump(2) << '\n';
+    };
+    const auto csv = [&](std::ostream& os) { io::write_paired_csv(os, points, axes); };
+    io::OutputTransaction out;  // every output of the command, or none
+    if (!o.json.empty()) out.add(o.json, json);
+    if (!o.csv.empty()) out.add(o.csv, csv);
+    if (!o.plot.empty())
+        io::plot_with_tool_styled(out, "plot_compare_runs.py", o.plot, "compare_runs.csv", csv,
+                                  "compare_runs.json", json,
+                                  {o.plot_style.format, io::scenario_title(o.file)});
+    out.commit();
+    return 0;
+}
+
 int run_compare(const CompareOptions& o) {
+    if (!o.runs.empty()) return run_paired(o);
+    if (!o.sets.empty() || o.zip || !o.threads.empty())
+        throw io::InputError("compare: --set, --zip and --threads apply to --runs N");
     Scenario s = io::load_scenario(o.file);
     if (!s.has_truth)
         throw io::InputError(o.file +
@@ -49,10 +108,11 @@ int run_compare(const CompareOptions& o) {
     if (!o.csv.empty())
         out.add(o.csv, [&](std::ostream& os) { io::write_comparison_csv(os, s, c); });
     if (!o.plot.empty())
-        io::plot_with_tool(
+        io::plot_with_tool_styled(
             out, "plot_compare.py", o.plot, "compare.csv",
             [&](std::ostream& os) { io::write_comparison_csv(os, s, c); }, "compare.json",
-            [&](std::ostream& os) { os << json().dump(2) << '\n'; });
+            [&](std::ostream& os) { os << json().dump(2) << '\n'; },
+            {o.plot_style.format, io::scenario_title(o.file)});
     out.commit();
     return 0;
 }
@@ -70,6 +130,17 @@ void add_compare_command(CLI::App& app, Action& action) {
     cmp->add_option("--csv", o->csv, "write every method's error against time (20 Hz) as CSV");
     cmp->add_option("--plot", o->plot, "draw the errors against time into this directory");
     cmp->add_flag("-q,--quiet", o->quiet, "do not print the table");
+    cmp->add_option("--runs", o->runs,
+                    "paired Monte Carlo: every method on the same N runs (the [dispersion] "
+                    "spreads and random errors); heading, pitch, roll spreads with 95 % intervals "
+                    "and the paired differences");
+    cmp->add_option("--threads", o->threads, "with --runs: worker threads (default 0 = all cores)");
+    cmp->add_option("--set", o->sets,
+                    "with --runs: KEY=V1,V2,...: a scenario key and its values, a comparison at "
+                    "each (timing.duration_s moves timing.average_from_s with it); repeat for a "
+                    "grid");
+    cmp->add_flag("--zip", o->zip, "with --set: pair the i-th values instead of the grid");
+    add_plot_format_option(cmp, o->plot_style);
     add_run_options(cmp, o->run, false, true);
     cmp->callback([o, &action] { action = [o] { return run_compare(*o); }; });
 }

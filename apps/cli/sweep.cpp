@@ -29,6 +29,7 @@
 #include "io/output.hpp"
 #include "io/progress.hpp"
 #include "io/report.hpp"
+#include "io/scenario_edit.hpp"
 #include "io/scenario_toml.hpp"
 #include "mpi/mpi_campaign.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
@@ -47,129 +48,12 @@ struct SweepOptions {
     std::string threads = "0";
     std::string json, csv, plot;
     bool quiet = false;
+    bool zip = false;  ///< the i-th values of every --set together instead of the grid
     RunChoice run;
 };
 
-/// One swept key: the path of tables, the key, an optional element index, its values.
-struct Axis {
-    std::string name;  ///< as given, e.g. "body.alpha0_arcmin[1]"
-    std::vector<std::string> path;
-    long element = -1;
-    std::vector<std::string> texts;  ///< the values as given
-};
-
-Axis parse_axis(const std::string& spec) {
-    const auto eq = spec.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 >= spec.size())
-        throw io::InputError("sweep: --set " + spec + ": must be KEY=V1,V2,...");
-    Axis a;
-    a.name = spec.substr(0, eq);
-    std::string key = a.name;
-    if (key.back() == ']') {
-        const auto lb = key.rfind('[');
-        const std::string idx =
-            lb == std::string::npos ? "" : key.substr(lb + 1, key.size() - lb - 2);
-        char* end = nullptr;
-        const long v = idx.empty() ? -1 : std::strtol(idx.c_str(), &end, 10);
-        if (idx.empty() || *end != '\0' || v < 0)
-            throw io::InputError("sweep: --set " + spec + ": the element must be KEY[i], i >= 0");
-        a.element = v;
-        key = key.substr(0, lb);
-    }
-    std::stringstream ks(key);
-    for (std::string part; std::getline(ks, part, '.');) {
-        if (part.empty()) throw io::InputError("sweep: --set " + spec + ": empty part in the key");
-        a.path.push_back(part);
-    }
-    if (a.path.size() < 2)
-        throw io::InputError("sweep: --set " + spec +
-                             ": the key must name its table, e.g. site.latitude_deg");
-    std::stringstream vs(spec.substr(eq + 1));
-    for (std::string v; std::getline(vs, v, ',');) {
-        if (v.empty()) throw io::InputError("sweep: --set " + spec + ": empty value");
-        a.texts.push_back(v);
-    }
-    if (a.texts.empty()) throw io::InputError("sweep: --set " + spec + ": no values");
-    return a;
-}
-
-/// A value as TOML: a number, a boolean, a quoted string; anything else a bare string.
-toml::table value_node(const std::string& text) {
-    try {
-        toml::table t = toml::parse("v = " + text);
-        if (t.contains("v")) return t;
-    } catch (const toml::parse_error&) {
-    }
-    toml::table t;
-    t.insert_or_assign("v", text);
-    return t;
-}
-
-/// Sets `axis` = `text` in `root`; a float key given an integer stays a float.
-void set_value(toml::table& root, const Axis& axis, const std::string& text, ordered_json& set) {
-    toml::table* t = &root;
-    for (std::size_t i = 0; i + 1 < axis.path.size(); ++i) {
-        toml::node* n = t->get(axis.path[i]);
-        if (n == nullptr) {
-            t->insert_or_assign(axis.path[i], toml::table{});
-            n = t->get(axis.path[i]);
-        }
-        if (!n->is_table())
-            throw io::InputError("sweep: --set " + axis.name + ": " + axis.path[i] +
-                                 " is not a table");
-        t = n->as_table();
-    }
-    const std::string& key = axis.path.back();
-    toml::table v = value_node(text);
-    toml::node& value = *v.get("v");
-    toml::node* target = t->get(key);
-    toml::node* old = target;
-    if (axis.element >= 0) {
-        toml::array* arr = target != nullptr ? target->as_array() : nullptr;
-        if (arr == nullptr || static_cast<std::size_t>(axis.element) >= arr->size())
-            throw io::InputError("sweep: --set " + axis.name + ": the file has no element " +
-                                 std::to_string(axis.element) + " of " + key);
-        old = arr->get(static_cast<std::size_t>(axis.element));
-    }
-    const bool to_float = old != nullptr && old->is_floating_point() && value.is_integer();
-    // the value as it goes into the JSON `set`
-    if (to_float || value.is_floating_point()) {
-        const double d = to_float ? static_cast<double>(value.as_integer()->get())
-                                  : value.as_floating_point()->get();
-        set[axis.name] = d;
-        if (axis.element >= 0)
-            target->as_array()->replace(target->as_array()->begin() + axis.element, d);
-        else
-            t->insert_or_assign(key, d);
-        return;
-    }
-    if (value.is_integer())
-        set[axis.name] = value.as_integer()->get();
-    else if (value.is_boolean())
-        set[axis.name] = value.as_boolean()->get();
-    else if (value.is_string())
-        set[axis.name] = value.as_string()->get();
-    else
-        set[axis.name] = text;
-    if (axis.element >= 0)
-        value.visit([&](auto&& node) {
-            target->as_array()->replace(target->as_array()->begin() + axis.element, node);
-        });
-    else
-        value.visit([&](auto&& node) { t->insert_or_assign(key, node); });
-}
-
-struct Point {
-    ordered_json set;
-    Scenario scenario;
-};
-
-std::string read_text(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+using Axis = io::EditAxis;
+using Point = io::EditedPoint;
 
 ordered_json errors_json(const McErrors& e) {
     ordered_json j;
@@ -226,49 +110,17 @@ int run_sweep(const SweepOptions& o) {
     const std::uint64_t seed = parse_seed(o.run.seed, "sweep: --seed");
     std::vector<Axis> axes;
     for (const auto& spec : o.sets) {
-        axes.push_back(parse_axis(spec));
+        axes.push_back(io::parse_edit_axis(spec, "sweep"));
         for (std::size_t i = 0; i + 1 < axes.size(); ++i)
             if (axes[i].name == axes.back().name)
                 throw io::InputError("sweep: --set " + axes.back().name + " given twice");
     }
-    long count = 1;
-    for (const Axis& a : axes) {
-        count *= static_cast<long>(a.texts.size());
-        if (count > 1000000) throw io::InputError("sweep: more than 10^6 points");
-    }
+    const long count = io::edited_point_count(axes, o.zip, "sweep");
     const std::vector<std::string> inputs = {o.file};
     io::check_output_paths({&o.json, &o.csv}, inputs);
     io::check_output_directory(o.plot, {"sweep.csv", "sweep.json"}, inputs);
-
     // Every point's scenario, validated before the first run (the first key varies slowest).
-    const std::string text = read_text(o.file);
-    toml::table root;
-    try {
-        root = toml::parse(text, std::string_view(o.file));
-    } catch (const toml::parse_error& e) {
-        throw io::InputError(o.file + ": not TOML: " + std::string(e.description()));
-    }
-    std::vector<Point> points(static_cast<std::size_t>(count));
-    for (long p = 0; p < count; ++p) {
-        toml::table t = root;
-        ordered_json set = ordered_json::object();
-        long rest = p;
-        std::vector<std::size_t> choice(axes.size());
-        for (std::size_t k = axes.size(); k-- > 0;) {
-            choice[k] = static_cast<std::size_t>(rest % static_cast<long>(axes[k].texts.size()));
-            rest /= static_cast<long>(axes[k].texts.size());
-        }
-        std::string label;
-        for (std::size_t k = 0; k < axes.size(); ++k) {
-            set_value(t, axes[k], axes[k].texts[choice[k]], set);
-            label += (k ? ", " : "") + axes[k].name + "=" + axes[k].texts[choice[k]];
-        }
-        std::ostringstream edited;
-        edited << t;
-        points[static_cast<std::size_t>(p)].set = set;
-        points[static_cast<std::size_t>(p)].scenario =
-            io::parse_scenario(edited.str(), o.file + " (sweep point " + label + ")");
-    }
+    const std::vector<Point> points = io::edited_points(o.file, axes, o.zip, "sweep");
 
     const bool root_rank = mpi::is_root();
     if (!o.plot.empty() && root_rank) io::make_directory(o.plot);
@@ -309,6 +161,8 @@ int run_sweep(const SweepOptions& o) {
                     ordered_json j;
                     j["point"] = p;
                     j["set"] = pt.set;
+                    if (!pt.moved.empty()) j["moved"] = pt.moved;
+                    if (!pt.moved.empty()) j["moved"] = pt.moved;
                     const ordered_json result = io::alignment_json(pt.scenario, run, true);
                     for (const auto& [key, value] : result.items()) j[key] = value;
                     j["filter_errors"] =
@@ -360,6 +214,7 @@ int run_sweep(const SweepOptions& o) {
                 ordered_json j;
                 j["point"] = p;
                 j["set"] = pt.set;
+                if (!pt.moved.empty()) j["moved"] = pt.moved;
                 const ordered_json result = io::montecarlo_json(pt.scenario, c);
                 for (const auto& [key, value] : result.items()) j[key] = value;
                 local.emplace_back(p, j.dump());
@@ -394,16 +249,18 @@ int run_sweep(const SweepOptions& o) {
         keys.push_back(a.name);
         ordered_json vs = ordered_json::array();
         for (std::size_t i = 0; i < a.texts.size(); ++i) {
-            long p = 0, stride = 1;  // the first point with value i of this axis
-            for (std::size_t m = axes.size(); m-- > 0;) {
-                if (&axes[m] == &a) p = static_cast<long>(i) * stride;
-                stride *= static_cast<long>(axes[m].texts.size());
-            }
+            long p = static_cast<long>(i), stride = 1;  // the first point with value i of a
+            if (!o.zip)
+                for (std::size_t m = axes.size(); m-- > 0;) {
+                    if (&axes[m] == &a) p = static_cast<long>(i) * stride;
+                    stride *= static_cast<long>(axes[m].texts.size());
+                }
             vs.push_back(points[static_cast<std::size_t>(p)].set[a.name]);
         }
         values[a.name] = vs;
     }
     doc["keys"] = keys;
+    if (o.zip) doc["zip"] = true;
     doc["values"] = values;
     doc["points_total"] = count;
     if (partial) {
@@ -456,6 +313,9 @@ void add_sweep_command(CLI::App& app, Action& action) {
     sw->add_option("--csv", o->csv, "write one row per point as CSV");
     sw->add_option("--plot", o->plot,
                    "draw the errors against the swept key(s) into this directory");
+    sw->add_flag("--zip", o->zip,
+                 "pair the i-th values of every --set (as many in each) instead of every "
+                 "combination");
     sw->add_flag("-q,--quiet", o->quiet, "do not print the table nor the progress");
     add_run_options(sw, o->run, true, false);
     sw->callback([o, &action] { action = [o] { return run_sweep(*o); }; });
