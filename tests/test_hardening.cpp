@@ -204,6 +204,9 @@ TEST(ScenarioLimits, ControlCharactersAndDatesAreRefusedBeforeToml) {
           std::string("k = {a = 2026-12-18 }\n")}) {
         EXPECT_NE(refusal(t).find("a date or time value outside quotes"), std::string::npos) << t;
     }
+    for (const char* t : {"k = [1, [}\n", "k = {a = [1}\n", "k = [1, {a = 1]]\n", "[a}\n"})
+        EXPECT_NE(refusal(t).find("brackets and braces must pair"), std::string::npos) << t;
+    EXPECT_NO_THROW(io::check_toml_limits("k = [[1, 2], [3]]\nm = {a = [1, {b = 2}]}\n", "x"));
     for (const std::string& t : {std::string("k = 1\x10\n"), std::string("# \x01\nk = 1\n"),
                                  std::string("k = \"a\x7f\"\n"), std::string("k = 1\0\n", 7)}) {
         EXPECT_NE(refusal(t).find("a control character (0x"), std::string::npos) << t;

@@ -34,8 +34,9 @@ void check_toml_limits(std::string_view text, const std::string& source) {
                          std::to_string(kMaxScenarioBytes) + " bytes; a scenario file is a few kB");
     long line = 1;
     int depth = 0;
-    int dots = 0;             // dots in the current chain of key parts
-    bool after_part = false;  // the last significant token was a key part (bare or quoted)
+    char open[kMaxTomlNesting] = {};  // the open brackets and braces, innermost last
+    int dots = 0;                     // dots in the current chain of key parts
+    bool after_part = false;          // the last significant token was a key part (bare or quoted)
     const std::size_t n = text.size();
     const auto fail = [&](const std::string& what) {
         throw InputError(source + ":" + std::to_string(line) + ": " + what);
@@ -126,11 +127,18 @@ void check_toml_limits(std::string_view text, const std::string& source) {
             part();
         } else if (c == '[' || c == '{') {
             reset();
-            if (++depth > kMaxTomlNesting)
+            if (depth >= kMaxTomlNesting)
                 fail("more than " + std::to_string(kMaxTomlNesting) +
                      " brackets or braces open at once; a scenario file needs 1");
+            open[depth++] = c;
         } else if (c == ']' || c == '}') {
             reset();
+            // A closer must match the innermost opener: toml++ 3.3 asserts (a release build
+            // assumes) that a value inside an array does not start with '}' ("[1, [}", a
+            // fuzz_scenario finding).
+            if (depth > 0 && open[depth - 1] != (c == ']' ? '[' : '{'))
+                fail(std::string("a '") + c + "' closes a '" + open[depth - 1] +
+                     "'; brackets and braces must pair");
             if (depth > 0) --depth;
         } else if (c == '.') {
             if (after_part && ++dots >= kMaxTomlKeyParts)
