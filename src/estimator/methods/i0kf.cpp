@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "sinsalign/core/numerics.hpp"
 #include "sinsalign/estimator/methods/i0.hpp"
 #include "sinsalign/estimator/methods/kalman.hpp"
 
@@ -87,10 +88,10 @@ I0KfAlignment::I0KfAlignment(const AlignmentConfig& c, const Site& site)
 void I0KfAlignment::increment(const Array6& delta) noexcept {
     const Vec3 dth = delta.head<3>().matrix();
     const Vec3 dv = delta.tail<3>().matrix();
-    const Vec3 phi = dth + dtheta_prev_.cross(dth) / 12.0;  // coning (as i0)
-    const Vec3 dv_s =
-        dv + 0.5 * dth.cross(dv) + (dtheta_prev_.cross(dv) + dv_prev_.cross(dth)) / 12.0;
-    v_ib0_ += q_ib0_1_ * dv_s;  // rotated with the turn at the tick's start
+    // coning and sculling as i0 (core/numerics.hpp)
+    const StrapdownIncrement inc = strapdown_increment(dth, dv, dtheta_prev_, dv_prev_);
+    const Vec3& phi = inc.phi_rad;
+    v_ib0_ += q_ib0_1_ * inc.dv_mps;  // rotated with the turn at the tick's start
     ++ticks_;
     f_sum_1_ += dv;
     q_ib0_1_ = (q_ib0_1_ * from_rotation_vector(phi)).normalized();
