@@ -577,6 +577,11 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
                                             rep.checks.mean_rate_radps);
         auto j = io::alignment_json(s, r, true);
         j["scenario_file"] = L.name;
+        io::LogWindowReport w;  // the arrays are the record, every row of them
+        w.from_s = pt[0];
+        w.to_s = pt[rows - 1];
+        w.rows = static_cast<long>(rows);
+        j["log_window"] = io::log_window_json(w);
         j["log_checks"] = io::log_checks_json(s, rep);
         return AlignOut{j.dump(), std::move(r.history)};
     });

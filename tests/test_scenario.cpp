@@ -247,9 +247,9 @@ TEST(ScenarioToml, UnknownKeyTypo) {
     const std::string m = error_of(with_line(seed_text(), "latitude_deg =", "latitude_dg = 45.0"));
     EXPECT_HAS(m, at_line(line) + " unknown key 'site.latitude_dg'");
     EXPECT_HAS(m, "did you mean 'latitude_deg'?");
-    EXPECT_HAS(m, "allowed in [site]: latitude_deg, azimuth_deg");
+    EXPECT_HAS(m, "allowed in [site]: latitude_deg, geodetic_latitude_deg, height_m, azimuth_deg");
     // The typo is reported; the key it failed to set is missing too.
-    EXPECT_HAS(m, "missing key 'site.latitude_deg'");
+    EXPECT_HAS(m, "missing key 'site.latitude_deg' or 'site.geodetic_latitude_deg'");
 }
 
 TEST(ScenarioToml, UnknownOptionalKeyNeverFallsBackToDefault) {

@@ -583,6 +583,9 @@ TEST(RawLogCli, SimulateRawThenAlignOnItGivesTheSameJson) {
         EXPECT_EQ(log["data_file"], raw);
         EXPECT_TRUE(log["log_checks"]["findings"].empty()) << log["log_checks"].dump();
         log.erase("log_checks");  // only a run on a log has it (tests/test_real_logs.cpp)
+        EXPECT_EQ(log["log_window"]["chosen"], "whole");
+        EXPECT_EQ(log["log_window"]["rows"].get<long>(), s.timing.ticks_t1());
+        log.erase("log_window");
         expect_same_numbers(sim, log, std::string(f) == "counts" ? 0.0 : 1e-9);
     }
 }

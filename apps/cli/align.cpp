@@ -29,6 +29,7 @@ struct AlignOptions {
     bool static_only = false;
     bool quiet = false;
     bool force = false;  ///< metadata and physics mismatches of --data: warnings
+    LogWindowChoice window;
     RunChoice run;
 };
 
@@ -42,6 +43,9 @@ int run_align(const AlignOptions& o) {
     if (o.data.empty()) io::require_truth(s, o.file, "be simulated (align without --data)");
     if (o.force && o.data.empty())
         throw io::InputError("align: --force applies to a log; give --data LOG");
+    if (o.data.empty() && o.window.any())
+        throw io::InputError(
+            "align: --from, --to and --window choose rows of a log; give --data LOG");
     const bool want_history = !o.csv.empty() || !o.plot.empty();
     const RunOptions ro = run_options(o.run, s, want_history);
     AlignmentRun run;
@@ -53,7 +57,9 @@ int run_align(const AlignOptions& o) {
         io::LogOptions lo;
         lo.format = io::parse_log_format(o.data_format);
         lo.force = o.force;
+        apply_window(o.window, "align", lo);
         run = io::align_from_log(s, o.data, lo, ro, &log);
+        s.timing = log.timing;  // the record's (a configuration may take it from the log)
         for (const std::string& w : log.warnings) std::cerr << "sinsalign: warning: " << w << '\n';
     } else {
         run = simulate_alignment(s, ro);
@@ -66,6 +72,7 @@ int run_align(const AlignOptions& o) {
         if (with_filter)
             std::cout << "time-domain run: " << s.timing.ticks_t1() << " ticks of T1"
                       << (o.data.empty() ? "" : " from " + o.data) << " in " << elapsed << " s\n";
+        if (!o.data.empty()) io::print_log_window(std::cout, log.window);
     }
     io::OutputTransaction out;  // every output of the command, or none
     out.forbid_inputs(inputs);
@@ -74,6 +81,7 @@ int run_align(const AlignOptions& o) {
         j["scenario_file"] = o.file;
         if (!o.data.empty()) {
             j["data_file"] = o.data;
+            j["log_window"] = io::log_window_json(log.window);
             j["log_checks"] = io::log_checks_json(s, log);
         }
         out.add(o.json, [j](std::ostream& os) { os << j.dump(2) << '\n'; });
@@ -115,6 +123,7 @@ void add_align_command(CLI::App& app, Action& action) {
     align->add_flag("--force", o->force,
                     "align --data LOG even when its metadata or its physics disagree with the "
                     "configuration (not a static pad at the site): warnings instead of refusals");
+    add_window_options(align, o->window);
     add_plot_format_option(align, o->plot_style);
     align->add_flag("--static", o->static_only, "only the static model and the analytic solution");
     align->add_flag("-q,--quiet", o->quiet, "do not print the table");

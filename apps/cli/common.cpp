@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include <charconv>
+#include <cmath>
 
 #include "io/errors.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
@@ -22,6 +23,39 @@ void add_run_options(CLI::App* sub, RunChoice& c, bool with_method, bool with_ru
         sub->add_option("--method", c.method,
                         "alignment method (docs/methods.md); default luenberger, the seed's")
             ->check(CLI::IsMember(method_names()));
+}
+
+void add_window_options(CLI::App* sub, LogWindowChoice& c) {
+    sub->add_option("--from", c.from,
+                    "with --data: the record starts at this time of the log (s, its own time "
+                    "stamps; psins: t0 + k x interval)");
+    sub->add_option("--to", c.to, "with --data: the record ends at this time of the log (s)");
+    sub->add_option("--window", c.window,
+                    "with --data: auto = the longest static stretch of the log (at least 120 s, "
+                    "found from the readings; inside --from/--to when given)")
+        ->check(CLI::IsMember({"auto"}));
+}
+
+namespace {
+double window_time(const std::string& text, const std::string& what) {
+    double v = 0.0;
+    const char* b = text.data();
+    const char* e = b + text.size();
+    const auto r = std::from_chars(b, e, v);
+    if (text.empty() || r.ec != std::errc() || r.ptr != e || !std::isfinite(v))
+        throw io::InputError(what + " " + text +
+                             ": must be a finite number of seconds (the log's own time)");
+    return v;
+}
+}  // namespace
+
+void apply_window(const LogWindowChoice& c, const std::string& command, io::LogOptions& lo) {
+    if (!c.from.empty()) lo.window.from_s = window_time(c.from, command + ": --from");
+    if (!c.to.empty()) lo.window.to_s = window_time(c.to, command + ": --to");
+    if (lo.window.from_s && lo.window.to_s && !(*lo.window.from_s < *lo.window.to_s))
+        throw io::InputError(command + ": --from " + c.from + " --to " + c.to +
+                             ": the window must end after it starts");
+    lo.auto_window = c.window == "auto";
 }
 
 std::uint64_t parse_seed(const std::string& text, const std::string& what) {

@@ -7,6 +7,7 @@
 #include <functional>
 #include <string>
 
+#include "io/sensor_log.hpp"
 #include "sinsalign/sim/scenario.hpp"
 #include "sinsalign/sim/simulation.hpp"
 
@@ -18,6 +19,21 @@ struct RunChoice {
     std::string seed = "0";
     std::string run;  ///< --run K as given ("" = not given)
 };
+
+/// --from, --to, --window of a command that reads a log, as given.
+struct LogWindowChoice {
+    std::string from;
+    std::string to;
+    std::string window;  ///< "" or "auto"
+    bool any() const { return !from.empty() || !to.empty() || !window.empty(); }
+};
+
+/// Adds --from S, --to S (the log's own time) and --window auto to a subcommand.
+void add_window_options(CLI::App* sub, LogWindowChoice& c);
+
+/// The choice into the log options: finite decimal seconds, from < to; `command` names it in the
+/// messages ("align: --from 1e400: must be a finite number of seconds (log time)").
+void apply_window(const LogWindowChoice& c, const std::string& command, io::LogOptions& lo);
 
 /// Adds --seed (and --run and --method where asked) to a subcommand.
 void add_run_options(CLI::App* sub, RunChoice& c, bool with_method, bool with_run);

@@ -1,6 +1,7 @@
 // `sinsalign compare FILE`: every registered method on the same simulated pulses, with the
 // analytic limit and the information bound: a table, JSON, the errors against time as CSV and
 // their figure (docs/methods.md).
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -9,17 +10,22 @@
 #include "common.hpp"
 #include "io/compare_report.hpp"
 #include "io/errors.hpp"
+#include "io/log_checks.hpp"
 #include "io/output.hpp"
 #include "io/paired_report.hpp"
 #include "io/plot_style.hpp"
+#include "io/report.hpp"
 #include "io/scenario_edit.hpp"
 #include "io/scenario_toml.hpp"
+#include "io/sensor_log.hpp"
 #include "plot_options.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
 
 namespace sinsalign::cli {
 
 namespace {
+
+using nlohmann::ordered_json;
 
 struct CompareOptions {
     std::string file;
@@ -34,7 +40,81 @@ struct CompareOptions {
     std::vector<std::string> sets;
     bool zip = false;
     io::PlotStyle plot_style;
+    // a recorded log (issue 20): every method on its readings
+    std::string data;
+    std::string data_format = "auto";
+    bool force = false;
+    LogWindowChoice window;
 };
+
+/// compare CONFIG --data LOG: every method on the log's readings (each reads the log once), the
+/// analytic solution of the record's means, each method's attitude beside it; the JSON as for a
+/// simulation without truth: methods.<name> holds that method's `filter` part of `align --data`.
+int run_compare_log(const CompareOptions& o) {
+    if (!o.runs.empty() || !o.sets.empty() || o.zip || !o.threads.empty())
+        throw io::InputError(
+            "compare: --runs, --set, --zip and --threads simulate; drop them with --data");
+    if (!o.csv.empty() || !o.plot.empty())
+        throw io::InputError(
+            "compare: --csv and --plot draw simulated errors against time; with --data use align "
+            "--data LOG --method M --csv/--plot for each method");
+    if (!o.run.run.empty())
+        throw io::InputError("compare: --run K replays a Monte Carlo run; drop it with --data");
+    Scenario s = io::load_scenario(o.file);
+    const std::vector<std::string> inputs = {o.file, o.data};
+    io::check_output_paths({&o.json}, inputs);
+    io::LogOptions lo;
+    lo.format = io::parse_log_format(o.data_format);
+    lo.force = o.force;
+    apply_window(o.window, "compare", lo);
+    ordered_json doc;
+    ordered_json methods = ordered_json::object();
+    io::LogReport log;
+    std::vector<std::pair<std::string, AlignmentRun>> runs;
+    for (const std::string& m : method_names()) {
+        RunOptions ro = run_options(o.run, s, false);
+        ro.method = m;
+        AlignmentRun run = io::align_from_log(s, o.data, lo, ro, &log);
+        Scenario record = s;
+        record.timing = log.timing;
+        auto j = io::alignment_json(record, run, true);
+        if (doc.is_null()) {
+            doc = j;
+            doc.erase("filter");
+            doc["method"] = "compare";
+            doc["scenario_file"] = o.file;
+            doc["data_file"] = o.data;
+            doc["log_window"] = io::log_window_json(log.window);
+            doc["log_checks"] = io::log_checks_json(record, log);
+            for (const std::string& w : log.warnings)
+                std::cerr << "sinsalign: warning: " << w << '\n';
+        }
+        methods[m] = j["filter"];
+        runs.emplace_back(m, std::move(run));
+    }
+    doc["methods"] = methods;
+    if (!o.quiet && o.json != "-") {
+        std::cout << "every method on " << o.data
+                  << " (no truth: each against the analytic solution "
+                  << "of the record's means)\n";
+        io::print_log_window(std::cout, log.window);
+        const auto line = [](const std::string& name, const ordered_json& part) {
+            const ordered_json& e = part["euler_ned_deg"];
+            char buf[200];
+            std::snprintf(buf, sizeof buf, "%-12s heading %12.6f  pitch %10.6f  roll %11.6f deg\n",
+                          name.c_str(), e["yaw"].get<double>(), e["pitch"].get<double>(),
+                          e["roll"].get<double>());
+            std::cout << buf;
+        };
+        line("analytic", doc["analytic"]);
+        for (const auto& [name, part] : methods.items()) line(name, part);
+    }
+    io::OutputTransaction out;
+    out.forbid_inputs(inputs);
+    if (!o.json.empty()) out.add(o.json, [&](std::ostream& os) { os << doc.dump(2) << '\n'; });
+    out.commit();
+    return 0;
+}
 
 int run_paired(const CompareOptions& o) {
     const long runs =
@@ -82,14 +162,20 @@ int run_paired(const CompareOptions& o) {
 }
 
 int run_compare(const CompareOptions& o) {
+    if (!o.data.empty()) return run_compare_log(o);
+    if (o.force || o.window.any())
+        throw io::InputError(
+            "compare: --force, --from, --to and --window apply to a log; give --data LOG");
     if (!o.runs.empty()) return run_paired(o);
     if (!o.sets.empty() || o.zip || !o.threads.empty())
         throw io::InputError("compare: --set, --zip and --threads apply to --runs N");
     Scenario s = io::load_scenario(o.file);
     if (!s.has_truth)
-        throw io::InputError(o.file +
-                             ": compare needs a simulation scenario (a [body] and the "
-                             "sensor errors); this file is a configuration only");
+        throw io::InputError(
+            o.file +
+            ": compare needs a simulation scenario (a [body] and the "
+            "sensor errors); this file is a configuration only: compare the methods on a "
+            "log with --data LOG");
     const std::vector<std::string> inputs = {o.file};
     io::check_output_paths({&o.json, &o.csv}, inputs);
     io::check_output_directory(o.plot, {"compare.csv", "compare.json"}, inputs);
@@ -140,6 +226,16 @@ void add_compare_command(CLI::App& app, Action& action) {
                     "each (timing.duration_s moves timing.average_from_s with it); repeat for a "
                     "grid");
     cmp->add_flag("--zip", o->zip, "with --set: pair the i-th values instead of the grid");
+    cmp->add_option("--data", o->data,
+                    "every method on the readings of this log instead of a simulation (a "
+                    "configuration without truth; docs/raw_log.md)");
+    cmp->add_option("--data-format", o->data_format,
+                    "format of --data: auto, counts, increments, imu-text or psins")
+        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text", "psins"}));
+    cmp->add_flag("--force", o->force,
+                  "with --data: align the log even when its metadata or physics disagree with "
+                  "the configuration (warnings instead of refusals)");
+    add_window_options(cmp, o->window);
     add_plot_format_option(cmp, o->plot_style);
     add_run_options(cmp, o->run, false, true);
     cmp->callback([o, &action] { action = [o] { return run_compare(*o); }; });

@@ -80,7 +80,7 @@ quantum_arcsec = 0.1  # Δφ_H1, nominal angle pulse weight (data sheet), arcsec
 [timing]
 t1_s = 0.001            # T1, the log's sampling period, s
 t_s = 0.05              # T, alignment step, s, a whole multiple of t1_s
-duration_s = 600.0      # length of the alignment, s (the log must hold at least this much)
+duration_s = 600.0      # length of the alignment, s (a log without --from/--to must hold exactly this)
 average_from_s = 450.0  # start of the averaging window, s
 
 # The design: the defaults are written out; docs/filters.md and docs/observers.md justify them.

@@ -1,6 +1,7 @@
 #include "io/log_checks.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "io/report.hpp"
 #include "sinsalign/core/units.hpp"
@@ -85,6 +86,20 @@ ordered_json log_checks_json(const Scenario& s, const LogReport& rep) {
                                   {"eps3_degph", vec_json(a.eps3_radps, 1.0 / kRadpsPerDegph)}};
     }
     return j;
+}
+
+ordered_json log_window_json(const LogWindowReport& w) {
+    return {{"from_s", w.from_s}, {"to_s", w.to_s}, {"rows", w.rows}, {"chosen", w.chosen}};
+}
+
+void print_log_window(std::ostream& os, const LogWindowReport& w) {
+    const char* how = w.chosen == "auto"    ? "the longest static stretch, --window auto"
+                      : w.chosen == "given" ? "--from/--to"
+                                            : "the whole log";
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "log window (%s): %ld rows, log time %.6g s to %.6g s\n", how,
+                  w.rows, w.from_s, w.to_s);
+    os << buf;
 }
 
 }  // namespace sinsalign::io

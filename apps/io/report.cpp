@@ -40,7 +40,23 @@ void add_document_header(ordered_json& j) {
     j["schema_version"] = kSchemaVersion;
 }
 
-ordered_json ned_json(const Site& site, const Quat& q_0_1) {
+namespace {
+bool has_imu_axes(const ImuAxes* imu) {
+    return imu != nullptr && imu->present && imu->determinant() == 1;
+}
+
+/// The attitude of the IMU's own axes: v_body = M v_imu with M(i, axis[i]) = sign[i] ([imu]
+/// axes), so q_ned_imu = q_ned_body ∘ q_body_imu; the same for every mapping of the same IMU.
+Quat q_ned_imu(const Quat& q_ned_body, const ImuAxes& imu) {
+    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < 3; ++i) m(i, imu.axis[i]) = imu.sign[i];
+    Quat qi = (q_ned_body * Quat(m)).normalized();
+    if (qi.w() < 0.0) qi.coeffs() = -qi.coeffs();
+    return qi;
+}
+}  // namespace
+
+ordered_json ned_json(const Site& site, const Quat& q_0_1, const ImuAxes* imu) {
     constexpr double kDeg = 1.0 / kRadPerDeg;
     const Quat q = q_ned_body(site, q_0_1);
     const Vec3 e = euler_ned_rad(q);
@@ -51,6 +67,13 @@ ordered_json ned_json(const Site& site, const Quat& q_0_1) {
     j["rocket_axis_deg"] = {{"elevation", r.elevation_rad * kDeg},
                             {"azimuth", r.azimuth_rad * kDeg},
                             {"roll", r.roll_rad * kDeg}};
+    if (has_imu_axes(imu)) {
+        const Quat qi = q_ned_imu(q, *imu);
+        const Vec3 ei = euler_ned_rad(qi);
+        j["q_ned_imu"] = {qi.w(), qi.x(), qi.y(), qi.z()};
+        j["euler_ned_imu_deg"] = {
+            {"roll", ei[2] * kDeg}, {"pitch", ei[1] * kDeg}, {"yaw", ei[0] * kDeg}};
+    }
     return j;
 }
 
@@ -58,7 +81,7 @@ void add_ned_keys(ordered_json& j, const Scenario& s, const AlignmentRun& run) {
     const Site site = s.site();
     const auto add = [&](const char* part, const Quat& q_0_1) {
         if (!j.contains(part) || !j[part].is_object()) return;
-        const ordered_json ned = ned_json(site, q_0_1);
+        const ordered_json ned = ned_json(site, q_0_1, &s.imu);
         for (const auto& [k, v] : ned.items()) j[part][k] = v;
     };
     add("truth", run.truth.q_0_1);
@@ -77,11 +100,11 @@ void add_ned_keys(ordered_json& j, const Scenario& s, const AlignmentRun& run) {
     error("filter", run.filter.q_0_1);
 }
 
-ordered_json hand_over_json(const Site& site, double t_s, const Quat& q_0_1) {
+ordered_json hand_over_json(const Site& site, double t_s, const Quat& q_0_1, const ImuAxes* imu) {
     ordered_json j;
     j["t_s"] = t_s;
     const ordered_json ned =
-        ned_json(site, q_0_1);  // a named object: items() of a temporary dangles
+        ned_json(site, q_0_1, imu);  // a named object: items() of a temporary dangles
     for (const auto& [k, v] : ned.items()) j[k] = v;
     return j;
 }
@@ -92,7 +115,7 @@ void add_hand_over(ordered_json& j, const Scenario& s, const AlignmentRun& run) 
     const Site site = s.site();
     const HandOver& h = run.filter.hand_over;
     if (j.contains("filter")) {
-        ordered_json ho = hand_over_json(site, h.t_s, h.q_0_1);
+        ordered_json ho = hand_over_json(site, h.t_s, h.q_0_1, &s.imu);
         ho["from"] = h.estimate_instant == AttitudeInstant::last_sample
                          ? "the method's estimate (attitude at the last sample)"
                          : (h.propagated ? "the mean attitude turned on by the measured increments"
@@ -125,6 +148,11 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
                  {"azimuth_deg", rad_to_deg(s.azimuth_rad)},
                  {"g_mps2", site.g_mps2},
                  {"mu_rad", site.mu_rad}};
+    if (s.geodetic_site) {  // added keys only: the seed's site (geocentric) prints as before
+        j["site"]["geodetic_latitude_deg"] = rad_to_deg(s.geodetic_latitude_rad);
+        j["site"]["height_m"] = s.height_m;
+        j["site"]["gravity"] = "WGS-84 normal gravity at the geodetic latitude and height";
+    }
     ordered_json truth;
     truth["alpha0_arcmin"] = vec_json(s.alpha0_rad, kArcmin);
     truth["eps3_degph"] = vec_json(t.eps3, kDegph);
@@ -193,6 +221,10 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     row(os, "quantity", "symbol (eq.)", "value", with_filter ? "filter - analytic" : "");
     row(os, "launch latitude, launch azimuth, deg", "phi, N (1)",
         fmt("%.4f", rad_to_deg(s.latitude_rad)) + ", " + fmt("%.4f", rad_to_deg(s.azimuth_rad)));
+    if (s.geodetic_site)
+        row(os, "geodetic latitude deg, height m, gravity m/s^2 (WGS-84)", "",
+            fmt("%.6f", rad_to_deg(s.geodetic_latitude_rad)) + ", " + fmt("%.1f", s.height_m) +
+                ", " + fmt("%.7f", s.site().g_mps2));
     if (truth)
         row(os, "disturbance frequency, Hz", "f (3)", fmt("%.6g", s.disturbance_frequency_hz));
     if (truth)
@@ -275,6 +307,11 @@ void print_ned_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run
             fmt3("%.4f", euler_ned_rad(q), kDeg));
         row(os, std::string("rocket axis: elevation, azimuth, roll, ") + who, "rocket_axis_deg",
             fmt3("%.4f", Vec3(r.elevation_rad, r.azimuth_rad, r.roll_rad), kDeg));
+        if (has_imu_axes(&s.imu)) {  // the IMU's own axes ([imu] axes), roll, pitch, yaw
+            const Vec3 e = euler_ned_rad(q_ned_imu(q, s.imu));
+            row(os, std::string("IMU axes: roll, pitch, yaw, ") + who, "euler_ned_imu_deg",
+                fmt3("%.4f", Vec3(e[2], e[1], e[0]), kDeg));
+        }
     };
     if (s.has_truth) put("truth", run.truth.q_0_1);
     put("analytic", run.analytic.q_0_1);

@@ -30,10 +30,11 @@ void add_document_header(nlohmann::ordered_json& j);
 /// The attitude in engineers' terms (sinsalign/ned.hpp) of a body turned from the launch frame
 /// by q_0_1: `q_ned_body` [w, x, y, z], `euler_ned_deg` {yaw, pitch, roll} and `rocket_axis_deg`
 /// {elevation, azimuth, roll}.
-nlohmann::ordered_json ned_json(const Site& site, const Quat& q_0_1);
+nlohmann::ordered_json ned_json(const Site& site, const Quat& q_0_1, const ImuAxes* imu = nullptr);
 
 /// The attitude at hand-over: {t_s, and ned_json's keys} (issue 19).
-nlohmann::ordered_json hand_over_json(const Site& site, double t_s, const Quat& q_0_1);
+nlohmann::ordered_json hand_over_json(const Site& site, double t_s, const Quat& q_0_1,
+                                      const ImuAxes* imu = nullptr);
 
 /// Adds ned_json's keys to `truth`, `analytic` and `filter` of an alignment document, where
 /// those parts are present.

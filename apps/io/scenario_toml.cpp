@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +22,7 @@
 
 #include "io/scenario_limits.hpp"
 #include "io/toml_show.hpp"
+#include "sinsalign/core/earth.hpp"
 #include "sinsalign/core/units.hpp"
 
 namespace sinsalign::io {
@@ -144,8 +146,22 @@ const std::vector<TableSpec>& schema() {
         {"site",
          true,
          {
-             req_num("latitude_deg", "phi, geocentric latitude, deg, |phi| <= 80", "deg",
-                     [](Scenario& s, double v) { s.latitude_rad = deg_to_rad(v); }),
+             opt_num("latitude_deg",
+                     "phi, geocentric latitude, deg, |phi| <= 80 (the seed's; or "
+                     "geodetic_latitude_deg)",
+                     "deg", [](Scenario& s, double v) { s.latitude_rad = deg_to_rad(v); }),
+             opt_num("geodetic_latitude_deg",
+                     "geodetic latitude (GNSS, survey), deg, |.| <= 80; gravity is then WGS-84's "
+                     "normal gravity at height_m (instead of latitude_deg)",
+                     "deg",
+                     [](Scenario& s, double v) {
+                         s.geodetic_site = true;
+                         s.geodetic_latitude_rad = deg_to_rad(v);
+                     }),
+             opt_num("height_m",
+                     "height above the WGS-84 ellipsoid, m, in [-500, 9000] (with "
+                     "geodetic_latitude_deg)",
+                     "m", [](Scenario& s, double v) { s.height_m = v; }),
              req_num("azimuth_deg", "N, launch azimuth from north towards east, deg", "deg",
                      [](Scenario& s, double v) { s.azimuth_rad = deg_to_rad(v); }),
          }},
@@ -231,10 +247,14 @@ const std::vector<TableSpec>& schema() {
              req_num("t1_s", "T1, s, > 0", "s", [](Scenario& s, double v) { s.timing.t1_s = v; }),
              req_num("t_s", "T, s, > 0, a whole multiple of t1_s", "s",
                      [](Scenario& s, double v) { s.timing.t_s = v; }),
-             req_num("duration_s", "whole alignment, s, a whole multiple of t_s", "s",
-                     [](Scenario& s, double v) { s.timing.duration_s = v; }),
-             req_num("average_from_s", "start of the averaging window (42), s, < duration_s", "s",
-                     [](Scenario& s, double v) { s.timing.average_from_s = v; }),
+             opt_num("duration_s",
+                     "whole alignment, s, a whole multiple of t_s (a configuration without truth: "
+                     "optional, the log's window)",
+                     "s", [](Scenario& s, double v) { s.timing.duration_s = v; }),
+             opt_num("average_from_s",
+                     "start of the averaging window (42), s, < duration_s (a configuration "
+                     "without truth: optional, 0.75 duration_s)",
+                     "s", [](Scenario& s, double v) { s.timing.average_from_s = v; }),
          }},
         {"earth",
          false,
@@ -470,6 +490,8 @@ class Reader {
         }
         check_truth(root);
         check_needed_together();
+        if (root.contains("site")) check_site();
+        if (root.contains("timing")) check_record_length();
         for (const auto& t : schema()) {
             if (!t.required || root.contains(t.name)) continue;
             std::vector<std::string_view> keys;
@@ -483,6 +505,96 @@ class Reader {
     }
 
   private:
+    /// Exactly one of the geocentric latitude_deg (the seed's, gravity (1)) and the geodetic
+    /// geodetic_latitude_deg (with height_m: WGS-84 normal gravity); the geodetic one gives the
+    /// geocentric φ of the frames (φ + μ(φ) = geodetic, (1)) and the site's gravity.
+    void check_site() {
+        const auto line = [&](const char* k) {
+            const auto it = key_lines.find(k);
+            return it == key_lines.end() ? 0L : it->second;
+        };
+        const bool geocentric = key_lines.count("site.latitude_deg") > 0;
+        const bool geodetic = key_lines.count("site.geodetic_latitude_deg") > 0;
+        if (geocentric && geodetic) {
+            problems.push_back({line("site.geodetic_latitude_deg"), 0,
+                                "site.latitude_deg and site.geodetic_latitude_deg: give exactly "
+                                "one of them (geocentric latitude with gravity (1), or geodetic "
+                                "latitude and height_m with WGS-84 normal gravity)"});
+            return;
+        }
+        if (!geocentric && !geodetic) {
+            problems.push_back({0, 0,
+                                "missing key 'site.latitude_deg' or 'site.geodetic_latitude_deg' "
+                                "(geocentric latitude, deg, the seed's; or geodetic latitude, "
+                                "deg, with height_m: exactly one)"});
+            return;
+        }
+        if (geocentric) {
+            if (key_lines.count("site.height_m") > 0)
+                problems.push_back({line("site.height_m"), 0,
+                                    "site.height_m = " + shown(scenario.height_m) +
+                                        ": needs site.geodetic_latitude_deg (latitude_deg is "
+                                        "the seed's geocentric latitude, gravity (1) at sea "
+                                        "level has no height)"});
+            return;
+        }
+        const double lat_deg = rad_to_deg(scenario.geodetic_latitude_rad);
+        if (!(std::abs(lat_deg) <= 80.0)) {
+            problems.push_back({line("site.geodetic_latitude_deg"), 0,
+                                "site.geodetic_latitude_deg = " + shown(lat_deg) +
+                                    ": must be in [-80, 80] (deg)"});
+            return;
+        }
+        if (!(scenario.height_m >= -500.0 && scenario.height_m <= 9000.0)) {
+            problems.push_back({line("site.height_m"), 0,
+                                "site.height_m = " + shown(scenario.height_m) +
+                                    ": must be in [-500, 9000] (m above the WGS-84 ellipsoid)"});
+            return;
+        }
+        scenario.latitude_rad = geocentric_from_geodetic(scenario.geodetic_latitude_rad,
+                                                         scenario.earth.eccentricity_sq);
+        scenario.gravity_mps2 =
+            wgs84_normal_gravity(scenario.geodetic_latitude_rad, scenario.height_m);
+    }
+
+    /// timing.duration_s and average_from_s: required for a simulation; a configuration without
+    /// truth may leave them to the log (placeholders of the seed's 600 and 450 s until then).
+    void check_record_length() {
+        const bool duration = key_lines.count("timing.duration_s") > 0;
+        const bool average = key_lines.count("timing.average_from_s") > 0;
+        if (scenario.has_truth) {
+            if (!duration)
+                problems.push_back({0, 0,
+                                    "missing key 'timing.duration_s' (whole alignment, s, a "
+                                    "whole multiple of t_s)"});
+            if (!average)
+                problems.push_back({0, 0,
+                                    "missing key 'timing.average_from_s' (start of the averaging "
+                                    "window (42), s, < duration_s)"});
+            return;
+        }
+        if (!duration) {
+            scenario.duration_from_log = true;
+            scenario.timing.duration_s = 600.0;
+        }
+        if (!average) {
+            scenario.average_from_log = true;
+            scenario.timing.average_from_s = steps_of(0.75 * scenario.timing.duration_s);
+        }
+    }
+
+    /// The whole steps T in `t` seconds, as seconds (t itself when T is not yet valid).
+    double steps_of(double t) const {
+        const double step = scenario.timing.t_s;
+        return step > 0.0 ? std::floor(t / step + 1e-9) * step : t;
+    }
+
+    static std::string shown(double v) {
+        char buf[32];
+        const auto r = std::to_chars(buf, buf + sizeof buf, v);
+        return std::string(buf, r.ptr);
+    }
+
     /// Keys with no valid default of their own, needed as soon as the key that switches their
     /// part on is given non-zero: a harmonic sway needs its frequency, a random (wind) sway the
     /// natural frequency and damping of its response (a default of 0 would always be refused).

@@ -220,11 +220,15 @@ namespace {
 /// the end is refused naming the line).
 class LogRecordSource final : public ReadingSource {
   public:
-    LogRecordSource(LogTicks& ticks, LogChecker& checker, const Timing& timing)
-        : ticks_(ticks), checker_(checker), timing_(timing), n_(timing.ticks_t1()) {}
+    LogRecordSource(LogTicks& ticks, LogChecker& checker, const Timing& timing, bool exact_end)
+        : ticks_(ticks),
+          checker_(checker),
+          timing_(timing),
+          n_(timing.ticks_t1()),
+          exact_end_(exact_end) {}
     bool next(Array6& cumulative) override {
         if (tick_.index >= n_) {
-            if (ticks_.next(tick_)) beyond_end();
+            if (exact_end_ && ticks_.next(tick_)) beyond_end();
             return false;
         }
         if (!ticks_.next(tick_)) ended_early();
@@ -262,8 +266,72 @@ class LogRecordSource final : public ReadingSource {
     LogChecker& checker_;
     Timing timing_;
     long n_;
+    bool exact_end_;  ///< a row beyond the record is refused (no window: the whole log)
     LogTick tick_;
 };
+
+/// The record's timing from its length: duration_s the whole steps T of `rows` ticks,
+/// average_from_s 0.75 of it unless written; the envelope checked again.
+void timing_from_rows(Scenario& s, long rows, const std::string& path, const std::string& what) {
+    const Timing& t = s.timing;
+    const double steps = std::floor(static_cast<double>(rows) * t.t1_s / t.t_s + 1e-9);
+    if (s.duration_from_log) s.timing.duration_s = steps * t.t_s;
+    if (s.average_from_log)
+        s.timing.average_from_s = std::floor(0.75 * steps + 1e-9) * s.timing.t_s;
+    const std::vector<Violation> v = validate(s);
+    if (v.empty()) return;
+    std::string msg = path + ": " + what + " holds " + std::to_string(rows) + " rows (" +
+                      num(static_cast<double>(rows) * t.t1_s) +
+                      " s): timing.duration_s = " + num(s.timing.duration_s) +
+                      " s, average_from_s = " + num(s.timing.average_from_s) +
+                      " s do not make a record:";
+    for (const Violation& x : v) msg += " " + x.key + " = " + x.value + ": " + x.allowed + ";";
+    msg.pop_back();
+    throw InputError(msg);
+}
+
+/// The rows of the record (two passes when the window is chosen from the readings or the
+/// record's length is the log's): sets `s`'s timing and rewinds `ticks` to the window.
+LogWindow plan_record(LogTicks& ticks, Scenario& s, const LogOptions& opt) {
+    LogWindow w = opt.window;
+    if (!opt.auto_window && !s.duration_from_log) return w;
+    if (ticks.path() == "standard input")
+        throw InputError(
+            "standard input: --window auto, or a configuration without timing.duration_s, reads "
+            "the log twice: give the log as a file");
+    LogChecker pre(s.config(), opt.thresholds);
+    LogTick t;
+    long rows = 0;
+    while (ticks.next(t)) {
+        pre.add(t.cumulative, t.time_s);
+        ++rows;
+    }
+    const std::string given = w.from_s || w.to_s
+                                  ? "the window --from " + (w.from_s ? num(*w.from_s) : "start") +
+                                        " --to " + (w.to_s ? num(*w.to_s) : "end")
+                                  : std::string("the log");
+    if (rows == 0) throw InputError(ticks.path() + ": " + given + " holds no row of the log");
+    if (opt.auto_window) {
+        const auto st = pre.longest_static_stretch(kAutoWindowMin_s);
+        if (!st) {
+            const LogCheckResult c = pre.finish();
+            const LogFinding* worst = c.worst_refusal();
+            throw InputError(ticks.path() + ": --window auto: " + given + " (" +
+                             std::to_string(rows) + " rows) has no stretch of at least " +
+                             num(kAutoWindowMin_s) + " s free of refused motion" +
+                             (worst != nullptr ? " (worst: " + worst->message + ")" : "") +
+                             "; give the static stretch with --from/--to");
+        }
+        const double t1 = s.timing.t1_s;  // a tick's middle is half a T1 before its stamp
+        w.from_s = st->first_log_time_s - 0.75 * t1;
+        w.to_s = st->last_log_time_s - 0.25 * t1;
+        rows = st->last_tick - st->first_tick + 1;
+    }
+    if (s.duration_from_log)
+        timing_from_rows(s, rows, ticks.path(), opt.auto_window ? "the auto window" : given);
+    ticks.rewind(w);
+    return w;
+}
 
 LogSpec spec_of(const Scenario& s, LogFormat format) {
     LogSpec spec;
@@ -276,10 +344,39 @@ LogSpec spec_of(const Scenario& s, LogFormat format) {
     return spec;
 }
 
-/// The findings' refusals thrown (or, with --force, warnings), the warnings kept.
-void judge(const std::string& path, const LogCheckResult& c, bool force,
-           std::vector<std::string>& warnings) {
+/// A right-handed [imu] axes mapping that puts the IMU axis carrying the mean specific force on
+/// body y1: y1 = that signed axis u, x1 = the next axis after it, z1 = x1 × y1 (x-right,
+/// y-forward, z-up gives ["x", "z", "-y"]).
+std::string mapping_that_works(const ImuAxes& m, const Vec3& f_body) {
+    Vec3 f_imu = Vec3::Zero();  // body i = sign[i] × IMU axis axis[i]
+    for (int i = 0; i < 3; ++i) f_imu[m.axis[i]] = m.sign[i] * f_body[i];
+    int u = 0;
+    for (int i = 1; i < 3; ++i)
+        if (std::abs(f_imu[i]) > std::abs(f_imu[u])) u = i;
+    const int su = f_imu[u] < 0.0 ? -1 : 1;
+    const auto name = [](int sign, int axis) {
+        return std::string("\"") + (sign < 0 ? "-" : "") + static_cast<char>('x' + axis) + "\"";
+    };
+    return "[" + name(1, (u + 1) % 3) + ", " + name(su, u) + ", " + name(-su, (u + 2) % 3) + "]";
+}
+
+/// The findings' refusals thrown (or, with --force, warnings), the warnings kept. A mounting
+/// refusal is never forced (the attitude would contradict the log's own gravity): its message
+/// names an [imu] axes mapping that works.
+void judge(const std::string& path, const LogCheckResult& c, const Scenario& s, LogFormat format,
+           bool force, std::vector<std::string>& warnings) {
     for (const LogFinding& f : c.findings) {
+        if (f.severity == Severity::refusal && f.code == "mounting") {
+            const bool foreign = format == LogFormat::imu_text || format == LogFormat::psins;
+            throw InputError(
+                path + ": " + f.message + "; " +
+                (foreign
+                     ? "[imu] axes = " + mapping_that_works(s.imu, c.mean_specific_force_mps2) +
+                           " puts the IMU's up axis on y1 (body x1, y1, z1 as IMU axes)"
+                     : std::string("the rows of this format are the body's axes: record them "
+                                   "with y1 up, or write the log as imu-text with [imu] axes")) +
+                " (--force does not apply: the attitude would contradict the log's gravity)");
+        }
         if (f.severity == Severity::refusal) {
             if (!force) throw InputError(path + ": " + f.message + " (--force to align it anyway)");
             warnings.push_back(path + ": " + f.message + "; aligned anyway (--force)");
@@ -295,6 +392,9 @@ void judge(const std::string& path, const LogCheckResult& c, bool force,
 }
 
 }  // namespace
+
+/// A psins header's height against the site's: beyond this the gravity differs by 1.5e-4 m/s^2.
+constexpr double kHeightTol_m = 50.0;
 
 void check_psins_header(const std::string& path, const PsinsHeader& h, const Scenario& s,
                         bool force, std::vector<std::string>& warnings) {
@@ -317,6 +417,16 @@ void check_psins_header(const std::string& path, const PsinsHeader& h, const Sce
                                  " (geodetic): the scenario's site gives " +
                                  degrees(units::deg_to_rad(geodetic)) +
                                  " deg geodetic; expected a log recorded at this site");
+    if (s.geodetic_site ? std::abs(h.height_m - s.height_m) > kHeightTol_m
+                        : std::abs(h.height_m) > kHeightTol_m)
+        mismatch(h.lines[1],
+                 "height_m = " + num(h.height_m) +
+                     (s.geodetic_site
+                          ? ": the scenario's site.height_m is " + num(s.height_m) +
+                                " m; expected a log recorded at this site"
+                          : std::string(": the scenario's site is at sea level (latitude_deg, "
+                                        "gravity (1)): its gravity is off by the free-air term; "
+                                        "give site.geodetic_latitude_deg and site.height_m")));
     static const char* const kScale[6] = {"gyro_x_scale_arcsec", "gyro_y_scale_arcsec",
                                           "gyro_z_scale_arcsec", "accel_x_scale_ugs",
                                           "accel_y_scale_ugs",   "accel_z_scale_ugs"};
@@ -333,28 +443,47 @@ void check_psins_header(const std::string& path, const PsinsHeader& h, const Sce
     }
 }
 
-AlignmentRun align_from_log(const Scenario& s, const std::string& path, const LogOptions& opt,
-                            const RunOptions& o, LogReport* report) {
+AlignmentRun align_from_log(const Scenario& scenario, const std::string& path,
+                            const LogOptions& opt, const RunOptions& o, LogReport* report) {
     LogReport local;
     LogReport& rep = report != nullptr ? *report : local;
     rep = LogReport{};
-    AlignmentRun run;
-    if (s.has_truth) run = static_run(s);
-    LogTicks ticks(path, spec_of(s, opt.format));
+    Scenario s = scenario;  // its timing may come from the log's window
+    LogSpec spec = spec_of(s, opt.format);
+    spec.window = opt.window;
+    LogTicks ticks(path, spec);
     rep.format = ticks.format();
     rep.metadata = ticks.metadata();
-    check_log_metadata(ticks.path(), ticks.metadata(), ticks.format(), s, opt.force, rep.warnings);
     if (const PsinsHeader* h = ticks.psins())
         check_psins_header(ticks.path(), *h, s, opt.force, rep.warnings);
+    const bool given = opt.window.from_s.has_value() || opt.window.to_s.has_value();
+    plan_record(ticks, s, opt);
+    // a record that is a window of the log (or the log's length) has no fixed number of ticks
+    std::vector<LogMeta> meta = ticks.metadata();
+    if (given || opt.auto_window || s.duration_from_log)
+        meta.erase(std::remove_if(meta.begin(), meta.end(),
+                                  [](const LogMeta& m) { return m.key == "ticks"; }),
+                   meta.end());
+    check_log_metadata(ticks.path(), meta, ticks.format(), s, opt.force, rep.warnings);
+    rep.timing = s.timing;
+    rep.window.chosen = opt.auto_window ? "auto" : given ? "given" : "whole";
+    AlignmentRun run;
+    if (s.has_truth) run = static_run(s);
     LogChecker checker(s.config(), opt.thresholds);
     Aligner aligner(s.config(), o.method);
     if (o.keep_history) aligner.keep_history();
-    LogRecordSource source(ticks, checker, s.timing);
+    // the whole log must end with the record, unless its length made the record (then the rows
+    // after the last whole step T are left out, and log_window says which were used)
+    LogRecordSource source(ticks, checker, s.timing,
+                           !given && !opt.auto_window && !s.duration_from_log);
     run_pipeline(aligner, source, -1);
     rep.first_time_s = ticks.first_time_s();
     rep.last_time_s = ticks.last_time_s();
+    rep.window.from_s = source.last().index > 0 ? ticks.first_time_s() : 0.0;
+    rep.window.to_s = source.last().time_s;
+    rep.window.rows = source.last().index;
     rep.checks = checker.finish();
-    judge(ticks.path(), rep.checks, opt.force, rep.warnings);
+    judge(ticks.path(), rep.checks, s, ticks.format(), opt.force, rep.warnings);
     run.filter = aligner.result();
     run.history = aligner.take_history();
     if (!s.has_truth)  // the analytic solution (14)-(27) of the log's own means

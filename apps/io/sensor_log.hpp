@@ -82,6 +82,22 @@ struct LogOptions {
     /// site) become warnings instead of errors. Damage (a bad row, a gap) is never forced.
     bool force = false;
     LogCheckThresholds thresholds;
+    /// --from/--to: the record is the rows of this window of the log's own time (s).
+    LogWindow window;
+    /// --window auto: the record is the longest stretch of at least kAutoWindowMin_s free of
+    /// refused motion (LogChecker::longest_static_stretch), inside `window` when it is given.
+    bool auto_window = false;
+};
+
+/// The shortest static stretch --window auto accepts (s).
+inline constexpr double kAutoWindowMin_s = 120.0;
+
+/// Which rows of a log were the record: JSON `log_window`.
+struct LogWindowReport {
+    double from_s = 0.0;  ///< the log's time stamps of the first and last rows used
+    double to_s = 0.0;
+    long rows = 0;
+    std::string chosen = "whole";  ///< "auto", "given" (--from/--to) or "whole"
 };
 
 /// What a run on a log found besides the alignment.
@@ -94,16 +110,22 @@ struct LogReport {
     std::vector<std::string> warnings;
     double first_time_s = 0.0;  ///< the log's own time stamps of the first and last rows
     double last_time_s = 0.0;
+    LogWindowReport window;
+    /// The timing the record was aligned with (a configuration without timing.duration_s takes
+    /// it from the window).
+    Timing timing;
 };
 
 /// Aligns on a logged stream: the site, timing and pulse weights come from the scenario, the
 /// readings from the log at `path`. With truth (a simulation scenario) the truth and analytic
 /// parts come from the scenario as in simulate_alignment(); without, the analytic solution is
-/// that of the log's own means over the whole record. The log must hold exactly the scenario's
-/// ticks_t1() rows; its metadata lines (t1_s, pulse weights, latitude_deg, azimuth_deg, ticks,
-/// format), when present, must match the scenario, and the physics checks (log_checks.hpp) must
-/// not refuse it, unless options.force. Throws InputError at the first damage, before anything
-/// is returned. `report` (optional) receives the checks and the warnings.
+/// that of the log's own means over the whole record. Without a window the log must hold exactly
+/// the scenario's ticks_t1() rows (with one, the record is its first ticks_t1() rows; a
+/// configuration without timing.duration_s takes the window's or the whole log's length); its
+/// metadata lines (t1_s, pulse weights, latitude_deg, azimuth_deg, ticks, format), when present,
+/// must match the scenario, and the physics checks (log_checks.hpp) must not refuse it, unless
+/// options.force. Throws InputError at the first damage, before anything is returned. `report`
+/// (optional) receives the checks and the warnings.
 AlignmentRun align_from_log(const Scenario& s, const std::string& path, const LogOptions& options,
                             const RunOptions& o = {}, LogReport* report = nullptr);
 /// The same with the default options of `format` (no --force); warnings are dropped.

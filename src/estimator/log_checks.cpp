@@ -296,6 +296,48 @@ void check_gravity(const AlignmentConfig& c, const LogCheckThresholds& th, LogCh
                 dg, th.gravity_warn_mps2);
 }
 
+/// The seed's frames need body y1 near up: (17) takes beta_z = atan2(a_x cos beta_x, a_y), which
+/// for a_y < 0 (y1 down) or a y1 near the horizontal gives an attitude 180 deg off or in gimbal
+/// lock with no sign of it. A record whose mean specific force is more than mounting_deg from y1
+/// is refused whatever --force says: the attitude would contradict the record's own gravity.
+void check_mounting(const LogCheckThresholds& th, LogCheckResult& r, Findings& out) {
+    const double f = r.specific_force_norm_mps2;
+    if (!(f > 0.0)) return;
+    const Vec3 u = r.mean_specific_force_mps2 / f;
+    const double from_y1_deg = rad_to_deg(std::acos(std::clamp(u.y(), -1.0, 1.0)));
+    r.y1_from_up_deg = from_y1_deg;
+    if (!(from_y1_deg > th.mounting_deg)) return;
+    int axis = 0;
+    for (int i = 1; i < 3; ++i)
+        if (std::abs(u[i]) > std::abs(u[axis])) axis = i;
+    const char* names[3] = {"x1", "y1", "z1"};
+    out.add(Severity::refusal, "mounting",
+            "the mean specific force (" + num("%.4g", f) + " m/s^2, up) is along body " +
+                (u[axis] < 0.0 ? "-" : "+") + names[axis] + "; body y1 reads " +
+                num("%+.4g", r.mean_specific_force_mps2.y()) + " m/s^2 of it, " +
+                num("%.1f", from_y1_deg) + " deg from up (the seed's frames need y1 within " +
+                num("%g", th.mounting_deg) +
+                " deg of up, else the attitude is upside down or in gimbal lock)",
+            from_y1_deg, th.mounting_deg);
+}
+
+/// The log's own time stamps against T1: a time base off by a fraction scales every mean by it
+/// (a 0.5 % clock gives a 0.5 % Earth rate and g, which no static check can tell from the site).
+void check_time_base(double first_s, double last_s, long n, double t1, const LogCheckThresholds& th,
+                     LogCheckResult& r, Findings& out) {
+    if (n < 2 || !std::isfinite(first_s) || !std::isfinite(last_s)) return;
+    const double step = (last_s - first_s) / static_cast<double>(n - 1);
+    const double rel = step / t1 - 1.0;
+    r.mean_step_s = step;
+    if (!(std::abs(rel) > th.time_base_rel)) return;
+    out.add(Severity::refusal, "time_base",
+            "the time stamps step by " + num("%.9g", step) + " s on average over " +
+                std::to_string(n) + " rows, timing.t1_s is " + num("%.9g", t1) + " s: off by " +
+                num("%+.3f", 100.0 * rel) + " % (allowed " + num("%g", 100.0 * th.time_base_rel) +
+                " %); a wrong time base scales every mean (set timing.t1_s to the log's rate)",
+            rel, th.time_base_rel);
+}
+
 void check_earth_rate(const LogCheckThresholds& th, LogCheckResult& r, Findings& out) {
     const double rel = r.rate_norm_radps / r.earth_rate_radps - 1.0;
     const double rel_u = r.rate_uncertainty_radps / r.earth_rate_radps;
@@ -544,6 +586,8 @@ LogCheckResult LogChecker::finish() const {
     r.specific_force_norm_mps2 = r.mean_specific_force_mps2.norm();
     mean_uncertainty(windows_, last_, in_window_, t1, r);
     Findings out(r);
+    check_mounting(th_, r, out);
+    check_time_base(first_log_time_, last_log_time_, n_, t1, th_, r, out);
     r.physics_checked = r.windows >= 2;
     if (!r.physics_checked) {
         out.add(

@@ -48,6 +48,11 @@ struct LogCheckThresholds {
     double motion_refuse_factor = 15.0;
     double consistency_slope = 0.35;  ///< |slope - 1| of the accelerometers' tilt on u × θ
     double consistency_snr = 5.0;     ///< judged when the predicted tilts are this many residuals
+    /// Body y1 more than this from the mean specific force: refused, never forced (the seed's
+    /// frames need y1 up; (17) gives an attitude 180 deg off for y1 down).
+    double mounting_deg = 80.0;
+    /// The mean step of the log's time stamps against T1: refused beyond this fraction.
+    double time_base_rel = 1e-3;
 };
 
 /// The mean readings the sensors should give (a simulation scenario's static model): the
@@ -61,8 +66,8 @@ enum class Severity { note, warning, refusal };
 const char* severity_name(Severity s);
 
 /// One finding: a code ("gravity", "earth_rate", "latitude", "scenario", "turn", "tilt",
-/// "force", "consistency", "short_record"), a one-line message with the numbers, and for motion
-/// where and how large.
+/// "force", "consistency", "short_record", "mounting", "time_base"), a one-line message with the
+/// numbers, and for motion where and how large.
 struct LogFinding {
     Severity severity = Severity::note;
     std::string code;
@@ -107,9 +112,11 @@ struct LogCheckResult {
     bool consistency_conclusive = false;  ///< enough motion to compare gyros and accelerometers
     double consistency_slope = 0.0;       ///< accelerometer tilts against u × θ (1: consistent)
     double consistency_snr = 0.0;         ///< predicted tilts / residual
-    std::vector<MotionSample> samples;    ///< every window boundary
-    std::vector<LogFinding> findings;     ///< the worst kMaxFindings, refusals first
-    long findings_total = 0;              ///< how many there were
+    double y1_from_up_deg = 0.0;          ///< angle of body y1 from the mean specific force (up)
+    double mean_step_s = 0.0;  ///< mean step of the log's time stamps (0: fewer than 2 rows)
+    std::vector<MotionSample> samples;  ///< every window boundary
+    std::vector<LogFinding> findings;   ///< the worst kMaxFindings, refusals first
+    long findings_total = 0;            ///< how many there were
 
     bool refused() const;
     /// The worst refusal (the largest value over its threshold), or nullptr.

@@ -40,6 +40,11 @@ struct Scenario : AlignmentConfig, SimulationTruth {
     Flight flight;
     ImuAxes imu;
     bool has_truth = true;
+    /// A configuration without truth that leaves timing.duration_s (or average_from_s) out: the
+    /// record is the log's window (align --data), whose length sets duration_s (a whole number
+    /// of steps T) and average_from_s = 0.75 duration_s (the seed's 450 of 600 s).
+    bool duration_from_log = false;
+    bool average_from_log = false;
 
     const AlignmentConfig& config() const noexcept { return *this; }
     AlignmentConfig& config() noexcept { return *this; }
