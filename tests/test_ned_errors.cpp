@@ -75,3 +75,31 @@ TEST(NedErrors, MonteCarloRunsCarryTheirOwnTruth) {
     EXPECT_NEAR(st[0].std, c.filter_stats[kErrAlphaY].std, 1e-9);
     EXPECT_NEAR(st[0].mean, -c.filter_stats[kErrAlphaY].mean, 1e-9);
 }
+
+TEST(NedErrors, FilterSigmaIsTheMethodsCovarianceInNedAngles) {
+    // the seed's launch frame makes NED's angles a permutation of α (the test above): yaw = N −
+    // α_y, pitch = α_z, roll = α_x − 90°, so their 1σ are those of α_y, α_z, α_x
+    Scenario s = io::load_scenario(kSource + "/scenarios/seed.toml");
+    for (const char* method : {"kalman", "i0kf", "luenberger"}) {
+        RunOptions o;
+        o.method = method;
+        const AlignmentRun run = simulate_alignment(s, o);
+        const auto j = io::alignment_json(s, run, true);
+        if (!run.filter.has_covariance) {
+            EXPECT_FALSE(j["filter"].contains("sigma")) << method;
+            continue;
+        }
+        const auto& sg = j["filter"]["sigma"];
+        const Eigen::Matrix<double, 6, 6>& p = run.filter.covariance;
+        const double arcmin = units::kRadPerArcmin;
+        EXPECT_NEAR(sg["euler_ned_arcmin"]["yaw"].get<double>(), std::sqrt(p(1, 1)) / arcmin, 1e-6)
+            << method;
+        EXPECT_NEAR(sg["euler_ned_arcmin"]["pitch"].get<double>(), std::sqrt(p(2, 2)) / arcmin,
+                    1e-6)
+            << method;
+        EXPECT_NEAR(sg["euler_ned_arcmin"]["roll"].get<double>(), std::sqrt(p(0, 0)) / arcmin, 1e-6)
+            << method;
+        EXPECT_GT(sg["euler_ned_arcmin"]["yaw"].get<double>(), 0.0) << method;
+        EXPECT_GT(sg["delta_ay0_mps2"].get<double>(), 0.0) << method;
+    }
+}

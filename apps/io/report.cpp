@@ -202,6 +202,21 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
                               {"delta_ay0_mps2", f.coarse.delta_ay0_mps2},
                               {"eps3_degph", vec_json(f.coarse.eps3_radps, kDegph)}};
         fj["averaged_steps"] = f.averaged_steps;
+        if (f.has_covariance) {  // the method's own 1-sigma (kalman, i0kf; issue 24)
+            const Eigen::Matrix<double, 6, 6>& p = f.covariance;
+            const Eigen::Matrix3d jac = euler_ned_jacobian(s.site(), f.alpha_rad);
+            const Eigen::Matrix3d ned = jac * p.topLeftCorner<3, 3>() * jac.transpose();
+            const auto sd = [](double v) { return v > 0.0 ? std::sqrt(v) : 0.0; };
+            fj["sigma"] = {
+                {"euler_ned_arcmin",
+                 {{"yaw", sd(ned(0, 0)) * kArcmin},
+                  {"pitch", sd(ned(1, 1)) * kArcmin},
+                  {"roll", sd(ned(2, 2)) * kArcmin}}},
+                {"alpha_arcmin", vec_json(Vec3(sd(p(0, 0)), sd(p(1, 1)), sd(p(2, 2))), kArcmin)},
+                {"eps3_degph", vec_json(Vec3(sd(p(3, 3)), sd(p(4, 4)), 0.0), kDegph)},
+                {"delta_ay0_mps2", sd(p(5, 5))},
+                {"from", "the method's covariance at its last step (1 sigma)"}};
+        }
         j["filter"] = fj;
     }
     add_ned_keys(j, s, run);
@@ -316,6 +331,14 @@ void print_ned_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run
     if (s.has_truth) put("truth", run.truth.q_0_1);
     put("analytic", run.analytic.q_0_1);
     if (with_filter) put("filter", run.filter.q_0_1);
+    if (with_filter && run.filter.has_covariance) {
+        const Eigen::Matrix3d jac = euler_ned_jacobian(site, run.filter.alpha_rad);
+        const Eigen::Matrix3d c =
+            jac * run.filter.covariance.topLeftCorner<3, 3>() * jac.transpose();
+        const Vec3 sd = c.diagonal().cwiseMax(0.0).cwiseSqrt();
+        row(os, "1 sigma of heading, pitch, roll, arcmin, filter", "its covariance",
+            fmt3("%.4f", sd, kArcmin));
+    }
     if (s.has_truth) {
         const Quat truth = q_ned_body(site, run.truth.q_0_1);
         const auto err = [&](const char* who, const Quat& q_0_1) {
