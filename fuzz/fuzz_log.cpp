@@ -44,9 +44,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::abort();
     const std::string path = "/proc/self/fd/" + std::to_string(fd);
     // the first byte picks the requested format, so that a mismatch is exercised too
-    const auto format = size > 0 && data[0] == 'c'   ? sinsalign::io::LogFormat::counts
-                        : size > 0 && data[0] == 'i' ? sinsalign::io::LogFormat::increments
-                                                     : sinsalign::io::LogFormat::automatic;
+    // ('t' imu-text, 'p' psins; '%' and anything else: auto, which knows psins by its first line)
+    const char first = size > 0 ? static_cast<char>(data[0]) : '\0';
+    const auto format = first == 'c'   ? sinsalign::io::LogFormat::counts
+                        : first == 'i' ? sinsalign::io::LogFormat::increments
+                        : first == 't' ? sinsalign::io::LogFormat::imu_text
+                        : first == 'p' ? sinsalign::io::LogFormat::psins
+                                       : sinsalign::io::LogFormat::automatic;
     try {
         sinsalign::io::LogSpec spec;
         spec.format = format;
@@ -54,8 +58,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         spec.pulses = {4.84813681109536e-07, 1e-3};
         sinsalign::io::LogTicks r(path, spec);
         sinsalign::io::LogTick t;
-        for (long rows = 0; rows < 100000 && r.next(t); ++rows) {
-        }
+        // the physics checks on whatever the reader accepts (NaN-safe, bounded; the mounting, the
+        // time base, the auto window's search)
+        sinsalign::AlignmentConfig config;
+        config.latitude_rad = 0.785398;
+        config.timing.t1_s = spec.t1_s;
+        sinsalign::LogChecker checker(config);
+        for (long rows = 0; rows < 100000 && r.next(t); ++rows) checker.add(t.cumulative, t.time_s);
+        const sinsalign::LogCheckResult c = checker.finish();
+        for (const auto& f : c.findings)
+            if (f.message.empty()) std::abort();
+        (void)checker.longest_static_stretch(1.0);
         ++outcomes.accepted;
     } catch (const sinsalign::io::InputError& e) {
         for (const char* p = e.what(); *p != '\0'; ++p)
