@@ -168,9 +168,25 @@ bool is_mapping(py::handle v) {
     return r == 1;
 }
 
-void emit_value(std::string& out, py::handle v, const std::string& name);
+/// Deeper than this a dict is not a scenario (it needs 3 levels: table, key, array) but a
+/// self-referential container, which would recurse until the stack is gone.
+constexpr int kMaxDictDepth = 8;
 
-void emit_inline_table(std::string& out, py::handle v, const std::string& name) {
+void emit_value(std::string& out, py::handle v, const std::string& name, int depth);
+
+/// A dict that is no scenario: too deep (a cycle) or its text larger than a scenario file.
+void check_dict_growth(const std::string& out, const std::string& name, int depth) {
+    if (depth > kMaxDictDepth)
+        throw py::value_error("<dict>: " + name + ": nested deeper than " +
+                              std::to_string(kMaxDictDepth) +
+                              " levels (a self-referential container?); a scenario needs 3");
+    if (out.size() > (std::size_t{1} << 20))
+        throw py::value_error("<dict>: " + name +
+                              ": the scenario's text would be larger than 1 MiB; a scenario is a "
+                              "few kB");
+}
+
+void emit_inline_table(std::string& out, py::handle v, const std::string& name, int depth) {
     out += '{';
     bool first = true;
     for (auto item :
@@ -180,14 +196,15 @@ void emit_inline_table(std::string& out, py::handle v, const std::string& name) 
         first = false;
         emit_key(out, k);
         out += " = ";
-        emit_value(out, item.second, name + "." + k);
+        emit_value(out, item.second, name + "." + k, depth + 1);
     }
     out += '}';
 }
 
 /// One TOML value: booleans, integers, floats (shortest round trip, nan/inf as TOML spells
 /// them), strings, arrays (lists, tuples, numpy arrays), inline tables.
-void emit_value(std::string& out, py::handle v, const std::string& name) {
+void emit_value(std::string& out, py::handle v, const std::string& name, int depth) {
+    check_dict_growth(out, name, depth);
     PyObject* p = v.ptr();
     if (PyBool_Check(p)) {
         out += (p == Py_True) ? "true" : "false";
@@ -213,13 +230,13 @@ void emit_value(std::string& out, py::handle v, const std::string& name) {
         const py::sequence seq = py::reinterpret_borrow<py::sequence>(v);
         for (std::size_t i = 0; i < seq.size(); ++i) {
             if (i > 0) out += ", ";
-            emit_value(out, seq[i], name + "[" + std::to_string(i) + "]");
+            emit_value(out, seq[i], name + "[" + std::to_string(i) + "]", depth + 1);
         }
         out += ']';
     } else if (is_mapping(v)) {
-        emit_inline_table(out, v, name);
+        emit_inline_table(out, v, name, depth);
     } else if (py::hasattr(v, "dtype") && py::hasattr(v, "tolist")) {  // numpy array or scalar
-        emit_value(out, v.attr("tolist")(), name);
+        emit_value(out, v.attr("tolist")(), name, depth + 1);
     } else {
         throw py::value_error("<dict>: " + name + " = " + py::repr(v).cast<std::string>() +
                               ": not a TOML value (expected a number, a boolean, a string, a "
@@ -238,7 +255,7 @@ std::string toml_of_dict(py::handle d) {
         const std::string k = key_of(item.first, "");
         emit_key(out, k);
         out += " = ";
-        emit_value(out, item.second, k);
+        emit_value(out, item.second, k, 1);
         out += '\n';
     }
     for (auto item : root) {
@@ -251,7 +268,7 @@ std::string toml_of_dict(py::handle d) {
             const std::string k = key_of(kv.first, t + ".");
             emit_key(out, k);
             out += " = ";
-            emit_value(out, kv.second, t + "." + k);
+            emit_value(out, kv.second, t + "." + k, 2);
             out += '\n';
         }
     }

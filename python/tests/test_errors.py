@@ -95,3 +95,21 @@ def test_bad_method_and_types(tmp_path):
         sinsalign.align({**d, "site": {**d["site"], "latitude_deg": None}})
     with pytest.raises(ValueError, match="keys must be strings"):
         sinsalign.align({**d, "site": {1: 2}})
+
+
+def test_self_referential_and_deep_containers():
+    """A dict that refers to itself, or nests far deeper than a scenario, is a ValueError that
+    names the key, not a crash of the interpreter (issue 21)."""
+    d = load(SEED)
+    loop = []
+    loop.append(loop)
+    cyclic = {**d, "accel": {**d["accel"], "bias_mps2": loop}}
+    with pytest.raises(ValueError, match=r"accel\.bias_mps2.*nested deeper than 8 levels"):
+        sinsalign.align(cyclic)
+    table = {}
+    table["x"] = table
+    with pytest.raises(ValueError, match=r"nested deeper than 8 levels"):
+        sinsalign.align({**d, "site": {**d["site"], "t": table}})
+    huge = {**d, "gyro": {**d["gyro"], "drift_degph": [0.1] * 2_000_000}}
+    with pytest.raises(ValueError, match=r"larger than 1 MiB"):
+        sinsalign.align(huge)
