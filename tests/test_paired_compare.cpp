@@ -79,7 +79,9 @@ TEST(PairedCompare, CommandAgreesWithMontecarloAndMovesTheAveraging) {
     const auto& k = j["points"][1]["methods"]["kalman"];
     EXPECT_EQ(k["heading_arcmin"]["std"], mc["errors_ned"]["heading_arcmin"]["std"]);
     EXPECT_EQ(k["errors"]["alpha_y_arcmin"]["std"], mc["errors"]["alpha_y_arcmin"]["std"]);
-    EXPECT_TRUE(k["predicted_std"].is_null() || k["heading_arcmin"]["predicted_std"].is_null());
+    // (json's const operator[] on a missing key is an assertion: ask with contains() first)
+    ASSERT_TRUE(k.contains("heading_arcmin") && k["heading_arcmin"].contains("predicted_std"));
+    EXPECT_TRUE(k["heading_arcmin"]["predicted_std"].is_null());  // kalman: no chain model
     EXPECT_FALSE(
         j["points"][1]["methods"]["luenberger"]["heading_arcmin"]["predicted_std"].is_null());
     // a refusal: --set without --runs
