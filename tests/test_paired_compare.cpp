@@ -54,7 +54,9 @@ TEST(PairedCompare, RunsArePairedAndAMethodEqualsItself) {
             EXPECT_EQ(d.mean_difference, 0.0);
         }
     EXPECT_TRUE(r.methods[0].predicted);
-    EXPECT_FALSE(r.methods[2].predicted);
+    EXPECT_EQ(r.methods[0].prediction_source, "chain model");
+    EXPECT_TRUE(r.methods[2].predicted);  // kalman: its covariance on the nominal scenario
+    EXPECT_EQ(r.methods[2].prediction_source, "method covariance");
 }
 
 TEST(PairedCompare, CommandAgreesWithMontecarloAndMovesTheAveraging) {
@@ -81,7 +83,13 @@ TEST(PairedCompare, CommandAgreesWithMontecarloAndMovesTheAveraging) {
     EXPECT_EQ(k["errors"]["alpha_y_arcmin"]["std"], mc["errors"]["alpha_y_arcmin"]["std"]);
     // (json's const operator[] on a missing key is an assertion: ask with contains() first)
     ASSERT_TRUE(k.contains("heading_arcmin") && k["heading_arcmin"].contains("predicted_std"));
-    EXPECT_TRUE(k["heading_arcmin"]["predicted_std"].is_null());  // kalman: no chain model
+    // kalman's own prediction (its covariance on the nominal scenario), as montecarlo gives it:
+    // the seed's α -> NED map is a signed permutation, heading = α_y
+    EXPECT_EQ(k["prediction_source"], "method covariance");
+    const double want = mc["predicted_std"]["alpha_y_arcmin"].get<double>();
+    EXPECT_NEAR(k["heading_arcmin"]["predicted_std"].get<double>(), want, 1e-9 * want);
+    EXPECT_EQ(j["points"][1]["methods"]["i0"]["prediction_source"], "none");
+    EXPECT_TRUE(j["points"][1]["methods"]["i0"]["heading_arcmin"]["predicted_std"].is_null());
     EXPECT_FALSE(
         j["points"][1]["methods"]["luenberger"]["heading_arcmin"]["predicted_std"].is_null());
     // a refusal: --set without --runs

@@ -1,21 +1,21 @@
 #!/usr/bin/env python3
 """Plots of a parameter sweep (sinsalign sweep ... --plot DIR).
 
-usage: plot_sweep.py SWEEP.csv SWEEP.json OUTDIR
-One swept key: OUTDIR/sweep.png, each of the six errors against the key (single runs: the
+usage: plot_sweep.py SWEEP.csv SWEEP.json OUTDIR [--format png|pdf|svg] [--title NAME]
+One swept key: OUTDIR/sweep.FMT (png at 300 dpi), each of the six errors against the key (single runs: the
 filter's error and the analytic one; campaigns: the filter's mean with +/- 1 std bars).
-Two or more keys: OUTDIR/sweep_heatmap.png, a heat map of each error (single runs) or of its
+Two or more keys: OUTDIR/sweep_heatmap.FMT, a heat map of each error (single runs) or of its
 std (campaigns) over the first two keys (further keys at their first value).
 Needs numpy and matplotlib (Debian: python3-numpy, python3-matplotlib for /usr/bin/python3).
 """
+import argparse
 import csv
 import json
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -37,10 +37,14 @@ def number(text):
 
 
 def main(argv):
-    if len(argv) != 4:
-        print(__doc__, file=sys.stderr)
-        return 2
-    csv_path, json_path, out = argv[1], argv[2], argv[3]
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("csv_path")
+    parser.add_argument("json_path")
+    parser.add_argument("out")
+    plot_common.add_style_arguments(parser)
+    args = parser.parse_args(argv[1:])
+    csv_path, json_path, out = args.csv_path, args.json_path, args.out
+    plot_common.setup()
     with open(json_path, encoding="utf-8") as f:
         doc = json.load(f)
     with open(csv_path, newline="", encoding="utf-8") as f:
@@ -51,7 +55,7 @@ def main(argv):
     if not rows:
         print("plot_sweep.py: no points", file=sys.stderr)
         return 1
-    title = os.path.basename(doc.get("scenario_file", "")) + (
+    title = (args.title or os.path.basename(doc.get("scenario_file", ""))) + (
         f", {doc['runs']} runs per point" if campaign else ", one run per point")
     if doc.get("partial"):
         title += " (partial)"
@@ -77,7 +81,7 @@ def main(argv):
         axes.flat[0].legend(fontsize=8)
         fig.suptitle(title)
         fig.tight_layout()
-        fig.savefig(os.path.join(out, "sweep.png"), dpi=110)
+        plot_common.save(fig, out, "sweep", args.format)
         return 0
     kx, ky = keys[0], keys[1]
     first_rest = {k: rows[0][k] for k in keys[2:]}
@@ -99,7 +103,7 @@ def main(argv):
         fig.colorbar(im, ax=ax)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "sweep_heatmap.png"), dpi=110)
+    plot_common.save(fig, out, "sweep_heatmap", args.format)
     return 0
 
 

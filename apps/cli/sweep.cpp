@@ -32,6 +32,7 @@
 #include "io/scenario_edit.hpp"
 #include "io/scenario_toml.hpp"
 #include "mpi/mpi_campaign.hpp"
+#include "plot_options.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
 #include "sinsalign/sim/montecarlo.hpp"
 
@@ -47,6 +48,7 @@ struct SweepOptions {
     std::string runs = "0";  ///< as given (parse_integer); 0: a single run per point
     std::string threads = "0";
     std::string json, csv, plot;
+    io::PlotStyle plot_style;
     bool quiet = false;
     bool zip = false;  ///< the i-th values of every --set together instead of the grid
     RunChoice run;
@@ -290,7 +292,8 @@ int run_sweep(const SweepOptions& o) {
     if (!o.json.empty()) out.add(o.json, json);
     if (!o.csv.empty()) out.add(o.csv, csv);
     if (!o.plot.empty())
-        io::plot_with_tool(out, "plot_sweep.py", o.plot, "sweep.csv", csv, "sweep.json", json);
+        io::plot_with_tool_styled(out, "plot_sweep.py", o.plot, "sweep.csv", csv, "sweep.json",
+                                  json, {o.plot_style.format, io::scenario_title(o.file)});
     out.commit();
     return status;
 }
@@ -313,6 +316,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
     sw->add_option("--csv", o->csv, "write one row per point as CSV");
     sw->add_option("--plot", o->plot,
                    "draw the errors against the swept key(s) into this directory");
+    add_plot_format_option(sw, o->plot_style);
     sw->add_flag("--zip", o->zip,
                  "pair the i-th values of every --set (as many in each) instead of every "
                  "combination");

@@ -27,20 +27,18 @@ double chi2_quantile(double z, double k) {
     return k * r * r * r;
 }
 
-// The chain model's prediction of the seed's observers, in NED (the α → NED map is a signed
-// permutation: the σ carry over one to one).
-void predict(MethodSpread& m, const Scenario& s) {
-    if (m.method != "luenberger") {
-        m.prediction_source = "none";
-        return;
-    }
-    const McPrediction p = predict_monte_carlo(s);
+// Each method's own prediction (montecarlo.hpp: the chain model for the seed's observers, the
+// method's covariance on the nominal scenario for kalman and i0kf, none for i0), in NED through
+// the α → NED map of the nominal attitude.
+void predict(MethodSpread& m, const Scenario& s, std::uint64_t seed) {
+    const McPrediction p = predict_monte_carlo(s, m.method, seed);
+    m.prediction_source = prediction_source_name(p.source);
+    if (p.source == McPredictionSource::none) return;
     const Eigen::Matrix3d j = euler_ned_jacobian(s.site(), s.alpha0_rad);
     const Vec3 a(p.std_total[kErrAlphaX], p.std_total[kErrAlphaY], p.std_total[kErrAlphaZ]);
     const Vec3 ned = (j.array().square().matrix() * a.array().square().matrix()).cwiseSqrt();
     m.predicted = true;
     m.predicted_std = {ned[0], ned[1], ned[2]};
-    m.prediction_source = "chain model";
 }
 
 PairedDifference difference(const Site& site, const MethodSpread& m, const MethodSpread& b) {
@@ -92,7 +90,7 @@ PairedPoint run_paired_point(const EditedPoint& p, const std::vector<std::string
         m.campaign = run_campaign(p.scenario, o);
         m.ned = ned_error_statistics(site, m.campaign.results, false);
         for (int i = 0; i < 3; ++i) m.std_ci95[i] = std_interval95(m.ned[i].std, runs);
-        predict(m, p.scenario);
+        predict(m, p.scenario, seed);
         out.methods.push_back(std::move(m));
     }
     std::size_t best = 0;

@@ -495,6 +495,7 @@ class Reader {
         for (const auto& t : schema()) {
             if (!t.required || root.contains(t.name)) continue;
             std::vector<std::string_view> keys;
+            if (t.name == "site") keys.push_back("latitude_deg (or geodetic_latitude_deg)");
             for (const auto& f : t.fields) {
                 if (f.required) keys.push_back(f.key);
             }
