@@ -426,8 +426,11 @@ std::string num(double v) {
 /// values) and summed like IncrementSum does for a log of the increments format.
 class ArraySource final : public ReadingSource {
   public:
-    ArraySource(const double* t, const double* dth, const double* dv, long rows, double t1_s)
-        : t_(t), dth_(dth), dv_(dv), rows_(rows), t1_s_(t1_s) {}
+    /// `axes`: the scenario's [imu] mapping (body axis i = sign[i] × array column axis[i]), as
+    /// the imu-text and psins readers apply it; the identity without [imu].
+    ArraySource(const double* t, const double* dth, const double* dv, long rows, double t1_s,
+                const ImuAxes& axes)
+        : t_(t), dth_(dth), dv_(dv), rows_(rows), t1_s_(t1_s), axes_(axes) {}
     bool next(Array6& cumulative) override {
         if (i_ >= rows_) return false;
         const long n = i_ + 1;
@@ -439,8 +442,10 @@ class ArraySource final : public ReadingSource {
                                  std::to_string(n) + ", t1_s = " + num(t1_s_) + " s)");
         Array6 inc;
         for (int j = 0; j < 3; ++j) {
-            inc[j] = dth_[3 * i_ + j];
-            inc[3 + j] = dv_[3 * i_ + j];
+            const long c = 3 * i_ + axes_.axis[static_cast<std::size_t>(j)];
+            const double sign = axes_.sign[static_cast<std::size_t>(j)];
+            inc[j] = sign * dth_[c];
+            inc[3 + j] = sign * dv_[c];
         }
         if (!inc.isFinite().all()) {
             for (int j = 0; j < 6; ++j)
@@ -460,6 +465,7 @@ class ArraySource final : public ReadingSource {
     const double *t_, *dth_, *dv_;
     long rows_, i_ = 0;
     double t1_s_;
+    ImuAxes axes_;
     io::IncrementSum sum_;
 };
 
@@ -537,6 +543,10 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
     Loaded L = load(config);
     const Scenario& s = L.s;
     check_method(method, s);
+    if (s.imu.present && s.imu.rates)
+        throw io::InputError(
+            "align_increments: the scenario's [imu] rows = \"rates\": the arrays are increments "
+            "(dtheta_rad, dv_mps per row); multiply rates by timing.t1_s, or drop rows");
     const DArray t = DArray::ensure(t_obj), dth = DArray::ensure(dth_obj),
                  dv = DArray::ensure(dv_obj);
     if (!t || !dth || !dv) {
@@ -570,7 +580,7 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
     AlignOut out = without_gil([&](SignalPoll& poll) {
         AlignmentRun r;
         if (s.has_truth) r = static_run(s);
-        ArraySource arrays(pt, pa, pv, rows, s.timing.t1_s);
+        ArraySource arrays(pt, pa, pv, rows, s.timing.t1_s, s.imu);
         Polled<ArraySource> polled(arrays, poll);
         // the physics checks of `align --data` (log_checks.hpp) on the same readings
         LogChecker checker(s.config(), LogCheckThresholds{});
@@ -750,8 +760,9 @@ the increments format: the site, timing and pulse weights come from the scenario
 or dict), the readings from the arrays.
 
 t_s:        (N,) tick times in s; row i must be (i + 1) * t1_s to within 1e-6 * t1_s.
-dtheta_rad: (N, 3) gyro angle increments in rad, body axes.
-dv_mps:     (N, 3) accelerometer velocity increments in m/s, body axes.
+dtheta_rad: (N, 3) gyro angle increments in rad: body axes, or the IMU's own axes when the
+            scenario has [imu] axes (mapped as the imu-text and psins logs are).
+dv_mps:     (N, 3) accelerometer velocity increments in m/s, the same axes.
 N must be the scenario's ticks (duration_s / t1_s); every value finite. The increments are
 summed (Neumaier) into cumulative readings. Returns the dict of align() (truth and analytic
 solution from the scenario). Raises ValueError on bad arrays.)");

@@ -77,3 +77,18 @@ def test_align_increments_bad_arrays(short):
         sinsalign.align_increments(path, t, a2, v)
     with pytest.raises(ValueError, match="arrays of numbers"):
         sinsalign.align_increments(path, ["x"] * len(t), a, v)
+
+
+def test_align_increments_honours_imu_axes(logged, tmp_path):
+    """Arrays in the IMU's own axes with the scenario's [imu] axes give the body-axes answer
+    (issue 21, F7): body x1 = -imu y, y1 = imu x, z1 = imu z, so imu x = y1, imu y = -x1."""
+    path, d, log = logged
+    t, dth, dv = read_log(log)
+    body = sinsalign.align_increments(d, t, dth, dv)
+    to_imu = lambda a: np.column_stack([a[:, 1], -a[:, 0], a[:, 2]])  # noqa: E731
+    mapped = {**d, "imu": {"axes": ["-y", "x", "z"]}}
+    got = sinsalign.align_increments(mapped, t, to_imu(dth), to_imu(dv))
+    assert_same(got["filter"]["alpha_arcmin"], body["filter"]["alpha_arcmin"], 1e-12)
+    with pytest.raises(ValueError, match=r"rows = \"rates\""):
+        sinsalign.align_increments({**mapped, "imu": {"axes": ["-y", "x", "z"], "rows": "rates"}},
+                                   t, to_imu(dth), to_imu(dv))
