@@ -368,3 +368,18 @@ TEST(InterruptCli, SigtermUnderMpiStopsEveryRank) {
     EXPECT_NE(status, 0);
     check_partial(out, scen, status, status, "");
 }
+
+TEST(MpiCli, ARefusalUnderMpiEndsEveryRankWithItsStatus) {
+    // an error of any rank ends them all (MPI_Abort with the status): none is left waiting in a
+    // collective, and mpirun exits with the refusal's 2, the message naming the rank
+    if (mpirun().empty()) GTEST_SKIP() << "mpirun is not installed";
+    const fs::path d = temp_dir();
+    const fs::path err = d / "mpi_refusal.err";
+    const int rc = shell("timeout 120 " + mpi_prefix(2) + "'" + kCli + "' montecarlo '" + kSrc +
+                         "/scenarios/seed_montecarlo.toml' --runs 4 --seed 1 --threads 1 -q "
+                         "--json /nonexistent_dir_of_sinsalign/x.json 2>'" +
+                         err.string() + "'");
+    EXPECT_EQ(rc, 2) << read_file(err);
+    EXPECT_NE(read_file(err).find("(rank "), std::string::npos) << read_file(err);
+    EXPECT_NE(read_file(err).find("/nonexistent_dir_of_sinsalign"), std::string::npos);
+}

@@ -37,17 +37,24 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return io::exit_for_parse_error(app, e);
     }
+    // under MPI an error of one rank ends them all (the others may wait in a collective)
+    const auto fail = [](int status) {
+        mpi::abort_all(status);
+        return status;
+    };
+    const std::string where =
+        mpi::size() > 1 ? " (rank " + std::to_string(mpi::rank()) + ")" : std::string();
     try {
         if (action) return action();
     } catch (const io::InputError& e) {
-        std::cerr << "sinsalign: error: " << e.what() << '\n';
-        return 2;
+        std::cerr << "sinsalign: error" << where << ": " << e.what() << '\n';
+        return fail(2);
     } catch (const std::invalid_argument& e) {
-        std::cerr << io::error_line(e.what()) << '\n';
-        return 2;
+        std::cerr << io::error_line(e.what()) << where << '\n';
+        return fail(2);
     } catch (const std::exception& e) {
-        std::cerr << io::error_line(e.what(), "internal error") << '\n';
-        return 1;
+        std::cerr << io::error_line(e.what(), "internal error") << where << '\n';
+        return fail(1);
     }
     return 0;
 }

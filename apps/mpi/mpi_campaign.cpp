@@ -125,6 +125,13 @@ Session::~Session() {
 #endif
 }
 
+void abort_all(int status) noexcept {
+#ifdef SINSALIGN_HAVE_MPI
+    if (g_active && g_size > 1) MPI_Abort(MPI_COMM_WORLD, status);
+#endif
+    (void)status;
+}
+
 bool active() noexcept { return g_active; }
 int rank() noexcept { return g_rank; }
 int size() noexcept { return g_size; }

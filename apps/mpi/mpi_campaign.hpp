@@ -28,8 +28,12 @@ class Session {
 };
 
 bool active() noexcept;  ///< MPI initialised (by Session) and more than zero ranks
-int rank() noexcept;     ///< 0 without MPI
-int size() noexcept;     ///< 1 without MPI
+/// Under MPI with more than one rank: ends every rank with `status` (MPI_Abort), so that an
+/// error met on one rank (a refusal only the root checks, a file only it writes) never leaves
+/// the others waiting in a collective; a no-op otherwise (the caller then returns `status`).
+void abort_all(int status) noexcept;
+int rank() noexcept;  ///< 0 without MPI
+int size() noexcept;  ///< 1 without MPI
 inline bool is_root() noexcept { return rank() == 0; }
 /// "MPI" when built with MPI support, "" otherwise (for --version and the docs).
 const char* support() noexcept;
