@@ -225,8 +225,8 @@ TEST(Lasergyro, EveryMountingGivesTheSameImuAttitudeOrARefusalThatNamesOne) {
         }
     }
     EXPECT_EQ(aligned + refused, 24);
-    // y1 within 80 deg of up: the 4 mappings with IMU z on +y1; the other 20 refused (8 with y1
-    // down gave an attitude 180 deg off with exit 0 before, 12 with y1 horizontal gimbal lock)
+    // y1 up (tilts within 85 deg): the 4 mappings with IMU z on +y1; the other 20 refused (8 with
+    // y1 down gave an attitude 180 deg off with exit 0 before, 12 with y1 horizontal gimbal lock)
     EXPECT_EQ(aligned, 4);
 }
 
@@ -304,5 +304,34 @@ TEST(Lasergyro, CompareRunsEveryMethodOnTheLog) {
         ASSERT_TRUE(j["methods"].contains(m)) << m;
         // inside the heading noise of a 490 s record of this IMU (sigma about 8-14 arcmin)
         EXPECT_LT(angle_arcmin(from_q(j["methods"][m]["q_ned_imu"]), triad), 60.0) << m;
+    }
+}
+
+TEST(Lasergyro, ALogOfTheEnvelopesSteepestTiltsIsNotTakenForAWrongMounting) {
+    // |alpha_x| = |alpha_z| = 79 deg (inside the envelope's 80): y1 is 88 deg from up, yet the
+    // seed's (17) holds; the mounting check judges the tilts of (17), not the angle from up
+    TempDir tmp;
+    std::string s = sinsalign::testing::short_seed();
+    s = sinsalign::testing::replace(s, "alpha0_arcmin = [360.0, 540.0, 2820.0]",
+                                    "alpha0_arcmin = [4740.0, 540.0, -4740.0]");
+    std::ofstream(tmp / "steep.toml") << s;
+    ASSERT_EQ(
+        run_cli("simulate " + quoted(tmp / "steep.toml") + " --raw " + quoted(tmp / "steep.csv"),
+                tmp)
+            .status,
+        0);
+    const CliRun r =
+        run_cli("align " + quoted(tmp / "steep.toml") + " --data " + quoted(tmp / "steep.csv") +
+                    " -q --json " + quoted(tmp / "out.json"),
+                tmp);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = out_json(tmp);
+    // the level of the analytic solution is off by its methodical error alone, as (20)
+    // predicts it from the accelerometer errors (2.15' and 0.21' at these tilts)
+    for (int i : {0, 2}) {
+        const double truth = i == 0 ? 4740.0 : -4740.0;
+        EXPECT_NEAR(truth - j["analytic"]["beta_arcmin"][i].get<double>(),
+                    j["analytic"]["method_error"]["alpha_formula_arcmin"][i].get<double>(), 0.01)
+            << i;
     }
 }

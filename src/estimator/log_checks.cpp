@@ -296,17 +296,21 @@ void check_gravity(const AlignmentConfig& c, const LogCheckThresholds& th, LogCh
                 dg, th.gravity_warn_mps2);
 }
 
-/// The seed's frames need body y1 near up: (17) takes beta_z = atan2(a_x cos beta_x, a_y), which
-/// for a_y < 0 (y1 down) or a y1 near the horizontal gives an attitude 180 deg off or in gimbal
-/// lock with no sign of it. A record whose mean specific force is more than mounting_deg from y1
-/// is refused whatever --force says: the attitude would contradict the record's own gravity.
+/// The seed's frames need body y1 up: (17) takes β_x = atan2(−a_z1, a_y1), β_z = atan2(a_x1 cos
+/// β_x, a_y1), which for a_y1 < 0 (y1 down) gives an attitude 180° off, and near |β| = 90° (y1
+/// horizontal) a gimbal lock, with no sign of either. The envelope is |α_x|, |α_z| < 80°; a record
+/// whose tilts (17) of the mean specific force pass mounting_deg is refused whatever --force
+/// says: the attitude would contradict the record's own gravity.
 void check_mounting(const LogCheckThresholds& th, LogCheckResult& r, Findings& out) {
     const double f = r.specific_force_norm_mps2;
     if (!(f > 0.0)) return;
     const Vec3 u = r.mean_specific_force_mps2 / f;
     const double from_y1_deg = rad_to_deg(std::acos(std::clamp(u.y(), -1.0, 1.0)));
+    const double beta_x = std::atan2(-u.z(), u.y());
+    const double beta_z = std::atan2(u.x() * std::cos(beta_x), u.y());
+    const double tilt_deg = rad_to_deg(std::max(std::abs(beta_x), std::abs(beta_z)));
     r.y1_from_up_deg = from_y1_deg;
-    if (!(from_y1_deg > th.mounting_deg)) return;
+    if (!(tilt_deg > th.mounting_deg)) return;
     int axis = 0;
     for (int i = 1; i < 3; ++i)
         if (std::abs(u[i]) > std::abs(u[axis])) axis = i;
@@ -315,10 +319,12 @@ void check_mounting(const LogCheckThresholds& th, LogCheckResult& r, Findings& o
             "the mean specific force (" + num("%.4g", f) + " m/s^2, up) is along body " +
                 (u[axis] < 0.0 ? "-" : "+") + names[axis] + "; body y1 reads " +
                 num("%+.4g", r.mean_specific_force_mps2.y()) + " m/s^2 of it, " +
-                num("%.1f", from_y1_deg) + " deg from up (the seed's frames need y1 within " +
+                num("%.1f", from_y1_deg) + " deg from up, tilts (17) beta_x = " +
+                num("%.1f", rad_to_deg(beta_x)) + ", beta_z = " + num("%.1f", rad_to_deg(beta_z)) +
+                " deg (the seed's frames need y1 up, both tilts within " +
                 num("%g", th.mounting_deg) +
-                " deg of up, else the attitude is upside down or in gimbal lock)",
-            from_y1_deg, th.mounting_deg);
+                " deg, else the attitude is upside down or in gimbal lock)",
+            tilt_deg, th.mounting_deg);
 }
 
 /// The log's own time stamps against T1: a time base off by a fraction scales every mean by it

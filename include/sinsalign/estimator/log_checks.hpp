@@ -48,9 +48,10 @@ struct LogCheckThresholds {
     double motion_refuse_factor = 15.0;
     double consistency_slope = 0.35;  ///< |slope - 1| of the accelerometers' tilt on u × θ
     double consistency_snr = 5.0;     ///< judged when the predicted tilts are this many residuals
-    /// Body y1 more than this from the mean specific force: refused, never forced (the seed's
-    /// frames need y1 up; (17) gives an attitude 180 deg off for y1 down).
-    double mounting_deg = 80.0;
+    /// A tilt (17) of the mean specific force, |β_x| or |β_z|, beyond this: refused, never forced
+    /// (the seed's frames need y1 up; (17) gives an attitude 180° off for y1 down, a gimbal lock
+    /// for y1 horizontal). The envelope's tilts are below 80°; 85° leaves its logs their noise.
+    double mounting_deg = 85.0;
     /// The mean step of the log's time stamps against T1: refused beyond this fraction.
     double time_base_rel = 1e-3;
 };
