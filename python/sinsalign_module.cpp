@@ -471,6 +471,30 @@ class ArraySource final : public ReadingSource {
 
 using DArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+/// An array argument as C-ordered doubles. Only real numbers are taken: integer and floating
+/// dtypes are converted, anything else (bool, complex, str, bytes, object, datetime) is refused
+/// by name, never cast (issue 21, F6).
+DArray real_array(py::handle obj, const char* name) {
+    py::array a = py::array::ensure(obj);
+    if (!a) {
+        PyErr_Clear();
+        throw io::InputError(std::string("align_increments: ") + name +
+                             " is not an array of numbers: expected a numpy array of floats");
+    }
+    const char kind = a.dtype().kind();
+    if (kind != 'f' && kind != 'i' && kind != 'u')
+        throw io::InputError(std::string("align_increments: ") + name + " has dtype " +
+                             std::string(py::str(a.dtype())) +
+                             ": expected real numbers (a float or integer dtype)");
+    DArray d = DArray::ensure(a);
+    if (!d) {
+        PyErr_Clear();
+        throw io::InputError(std::string("align_increments: ") + name +
+                             " cannot be read as float64");
+    }
+    return d;
+}
+
 std::string shape_of(const py::array& a) {
     std::string s = "(";
     for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
@@ -492,6 +516,7 @@ py::object align(py::handle scenario, const std::string& method, py::handle seed
         Polled<SimulatedSource> source(sim, poll);
         Aligner aligner(s.config(), ro.method);
         if (ro.keep_history) aligner.keep_history();
+        aligner.measure_noise();
         run_pipeline(aligner, source, s.timing.ticks_t1());
         r.filter = aligner.result();
         r.truth_hand_over_q_0_1 = sim.simulator().attitude();
@@ -547,13 +572,8 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
         throw io::InputError(
             "align_increments: the scenario's [imu] rows = \"rates\": the arrays are increments "
             "(dtheta_rad, dv_mps per row); multiply rates by timing.t1_s, or drop rows");
-    const DArray t = DArray::ensure(t_obj), dth = DArray::ensure(dth_obj),
-                 dv = DArray::ensure(dv_obj);
-    if (!t || !dth || !dv) {
-        PyErr_Clear();
-        throw io::InputError(
-            "align_increments: t_s, dtheta_rad and dv_mps must be arrays of numbers");
-    }
+    const DArray t = real_array(t_obj, "t_s"), dth = real_array(dth_obj, "dtheta_rad"),
+                 dv = real_array(dv_obj, "dv_mps");
     const long ticks = s.timing.ticks_t1();
     const auto rows = static_cast<long>(t.ndim() == 1 ? t.shape(0) : -1);
     if (t.ndim() != 1)
@@ -574,9 +594,13 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
     RunOptions ro;
     ro.method = method;
     ro.keep_history = history;
-    const double* pt = t.data();
-    const double* pa = dth.data();
-    const double* pv = dv.data();
+    // Owned copies, taken with the GIL held: another thread may resize or free the caller's
+    // arrays while the alignment runs without the GIL (issue 21, F6).
+    const std::vector<double> t_copy(t.data(), t.data() + t.size()),
+        dth_copy(dth.data(), dth.data() + dth.size()), dv_copy(dv.data(), dv.data() + dv.size());
+    const double* pt = t_copy.data();
+    const double* pa = dth_copy.data();
+    const double* pv = dv_copy.data();
     AlignOut out = without_gil([&](SignalPoll& poll) {
         AlignmentRun r;
         if (s.has_truth) r = static_run(s);
@@ -588,6 +612,7 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
         io::CheckedSource source(polled, checker, [&n, pt] { return pt[n++]; });
         Aligner aligner(s.config(), ro.method);
         if (ro.keep_history) aligner.keep_history();
+        aligner.measure_noise();
         run_pipeline(aligner, source, -1);
         io::LogReport rep;
         rep.format = io::LogFormat::increments;
@@ -647,6 +672,7 @@ py::dict compare(py::handle scenario, py::handle seed, py::handle run, bool hist
         for (const std::string& m : method_names()) {
             aligners.emplace_back(s.config(), m);
             if (history) aligners.back().keep_history();
+            aligners.back().measure_noise();
         }
         // The one run path, fanned out: every method gets the same tick's readings.
         Array6 cumulative;

@@ -220,7 +220,11 @@ TEST(SweepCli, APointEqualsAlignOfTheEditedFile) {
     ASSERT_EQ(shell("'" + kCli + "' align '" + edited.string() + "' --seed 3 -q --json '" +
                     aj.string() + "'"),
               0);
-    const auto a = nlohmann::ordered_json::parse(read_file(aj));
+    auto a = nlohmann::ordered_json::parse(read_file(aj));
+    // a sweep's points, like a campaign's runs, do not measure the readings' noise (align does,
+    // for the observers' sigma): everything else of the filter part is the same, bit for bit
+    ASSERT_TRUE(a["filter"].contains("measured_noise"));
+    for (const char* k : {"sigma", "sigma_note", "measured_noise"}) a["filter"].erase(k);
     EXPECT_EQ(p["filter"].dump(), a["filter"].dump());
     EXPECT_EQ(p["analytic"].dump(), a["analytic"].dump());
     const std::string rows = read_file(csv);

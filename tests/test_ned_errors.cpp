@@ -56,6 +56,25 @@ TEST(NedErrors, AlignJsonGivesTheNegatedAzimuthError) {
                 1e-3);  // the seed's methodical azimuth error, in NED's sign
 }
 
+TEST(NedErrors, HandOverErrorIsInNedTermsToo) {
+    // hand-over minus truth at the same instant: the α difference permuted as above, for every
+    // method (the mean-attitude ones turned on to the last sample, i0 and i0kf their estimate)
+    const Scenario s = io::load_scenario(kSource + "/scenarios/seed.toml");
+    for (const char* method : {"luenberger", "i0"}) {
+        RunOptions o;
+        o.method = method;
+        const AlignmentRun run = simulate_alignment(s, o);
+        const auto j = io::alignment_json(s, run, true);
+        const auto& mt = j["filter"]["hand_over"]["minus_truth"];
+        const auto& a = mt["alpha_arcmin"];
+        const auto& e = mt["euler_ned_arcmin"];
+        EXPECT_NEAR(e["yaw"].get<double>(), -a[1].get<double>(), 1e-6) << method;
+        EXPECT_NEAR(e["pitch"].get<double>(), a[2].get<double>(), 1e-6) << method;
+        EXPECT_NEAR(e["roll"].get<double>(), a[0].get<double>(), 1e-6) << method;
+        EXPECT_GT(std::abs(e["yaw"].get<double>()), 1e-3) << method;  // a real error, not 0
+    }
+}
+
 TEST(NedErrors, MonteCarloRunsCarryTheirOwnTruth) {
     const Scenario s = io::load_scenario(kSource + "/scenarios/seed_montecarlo.toml");
     CampaignOptions o;
@@ -102,4 +121,46 @@ TEST(NedErrors, FilterSigmaIsTheMethodsCovarianceInNedAngles) {
         EXPECT_GT(sg["euler_ned_arcmin"]["yaw"].get<double>(), 0.0) << method;
         EXPECT_GT(sg["delta_ay0_mps2"].get<double>(), 0.0) << method;
     }
+}
+
+TEST(NedErrors, ObserversSigmaFromTheRecordsNoiseMatchesTheChainModelsPrediction) {
+    // The seed without its harmonic disturbance (3), with white gyro and accelerometer noise:
+    // the observers' σ of heading from the noise measured on one record (Allan fit + chain
+    // model, Aligner::measure_noise) against the prediction from the true noise densities
+    // (predict_monte_carlo, itself checked against Monte Carlo spreads in test_montecarlo.cpp:
+    // 400 runs of this case give 4.90', the prediction 5.07'). One record's ARW is known to a
+    // few per cent, so each run is within 8 %.
+    Scenario s = io::load_scenario(kSource + "/scenarios/seed.toml");
+    s.accel.disturbance.setZero();
+    s.gyro.disturbance.setZero();
+    s.random.gyro_arw_radprs = units::deg_rth_to_rad_rts(0.003);
+    s.random.accel_vrw_mpsprs = units::mps_rth_to_mps_rts(0.002);
+    const double want = predict_monte_carlo(s).std_random[kErrAlphaY] / units::kRadPerArcmin;
+    EXPECT_NEAR(want, 5.07, 0.01);
+    for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+        RunOptions o;
+        o.seed = seed;
+        o.measure_noise = true;
+        const AlignmentRun run = simulate_alignment(s, o);
+        ASSERT_TRUE(run.filter.has_noise_covariance) << run.filter.noise_sigma_note;
+        const auto j = io::alignment_json(s, run, true);
+        const double yaw = j["filter"]["sigma"]["euler_ned_arcmin"]["yaw"].get<double>();
+        EXPECT_NEAR(yaw / want, 1.0, 0.08) << "seed " << seed;
+        for (std::size_t c = 0; c < 3; ++c)  // the gyros' ARW itself, 0.003 deg/sqrt(h)
+            EXPECT_NEAR(run.filter.noise[c].white / s.random.gyro_arw_radprs, 1.0, 0.08);
+    }
+    // the seed itself: its disturbance (3) rules the gyros' Allan deviation: no sigma, and why
+    RunOptions o;
+    o.measure_noise = true;
+    const AlignmentRun seed =
+        simulate_alignment(io::load_scenario(kSource + "/scenarios/seed.toml"), o);
+    EXPECT_FALSE(seed.filter.has_noise_covariance);
+    EXPECT_NE(seed.filter.noise_sigma_note.find("gyro x do not fit"), std::string::npos)
+        << seed.filter.noise_sigma_note;
+    // i0 has no sigma of its own and none from the noise
+    o.method = "i0";
+    o.seed = 1;
+    const AlignmentRun i0 = simulate_alignment(s, o);
+    EXPECT_FALSE(i0.filter.has_noise_covariance);
+    EXPECT_FALSE(i0.filter.has_covariance);
 }

@@ -47,7 +47,8 @@ int run_align(const AlignOptions& o) {
         throw io::InputError(
             "align: --from, --to and --window choose rows of a log; give --data LOG");
     const bool want_history = !o.csv.empty() || !o.plot.empty();
-    const RunOptions ro = run_options(o.run, s, want_history);
+    RunOptions ro = run_options(o.run, s, want_history);
+    ro.measure_noise = !o.quiet || !o.json.empty();  // for filter.sigma, wherever it is shown
     AlignmentRun run;
     io::LogReport log;
     const auto t0 = std::chrono::steady_clock::now();

@@ -74,6 +74,7 @@ int run_compare_log(const CompareOptions& o) {
     for (const std::string& m : method_names()) {
         RunOptions ro = run_options(o.run, s, false);
         ro.method = m;
+        ro.measure_noise = true;  // the σ of every method (filter.sigma)
         AlignmentRun run = io::align_from_log(s, o.data, lo, ro, &log);
         Scenario record = s;
         record.timing = log.timing;
@@ -180,7 +181,8 @@ int run_compare(const CompareOptions& o) {
     io::check_output_paths({&o.json, &o.csv}, inputs);
     io::check_output_directory(o.plot, {"compare.csv", "compare.json"}, inputs);
     const bool want_history = !o.csv.empty() || !o.plot.empty();
-    const RunOptions ro = run_options(o.run, s, want_history);
+    RunOptions ro = run_options(o.run, s, want_history);
+    ro.measure_noise = true;  // the σ of every method (filter.sigma)
     const ComparisonRun c = compare_methods(s, method_names(), ro);
     if (!o.quiet && o.json != "-") io::print_comparison(std::cout, s, c);
     const auto json = [&]() {

@@ -83,8 +83,8 @@ ordered_json comparison_json(const Scenario& s, const ComparisonRun& c) {
                                {"delta_ay0_mps2", f.delta_ay0_mps2 - a.delta_ay0_mps2}};
         m["minus_truth"] =
             errors_json(minus_truth(f.alpha_rad, f.eps3_radps, f.delta_ay0_mps2, s, t));
-        if (f.has_covariance) {
-            const auto d = f.covariance.diagonal().array().sqrt();
+        if (const auto* cov = sigma_covariance(f, nullptr)) {
+            const auto d = cov->diagonal().array().max(0.0).sqrt();
             m["sigma_alpha_arcmin"] = {d[0] * kArcmin, d[1] * kArcmin, d[2] * kArcmin};
             m["sigma_eps3_degph"] = {d[3] * kDegph, d[4] * kDegph};
             m["sigma_delta_ay0_mps2"] = d[5];

@@ -123,7 +123,13 @@ void add_hand_over(ordered_json& j, const Scenario& s, const AlignmentRun& run) 
         if (s.has_truth) {
             Vec3 d = body_angles(h.q_0_1) - body_angles(run.truth_hand_over_q_0_1);
             d.y() = wrap_pi(d.y());
-            ho["minus_truth"] = {{"alpha_arcmin", vec_json(d, kArcmin)}};
+            // and in NED terms, as analytic and filter have them (issue 24)
+            const Vec3 e = euler_ned_difference_rad(q_ned_body(site, h.q_0_1),
+                                                    q_ned_body(site, run.truth_hand_over_q_0_1));
+            ho["minus_truth"] = {
+                {"alpha_arcmin", vec_json(d, kArcmin)},
+                {"euler_ned_arcmin",
+                 {{"yaw", e[0] * kArcmin}, {"pitch", e[1] * kArcmin}, {"roll", e[2] * kArcmin}}}};
         }
         j["filter"]["hand_over"] = ho;
         j["filter"]["estimate_instant"] = h.estimate_instant == AttitudeInstant::last_sample
@@ -134,6 +140,66 @@ void add_hand_over(ordered_json& j, const Scenario& s, const AlignmentRun& run) 
         j["truth"]["hand_over"] = hand_over_json(site, h.t_s, run.truth_hand_over_q_0_1);
 }
 }  // namespace
+
+const Eigen::Matrix<double, 6, 6>* sigma_covariance(const AlignmentEstimate& f, std::string* from) {
+    if (f.has_covariance) {
+        if (from) *from = "the method's covariance at its last step (1 sigma)";
+        return &f.covariance;
+    }
+    if (f.has_noise_covariance) {
+        if (from)
+            *from =
+                "the record's measured noise through the observers' chain model (1 sigma; "
+                "the random part only: methodical errors (20)-(29) not included; "
+                "docs/methods.md)";
+        return &f.noise_covariance;
+    }
+    return nullptr;
+}
+
+ordered_json sigma_json(const Site& site, const AlignmentEstimate& f) {
+    std::string from;
+    const Eigen::Matrix<double, 6, 6>* c = sigma_covariance(f, &from);
+    if (c == nullptr) return nullptr;
+    const Eigen::Matrix<double, 6, 6>& p = *c;
+    const Eigen::Matrix3d jac = euler_ned_jacobian(site, f.alpha_rad);
+    const Eigen::Matrix3d ned = jac * p.topLeftCorner<3, 3>() * jac.transpose();
+    const auto sd = [](double v) { return v > 0.0 ? std::sqrt(v) : 0.0; };
+    return {{"euler_ned_arcmin",
+             {{"yaw", sd(ned(0, 0)) * kArcmin},
+              {"pitch", sd(ned(1, 1)) * kArcmin},
+              {"roll", sd(ned(2, 2)) * kArcmin}}},
+            {"alpha_arcmin", vec_json(Vec3(sd(p(0, 0)), sd(p(1, 1)), sd(p(2, 2))), kArcmin)},
+            {"eps3_degph", vec_json(Vec3(sd(p(3, 3)), sd(p(4, 4)), 0.0), kDegph)},
+            {"delta_ay0_mps2", sd(p(5, 5))},
+            {"from", from}};
+}
+
+ordered_json measured_noise_json(const AlignmentEstimate& f) {
+    if (!f.noise_measured) return nullptr;
+    constexpr double kRth = 60.0;  // 1/√s → 1/√h
+    const char* axes[3] = {"x", "y", "z"};
+    ordered_json gyro, accel;
+    for (std::size_t i = 0; i < 3; ++i) {
+        const ChannelNoise& g = f.noise[i];
+        const ChannelNoise& a = f.noise[3 + i];
+        gyro[axes[i]] = {{"arw_deg_rth", g.white / kRadPerDeg * kRth},
+                         {"bias_instability_degph", g.gm_sigma * kDegph},
+                         {"correlation_s", g.gm_correlation_s},
+                         {"model", f.noise_fit[i].model},
+                         {"chi2_per_dof", f.noise_fit[i].chi2_per_dof}};
+        accel[axes[i]] = {{"vrw_mps_rth", a.white * kRth},
+                          {"bias_instability_mps2", a.gm_sigma},
+                          {"correlation_s", a.gm_correlation_s},
+                          {"model", f.noise_fit[3 + i].model},
+                          {"chi2_per_dof", f.noise_fit[3 + i].chi2_per_dof}};
+    }
+    return {{"gyro", gyro},
+            {"accel", accel},
+            {"from",
+             "overlapping Allan deviation of each channel's raw increments over T, fitted as "
+             "`sinsalign noise` fits a log (docs/noise.md)"}};
+}
 
 ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool with_filter) {
     const StaticTruth& t = run.truth;
@@ -202,21 +268,9 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
                               {"delta_ay0_mps2", f.coarse.delta_ay0_mps2},
                               {"eps3_degph", vec_json(f.coarse.eps3_radps, kDegph)}};
         fj["averaged_steps"] = f.averaged_steps;
-        if (f.has_covariance) {  // the method's own 1-sigma (kalman, i0kf; issue 24)
-            const Eigen::Matrix<double, 6, 6>& p = f.covariance;
-            const Eigen::Matrix3d jac = euler_ned_jacobian(s.site(), f.alpha_rad);
-            const Eigen::Matrix3d ned = jac * p.topLeftCorner<3, 3>() * jac.transpose();
-            const auto sd = [](double v) { return v > 0.0 ? std::sqrt(v) : 0.0; };
-            fj["sigma"] = {
-                {"euler_ned_arcmin",
-                 {{"yaw", sd(ned(0, 0)) * kArcmin},
-                  {"pitch", sd(ned(1, 1)) * kArcmin},
-                  {"roll", sd(ned(2, 2)) * kArcmin}}},
-                {"alpha_arcmin", vec_json(Vec3(sd(p(0, 0)), sd(p(1, 1)), sd(p(2, 2))), kArcmin)},
-                {"eps3_degph", vec_json(Vec3(sd(p(3, 3)), sd(p(4, 4)), 0.0), kDegph)},
-                {"delta_ay0_mps2", sd(p(5, 5))},
-                {"from", "the method's covariance at its last step (1 sigma)"}};
-        }
+        if (ordered_json sg = sigma_json(s.site(), f); !sg.is_null()) fj["sigma"] = sg;
+        if (!f.noise_sigma_note.empty()) fj["sigma_note"] = f.noise_sigma_note;
+        if (ordered_json mn = measured_noise_json(f); !mn.is_null()) fj["measured_noise"] = mn;
         j["filter"] = fj;
     }
     add_ned_keys(j, s, run);
@@ -331,12 +385,13 @@ void print_ned_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run
     if (s.has_truth) put("truth", run.truth.q_0_1);
     put("analytic", run.analytic.q_0_1);
     if (with_filter) put("filter", run.filter.q_0_1);
-    if (with_filter && run.filter.has_covariance) {
+    std::string from;
+    if (const auto* p = with_filter ? sigma_covariance(run.filter, &from) : nullptr) {
         const Eigen::Matrix3d jac = euler_ned_jacobian(site, run.filter.alpha_rad);
-        const Eigen::Matrix3d c =
-            jac * run.filter.covariance.topLeftCorner<3, 3>() * jac.transpose();
+        const Eigen::Matrix3d c = jac * p->topLeftCorner<3, 3>() * jac.transpose();
         const Vec3 sd = c.diagonal().cwiseMax(0.0).cwiseSqrt();
-        row(os, "1 sigma of heading, pitch, roll, arcmin, filter", "its covariance",
+        row(os, "1 sigma of heading, pitch, roll, arcmin, filter",
+            run.filter.has_covariance ? "its covariance" : "measured noise",
             fmt3("%.4f", sd, kArcmin));
     }
     if (s.has_truth) {

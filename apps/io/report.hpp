@@ -47,4 +47,16 @@ void print_ned_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run
 /// JSON array [x, y, z] helper.
 nlohmann::ordered_json vec_json(const Vec3& v, double scale = 1.0);
 
+/// The covariance behind a result's σ (filter.sigma): the method's own (kalman, i0kf) or the one
+/// from the record's measured noise (the observers' chain model, i0's information bound);
+/// nullptr when there is neither. `from` says which, in words.
+const Eigen::Matrix<double, 6, 6>* sigma_covariance(const AlignmentEstimate& f, std::string* from);
+/// filter.sigma: 1 σ of heading, pitch, roll (arcmin), of α, ε̂_3 and Δâ_y0, and where it comes
+/// from; null when the result has none.
+nlohmann::ordered_json sigma_json(const Site& site, const AlignmentEstimate& f);
+/// filter.measured_noise: the readings' noise fitted from the record (per channel ARW in °/√h,
+/// VRW in (m/s)/√h, bias instability in °/h or m/s², its correlation time); null when not
+/// measured.
+nlohmann::ordered_json measured_noise_json(const AlignmentEstimate& f);
+
 }  // namespace sinsalign::io

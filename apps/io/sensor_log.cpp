@@ -129,6 +129,7 @@ AlignmentRun simulate_with_log(const Scenario& s, LogWriter& log, const RunOptio
     LoggedSimulation source(make_sensors(s, run.truth, o.seed, o.run_index), log);
     Aligner aligner(s.config(), o.method);
     if (o.keep_history) aligner.keep_history();
+    if (o.measure_noise) aligner.measure_noise();
     run_pipeline(aligner, source, s.timing.ticks_t1());
     log.flush();
     run.filter = aligner.result();
@@ -472,6 +473,7 @@ AlignmentRun align_from_log(const Scenario& scenario, const std::string& path,
     LogChecker checker(s.config(), opt.thresholds);
     Aligner aligner(s.config(), o.method);
     if (o.keep_history) aligner.keep_history();
+    if (o.measure_noise) aligner.measure_noise();
     // the whole log must end with the record, unless its length made the record (then the rows
     // after the last whole step T are left out, and log_window says which were used)
     LogRecordSource source(ticks, checker, s.timing,

@@ -75,8 +75,46 @@ def test_align_increments_bad_arrays(short):
     a2[7, 2] = np.nan
     with pytest.raises(ValueError, match=r"^dtheta_rad\[7, 2\] = nan: must be finite \(rad, row 8\)"):
         sinsalign.align_increments(path, t, a2, v)
-    with pytest.raises(ValueError, match="arrays of numbers"):
+    # only real numbers: never a silent cast of strings, booleans, complex or objects (F6)
+    with pytest.raises(ValueError, match=r"t_s has dtype <U1: expected real numbers"):
         sinsalign.align_increments(path, ["x"] * len(t), a, v)
+    with pytest.raises(ValueError, match=r"dtheta_rad has dtype bool: expected real numbers"):
+        sinsalign.align_increments(path, t, a > 0, v)
+    with pytest.raises(ValueError, match=r"dv_mps has dtype complex128: expected real numbers"):
+        sinsalign.align_increments(path, t, a, v + 0j)
+    with pytest.raises(ValueError, match=r"dv_mps has dtype object: expected real numbers"):
+        sinsalign.align_increments(path, t, a, v.astype(object))
+    with pytest.raises(ValueError, match=r"t_s has dtype \|S5: expected real numbers"):
+        sinsalign.align_increments(path, t.astype("S5"), a, v)
+
+
+def test_align_increments_reads_a_copy_of_the_arrays(logged):
+    """The call runs without the GIL: another thread that rewrites the caller's arrays meanwhile
+    changes nothing, because they were copied (with the GIL held) before (F6). The rewriting
+    flips the gyros' sign back and forth, so a call that read the live arrays would see a mix
+    of both; a copy is one or the other, whenever it was taken."""
+    import threading
+    path, d, _ = logged
+    s = sinsalign.simulate(d, seed=11)
+
+    def outcome(dth):
+        try:
+            return sinsalign.align_increments(path, s["t_s"], dth, s["dv_mps"])["filter"]
+        except ValueError as e:
+            return str(e)
+
+    either = (outcome(s["dtheta_rad"]), outcome(-s["dtheta_rad"]))
+    dth = s["dtheta_rad"].copy()
+    out = {}
+    worker = threading.Thread(target=lambda: out.update(r=outcome(dth)))
+    worker.start()
+    flips = 0
+    while worker.is_alive():
+        dth *= -1.0
+        flips += 1
+    worker.join()
+    assert flips > 0
+    assert out["r"] in either
 
 
 def test_align_increments_honours_imu_axes(logged, tmp_path):

@@ -1,8 +1,11 @@
 #include "sinsalign/estimator/pipeline.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
+#include "sinsalign/estimator/information_bound.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
 
 namespace sinsalign {
@@ -75,6 +78,10 @@ Aligner::Aligner(const Aligner& o)
       observing_(o.observing_),
       coarse_(o.coarse_),
       keep_history_(o.keep_history_),
+      noise_(o.noise_),
+      noise_reading_(o.noise_reading_),
+      noise_previous_(o.noise_previous_),
+      coarse_readings_(o.coarse_readings_),
       line_{o.line_[0], o.line_[1]},
       phi_(o.phi_),
       compensator_(o.compensator_),
@@ -121,6 +128,7 @@ bool Aligner::tick(const Array6& reading) noexcept {
     if (compensator_ || increments_) return tick_with_extras(reading);
     if (!pre_.tick(reading)) return false;
     phi_ = reading.head<3>().matrix();  // at T steps only: the raw cumulative gyro angles
+    if (noise_) noise_reading_ = reading;
     t_step();
     return true;
 }
@@ -141,6 +149,7 @@ bool Aligner::tick_with_extras(const Array6& reading) noexcept {
     }
     if (!pre_.tick(cumulative)) return false;
     phi_ = reading.head<3>().matrix();  // the raw readings, before any compensation
+    if (noise_) noise_reading_ = reading;
     t_step();
     return true;
 }
@@ -171,10 +180,16 @@ void Aligner::t_step() noexcept {
         if (n > coarse_from_step_) coarse_mean_.add(pre_.rate_raw());
         if (n >= start_step_) {
             const Array6& m = coarse_mean_.mean();
+            coarse_readings_ = m;
             coarse_ = analytic_alignment(site_, m.tail<3>().matrix(), m.head<3>().matrix());
             for (Track& k : tracks_) k.method->start(coarse_);
             observing_ = true;
         }
+    }
+    if (noise_) {  // the raw readings' increments over T (no filter shapes their noise)
+        for (int j = 0; j < 6; ++j)
+            (*noise_)[static_cast<std::size_t>(j)].add(noise_reading_[j] - noise_previous_[j]);
+        noise_previous_ = noise_reading_;
     }
     if (observing_) {
         RateSample sample;
@@ -277,7 +292,74 @@ AlignmentEstimate Aligner::result(std::size_t i) const {
         h.q_0_1 = (f.q_0_1 * from_rotation_vector(turn_from_mean(k.averaged ? 1 : 0))).normalized();
         h.propagated = true;
     }
+    if (noise_) add_noise_covariance(f, k.averaged);
     return f;
+}
+
+void Aligner::measure_noise() {
+    const double t = config_.timing.t_s;
+    noise_.emplace(std::array<AllanAccumulator, 6>{AllanAccumulator(t), AllanAccumulator(t),
+                                                   AllanAccumulator(t), AllanAccumulator(t),
+                                                   AllanAccumulator(t), AllanAccumulator(t)});
+}
+
+void Aligner::add_noise_covariance(AlignmentEstimate& f, bool averaged) const {
+    static constexpr const char* kChannel[6] = {
+        "gyro x", "gyro y", "gyro z", "accelerometer x", "accelerometer y", "accelerometer z"};
+    for (std::size_t j = 0; j < 6; ++j) {
+        NoiseFitOptions options;  // the fit starts where the pulse rounding no longer rules
+        options.quantum = j < 3 ? config_.pulses.gyro_rad : config_.pulses.accel_mps;
+        f.noise_fit[j] = fit_noise((*noise_)[j].curve(), options);
+        const NoiseFit& fit = f.noise_fit[j];
+        f.noise[j] = {fit.white, fit.gm_sigma, fit.gm_correlation_s};
+    }
+    f.noise_measured = true;
+    if (f.has_covariance) return;  // the method's own covariance is its σ
+    if (!averaged) {
+        f.noise_sigma_note =
+            "no sigma for this method: it has no covariance, and its spread is not the chain "
+            "model's (the observers') nor the information bound's";
+        return;
+    }
+    // The gyros carry the heading: their noise must fit the model (a record in motion does
+    // not). An accelerometer whose white noise hides under the pulse rounding within the
+    // record (no fit, or a poor one) is taken as fitted, and said so: its share, the tilt, is
+    // small beside the rounding's own.
+    for (std::size_t j = 0; j < 6; ++j) {
+        const NoiseFit& fit = f.noise_fit[j];
+        char chi2[32];
+        std::snprintf(chi2, sizeof chi2, "%.3g", fit.chi2_per_dof);
+        if (j < 3 && !fit.fitted) {
+            f.noise_sigma_note = std::string(
+                                     "no sigma: the record is too short to fit the noise "
+                                     "of ") +
+                                 kChannel[j] + " (fewer than 6 Allan points)";
+            return;
+        }
+        if (j < 3 && !fit.fits_model) {
+            f.noise_sigma_note = std::string("no sigma: the readings of ") + kChannel[j] +
+                                 " do not fit a white + Gauss-Markov noise model (chi2/dof " +
+                                 chi2 +
+                                 " > 3): a disturbance or motion dominates their Allan deviation";
+            return;
+        }
+        if (j >= 3 && fit.fitted && fit.fits_model && !(fit.white > 0.0))
+            f.noise_sigma_note += std::string(f.noise_sigma_note.empty() ? "" : "; ") +
+                                  kChannel[j] +
+                                  ": no white noise seen above the pulse rounding in this "
+                                  "record, taken as 0 (pitch and roll sigma are lower bounds)";
+        if (j >= 3 && (!fit.fitted || !fit.fits_model))
+            f.noise_sigma_note += std::string(f.noise_sigma_note.empty() ? "" : "; ") +
+                                  kChannel[j] +
+                                  (fit.fitted ? std::string(": poor noise fit (chi2/dof ") + chi2 +
+                                                    "), its share approximate"
+                                              : std::string(": noise below the pulse rounding "
+                                                            "in this record, taken as 0 (pitch "
+                                                            "and roll sigma are lower bounds)"));
+    }
+    const Eigen::Matrix<double, 6, 6> jac = analytic_jacobian(site_, coarse_readings_);
+    f.noise_covariance = observer_noise_covariance(NoiseChainModel(config_), jac, f.noise);
+    f.has_noise_covariance = true;
 }
 
 }  // namespace sinsalign

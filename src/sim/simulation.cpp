@@ -33,6 +33,7 @@ AlignmentRun simulate_alignment(const Scenario& s, const RunOptions& o) {
     SimulatedSource source(make_sensors(s, run.truth, o.seed, o.run_index));
     Aligner aligner(s.config(), o.method);
     if (o.keep_history) aligner.keep_history();
+    if (o.measure_noise) aligner.measure_noise();
     run_pipeline(aligner, source, s.timing.ticks_t1());
     run.filter = aligner.result();
     run.truth_hand_over_q_0_1 = source.simulator().attitude();
@@ -47,6 +48,7 @@ ComparisonRun compare_methods(const Scenario& s, const std::vector<std::string>&
     SimulatedSource source(make_sensors(s, c.truth.truth, o.seed, o.run_index));
     Aligner aligner(s.config(), methods);
     if (o.keep_history) aligner.keep_history();
+    if (o.measure_noise) aligner.measure_noise();
     run_pipeline(aligner, source, s.timing.ticks_t1());
     c.truth.truth_hand_over_q_0_1 = source.simulator().attitude();
     for (std::size_t i = 0; i < aligner.method_count(); ++i) {

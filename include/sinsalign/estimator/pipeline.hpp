@@ -14,10 +14,12 @@
 #include <string_view>
 #include <vector>
 
+#include "sinsalign/estimator/allan.hpp"
 #include "sinsalign/estimator/analytic.hpp"
 #include "sinsalign/estimator/config.hpp"
 #include "sinsalign/estimator/filters.hpp"
 #include "sinsalign/estimator/method.hpp"
+#include "sinsalign/estimator/noise_chain.hpp"
 #include "sinsalign/estimator/prefilter.hpp"
 #include "sinsalign/estimator/readings.hpp"
 #include "sinsalign/estimator/sway_compensation.hpp"
@@ -65,6 +67,18 @@ struct AlignmentEstimate {
     Eigen::Matrix<double, 6, 6> covariance =
         Eigen::Matrix<double, 6, 6>::Zero();  ///< see MethodEstimate
     HandOver hand_over;
+    /// The readings' noise measured on the record (Aligner::measure_noise): each channel's Allan
+    /// fit (allan.hpp) and the terms taken from it; none when not measured.
+    bool noise_measured = false;
+    std::array<NoiseFit, 6> noise_fit{};
+    ReadingNoise noise{};
+    /// For the seed's observers (no covariance of their own), when the noise was measured and
+    /// every channel fits the noise model: the random part of their result's covariance from
+    /// that noise through the chain model (noise_chain.hpp). Otherwise noise_sigma_note says why
+    /// there is none.
+    bool has_noise_covariance = false;
+    std::string noise_sigma_note;
+    Eigen::Matrix<double, 6, 6> noise_covariance = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
 /// The pipeline on any source of per-tick cumulative readings. It runs one method, or several
@@ -105,6 +119,11 @@ class Aligner {
     std::size_t method_count() const noexcept { return tracks_.size(); }
     /// Keeps the 20 Hz history of every method from now on (reserved here for the whole run).
     void keep_history();
+    /// Measures the readings' noise from now on: the overlapping Allan variance of each channel's
+    /// raw increments over each step T (the cumulative readings' differences, before any
+    /// filter), fitted in result() (allan.hpp; docs/methods.md, "σ of every method"). Per T
+    /// step 6 accumulator updates. Not on the tick_prefiltered() path.
+    void measure_noise();
     const std::vector<HistoryRow>& history(std::size_t i = 0) const noexcept {
         return tracks_[i].history;
     }
@@ -140,6 +159,9 @@ class Aligner {
     /// tick() with the compensated chain or the 1 kHz increments (kept off the plain path).
     [[gnu::noinline]] bool tick_with_extras(const Array6& reading) noexcept;
     void t_step() noexcept;
+    /// result()'s noise part: the fits of the measured noise and, for a method without a
+    /// covariance, the covariance from them (AlignmentEstimate::noise_covariance).
+    void add_noise_covariance(AlignmentEstimate& f, bool averaged) const;
     /// The body's turn (body axes, rad) from its mean attitude over the window from step `from`
     /// to its attitude at the last step: the residual at the end of a straight-line fit of the
     /// cumulative T1-filtered gyro angles (Earth rate and drifts are the line).
@@ -163,6 +185,9 @@ class Aligner {
     bool observing_ = false;
     AnalyticSolution coarse_{};
     bool keep_history_ = false;
+    std::optional<std::array<AllanAccumulator, 6>> noise_;
+    Array6 noise_reading_ = Array6::Zero(), noise_previous_ = Array6::Zero();  ///< raw, at T
+    Array6 coarse_readings_ = Array6::Zero();  ///< the coarse mean (Ω_1, a_1) at the start
     /// Line-fit sums of the cumulative gyro angles φ (T Σ (8)) over two windows: from the
     /// method's start and from the averaging start: Σ1, Σt, Σt², Σφ, Σtφ (t from the window start).
     struct LineSums {

@@ -15,6 +15,7 @@
 #include <functional>
 #include <vector>
 
+#include "sinsalign/estimator/noise_chain.hpp"
 #include "sinsalign/estimator/observers.hpp"
 #include "sinsalign/sim/dispersion.hpp"
 #include "sinsalign/sim/simulation.hpp"
@@ -81,62 +82,6 @@ ErrorStats sample_statistics(const std::vector<double>& values);
 /// Statistics in index order (the order of `runs`) of the filter's or the analytic errors.
 McStats error_statistics(const std::vector<McRun>& runs, bool analytic);
 
-/// The paths by which a random sensor error reaches an estimate (docs/montecarlo.md). Each is the
-/// chain T1 filter (6) × differencing (8) × T filter (9) × loop(s) × χ filter (40) × running mean
-/// (42), the loops being:
-///  level: the third-order leveling loop (30)-(32), tilt from the horizontal accelerometer error;
-///  vertical: the vertical-error loop (34); azimuth: the azimuth loop (35)-(36) on the east rate
-///  error; drift: the drift loop (38) on the north and vertical rate errors;
-///  level_azimuth, level_drift: a tilt error from the leveling loop leaking Ω into the azimuth or
-///  drift loop.
-enum class NoisePath : int { level, vertical, azimuth, drift, level_azimuth, level_drift };
-inline constexpr int kNoisePathCount = 6;
-const char* noise_path_name(NoisePath p) noexcept;
-
-/// The linear model of the estimation chain of a scenario's design, for random inputs: every
-/// path's transfer function H(f) from a rate (or acceleration) error to the final estimate, with
-/// unit DC gain (the DC gains are the Jacobian of McPrediction). The loops are the continuous
-/// closed loops of docs/observers.md (their Euler steps at T differ by O(ωT) = 0.3 %), the
-/// filters and the mean their exact discrete responses.
-class NoiseChainModel {
-  public:
-    explicit NoiseChainModel(const Scenario& s);
-
-    /// |H(f)|² of a path (1 at f = 0).
-    double gain_sq(NoisePath p, double f_hz) const;
-    /// The loop part of a path alone (complex, 1 at f = 0): for the azimuth loop, the estimate's
-    /// error over the east rate error / Ω cos(φ+μ), (K_α̇ s + K_α) / (s² + K_α̇ s + K_α).
-    std::complex<double> loop_response(NoisePath p, double f_hz) const;
-    /// The noise-equivalent averaging time T_eff = 1 / ∫_{−∞}^{∞} |H(f)|² df: white noise of PSD
-    /// N² at the input leaves a standard deviation N/√T_eff at the output (T_eff = T_w, the
-    /// window, for the running mean alone). Simpson's rule on [0, f_max].
-    double noise_equivalent_time_s(NoisePath p) const;
-    /// The fraction of a stationary Gauss-Markov input's variance σ² (correlation time τ) that
-    /// reaches the output: ∫ S(f)|H(f)|² df / σ² with S = 2σ²τ / (1 + (2πfτ)²); → 1 for τ → ∞
-    /// (a constant bias), → 2τ/T_eff for τ → 0 (white noise of PSD 2σ²τ).
-    double gauss_markov_fraction(NoisePath p, double tau_s) const;
-    /// The averaging window T_w = n·T of (42).
-    double window_s() const noexcept { return n_mean_ * t_s_; }
-    /// Closed-form T_eff of the loop and the mean alone (no prefilters, no χ filter):
-    /// T_w² / (T_w + 2 ∫_0^∞ (1 − h_step(t))² dt), with ∫(1 − h_step)² = 1/(2·2ζω) for the
-    /// second-order loops and 1/(3ω) for the third-order leveling loop (docs/montecarlo.md).
-    /// Defined for level, vertical, azimuth and drift; 0 for the two-loop paths.
-    double loop_only_time_s(NoisePath p) const noexcept;
-
-  private:
-    SeedFilters filters_;
-    ObserverGains gains_;
-    double g_ = 9.8;
-    int ratio_ = 50;
-    double t1_s_ = 0.001, t_s_ = 0.05;
-    int n_mean_ = 3000;
-    double f_max_hz_ = 1.0;
-    long intervals_ = 2;
-    /// Σ Simpson weights × integrand over the grid of [0, f_max].
-    template <class F>
-    double integrate(F&& integrand) const;
-};
-
 /// Where a campaign's predicted σ comes from.
 enum class McPredictionSource {
     chain_model,  ///< the seed's observers: the analytic Jacobian and the Luenberger chain's T_eff
@@ -167,10 +112,6 @@ struct McPrediction {
     std::array<double, kNoisePathCount> t_loop_only_s{};  ///< the closed forms, per NoisePath
     double window_s = 0.0;
 };
-
-/// Which path carries reading channel j (gyro x, y, z, accel x, y, z) to error i; false when
-/// none does (the Jacobian entry is zero then).
-bool noise_path_of(int error_index, int channel, NoisePath* path) noexcept;
 
 /// The prediction for a scenario: dispersion through the Jacobian, random errors through the
 /// Jacobian of the readings and the chain model (docs/montecarlo.md). Phase dispersion is not

@@ -34,6 +34,9 @@ struct RunOptions {
     std::uint64_t seed = 0;
     long run_index = 0;
     bool keep_history = false;
+    /// Measure the readings' noise on the record (Aligner::measure_noise), for the σ of a method
+    /// without a covariance of its own; off in campaigns, which predict σ from the truth.
+    bool measure_noise = false;
 };
 
 /// The truth part of a run from the scenario: static truth, analytic solution of the true mean
