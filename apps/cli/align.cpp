@@ -23,27 +23,25 @@ struct AlignOptions {
     std::string json;
     std::string csv;
     std::string plot;
-    std::string data;  ///< raw sensor log to align on (docs/raw_log.md)
-    std::string data_format = "auto";
+    LogDataChoice log;  ///< --data: the raw sensor log to align on (docs/raw_log.md)
     io::PlotStyle plot_style;
     bool static_only = false;
     bool quiet = false;
-    bool force = false;  ///< metadata and physics mismatches of --data: warnings
     LogWindowChoice window;
     RunChoice run;
 };
 
 int run_align(const AlignOptions& o) {
     Scenario s = io::load_scenario(o.file);
-    const std::vector<std::string> inputs = {o.file, o.data};
+    const std::vector<std::string> inputs = {o.file, o.log.data};
     io::check_output_paths({&o.json, &o.csv}, inputs);
     io::check_output_directory(o.plot, {"history.csv", "result.json"}, inputs);
-    if (o.static_only && !o.data.empty())
+    if (o.static_only && !o.log.data.empty())
         throw io::InputError("align: --data LOG needs the time-domain run; drop --static");
-    if (o.data.empty()) io::require_truth(s, o.file, "be simulated (align without --data)");
-    if (o.force && o.data.empty())
+    if (o.log.data.empty()) io::require_truth(s, o.file, "be simulated (align without --data)");
+    if (o.log.force && o.log.data.empty())
         throw io::InputError("align: --force applies to a log; give --data LOG");
-    if (o.data.empty() && o.window.any())
+    if (o.log.data.empty() && o.window.any())
         throw io::InputError(
             "align: --from, --to and --window choose rows of a log; give --data LOG");
     const bool want_history = !o.csv.empty() || !o.plot.empty();
@@ -53,14 +51,12 @@ int run_align(const AlignOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
     if (o.static_only) {
         run = static_run(s);
-    } else if (!o.data.empty()) {
-        io::LogOptions lo;
-        lo.format = io::parse_log_format(o.data_format);
-        lo.force = o.force;
+    } else if (!o.log.data.empty()) {
+        io::LogOptions lo = log_options(o.log);
         apply_window(o.window, "align", lo);
-        run = io::align_from_log(s, o.data, lo, ro, &log);
+        run = io::align_from_log(s, o.log.data, lo, ro, &log);
         s.timing = log.timing;  // the record's (a configuration may take it from the log)
-        for (const std::string& w : log.warnings) std::cerr << "sinsalign: warning: " << w << '\n';
+        print_log_warnings(log);
     } else {
         run = simulate_alignment(s, ro);
     }
@@ -71,16 +67,17 @@ int run_align(const AlignOptions& o) {
         io::print_table(std::cout, s, run, with_filter);
         if (with_filter)
             std::cout << "time-domain run: " << s.timing.ticks_t1() << " ticks of T1"
-                      << (o.data.empty() ? "" : " from " + o.data) << " in " << elapsed << " s\n";
-        if (!o.data.empty()) io::print_log_window(std::cout, log.window);
+                      << (o.log.data.empty() ? "" : " from " + o.log.data) << " in " << elapsed
+                      << " s\n";
+        if (!o.log.data.empty()) io::print_log_window(std::cout, log.window);
     }
     io::OutputTransaction out;  // every output of the command, or none
     out.forbid_inputs(inputs);
     if (!o.json.empty()) {
         auto j = io::alignment_json(s, run, with_filter);
         j["scenario_file"] = o.file;
-        if (!o.data.empty()) {
-            j["data_file"] = o.data;
+        if (!o.log.data.empty()) {
+            j["data_file"] = o.log.data;
             j["log_window"] = io::log_window_json(log.window);
             j["log_checks"] = io::log_checks_json(s, log);
         }
@@ -110,19 +107,15 @@ void add_align_command(CLI::App& app, Action& action) {
     align->add_option("--json", o->json, "write the results as JSON ('-' = standard output)");
     align->add_option("--csv", o->csv, "write the 20 Hz history of every estimate as CSV");
     align->add_option("--plot", o->plot, "draw convergence plots into this directory");
-    align->add_option("--data", o->data,
-                      "align on the sensor readings of this raw log instead of simulating them "
-                      "(docs/raw_log.md; '-' = standard input)");
-    align
-        ->add_option(
-            "--data-format", o->data_format,
-            "format of --data: counts, increments or auto (from the header), or "
-            "imu-text (rows 'time dtheta dv' of a foreign IMU, axes by [imu]), or psins (the "
-            "PSINS toolbox's .imu: header rows and integer counts)")
-        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text", "psins"}));
-    align->add_flag("--force", o->force,
-                    "align --data LOG even when its metadata or its physics disagree with the "
-                    "configuration (not a static pad at the site): warnings instead of refusals");
+    add_data_options(
+        align, o->log,
+        {"align on the sensor readings of this raw log instead of simulating them "
+         "(docs/raw_log.md; '-' = standard input)",
+         "format of --data: counts, increments or auto (from the header), or "
+         "imu-text (rows 'time dtheta dv' of a foreign IMU, axes by [imu]), or psins (the "
+         "PSINS toolbox's .imu: header rows and integer counts)",
+         "align --data LOG even when its metadata or its physics disagree with the "
+         "configuration (not a static pad at the site): warnings instead of refusals"});
     add_window_options(align, o->window);
     add_plot_format_option(align, o->plot_style);
     align->add_flag("--static", o->static_only, "only the static model and the analytic solution");

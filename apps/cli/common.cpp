@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <iostream>
 
 #include "io/errors.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
@@ -23,6 +24,24 @@ void add_run_options(CLI::App* sub, RunChoice& c, bool with_method, bool with_ru
         sub->add_option("--method", c.method,
                         "alignment method (docs/methods.md); default luenberger, the seed's")
             ->check(CLI::IsMember(method_names()));
+}
+
+void add_data_options(CLI::App* sub, LogDataChoice& c, const LogDataHelp& help) {
+    sub->add_option("--data", c.data, help.data);
+    sub->add_option("--data-format", c.data_format, help.data_format)
+        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text", "psins"}));
+    sub->add_flag("--force", c.force, help.force);
+}
+
+io::LogOptions log_options(const LogDataChoice& c) {
+    io::LogOptions lo;
+    lo.format = io::parse_log_format(c.data_format);
+    lo.force = c.force;
+    return lo;
+}
+
+void print_log_warnings(const io::LogReport& log) {
+    for (const std::string& w : log.warnings) std::cerr << "sinsalign: warning: " << w << '\n';
 }
 
 void add_window_options(CLI::App* sub, LogWindowChoice& c) {

@@ -28,6 +28,30 @@ struct LogWindowChoice {
     bool any() const { return !from.empty() || !to.empty() || !window.empty(); }
 };
 
+/// --data LOG, --data-format F and --force of a command that reads a recorded log, as given.
+struct LogDataChoice {
+    std::string data;  ///< raw sensor log (docs/raw_log.md); "" = simulate
+    std::string data_format = "auto";
+    bool force = false;  ///< metadata and physics mismatches of --data: warnings
+};
+
+/// The help lines of --data, --data-format and --force: each command words them for itself.
+struct LogDataHelp {
+    std::string data;
+    std::string data_format;
+    std::string force;
+};
+
+/// Adds --data LOG, --data-format (auto, counts, increments, imu-text, psins) and --force to a
+/// subcommand.
+void add_data_options(CLI::App* sub, LogDataChoice& c, const LogDataHelp& help);
+
+/// The log options of the choice: the parsed --data-format and --force.
+io::LogOptions log_options(const LogDataChoice& c);
+
+/// Prints each warning of a log's checks to standard error ("sinsalign: warning: ...").
+void print_log_warnings(const io::LogReport& log);
+
 /// Adds --from S, --to S (the log's own time) and --window auto to a subcommand.
 void add_window_options(CLI::App* sub, LogWindowChoice& c);
 

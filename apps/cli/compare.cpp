@@ -41,9 +41,7 @@ struct CompareOptions {
     bool zip = false;
     io::PlotStyle plot_style;
     // a recorded log (issue 20): every method on its readings
-    std::string data;
-    std::string data_format = "auto";
-    bool force = false;
+    LogDataChoice log;
     LogWindowChoice window;
 };
 
@@ -61,11 +59,9 @@ int run_compare_log(const CompareOptions& o) {
     if (!o.run.run.empty())
         throw io::InputError("compare: --run K replays a Monte Carlo run; drop it with --data");
     Scenario s = io::load_scenario(o.file);
-    const std::vector<std::string> inputs = {o.file, o.data};
+    const std::vector<std::string> inputs = {o.file, o.log.data};
     io::check_output_paths({&o.json}, inputs);
-    io::LogOptions lo;
-    lo.format = io::parse_log_format(o.data_format);
-    lo.force = o.force;
+    io::LogOptions lo = log_options(o.log);
     apply_window(o.window, "compare", lo);
     ordered_json doc;
     ordered_json methods = ordered_json::object();
@@ -74,7 +70,7 @@ int run_compare_log(const CompareOptions& o) {
     for (const std::string& m : method_names()) {
         RunOptions ro = run_options(o.run, s, false);
         ro.method = m;
-        AlignmentRun run = io::align_from_log(s, o.data, lo, ro, &log);
+        AlignmentRun run = io::align_from_log(s, o.log.data, lo, ro, &log);
         Scenario record = s;
         record.timing = log.timing;
         auto j = io::alignment_json(record, run, true);
@@ -83,18 +79,17 @@ int run_compare_log(const CompareOptions& o) {
             doc.erase("filter");
             doc["method"] = "compare";
             doc["scenario_file"] = o.file;
-            doc["data_file"] = o.data;
+            doc["data_file"] = o.log.data;
             doc["log_window"] = io::log_window_json(log.window);
             doc["log_checks"] = io::log_checks_json(record, log);
-            for (const std::string& w : log.warnings)
-                std::cerr << "sinsalign: warning: " << w << '\n';
+            print_log_warnings(log);
         }
         methods[m] = j["filter"];
         runs.emplace_back(m, std::move(run));
     }
     doc["methods"] = methods;
     if (!o.quiet && o.json != "-") {
-        std::cout << "every method on " << o.data
+        std::cout << "every method on " << o.log.data
                   << " (no truth: each against the analytic solution "
                   << "of the record's means)\n";
         io::print_log_window(std::cout, log.window);
@@ -162,8 +157,8 @@ int run_paired(const CompareOptions& o) {
 }
 
 int run_compare(const CompareOptions& o) {
-    if (!o.data.empty()) return run_compare_log(o);
-    if (o.force || o.window.any())
+    if (!o.log.data.empty()) return run_compare_log(o);
+    if (o.log.force || o.window.any())
         throw io::InputError(
             "compare: --force, --from, --to and --window apply to a log; give --data LOG");
     if (!o.runs.empty()) return run_paired(o);
@@ -226,15 +221,12 @@ void add_compare_command(CLI::App& app, Action& action) {
                     "each (timing.duration_s moves timing.average_from_s with it); repeat for a "
                     "grid");
     cmp->add_flag("--zip", o->zip, "with --set: pair the i-th values instead of the grid");
-    cmp->add_option("--data", o->data,
-                    "every method on the readings of this log instead of a simulation (a "
-                    "configuration without truth; docs/raw_log.md)");
-    cmp->add_option("--data-format", o->data_format,
-                    "format of --data: auto, counts, increments, imu-text or psins")
-        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text", "psins"}));
-    cmp->add_flag("--force", o->force,
-                  "with --data: align the log even when its metadata or physics disagree with "
-                  "the configuration (warnings instead of refusals)");
+    add_data_options(cmp, o->log,
+                     {"every method on the readings of this log instead of a simulation (a "
+                      "configuration without truth; docs/raw_log.md)",
+                      "format of --data: auto, counts, increments, imu-text or psins",
+                      "with --data: align the log even when its metadata or physics disagree "
+                      "with the configuration (warnings instead of refusals)"});
     add_window_options(cmp, o->window);
     add_plot_format_option(cmp, o->plot_style);
     add_run_options(cmp, o->run, false, true);

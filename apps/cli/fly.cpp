@@ -29,11 +29,9 @@ struct FlyOptions {
     std::string json;
     std::string csv;
     std::string plot;
-    std::string data;  ///< raw sensor log of the alignment (docs/raw_log.md)
-    std::string data_format = "auto";
+    LogDataChoice log;  ///< --data: the raw sensor log of the alignment (docs/raw_log.md)
     io::PlotStyle plot_style;
     bool quiet = false;
-    bool force = false;  ///< metadata and physics mismatches of --data: warnings
     RunChoice run;
 };
 
@@ -44,23 +42,20 @@ int run_fly(const FlyOptions& o) {
     io::require_truth(s, o.file, "fly (the flight's sensors are simulated from the truth)");
     if (!s.flight.present)
         throw io::InputError(o.file + ": no [flight] table; `fly` needs one (docs/scenario.md)");
-    const std::vector<std::string> inputs = {o.file, o.data};
+    const std::vector<std::string> inputs = {o.file, o.log.data};
     io::check_output_paths({&o.json, &o.csv}, inputs);
     io::check_output_directory(o.plot, {"flight.csv", "flight.json"}, inputs);
     // the alignment from the logged stream when given; the flight's sensors are simulated
     const RunOptions ro = run_options(o.run, s, false);
-    if (o.force && o.data.empty())
+    if (o.log.force && o.log.data.empty())
         throw io::InputError("fly: --force applies to a log; give --data LOG");
     AlignmentRun run;
-    if (o.data.empty()) {
+    if (o.log.data.empty()) {
         run = simulate_alignment(s, ro);
     } else {
-        io::LogOptions lo;
-        lo.format = io::parse_log_format(o.data_format);
-        lo.force = o.force;
         io::LogReport log;
-        run = io::align_from_log(s, o.data, lo, ro, &log);
-        for (const std::string& w : log.warnings) std::cerr << "sinsalign: warning: " << w << '\n';
+        run = io::align_from_log(s, o.log.data, log_options(o.log), ro, &log);
+        print_log_warnings(log);
     }
     std::vector<FlightSample> history;
     const bool want_history = !o.csv.empty() || !o.plot.empty();
@@ -104,16 +99,13 @@ void add_fly_command(CLI::App& app, std::function<int()>& action) {
                     "write the alignment and flight results as JSON ('-' = standard output)");
     fly->add_option("--csv", o->csv, "write the 10 Hz error history of the flight as CSV");
     fly->add_option("--plot", o->plot, "draw the error growth into this directory");
-    fly->add_option("--data", o->data,
-                    "align on the sensor readings of this raw log (docs/raw_log.md); the flight "
-                    "is simulated");
-    fly->add_option(
-           "--data-format", o->data_format,
-           "format of --data: counts, increments, auto (from the header), imu-text or psins")
-        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text", "psins"}));
-    fly->add_flag("--force", o->force,
-                  "fly from --data LOG even when its metadata or physics disagree with the "
-                  "scenario: warnings instead of refusals");
+    add_data_options(
+        fly, o->log,
+        {"align on the sensor readings of this raw log (docs/raw_log.md); the flight is "
+         "simulated",
+         "format of --data: counts, increments, auto (from the header), imu-text or psins",
+         "fly from --data LOG even when its metadata or physics disagree with the scenario: "
+         "warnings instead of refusals"});
     add_plot_format_option(fly, o->plot_style);
     fly->add_flag("-q,--quiet", o->quiet, "do not print the summary");
     add_run_options(fly, o->run, true, true);
