@@ -461,54 +461,61 @@ void events(const std::vector<double>& v, double warn, Report&& report) {
     }
 }
 
+/// How a motion event reads: "motion during the record: <what><value><unit><when><t> s (log time
+/// <t> s), above <threshold><unit><note>".
+struct MotionEventText {
+    const char* code;    ///< "turn", "tilt", "force"
+    const char* what;    ///< "a turn of ", "the specific force turns by ", ...
+    const char* format;  ///< the value's printf format
+    const char* unit;    ///< " arcsec", " m/s^2"
+    const char* when;    ///< " at t = ", " around t = "
+};
+
+/// One motion event of `value` (a refusal when |value| > refuse, else a warning over warn) at
+/// record time t, log time `log_t`; `note(refuse)` follows the threshold, and a refusal ends with
+/// the advice to align a static stretch.
+template <class Note>
+void add_motion_event(Findings& out, const MotionEventText& e, double value, double warn,
+                      double refuse_above, double t, double log_t, Note&& note) {
+    const bool refuse = std::abs(value) > refuse_above;
+    const double thr = refuse ? refuse_above : warn;
+    LogFinding* x =
+        out.add(refuse ? Severity::refusal : Severity::warning, e.code,
+                std::string("motion during the record: ") + e.what + num(e.format, value) + e.unit +
+                    e.when + num("%.1f", t) + " s (log time " + num("%.3f", log_t) + " s), above " +
+                    num("%.3g", thr) + e.unit + note(refuse) +
+                    (refuse ? "; align a static stretch: --window auto, or --from/--to" : ""),
+                value, thr);
+    x->t_s = t;
+    x->log_time_s = log_t;
+}
+
 void motion_findings(const Motion& m, const std::vector<Window>& w, double L, double t1,
                      const LogCheckThresholds& th, Findings& out) {
     const auto at = [&](std::size_t k) { return static_cast<double>(k + 1) * L; };
     const auto log_time = [&](std::size_t k, double t) {
         return w[k].end_log_time_s + (t - at(k));
     };
-    const auto place = [&](LogFinding* x, std::size_t k, double t) {
-        x->t_s = t;
-        x->log_time_s = log_time(k, t);
+    const auto none = [](bool) { return std::string(); };
+    const auto turn_note = [&](bool refuse) {
+        return " (max of " + num("%g", refuse ? th.turn_refuse_arcsec : th.turn_floor_arcsec) +
+               " and " + num("%g", refuse ? th.motion_refuse_factor : th.motion_factor) +
+               " x the record's median " + num("%.2g", m.turn_median) + "); the launcher moved";
     };
-    const std::string advice = "; align a static stretch: --window auto, or --from/--to";
     events(m.turn_a, m.turn_warn, [&](std::size_t k) {
         const auto [size, t] = locate_turn(m, k, at(k), L);
-        const bool refuse = size > m.turn_refuse;
-        const double thr = refuse ? m.turn_refuse : m.turn_warn;
-        place(out.add(refuse ? Severity::refusal : Severity::warning, "turn",
-                      "motion during the record: a turn of " + num("%.1f", size) +
-                          " arcsec at t = " + num("%.1f", t) + " s (log time " +
-                          num("%.3f", log_time(k, t)) + " s), above " + num("%.3g", thr) +
-                          " arcsec (max of " +
-                          num("%g", refuse ? th.turn_refuse_arcsec : th.turn_floor_arcsec) +
-                          " and " + num("%g", refuse ? th.motion_refuse_factor : th.motion_factor) +
-                          " x the record's median " + num("%.2g", m.turn_median) +
-                          "); the launcher moved" + (refuse ? advice : ""),
-                      size, thr),
-              k, t);
+        add_motion_event(out, {"turn", "a turn of ", "%.1f", " arcsec", " at t = "}, size,
+                         m.turn_warn, m.turn_refuse, t, log_time(k, t), turn_note);
     });
     events(m.tilt_a, m.tilt_warn, [&](std::size_t k) {
-        const bool refuse = m.tilt_a[k] > m.tilt_refuse;
-        const double thr = refuse ? m.tilt_refuse : m.tilt_warn;
-        place(out.add(refuse ? Severity::refusal : Severity::warning, "tilt",
-                      "motion during the record: the specific force turns by " +
-                          num("%.1f", m.tilt_a[k]) + " arcsec around t = " + num("%.1f", at(k)) +
-                          " s (log time " + num("%.3f", log_time(k, at(k))) + " s), above " +
-                          num("%.3g", thr) + " arcsec" + (refuse ? advice : ""),
-                      m.tilt_a[k], thr),
-              k, at(k));
+        add_motion_event(
+            out, {"tilt", "the specific force turns by ", "%.1f", " arcsec", " around t = "},
+            m.tilt_a[k], m.tilt_warn, m.tilt_refuse, at(k), log_time(k, at(k)), none);
     });
     events(m.force_a, m.force_warn, [&](std::size_t k) {
-        const bool refuse = std::abs(m.force_a[k]) > m.force_refuse;
-        const double thr = refuse ? m.force_refuse : m.force_warn;
-        place(out.add(refuse ? Severity::refusal : Severity::warning, "force",
-                      "motion during the record: the specific force changes by " +
-                          num("%+.4f", m.force_a[k]) + " m/s^2 around t = " + num("%.1f", at(k)) +
-                          " s (log time " + num("%.3f", log_time(k, at(k))) + " s), above " +
-                          num("%.3g", thr) + " m/s^2" + (refuse ? advice : ""),
-                      m.force_a[k], thr),
-              k, at(k));
+        add_motion_event(
+            out, {"force", "the specific force changes by ", "%+.4f", " m/s^2", " around t = "},
+            m.force_a[k], m.force_warn, m.force_refuse, at(k), log_time(k, at(k)), none);
     });
     (void)t1;
 }
