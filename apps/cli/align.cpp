@@ -31,11 +31,9 @@ struct AlignOptions {
     RunChoice run;
 };
 
-int run_align(const AlignOptions& o) {
-    Scenario s = io::load_scenario(o.file);
-    const std::vector<std::string> inputs = {o.file, o.log.data};
-    io::check_output_paths({&o.json, &o.csv}, inputs);
-    io::check_output_directory(o.plot, {"history.csv", "result.json"}, inputs);
+/// The combinations align refuses: --static with --data; a simulation without truth; --force,
+/// --from, --to, --window without --data.
+void check_align_options(const AlignOptions& o, const Scenario& s) {
     if (o.static_only && !o.log.data.empty())
         throw io::InputError("align: --data LOG needs the time-domain run; drop --static");
     if (o.log.data.empty()) io::require_truth(s, o.file, "be simulated (align without --data)");
@@ -44,6 +42,42 @@ int run_align(const AlignOptions& o) {
     if (o.log.data.empty() && o.window.any())
         throw io::InputError(
             "align: --from, --to and --window choose rows of a log; give --data LOG");
+}
+
+/// --json, --csv and --plot: every output, or none.
+void write_align_outputs(const AlignOptions& o, const Scenario& s, const AlignmentRun& run,
+                         const io::LogReport& log, bool with_filter) {
+    io::OutputTransaction out;  // every output of the command, or none
+    out.forbid_inputs({o.file, o.log.data});
+    if (!o.json.empty()) {
+        auto j = io::alignment_json(s, run, with_filter);
+        j["scenario_file"] = o.file;
+        if (!o.log.data.empty()) {
+            j["data_file"] = o.log.data;
+            j["log_window"] = io::log_window_json(log.window);
+            j["log_checks"] = io::log_checks_json(s, log);
+        }
+        out.add(o.json, [j](std::ostream& os) { os << j.dump(2) << '\n'; });
+    }
+    if (!o.csv.empty())
+        out.add(o.csv, [&](std::ostream& os) { io::write_history_csv(os, run.history); });
+    if (!o.plot.empty())
+        io::plot_with_tool_styled(
+            out, "plot_convergence.py", o.plot, "history.csv",
+            [&](std::ostream& os) { io::write_history_csv(os, run.history); }, "result.json",
+            [&](std::ostream& os) {
+                os << io::alignment_json(s, run, with_filter).dump(2) << '\n';
+            },
+            {o.plot_style.format, io::scenario_title(o.file)});
+    out.commit();
+}
+
+int run_align(const AlignOptions& o) {
+    Scenario s = io::load_scenario(o.file);
+    const std::vector<std::string> inputs = {o.file, o.log.data};
+    io::check_output_paths({&o.json, &o.csv}, inputs);
+    io::check_output_directory(o.plot, {"history.csv", "result.json"}, inputs);
+    check_align_options(o, s);
     const bool want_history = !o.csv.empty() || !o.plot.empty();
     const RunOptions ro = run_options(o.run, s, want_history);
     AlignmentRun run;
@@ -71,29 +105,7 @@ int run_align(const AlignOptions& o) {
                       << " s\n";
         if (!o.log.data.empty()) io::print_log_window(std::cout, log.window);
     }
-    io::OutputTransaction out;  // every output of the command, or none
-    out.forbid_inputs(inputs);
-    if (!o.json.empty()) {
-        auto j = io::alignment_json(s, run, with_filter);
-        j["scenario_file"] = o.file;
-        if (!o.log.data.empty()) {
-            j["data_file"] = o.log.data;
-            j["log_window"] = io::log_window_json(log.window);
-            j["log_checks"] = io::log_checks_json(s, log);
-        }
-        out.add(o.json, [j](std::ostream& os) { os << j.dump(2) << '\n'; });
-    }
-    if (!o.csv.empty())
-        out.add(o.csv, [&](std::ostream& os) { io::write_history_csv(os, run.history); });
-    if (!o.plot.empty())
-        io::plot_with_tool_styled(
-            out, "plot_convergence.py", o.plot, "history.csv",
-            [&](std::ostream& os) { io::write_history_csv(os, run.history); }, "result.json",
-            [&](std::ostream& os) {
-                os << io::alignment_json(s, run, with_filter).dump(2) << '\n';
-            },
-            {o.plot_style.format, io::scenario_title(o.file)});
-    out.commit();
+    write_align_outputs(o, s, run, log, with_filter);
     return 0;
 }
 

@@ -45,10 +45,8 @@ struct CompareOptions {
     LogWindowChoice window;
 };
 
-/// compare CONFIG --data LOG: every method on the log's readings (each reads the log once), the
-/// analytic solution of the record's means, each method's attitude beside it; the JSON as for a
-/// simulation without truth: methods.<name> holds that method's `filter` part of `align --data`.
-int run_compare_log(const CompareOptions& o) {
+/// The refusals of compare --data: the options that simulate.
+void check_compare_log_options(const CompareOptions& o) {
     if (!o.runs.empty() || !o.sets.empty() || o.zip || !o.threads.empty())
         throw io::InputError(
             "compare: --runs, --set, --zip and --threads simulate; drop them with --data");
@@ -58,6 +56,31 @@ int run_compare_log(const CompareOptions& o) {
             "--data LOG --method M --csv/--plot for each method");
     if (!o.run.run.empty())
         throw io::InputError("compare: --run K replays a Monte Carlo run; drop it with --data");
+}
+
+/// The table of compare --data: the analytic solution's attitude and each method's.
+void print_compare_log(const CompareOptions& o, const ordered_json& doc, const io::LogReport& log) {
+    std::cout << "every method on " << o.log.data
+              << " (no truth: each against the analytic solution "
+              << "of the record's means)\n";
+    io::print_log_window(std::cout, log.window);
+    const auto line = [](const std::string& name, const ordered_json& part) {
+        const ordered_json& e = part["euler_ned_deg"];
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "%-12s heading %12.6f  pitch %10.6f  roll %11.6f deg\n",
+                      name.c_str(), e["yaw"].get<double>(), e["pitch"].get<double>(),
+                      e["roll"].get<double>());
+        std::cout << buf;
+    };
+    line("analytic", doc["analytic"]);
+    for (const auto& [name, part] : doc["methods"].items()) line(name, part);
+}
+
+/// compare CONFIG --data LOG: every method on the log's readings (each reads the log once), the
+/// analytic solution of the record's means, each method's attitude beside it; the JSON as for a
+/// simulation without truth: methods.<name> holds that method's `filter` part of `align --data`.
+int run_compare_log(const CompareOptions& o) {
+    check_compare_log_options(o);
     Scenario s = io::load_scenario(o.file);
     const std::vector<std::string> inputs = {o.file, o.log.data};
     io::check_output_paths({&o.json}, inputs);
@@ -66,11 +89,10 @@ int run_compare_log(const CompareOptions& o) {
     ordered_json doc;
     ordered_json methods = ordered_json::object();
     io::LogReport log;
-    std::vector<std::pair<std::string, AlignmentRun>> runs;
     for (const std::string& m : method_names()) {
         RunOptions ro = run_options(o.run, s, false);
         ro.method = m;
-        AlignmentRun run = io::align_from_log(s, o.log.data, lo, ro, &log);
+        const AlignmentRun run = io::align_from_log(s, o.log.data, lo, ro, &log);
         Scenario record = s;
         record.timing = log.timing;
         auto j = io::alignment_json(record, run, true);
@@ -85,25 +107,9 @@ int run_compare_log(const CompareOptions& o) {
             print_log_warnings(log);
         }
         methods[m] = j["filter"];
-        runs.emplace_back(m, std::move(run));
     }
     doc["methods"] = methods;
-    if (!o.quiet && o.json != "-") {
-        std::cout << "every method on " << o.log.data
-                  << " (no truth: each against the analytic solution "
-                  << "of the record's means)\n";
-        io::print_log_window(std::cout, log.window);
-        const auto line = [](const std::string& name, const ordered_json& part) {
-            const ordered_json& e = part["euler_ned_deg"];
-            char buf[200];
-            std::snprintf(buf, sizeof buf, "%-12s heading %12.6f  pitch %10.6f  roll %11.6f deg\n",
-                          name.c_str(), e["yaw"].get<double>(), e["pitch"].get<double>(),
-                          e["roll"].get<double>());
-            std::cout << buf;
-        };
-        line("analytic", doc["analytic"]);
-        for (const auto& [name, part] : methods.items()) line(name, part);
-    }
+    if (!o.quiet && o.json != "-") print_compare_log(o, doc, log);
     io::OutputTransaction out;
     out.forbid_inputs(inputs);
     if (!o.json.empty()) out.add(o.json, [&](std::ostream& os) { os << doc.dump(2) << '\n'; });

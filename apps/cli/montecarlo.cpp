@@ -40,45 +40,22 @@ struct MonteCarloOptions {
     std::string method = "luenberger";
 };
 
-int run_montecarlo(const MonteCarloOptions& o) {
-    const Scenario s = io::load_scenario(o.file);
-    io::require_truth(s, o.file, "montecarlo");
-    const std::uint64_t seed = parse_seed(o.seed, "montecarlo: --seed");
-    const long runs = parse_integer(o.runs, "montecarlo: --runs", 1, kMaxCampaignRuns);
-    const int threads = static_cast<int>(
-        parse_integer(o.threads, "montecarlo: --threads", 0, 1024, " (0 = all cores)"));
-    const int lanes =
-        static_cast<int>(parse_integer(o.lanes, "montecarlo: --lanes", 0, kMcBatchLanes,
-                                       " (0 = " + std::to_string(kMcBatchLanes) + ")"));
-    const std::vector<std::string> inputs = {o.file};
-    io::check_output_paths({&o.json, &o.csv}, inputs);
-    // on every rank: a refusal on rank 0 alone would leave the others waiting for it
-    io::check_output_directory(o.plot, {"runs.csv", "summary.json"}, inputs);
-    const bool root = mpi::is_root();  // only rank 0 prints and writes (mpi_campaign.hpp)
-
-    // Progress (io/progress.hpp) and interruption (io/interrupt.hpp): SIGINT / SIGTERM stop the
-    // campaign between runs; the summary of the finished prefix is written, marked partial.
-    io::install_interrupt_handlers();
-    io::Progress bar("montecarlo", runs, "runs", o.quiet || !root);
-    // under MPI rank 0 sees its own share: shown scaled to the whole campaign
-    const ProgressCallback progress = [&bar, runs = runs](long done, long total) {
-        bar.update(total > 0 ? done * runs / total : done);
-    };
+/// The campaign the options ask for: --runs, --seed, --threads, --lanes parsed, --method.
+CampaignOptions campaign_options(const MonteCarloOptions& o) {
     CampaignOptions co;
-    co.runs = runs;
-    co.seed = seed;
-    co.threads = threads;
+    co.seed = parse_seed(o.seed, "montecarlo: --seed");
+    co.runs = parse_integer(o.runs, "montecarlo: --runs", 1, kMaxCampaignRuns);
+    co.threads = static_cast<int>(
+        parse_integer(o.threads, "montecarlo: --threads", 0, 1024, " (0 = all cores)"));
+    co.batch = static_cast<int>(parse_integer(o.lanes, "montecarlo: --lanes", 0, kMcBatchLanes,
+                                              " (0 = " + std::to_string(kMcBatchLanes) + ")"));
     co.method = o.method;
-    co.batch = lanes;
-    int stop_signal = 0;
-    const Campaign c = mpi::run_campaign(s, co, progress, &stop_signal);
-    io::end_interruptible();  // from here a signal removes the outputs' temporary files and ends
-    const double elapsed = bar.elapsed_s();
-    // 128 + the signal when the summary is partial, the same on every rank
-    const int status = mpi::broadcast_int(root && c.partial ? 128 + stop_signal : 0);
-    if (!root) return status;
-    bar.finish(c.runs, c.partial);
+    return co;
+}
 
+/// The table (unless quiet), then --json, --csv and --plot: every output, or none.
+void write_montecarlo_outputs(const MonteCarloOptions& o, const Scenario& s, const Campaign& c,
+                              double elapsed) {
     const auto summary = [&]() {
         auto j = io::montecarlo_json(s, c);
         if (c.partial) {  // interrupted: the summary of runs 0..k-1, k = "runs"
@@ -96,7 +73,7 @@ int run_montecarlo(const MonteCarloOptions& o) {
                     c.partial ? " [interrupted: partial summary]" : "");
     }
     io::OutputTransaction out;  // every output of the command, or none
-    out.forbid_inputs(inputs);
+    out.forbid_inputs({o.file});
     if (!o.json.empty())
         out.add(o.json, [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
     if (!o.csv.empty())
@@ -108,6 +85,36 @@ int run_montecarlo(const MonteCarloOptions& o) {
             [&](std::ostream& os) { os << summary().dump(2) << '\n'; },
             {o.plot_style.format, io::scenario_title(o.file)});
     out.commit();
+}
+
+int run_montecarlo(const MonteCarloOptions& o) {
+    const Scenario s = io::load_scenario(o.file);
+    io::require_truth(s, o.file, "montecarlo");
+    const CampaignOptions co = campaign_options(o);
+    const long runs = co.runs;
+    const std::vector<std::string> inputs = {o.file};
+    io::check_output_paths({&o.json, &o.csv}, inputs);
+    // on every rank: a refusal on rank 0 alone would leave the others waiting for it
+    io::check_output_directory(o.plot, {"runs.csv", "summary.json"}, inputs);
+    const bool root = mpi::is_root();  // only rank 0 prints and writes (mpi_campaign.hpp)
+
+    // Progress (io/progress.hpp) and interruption (io/interrupt.hpp): SIGINT / SIGTERM stop the
+    // campaign between runs; the summary of the finished prefix is written, marked partial.
+    io::install_interrupt_handlers();
+    io::Progress bar("montecarlo", runs, "runs", o.quiet || !root);
+    // under MPI rank 0 sees its own share: shown scaled to the whole campaign
+    const ProgressCallback progress = [&bar, runs](long done, long total) {
+        bar.update(total > 0 ? done * runs / total : done);
+    };
+    int stop_signal = 0;
+    const Campaign c = mpi::run_campaign(s, co, progress, &stop_signal);
+    io::end_interruptible();  // from here a signal removes the outputs' temporary files and ends
+    const double elapsed = bar.elapsed_s();
+    // 128 + the signal when the summary is partial, the same on every rank
+    const int status = mpi::broadcast_int(root && c.partial ? 128 + stop_signal : 0);
+    if (!root) return status;
+    bar.finish(c.runs, c.partial);
+    write_montecarlo_outputs(o, s, c, elapsed);
     return status;
 }
 

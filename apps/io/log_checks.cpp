@@ -17,6 +17,44 @@ namespace {
 void put_if_finite(ordered_json& j, const char* key, double v) {
     if (std::isfinite(v)) j[key] = v;
 }
+
+/// The motion checks: the windows, each quantity's median and threshold, the largest turn.
+ordered_json motion_json(const LogCheckResult& c) {
+    ordered_json motion;
+    motion["window_s"] = c.window_s;
+    motion["windows"] = c.windows;
+    motion["turn_median_arcsec"] = c.turn_median_arcsec;
+    motion["turn_threshold_arcsec"] = c.turn_threshold_arcsec;
+    motion["tilt_median_arcsec"] = c.tilt_median_arcsec;
+    motion["tilt_threshold_arcsec"] = c.tilt_threshold_arcsec;
+    motion["force_median_mps2"] = c.force_median_mps2;
+    motion["force_threshold_mps2"] = c.force_threshold_mps2;
+    double max_turn = 0.0, at = 0.0;
+    for (const MotionSample& m : c.samples)
+        if (m.turn_arcsec > max_turn) {
+            max_turn = m.turn_arcsec;
+            at = m.t_s;
+        }
+    motion["largest_turn_arcsec"] = max_turn;
+    motion["largest_turn_at_s"] = at;
+    return motion;
+}
+
+ordered_json findings_json(const std::vector<LogFinding>& list) {
+    ordered_json findings = ordered_json::array();
+    for (const LogFinding& f : list) {
+        ordered_json x;
+        x["severity"] = severity_name(f.severity);
+        x["code"] = f.code;
+        x["value"] = f.value;
+        x["threshold"] = f.threshold;
+        put_if_finite(x, "t_s", f.t_s);
+        put_if_finite(x, "log_time_s", f.log_time_s);
+        x["message"] = f.message;
+        findings.push_back(x);
+    }
+    return findings;
+}
 }  // namespace
 
 ordered_json log_checks_json(const Scenario& s, const LogReport& rep) {
@@ -46,37 +84,8 @@ ordered_json log_checks_json(const Scenario& s, const LogReport& rep) {
                      {"difference_deg", rad_to_deg(c.latitude_measured_rad - c.latitude_site_rad)},
                      {"uncertainty_deg", rad_to_deg(c.latitude_uncertainty_rad)},
                      {"conclusive", c.latitude_conclusive}};
-    ordered_json motion;
-    motion["window_s"] = c.window_s;
-    motion["windows"] = c.windows;
-    motion["turn_median_arcsec"] = c.turn_median_arcsec;
-    motion["turn_threshold_arcsec"] = c.turn_threshold_arcsec;
-    motion["tilt_median_arcsec"] = c.tilt_median_arcsec;
-    motion["tilt_threshold_arcsec"] = c.tilt_threshold_arcsec;
-    motion["force_median_mps2"] = c.force_median_mps2;
-    motion["force_threshold_mps2"] = c.force_threshold_mps2;
-    double max_turn = 0.0, at = 0.0;
-    for (const MotionSample& m : c.samples)
-        if (m.turn_arcsec > max_turn) {
-            max_turn = m.turn_arcsec;
-            at = m.t_s;
-        }
-    motion["largest_turn_arcsec"] = max_turn;
-    motion["largest_turn_at_s"] = at;
-    j["motion"] = motion;
-    ordered_json findings = ordered_json::array();
-    for (const LogFinding& f : c.findings) {
-        ordered_json x;
-        x["severity"] = severity_name(f.severity);
-        x["code"] = f.code;
-        x["value"] = f.value;
-        x["threshold"] = f.threshold;
-        put_if_finite(x, "t_s", f.t_s);
-        put_if_finite(x, "log_time_s", f.log_time_s);
-        x["message"] = f.message;
-        findings.push_back(x);
-    }
-    j["findings"] = findings;
+    j["motion"] = motion_json(c);
+    j["findings"] = findings_json(c.findings);
     j["warnings"] = rep.warnings;
     if (c.ticks > 0) {
         const AnalyticSolution a =
