@@ -141,259 +141,310 @@ struct TableSpec {
 
 Vec3 map3(const Vec3& v, double (*f)(double)) { return Vec3(f(v.x()), f(v.y()), f(v.z())); }
 
+TableSpec site_table() {
+    return {
+        "site",
+        true,
+        {
+            opt_num("latitude_deg",
+                    "phi, geocentric latitude, deg, |phi| <= 80 (the seed's; or "
+                    "geodetic_latitude_deg)",
+                    "deg", [](Scenario& s, double v) { s.latitude_rad = deg_to_rad(v); }),
+            opt_num("geodetic_latitude_deg",
+                    "geodetic latitude (GNSS, survey), deg, |.| <= 80; gravity is then WGS-84's "
+                    "normal gravity at height_m (instead of latitude_deg)",
+                    "deg",
+                    [](Scenario& s, double v) {
+                        s.geodetic_site = true;
+                        s.geodetic_latitude_rad = deg_to_rad(v);
+                    }),
+            opt_num("height_m",
+                    "height above the WGS-84 ellipsoid, m, in [-500, 9000] (with "
+                    "geodetic_latitude_deg)",
+                    "m", [](Scenario& s, double v) { s.height_m = v; }),
+            req_num("azimuth_deg", "N, launch azimuth from north towards east, deg", "deg",
+                    [](Scenario& s, double v) { s.azimuth_rad = deg_to_rad(v); }),
+        }};
+}
+
+TableSpec body_table() {
+    return {
+        "body",
+        false,
+        {
+            truth_vec("alpha0_arcmin", "alpha(0) = (alpha_x, alpha_y, alpha_z), 3 numbers, arcmin",
+                      "arcmin",
+                      [](Scenario& s, const Vec3& v) { s.alpha0_rad = map3(v, arcmin_to_rad); }),
+            truth_vec("alpha0_deg", "alpha(0) = (alpha_x, alpha_y, alpha_z), 3 numbers, deg", "deg",
+                      [](Scenario& s, const Vec3& v) { s.alpha0_rad = map3(v, deg_to_rad); }),
+        }};
+}
+
+TableSpec accel_table() {
+    return {"accel",
+            true,
+            {
+                truth_vec("bias_mps2", "Delta a_1, 3 numbers, m/s^2, |.| < 0.5", "m/s^2",
+                          [](Scenario& s, const Vec3& v) { s.accel.bias = v; }),
+                truth_vec("scale_error", "dK_m^W, 3 numbers, |.| < 0.1", "1",
+                          [](Scenario& s, const Vec3& v) { s.accel.scale_error = v; }),
+                req_num("quantum_mps", "Delta W_H1, velocity pulse weight, m/s, in (0, 1)", "m/s",
+                        [](Scenario& s, double v) { s.pulses.accel_mps = v; }),
+                truth_vec("disturbance_mps2", "A, 3 numbers, m/s^2, >= 0", "m/s^2",
+                          [](Scenario& s, const Vec3& v) { s.accel.disturbance = v; }),
+                opt_num("vrw_mps_rth", "velocity random walk, m/s/sqrt(h), >= 0", "m/s/sqrt(h)",
+                        [](Scenario& s, double v) {
+                            s.random.accel_vrw_mpsprs = mps_rth_to_mps_rts(v);
+                        }),
+                opt_num("bias_instability_mps2", "Gauss-Markov sigma, m/s^2, >= 0", "m/s^2",
+                        [](Scenario& s, double v) { s.random.accel_bias_instability_mps2 = v; }),
+                opt_num("bias_correlation_s", "Gauss-Markov tau, s", "s",
+                        [](Scenario& s, double v) { s.random.accel_bias_correlation_s = v; }),
+            }};
+}
+
+TableSpec gyro_table() {
+    return {
+        "gyro",
+        true,
+        {
+            truth_vec("drift_degph", "epsilon_1, 3 numbers, deg/h, |.| < 100", "deg/h",
+                      [](Scenario& s, const Vec3& v) { s.gyro.bias = map3(v, degph_to_radps); }),
+            truth_vec("scale_error", "dK_m^phi, 3 numbers, |.| < 0.1", "1",
+                      [](Scenario& s, const Vec3& v) { s.gyro.scale_error = v; }),
+            req_num("quantum_arcsec", "Delta phi_H1, angle pulse weight, arcsec, in (0, 100)",
+                    "arcsec", [](Scenario& s, double v) { s.pulses.gyro_rad = arcsec_to_rad(v); }),
+            truth_vec(
+                "disturbance_degph", "B, 3 numbers, deg/h, >= 0", "deg/h",
+                [](Scenario& s, const Vec3& v) { s.gyro.disturbance = map3(v, degph_to_radps); }),
+            opt_num(
+                "arw_deg_rth", "angle random walk, deg/sqrt(h), >= 0", "deg/sqrt(h)",
+                [](Scenario& s, double v) { s.random.gyro_arw_radprs = deg_rth_to_rad_rts(v); }),
+            opt_num("bias_instability_degph", "Gauss-Markov sigma, deg/h, >= 0", "deg/h",
+                    [](Scenario& s, double v) {
+                        s.random.gyro_bias_instability_radps = degph_to_radps(v);
+                    }),
+            opt_num("bias_correlation_s", "Gauss-Markov tau, s", "s",
+                    [](Scenario& s, double v) { s.random.gyro_bias_correlation_s = v; }),
+        }};
+}
+
+TableSpec disturbance_table() {
+    return {"disturbance",
+            false,
+            {
+                truth_num("frequency_hz", "f, Hz, >= 0", "Hz",
+                          [](Scenario& s, double v) { s.disturbance_frequency_hz = v; }),
+                truth_vec("phase_deg", "Phi, 3 numbers, deg", "deg",
+                          [](Scenario& s, const Vec3& v) {
+                              s.disturbance_phase_rad = map3(v, deg_to_rad);
+                          }),
+            }};
+}
+
+TableSpec imu_table() {
+    return {"imu",
+            false,
+            {
+                opt_node("axes", "the IMU axis of body x1, y1, z1, e.g. [\"-y\", \"x\", \"z\"]",
+                         read_imu_axes),
+                opt_node("rows", "\"increments\" or \"rates\"", read_imu_rows),
+                opt_vec("lever_arm_m",
+                        "r, the sensors' position from the launcher's pivot, body axes, m (i0kf "
+                        "holds its lever-arm estimate near it; unset, it estimates r)",
+                        "m",
+                        [](Scenario& s, const Vec3& v) {
+                            s.lever_arm_m = v;
+                            s.lever_arm_known = true;
+                        }),
+            },
+            [](Scenario& s) { s.imu.present = true; }};
+}
+
+TableSpec timing_table() {
+    return {
+        "timing",
+        true,
+        {
+            req_num("t1_s", "T1, s, > 0", "s", [](Scenario& s, double v) { s.timing.t1_s = v; }),
+            req_num("t_s", "T, s, > 0, a whole multiple of t1_s", "s",
+                    [](Scenario& s, double v) { s.timing.t_s = v; }),
+            opt_num("duration_s",
+                    "whole alignment, s, a whole multiple of t_s (a configuration without truth: "
+                    "optional, the log's window)",
+                    "s", [](Scenario& s, double v) { s.timing.duration_s = v; }),
+            opt_num("average_from_s",
+                    "start of the averaging window (42), s, < duration_s (a configuration "
+                    "without truth: optional, 0.75 duration_s)",
+                    "s", [](Scenario& s, double v) { s.timing.average_from_s = v; }),
+        }};
+}
+
+TableSpec earth_table() {
+    return {"earth",
+            false,
+            {
+                opt_num("g_equator_mps2", "g_e, m/s^2", "m/s^2",
+                        [](Scenario& s, double v) { s.earth.g_equator_mps2 = v; }),
+                opt_num("gravity_beta", "beta", "1",
+                        [](Scenario& s, double v) { s.earth.gravity_beta = v; }),
+                opt_num("omega_radps", "Omega, rad/s", "rad/s",
+                        [](Scenario& s, double v) { s.earth.omega_radps = v; }),
+                opt_num("eccentricity_sq", "e^2", "1",
+                        [](Scenario& s, double v) { s.earth.eccentricity_sq = v; }),
+                opt_num("semi_major_axis_m", "a, m", "m",
+                        [](Scenario& s, double v) { s.earth.semi_major_axis_m = v; }),
+            }};
+}
+
+TableSpec filters_table() {
+    return {"filters",
+            false,
+            {
+                opt_num("t1_edge_hz", "edge of the T1 filter (6)-(7), Hz", "Hz",
+                        [](Scenario& s, double v) { s.filters.t1.edge_hz = v; }),
+                opt_num("t1_ripple_db", "ripple of the T1 filter, dB", "dB",
+                        [](Scenario& s, double v) { s.filters.t1.ripple_db = v; }),
+                opt_num("t_edge_hz", "edge of the T filter (9)-(10), Hz", "Hz",
+                        [](Scenario& s, double v) { s.filters.t.edge_hz = v; }),
+                opt_num("t_ripple_db", "ripple of the T filter, dB", "dB",
+                        [](Scenario& s, double v) { s.filters.t.ripple_db = v; }),
+                opt_num("chi_edge_hz", "edge of the chi filter (40)-(41), Hz", "Hz",
+                        [](Scenario& s, double v) { s.filters.chi.edge_hz = v; }),
+                opt_num("chi_ripple_db", "ripple of the chi filter, dB", "dB",
+                        [](Scenario& s, double v) { s.filters.chi.ripple_db = v; }),
+                opt_flag("compensate_sway",
+                         "true or false: turn the readings into a frame that follows the mean "
+                         "attitude before the filters (docs/sway.md)",
+                         [](Scenario& s, bool v) { s.compensate_sway = v; }),
+            }};
+}
+
+TableSpec observer_table() {
+    return {"observer",
+            false,
+            {
+                opt_num("leveling_bandwidth_radps", "rad/s", "rad/s",
+                        [](Scenario& s, double v) { s.observer.leveling_bandwidth_radps = v; }),
+                opt_num("vertical_bandwidth_radps", "rad/s", "rad/s",
+                        [](Scenario& s, double v) { s.observer.vertical_bandwidth_radps = v; }),
+                opt_num("vertical_damping", "1", "1",
+                        [](Scenario& s, double v) { s.observer.vertical_damping = v; }),
+                opt_num("azimuth_bandwidth_radps", "rad/s", "rad/s",
+                        [](Scenario& s, double v) { s.observer.azimuth_bandwidth_radps = v; }),
+                opt_num("azimuth_damping", "1", "1",
+                        [](Scenario& s, double v) { s.observer.azimuth_damping = v; }),
+                opt_num("drift_bandwidth_radps", "rad/s", "rad/s",
+                        [](Scenario& s, double v) { s.observer.drift_bandwidth_radps = v; }),
+                opt_num("drift_damping", "1", "1",
+                        [](Scenario& s, double v) { s.observer.drift_damping = v; }),
+                opt_num("filter_start_s", "s", "s",
+                        [](Scenario& s, double v) { s.observer.filter_start_s = v; }),
+                opt_num("coarse_from_s", "s", "s",
+                        [](Scenario& s, double v) { s.observer.coarse_from_s = v; }),
+                opt_num("start_s", "s", "s", [](Scenario& s, double v) { s.observer.start_s = v; }),
+            }};
+}
+
+TableSpec dispersion_table() {
+    return {"dispersion",
+            false,
+            {
+                opt_vec("accel_bias_sigma_mps2", "3 numbers, m/s^2", "m/s^2",
+                        [](Scenario& s, const Vec3& v) { s.dispersion.accel_bias_sigma_mps2 = v; }),
+                opt_vec("gyro_drift_sigma_degph", "3 numbers, deg/h", "deg/h",
+                        [](Scenario& s, const Vec3& v) {
+                            s.dispersion.gyro_drift_sigma_radps = map3(v, degph_to_radps);
+                        }),
+                opt_vec("accel_scale_sigma", "3 numbers", "1",
+                        [](Scenario& s, const Vec3& v) { s.dispersion.accel_scale_sigma = v; }),
+                opt_vec("gyro_scale_sigma", "3 numbers", "1",
+                        [](Scenario& s, const Vec3& v) { s.dispersion.gyro_scale_sigma = v; }),
+                opt_vec("alpha0_sigma_arcmin", "3 numbers, arcmin", "arcmin",
+                        [](Scenario& s, const Vec3& v) {
+                            s.dispersion.alpha0_sigma_rad = map3(v, arcmin_to_rad);
+                        }),
+                opt_flag("phase_uniform", "true or false",
+                         [](Scenario& s, bool v) { s.dispersion.phase_uniform = v; }),
+            }};
+}
+
+TableSpec sway_table() {
+    return {
+        "sway",
+        false,
+        {
+            opt_vec(
+                "amplitude_arcsec",
+                "a = (a_x, a_y, a_z), harmonic sway about the body axes, arcsec", "arcsec",
+                [](Scenario& s, const Vec3& v) { s.sway.amplitude_rad = map3(v, arcsec_to_rad); }),
+            opt_num("frequency_hz", "f, Hz", "Hz",
+                    [](Scenario& s, double v) { s.sway.frequency_hz = v; }),
+            opt_vec("phase_deg", "phases of the three axes, deg", "deg",
+                    [](Scenario& s, const Vec3& v) { s.sway.phase_rad = map3(v, deg_to_rad); }),
+            opt_vec("lever_arm_m", "the sensors' position from the pivot, body axes, m", "m",
+                    [](Scenario& s, const Vec3& v) { s.sway.lever_arm_m = v; }),
+            opt_vec(
+                "random_rms_arcsec", "RMS of the random (wind) sway per axis, arcsec", "arcsec",
+                [](Scenario& s, const Vec3& v) { s.sway.random_rms_rad = map3(v, arcsec_to_rad); }),
+            opt_num("random_frequency_hz", "natural frequency of the wind response, Hz", "Hz",
+                    [](Scenario& s, double v) { s.sway.random_frequency_hz = v; }),
+            opt_num("random_damping", "damping ratio of the wind response", "1",
+                    [](Scenario& s, double v) { s.sway.random_damping = v; }),
+        }};
+}
+
+TableSpec kalman_table() {
+    return {
+        "kalman",
+        false,
+        {
+            opt_num(
+                "gyro_arw_deg_rth", "angle random walk assumed, deg/sqrt(h)", "deg/sqrt(h)",
+                [](Scenario& s, double v) { s.kalman.gyro_arw_radprs = deg_rth_to_rad_rts(v); }),
+            opt_num(
+                "accel_vrw_mps_rth", "velocity random walk assumed, m/s/sqrt(h)", "m/s/sqrt(h)",
+                [](Scenario& s, double v) { s.kalman.accel_vrw_mpsprs = mps_rth_to_mps_rts(v); }),
+            opt_num("gyro_bias_instability_degph", "Gauss-Markov sigma assumed, deg/h", "deg/h",
+                    [](Scenario& s, double v) {
+                        s.kalman.gyro_bias_instability_radps = degph_to_radps(v);
+                    }),
+            opt_num("gyro_bias_correlation_s", "its tau, s", "s",
+                    [](Scenario& s, double v) { s.kalman.gyro_bias_correlation_s = v; }),
+            opt_num("accel_bias_instability_mps2", "Gauss-Markov sigma assumed, m/s^2", "m/s^2",
+                    [](Scenario& s, double v) { s.kalman.accel_bias_instability_mps2 = v; }),
+            opt_num("accel_bias_correlation_s", "its tau, s", "s",
+                    [](Scenario& s, double v) { s.kalman.accel_bias_correlation_s = v; }),
+            opt_num(
+                "disturbance_gyro_degph", "upper bound of the rate disturbance, deg/h", "deg/h",
+                [](Scenario& s, double v) { s.kalman.disturbance_gyro_radps = degph_to_radps(v); }),
+            opt_num("disturbance_accel_mps2", "upper bound of the acceleration disturbance, m/s^2",
+                    "m/s^2", [](Scenario& s, double v) { s.kalman.disturbance_accel_mps2 = v; }),
+            opt_num("disturbance_min_frequency_hz", "lowest disturbance frequency, Hz", "Hz",
+                    [](Scenario& s, double v) { s.kalman.disturbance_min_frequency_hz = v; }),
+        }};
+}
+
+TableSpec flight_table() {
+    return {
+        "flight",
+        false,
+        {
+            opt_num("thrust_mps2", "m/s^2", "m/s^2",
+                    [](Scenario& s, double v) { s.flight.thrust_mps2 = v; }),
+            opt_num("pitch_rate_degps", "deg/s", "deg/s",
+                    [](Scenario& s, double v) { s.flight.pitch_rate_radps = deg_to_rad(v); }),
+            opt_num("duration_s", "s", "s", [](Scenario& s, double v) { s.flight.duration_s = v; }),
+        },
+        [](Scenario& s) { s.flight.present = true; }};
+}
+
+/// Every table of the contract, in the order the reader walks them.
 const std::vector<TableSpec>& schema() {
     static const std::vector<TableSpec> tables = {
-        {"site",
-         true,
-         {
-             opt_num("latitude_deg",
-                     "phi, geocentric latitude, deg, |phi| <= 80 (the seed's; or "
-                     "geodetic_latitude_deg)",
-                     "deg", [](Scenario& s, double v) { s.latitude_rad = deg_to_rad(v); }),
-             opt_num("geodetic_latitude_deg",
-                     "geodetic latitude (GNSS, survey), deg, |.| <= 80; gravity is then WGS-84's "
-                     "normal gravity at height_m (instead of latitude_deg)",
-                     "deg",
-                     [](Scenario& s, double v) {
-                         s.geodetic_site = true;
-                         s.geodetic_latitude_rad = deg_to_rad(v);
-                     }),
-             opt_num("height_m",
-                     "height above the WGS-84 ellipsoid, m, in [-500, 9000] (with "
-                     "geodetic_latitude_deg)",
-                     "m", [](Scenario& s, double v) { s.height_m = v; }),
-             req_num("azimuth_deg", "N, launch azimuth from north towards east, deg", "deg",
-                     [](Scenario& s, double v) { s.azimuth_rad = deg_to_rad(v); }),
-         }},
-        {"body",
-         false,
-         {
-             truth_vec("alpha0_arcmin", "alpha(0) = (alpha_x, alpha_y, alpha_z), 3 numbers, arcmin",
-                       "arcmin",
-                       [](Scenario& s, const Vec3& v) { s.alpha0_rad = map3(v, arcmin_to_rad); }),
-             truth_vec("alpha0_deg", "alpha(0) = (alpha_x, alpha_y, alpha_z), 3 numbers, deg",
-                       "deg",
-                       [](Scenario& s, const Vec3& v) { s.alpha0_rad = map3(v, deg_to_rad); }),
-         }},
-        {"accel",
-         true,
-         {
-             truth_vec("bias_mps2", "Delta a_1, 3 numbers, m/s^2, |.| < 0.5", "m/s^2",
-                       [](Scenario& s, const Vec3& v) { s.accel.bias = v; }),
-             truth_vec("scale_error", "dK_m^W, 3 numbers, |.| < 0.1", "1",
-                       [](Scenario& s, const Vec3& v) { s.accel.scale_error = v; }),
-             req_num("quantum_mps", "Delta W_H1, velocity pulse weight, m/s, in (0, 1)", "m/s",
-                     [](Scenario& s, double v) { s.pulses.accel_mps = v; }),
-             truth_vec("disturbance_mps2", "A, 3 numbers, m/s^2, >= 0", "m/s^2",
-                       [](Scenario& s, const Vec3& v) { s.accel.disturbance = v; }),
-             opt_num(
-                 "vrw_mps_rth", "velocity random walk, m/s/sqrt(h), >= 0", "m/s/sqrt(h)",
-                 [](Scenario& s, double v) { s.random.accel_vrw_mpsprs = mps_rth_to_mps_rts(v); }),
-             opt_num("bias_instability_mps2", "Gauss-Markov sigma, m/s^2, >= 0", "m/s^2",
-                     [](Scenario& s, double v) { s.random.accel_bias_instability_mps2 = v; }),
-             opt_num("bias_correlation_s", "Gauss-Markov tau, s", "s",
-                     [](Scenario& s, double v) { s.random.accel_bias_correlation_s = v; }),
-         }},
-        {"gyro",
-         true,
-         {
-             truth_vec("drift_degph", "epsilon_1, 3 numbers, deg/h, |.| < 100", "deg/h",
-                       [](Scenario& s, const Vec3& v) { s.gyro.bias = map3(v, degph_to_radps); }),
-             truth_vec("scale_error", "dK_m^phi, 3 numbers, |.| < 0.1", "1",
-                       [](Scenario& s, const Vec3& v) { s.gyro.scale_error = v; }),
-             req_num("quantum_arcsec", "Delta phi_H1, angle pulse weight, arcsec, in (0, 100)",
-                     "arcsec", [](Scenario& s, double v) { s.pulses.gyro_rad = arcsec_to_rad(v); }),
-             truth_vec(
-                 "disturbance_degph", "B, 3 numbers, deg/h, >= 0", "deg/h",
-                 [](Scenario& s, const Vec3& v) { s.gyro.disturbance = map3(v, degph_to_radps); }),
-             opt_num(
-                 "arw_deg_rth", "angle random walk, deg/sqrt(h), >= 0", "deg/sqrt(h)",
-                 [](Scenario& s, double v) { s.random.gyro_arw_radprs = deg_rth_to_rad_rts(v); }),
-             opt_num("bias_instability_degph", "Gauss-Markov sigma, deg/h, >= 0", "deg/h",
-                     [](Scenario& s, double v) {
-                         s.random.gyro_bias_instability_radps = degph_to_radps(v);
-                     }),
-             opt_num("bias_correlation_s", "Gauss-Markov tau, s", "s",
-                     [](Scenario& s, double v) { s.random.gyro_bias_correlation_s = v; }),
-         }},
-        {"disturbance",
-         false,
-         {
-             truth_num("frequency_hz", "f, Hz, >= 0", "Hz",
-                       [](Scenario& s, double v) { s.disturbance_frequency_hz = v; }),
-             truth_vec(
-                 "phase_deg", "Phi, 3 numbers, deg", "deg",
-                 [](Scenario& s, const Vec3& v) { s.disturbance_phase_rad = map3(v, deg_to_rad); }),
-         }},
-        {"imu",
-         false,
-         {
-             opt_node("axes", "the IMU axis of body x1, y1, z1, e.g. [\"-y\", \"x\", \"z\"]",
-                      read_imu_axes),
-             opt_node("rows", "\"increments\" or \"rates\"", read_imu_rows),
-             opt_vec("lever_arm_m",
-                     "r, the sensors' position from the launcher's pivot, body axes, m (i0kf "
-                     "holds its lever-arm estimate near it; unset, it estimates r)",
-                     "m",
-                     [](Scenario& s, const Vec3& v) {
-                         s.lever_arm_m = v;
-                         s.lever_arm_known = true;
-                     }),
-         },
-         [](Scenario& s) { s.imu.present = true; }},
-        {"timing",
-         true,
-         {
-             req_num("t1_s", "T1, s, > 0", "s", [](Scenario& s, double v) { s.timing.t1_s = v; }),
-             req_num("t_s", "T, s, > 0, a whole multiple of t1_s", "s",
-                     [](Scenario& s, double v) { s.timing.t_s = v; }),
-             opt_num("duration_s",
-                     "whole alignment, s, a whole multiple of t_s (a configuration without truth: "
-                     "optional, the log's window)",
-                     "s", [](Scenario& s, double v) { s.timing.duration_s = v; }),
-             opt_num("average_from_s",
-                     "start of the averaging window (42), s, < duration_s (a configuration "
-                     "without truth: optional, 0.75 duration_s)",
-                     "s", [](Scenario& s, double v) { s.timing.average_from_s = v; }),
-         }},
-        {"earth",
-         false,
-         {
-             opt_num("g_equator_mps2", "g_e, m/s^2", "m/s^2",
-                     [](Scenario& s, double v) { s.earth.g_equator_mps2 = v; }),
-             opt_num("gravity_beta", "beta", "1",
-                     [](Scenario& s, double v) { s.earth.gravity_beta = v; }),
-             opt_num("omega_radps", "Omega, rad/s", "rad/s",
-                     [](Scenario& s, double v) { s.earth.omega_radps = v; }),
-             opt_num("eccentricity_sq", "e^2", "1",
-                     [](Scenario& s, double v) { s.earth.eccentricity_sq = v; }),
-             opt_num("semi_major_axis_m", "a, m", "m",
-                     [](Scenario& s, double v) { s.earth.semi_major_axis_m = v; }),
-         }},
-        {"filters",
-         false,
-         {
-             opt_num("t1_edge_hz", "edge of the T1 filter (6)-(7), Hz", "Hz",
-                     [](Scenario& s, double v) { s.filters.t1.edge_hz = v; }),
-             opt_num("t1_ripple_db", "ripple of the T1 filter, dB", "dB",
-                     [](Scenario& s, double v) { s.filters.t1.ripple_db = v; }),
-             opt_num("t_edge_hz", "edge of the T filter (9)-(10), Hz", "Hz",
-                     [](Scenario& s, double v) { s.filters.t.edge_hz = v; }),
-             opt_num("t_ripple_db", "ripple of the T filter, dB", "dB",
-                     [](Scenario& s, double v) { s.filters.t.ripple_db = v; }),
-             opt_num("chi_edge_hz", "edge of the chi filter (40)-(41), Hz", "Hz",
-                     [](Scenario& s, double v) { s.filters.chi.edge_hz = v; }),
-             opt_num("chi_ripple_db", "ripple of the chi filter, dB", "dB",
-                     [](Scenario& s, double v) { s.filters.chi.ripple_db = v; }),
-             opt_flag("compensate_sway",
-                      "true or false: turn the readings into a frame that follows the mean "
-                      "attitude before the filters (docs/sway.md)",
-                      [](Scenario& s, bool v) { s.compensate_sway = v; }),
-         }},
-        {"observer",
-         false,
-         {
-             opt_num("leveling_bandwidth_radps", "rad/s", "rad/s",
-                     [](Scenario& s, double v) { s.observer.leveling_bandwidth_radps = v; }),
-             opt_num("vertical_bandwidth_radps", "rad/s", "rad/s",
-                     [](Scenario& s, double v) { s.observer.vertical_bandwidth_radps = v; }),
-             opt_num("vertical_damping", "1", "1",
-                     [](Scenario& s, double v) { s.observer.vertical_damping = v; }),
-             opt_num("azimuth_bandwidth_radps", "rad/s", "rad/s",
-                     [](Scenario& s, double v) { s.observer.azimuth_bandwidth_radps = v; }),
-             opt_num("azimuth_damping", "1", "1",
-                     [](Scenario& s, double v) { s.observer.azimuth_damping = v; }),
-             opt_num("drift_bandwidth_radps", "rad/s", "rad/s",
-                     [](Scenario& s, double v) { s.observer.drift_bandwidth_radps = v; }),
-             opt_num("drift_damping", "1", "1",
-                     [](Scenario& s, double v) { s.observer.drift_damping = v; }),
-             opt_num("filter_start_s", "s", "s",
-                     [](Scenario& s, double v) { s.observer.filter_start_s = v; }),
-             opt_num("coarse_from_s", "s", "s",
-                     [](Scenario& s, double v) { s.observer.coarse_from_s = v; }),
-             opt_num("start_s", "s", "s", [](Scenario& s, double v) { s.observer.start_s = v; }),
-         }},
-        {"dispersion",
-         false,
-         {
-             opt_vec("accel_bias_sigma_mps2", "3 numbers, m/s^2", "m/s^2",
-                     [](Scenario& s, const Vec3& v) { s.dispersion.accel_bias_sigma_mps2 = v; }),
-             opt_vec("gyro_drift_sigma_degph", "3 numbers, deg/h", "deg/h",
-                     [](Scenario& s, const Vec3& v) {
-                         s.dispersion.gyro_drift_sigma_radps = map3(v, degph_to_radps);
-                     }),
-             opt_vec("accel_scale_sigma", "3 numbers", "1",
-                     [](Scenario& s, const Vec3& v) { s.dispersion.accel_scale_sigma = v; }),
-             opt_vec("gyro_scale_sigma", "3 numbers", "1",
-                     [](Scenario& s, const Vec3& v) { s.dispersion.gyro_scale_sigma = v; }),
-             opt_vec("alpha0_sigma_arcmin", "3 numbers, arcmin", "arcmin",
-                     [](Scenario& s, const Vec3& v) {
-                         s.dispersion.alpha0_sigma_rad = map3(v, arcmin_to_rad);
-                     }),
-             opt_flag("phase_uniform", "true or false",
-                      [](Scenario& s, bool v) { s.dispersion.phase_uniform = v; }),
-         }},
-        {"sway",
-         false,
-         {
-             opt_vec(
-                 "amplitude_arcsec",
-                 "a = (a_x, a_y, a_z), harmonic sway about the body axes, arcsec", "arcsec",
-                 [](Scenario& s, const Vec3& v) { s.sway.amplitude_rad = map3(v, arcsec_to_rad); }),
-             opt_num("frequency_hz", "f, Hz", "Hz",
-                     [](Scenario& s, double v) { s.sway.frequency_hz = v; }),
-             opt_vec("phase_deg", "phases of the three axes, deg", "deg",
-                     [](Scenario& s, const Vec3& v) { s.sway.phase_rad = map3(v, deg_to_rad); }),
-             opt_vec("lever_arm_m", "the sensors' position from the pivot, body axes, m", "m",
-                     [](Scenario& s, const Vec3& v) { s.sway.lever_arm_m = v; }),
-             opt_vec("random_rms_arcsec", "RMS of the random (wind) sway per axis, arcsec",
-                     "arcsec",
-                     [](Scenario& s,
-                        const Vec3& v) { s.sway.random_rms_rad = map3(v, arcsec_to_rad); }),
-             opt_num("random_frequency_hz", "natural frequency of the wind response, Hz", "Hz",
-                     [](Scenario& s, double v) { s.sway.random_frequency_hz = v; }),
-             opt_num("random_damping", "damping ratio of the wind response", "1",
-                     [](Scenario& s, double v) { s.sway.random_damping = v; }),
-         }},
-        {"kalman",
-         false,
-         {
-             opt_num(
-                 "gyro_arw_deg_rth", "angle random walk assumed, deg/sqrt(h)", "deg/sqrt(h)",
-                 [](Scenario& s, double v) { s.kalman.gyro_arw_radprs = deg_rth_to_rad_rts(v); }),
-             opt_num(
-                 "accel_vrw_mps_rth", "velocity random walk assumed, m/s/sqrt(h)", "m/s/sqrt(h)",
-                 [](Scenario& s, double v) { s.kalman.accel_vrw_mpsprs = mps_rth_to_mps_rts(v); }),
-             opt_num("gyro_bias_instability_degph", "Gauss-Markov sigma assumed, deg/h", "deg/h",
-                     [](Scenario& s, double v) {
-                         s.kalman.gyro_bias_instability_radps = degph_to_radps(v);
-                     }),
-             opt_num("gyro_bias_correlation_s", "its tau, s", "s",
-                     [](Scenario& s, double v) { s.kalman.gyro_bias_correlation_s = v; }),
-             opt_num("accel_bias_instability_mps2", "Gauss-Markov sigma assumed, m/s^2", "m/s^2",
-                     [](Scenario& s, double v) { s.kalman.accel_bias_instability_mps2 = v; }),
-             opt_num("accel_bias_correlation_s", "its tau, s", "s",
-                     [](Scenario& s, double v) { s.kalman.accel_bias_correlation_s = v; }),
-             opt_num("disturbance_gyro_degph", "upper bound of the rate disturbance, deg/h",
-                     "deg/h",
-                     [](Scenario& s,
-                        double v) { s.kalman.disturbance_gyro_radps = degph_to_radps(v); }),
-             opt_num("disturbance_accel_mps2", "upper bound of the acceleration disturbance, m/s^2",
-                     "m/s^2", [](Scenario& s, double v) { s.kalman.disturbance_accel_mps2 = v; }),
-             opt_num("disturbance_min_frequency_hz", "lowest disturbance frequency, Hz", "Hz",
-                     [](Scenario& s, double v) { s.kalman.disturbance_min_frequency_hz = v; }),
-         }},
-        {"flight",
-         false,
-         {
-             opt_num("thrust_mps2", "m/s^2", "m/s^2",
-                     [](Scenario& s, double v) { s.flight.thrust_mps2 = v; }),
-             opt_num("pitch_rate_degps", "deg/s", "deg/s",
-                     [](Scenario& s, double v) { s.flight.pitch_rate_radps = deg_to_rad(v); }),
-             opt_num("duration_s", "s", "s",
-                     [](Scenario& s, double v) { s.flight.duration_s = v; }),
-         },
-         [](Scenario& s) { s.flight.present = true; }},
+        site_table(),       body_table(),   accel_table(),  gyro_table(),    disturbance_table(),
+        imu_table(),        timing_table(), earth_table(),  filters_table(), observer_table(),
+        dispersion_table(), sway_table(),   kalman_table(), flight_table(),
     };
     return tables;
 }
@@ -624,20 +675,16 @@ class Reader {
         }
     }
 
-    /// The truth keys are all or nothing: all = a simulation scenario, none = a configuration
-    /// that only aligns logs (has_truth = false), some = refused, naming the missing ones.
-    void check_truth(const toml::table& root) {
-        const auto has = [&](const char* k) { return key_lines.count(k) > 0; };
-        if (has("body.alpha0_arcmin") && has("body.alpha0_deg"))
-            problems.push_back({key_lines["body.alpha0_deg"], 0,
-                                "body.alpha0_deg and body.alpha0_arcmin: give exactly one of "
-                                "them, not both (alpha(0) in degrees or in arcmin)"});
-        struct Item {
-            std::string name;
-            bool present;
-            std::string what;
-        };
-        std::vector<Item> items;
+    /// A truth key: its name, whether the file has it, its "missing key" message.
+    struct TruthItem {
+        std::string name;
+        bool present;
+        std::string what;
+    };
+
+    std::vector<TruthItem> truth_items() {
+        const auto has = [&](const std::string& k) { return key_lines.count(k) > 0; };
+        std::vector<TruthItem> items;
         items.push_back({"body.alpha0_arcmin (or body.alpha0_deg)",
                          has("body.alpha0_arcmin") || has("body.alpha0_deg"),
                          "missing key 'body.alpha0_arcmin' or 'body.alpha0_deg' (alpha(0) = "
@@ -647,10 +694,21 @@ class Reader {
             for (const auto& f : t.fields) {
                 if (!f.truth) continue;
                 const std::string full = std::string(t.name) + "." + std::string(f.key);
-                items.push_back({full, has(full.c_str()),
-                                 "missing key '" + full + "' (" + std::string(f.what) + ")"});
+                items.push_back(
+                    {full, has(full), "missing key '" + full + "' (" + std::string(f.what) + ")"});
             }
         }
+        return items;
+    }
+
+    /// The truth keys are all or nothing: all = a simulation scenario, none = a configuration
+    /// that only aligns logs (has_truth = false), some = refused, naming the missing ones.
+    void check_truth(const toml::table& root) {
+        if (key_lines.count("body.alpha0_arcmin") > 0 && key_lines.count("body.alpha0_deg") > 0)
+            problems.push_back({key_lines["body.alpha0_deg"], 0,
+                                "body.alpha0_deg and body.alpha0_arcmin: give exactly one of "
+                                "them, not both (alpha(0) in degrees or in arcmin)"});
+        const std::vector<TruthItem> items = truth_items();
         const bool tables = root.contains("body") || root.contains("disturbance");
         std::vector<std::string> present, missing;
         for (const auto& i : items) (i.present ? present : missing).push_back(i.name);
@@ -663,8 +721,14 @@ class Reader {
                                 "errors and [disturbance] only aligns logs and cannot have it");
             return;
         }
-        if (missing.empty()) return;
-        // a whole missing truth table is reported as such (as a required table was)
+        if (!missing.empty()) report_missing_truth(root, items, present, missing);
+    }
+
+    /// Some truth keys but not all: each missing one (a whole missing [disturbance] as such, as
+    /// a required table is), then the rule naming the given and the missing ones.
+    void report_missing_truth(const toml::table& root, const std::vector<TruthItem>& items,
+                              const std::vector<std::string>& present,
+                              const std::vector<std::string>& missing) {
         if (!root.contains("disturbance"))
             problems.push_back({0, 0,
                                 "missing table [disturbance] (required keys: frequency_hz, "

@@ -149,66 +149,78 @@ AlignmentRun write_raw_log(const Scenario& s, const std::string& scenario_name,
     return run;
 }
 
-void check_log_metadata(const std::string& path, const std::vector<LogMeta>& meta, LogFormat format,
-                        const Scenario& s, bool force, std::vector<std::string>& warnings) {
-    const auto deg = [](double rad) {  // the scenario's value as the file wrote it
-        char buf[40];
-        std::snprintf(buf, sizeof buf, "%.12g", units::rad_to_deg(rad));
-        return std::string(buf);
-    };
-    const auto where = [&](long line) {
+namespace {
+
+/// The checks of check_log_metadata: a key of the log's metadata against the scenario's value;
+/// a mismatch refused (or, with --force, a warning).
+struct MetaCheck {
+    const std::string& path;
+    bool force;
+    std::vector<std::string>& warnings;
+
+    std::string where(long line) const {
         return line > 0 ? path + ":" + std::to_string(line) + ": " : path + ": ";
-    };
-    const auto mismatch = [&](const LogMeta& m, const std::string& what) {
+    }
+    void mismatch(const LogMeta& m, const std::string& what) const {
         if (!force) throw InputError(where(m.line) + what + " (--force to align it anyway)");
         warnings.push_back(where(m.line) + what + "; aligned anyway (--force)");
-    };
-    const auto value_of = [&](const LogMeta& m, const char* unit) {
+    }
+    double value_of(const LogMeta& m, const char* unit) const {
         double v = 0.0;
         if (!parse_double(m.value, v))
             throw InputError(where(m.line) + m.key + " = '" + m.value +
                              "': expected a finite number (" + unit + ")");
         return v;
-    };
-    const auto check = [&](const LogMeta& m, double want, const std::string& source,
-                           const char* unit, const char* of) {
+    }
+    /// A sensor's key (t1_s, a pulse weight) against the scenario's `source`.
+    void sensor(const LogMeta& m, double want, const std::string& source, const char* unit) const {
         const double v = value_of(m, unit);
         if (std::abs(v - want) > kMetaTol * std::abs(want))
             mismatch(m, m.key + " = " + m.value + ": the scenario's " + source + " gives " +
-                            num(want) + " " + unit + "; expected a log of this scenario's " + of);
-    };
+                            num(want) + " " + unit + "; expected a log of this scenario's sensors");
+    }
+    /// The site's latitude_deg or azimuth_deg (`wrap`: modulo 360 deg) against site.<key>.
+    void site_angle(const LogMeta& m, double want_rad, bool wrap) const {
+        const double v = value_of(m, "deg");
+        const double want = units::rad_to_deg(want_rad);
+        const double d = wrap ? std::remainder(v - want, 360.0) : v - want;
+        if (std::abs(d) > kMetaTol * std::max(1.0, std::abs(want))) {
+            char buf[40];  // the scenario's value as the file wrote it
+            std::snprintf(buf, sizeof buf, "%.12g", want);
+            mismatch(m, m.key + " = " + m.value + ": the scenario's site." + m.key + " = " + buf +
+                            " deg; expected a log recorded at this site");
+        }
+    }
+};
+
+}  // namespace
+
+void check_log_metadata(const std::string& path, const std::vector<LogMeta>& meta, LogFormat format,
+                        const Scenario& s, bool force, std::vector<std::string>& warnings) {
+    const MetaCheck c{path, force, warnings};
     for (const LogMeta& m : meta) {
         if (m.key == "t1_s") {
-            check(m, s.timing.t1_s, "timing.t1_s", "s", "sensors");
+            c.sensor(m, s.timing.t1_s, "timing.t1_s", "s");
         } else if (m.key == "gyro_pulse_rad") {
-            check(m, s.pulses.gyro_rad, "gyro.quantum_arcsec", "rad", "sensors");
+            c.sensor(m, s.pulses.gyro_rad, "gyro.quantum_arcsec", "rad");
         } else if (m.key == "accel_pulse_mps") {
-            check(m, s.pulses.accel_mps, "accel.quantum_mps", "m/s", "sensors");
+            c.sensor(m, s.pulses.accel_mps, "accel.quantum_mps", "m/s");
         } else if (m.key == "latitude_deg") {
-            const double v = value_of(m, "deg");
-            const double want = units::rad_to_deg(s.latitude_rad);
-            if (std::abs(v - want) > kMetaTol * std::max(1.0, std::abs(want)))
-                mismatch(m, "latitude_deg = " + m.value + ": the scenario's site.latitude_deg = " +
-                                deg(s.latitude_rad) + " deg; expected a log recorded at this site");
+            c.site_angle(m, s.latitude_rad, false);
         } else if (m.key == "azimuth_deg") {
-            const double v = value_of(m, "deg");
-            const double want = units::rad_to_deg(s.azimuth_rad);
-            const double d = std::remainder(v - want, 360.0);
-            if (std::abs(d) > kMetaTol * std::max(1.0, std::abs(want)))
-                mismatch(m, "azimuth_deg = " + m.value + ": the scenario's site.azimuth_deg = " +
-                                deg(s.azimuth_rad) + " deg; expected a log recorded at this site");
+            c.site_angle(m, s.azimuth_rad, true);
         } else if (m.key == "ticks") {
             const long want = s.timing.ticks_t1();
             if (m.value != std::to_string(want))
-                throw InputError(where(m.line) + "ticks = " + m.value + ": expected " +
+                throw InputError(c.where(m.line) + "ticks = " + m.value + ": expected " +
                                  std::to_string(want) +
                                  " (timing.duration_s = " + num(s.timing.duration_s) +
                                  " s of t1_s = " + num(s.timing.t1_s) + " s)");
         } else if (m.key == "format") {
             if (m.value != log_format_name(format))
-                throw InputError(where(m.line) + "format = " + m.value + ": the rows are in the " +
-                                 log_format_name(format) + " format; expected " +
-                                 log_format_name(format));
+                throw InputError(c.where(m.line) + "format = " + m.value +
+                                 ": the rows are in the " + log_format_name(format) +
+                                 " format; expected " + log_format_name(format));
         }
     }
 }

@@ -245,37 +245,12 @@ std::vector<long> rank_indices(long runs, int r, int ranks) {
     return out;
 }
 
-Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
-                      const ProgressCallback& progress, int* stop_signal) {
-    StopChannel channel;
-    CampaignOptions o = options;
-    const bool distributed = g_active && g_size > 1;
-    if (distributed) {
-        o.indices = rank_indices(options.runs, g_rank, g_size);
-        o.predict = g_rank == 0 && options.predict;
-    }
-    o.stop = [&channel, user = options.stop] {
-        return channel.stop_requested() || (user && user());
-    };
-    const ProgressCallback poll = [&](long done, long total) {
-        channel.poll();
-        if (progress && g_rank == 0) progress(done, total);
-    };
-    Campaign c;
-    if (!o.indices.empty() || !distributed) {
-        c = sinsalign::run_campaign(nominal, o, poll);
-    } else {  // more ranks than batches: this one has nothing to do
-        c.seed = o.seed;
-        c.method = o.method;
-        c.threads = 0;
-        if (o.predict) c.prediction = predict_monte_carlo(nominal, o.method, o.seed);
-    }
-    const int sig = channel.finish();
-    if (stop_signal) *stop_signal = sig;
-    if (!distributed) return c;
 #ifdef SINSALIGN_HAVE_MPI
-    // Gather the finished runs (each rank's own finished prefix: a run after a gap on one rank
-    // lies after that gap in the campaign too) and rebuild the campaign on rank 0.
+namespace {
+/// Gathers the finished runs of every rank (each rank's own finished prefix: a run after a gap
+/// on one rank lies after that gap in the campaign too) and rebuilds the campaign on rank 0;
+/// the other ranks get their own `c` back.
+Campaign gather_campaign(const Campaign& c, const CampaignOptions& options) {
     std::vector<char> bytes(c.results.size() * sizeof(PackedRun));
     for (std::size_t k = 0; k < c.results.size(); ++k) {
         const PackedRun p = pack(c.results[k]);
@@ -309,6 +284,40 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
     out.filter_stats = error_statistics(out.results, false);
     out.analytic_stats = error_statistics(out.results, true);
     return out;
+}
+}  // namespace
+#endif
+
+Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
+                      const ProgressCallback& progress, int* stop_signal) {
+    StopChannel channel;
+    CampaignOptions o = options;
+    const bool distributed = g_active && g_size > 1;
+    if (distributed) {
+        o.indices = rank_indices(options.runs, g_rank, g_size);
+        o.predict = g_rank == 0 && options.predict;
+    }
+    o.stop = [&channel, user = options.stop] {
+        return channel.stop_requested() || (user && user());
+    };
+    const ProgressCallback poll = [&](long done, long total) {
+        channel.poll();
+        if (progress && g_rank == 0) progress(done, total);
+    };
+    Campaign c;
+    if (!o.indices.empty() || !distributed) {
+        c = sinsalign::run_campaign(nominal, o, poll);
+    } else {  // more ranks than batches: this one has nothing to do
+        c.seed = o.seed;
+        c.method = o.method;
+        c.threads = 0;
+        if (o.predict) c.prediction = predict_monte_carlo(nominal, o.method, o.seed);
+    }
+    const int sig = channel.finish();
+    if (stop_signal) *stop_signal = sig;
+    if (!distributed) return c;
+#ifdef SINSALIGN_HAVE_MPI
+    return gather_campaign(c, options);
 #else
     return c;
 #endif

@@ -163,6 +163,83 @@ ErrorTerm difference(const NavState& nav, const NavState& truth) {
 }
 }  // namespace
 
+namespace {
+/// The sources of the budget (reading = (true + bias)/(1 + δK); compensated gyro: − ε̂_1).
+void set_budget_sources(FlightResult& r, const Scenario& s, const AlignmentRun& run,
+                        const FlightTruth& truth) {
+    const Vec3 kw = Vec3::Ones() + s.accel.scale_error;
+    const Vec3 kg = Vec3::Ones() + s.gyro.scale_error;
+    r.initial_attitude_error_rad = attitude_error(run.truth.q_0_1, run.filter.q_0_1);
+    r.sources[kAttitudeTerm].psi0_rad = r.initial_attitude_error_rad;
+    r.sources[kAccelBiasTerm].df_1 = s.accel.bias.cwiseQuotient(kw);
+    r.sources[kAccelScaleTerm].df_1 =
+        -s.accel.scale_error.cwiseQuotient(kw).cwiseProduct(truth.specific_force_1());
+    r.sources[kGyroDriftTerm].dw_1 = s.gyro.bias.cwiseQuotient(kg) - run.filter.eps1_radps;
+    r.sources[kGyroScaleTerm].dw_1 =
+        -s.gyro.scale_error.cwiseQuotient(kg).cwiseProduct(truth.body_rate_1());
+}
+
+/// The second-order remainder of the attitude term, M = R(−φ) − I + [φ×]: M·ΔV(t), M·∫ΔV dt;
+/// and the attitude error's cross terms with the sensor terms.
+struct AttitudeRemainder {
+    Vec3 phi;
+    Mat3 second;
+
+    explicit AttitudeRemainder(const Vec3& p) : phi(p) {
+        Mat3 phi_cross;
+        phi_cross << 0.0, -phi.z(), phi.y(), phi.z(), 0.0, -phi.x(), -phi.y(), phi.x(), 0.0;
+        second = from_rotation_vector(-phi).toRotationMatrix() - Mat3::Identity() + phi_cross;
+    }
+    ErrorTerm sensor_cross(const ErrorBudget& budget) const {
+        ErrorTerm c;
+        for (int k = kAccelBiasTerm; k < kBudgetTerms; ++k) {
+            c.velocity_mps -= phi.cross(budget.term(k).velocity_mps);
+            c.position_m -= phi.cross(budget.term(k).position_m);
+        }
+        return c;
+    }
+    /// The budget's prediction with ΔV(t) = delta_v and ∫ΔV dt = dv_integral.
+    ErrorTerm predicted(const ErrorBudget& budget, const Vec3& delta_v,
+                        const Vec3& dv_integral) const {
+        ErrorTerm e = budget.total();
+        const ErrorTerm c = sensor_cross(budget);
+        e.velocity_mps += second * delta_v + c.velocity_mps;
+        e.position_m += second * dv_integral + c.position_m;
+        return e;
+    }
+};
+
+/// A row of the history: the truth, both strapdowns' errors and the budget's prediction.
+FlightSample flight_sample(const FlightTruth& truth, const Strapdown& ideal,
+                           const Strapdown& aligned, const ErrorBudget& budget,
+                           const AttitudeRemainder& rem, const Vec3& dv_integral) {
+    FlightSample row;
+    row.t_s = truth.state().t_s;
+    row.truth = truth.state();
+    row.ideal = difference(ideal.state(), truth.state());
+    row.aligned = difference(aligned.state(), truth.state());
+    row.predicted = rem.predicted(budget, truth.delta_v_i(row.t_s), dv_integral);
+    return row;
+}
+
+/// The flight's end: the states, their errors, the budget and its remainders.
+void finish_flight(FlightResult& r, const FlightTruth& truth, const Strapdown& ideal,
+                   const Strapdown& aligned, const ErrorBudget& budget,
+                   const AttitudeRemainder& rem, const Vec3& dv_integral) {
+    r.delta_v_i = truth.delta_v_i(truth.state().t_s);
+    r.truth_end = truth.state();
+    r.ideal_end = ideal.state();
+    r.aligned_end = aligned.state();
+    r.ideal = difference(ideal.state(), truth.state());
+    r.aligned = difference(aligned.state(), truth.state());
+    for (size_t j = 0; j < r.budget.size(); ++j) r.budget[j] = budget.term(static_cast<int>(j));
+    r.attitude_second_order.velocity_mps = rem.second * r.delta_v_i;
+    r.attitude_second_order.position_m = rem.second * dv_integral;
+    r.attitude_sensor_cross = rem.sensor_cross(budget);
+    r.predicted = rem.predicted(budget, truth.delta_v_i(truth.state().t_s), dv_integral);
+}
+}  // namespace
+
 FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
                              std::vector<FlightSample>* history, double history_period_s,
                              const Rng* noise_stream) {
@@ -185,55 +262,17 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
     SensorSimulator sensors = make_flight_sensors(s, truth);
     if (noise_stream != nullptr) sensors.add_random_errors(s.random, *noise_stream);
     ReadingCompensator compensate(sensors.nominal_weights(), run.filter.eps1_radps, t1);
-
-    // Sources of the budget (reading = (true + bias)/(1 + δK); compensated gyro: − ε̂_1).
-    const Vec3 kw = Vec3::Ones() + s.accel.scale_error;
-    const Vec3 kg = Vec3::Ones() + s.gyro.scale_error;
-    r.initial_attitude_error_rad = attitude_error(run.truth.q_0_1, run.filter.q_0_1);
-    r.sources[kAttitudeTerm].psi0_rad = r.initial_attitude_error_rad;
-    r.sources[kAccelBiasTerm].df_1 = s.accel.bias.cwiseQuotient(kw);
-    r.sources[kAccelScaleTerm].df_1 =
-        -s.accel.scale_error.cwiseQuotient(kw).cwiseProduct(truth.specific_force_1());
-    r.sources[kGyroDriftTerm].dw_1 = s.gyro.bias.cwiseQuotient(kg) - run.filter.eps1_radps;
-    r.sources[kGyroScaleTerm].dw_1 =
-        -s.gyro.scale_error.cwiseQuotient(kg).cwiseProduct(truth.body_rate_1());
+    set_budget_sources(r, s, run, truth);
     ErrorBudget budget(gravity, truth, r.sources, t1);
     r.velocity_quantum_mps = s.pulses.accel_mps;
     r.truth_start = truth.state();
-
-    // The second-order remainder of the attitude term: M·ΔV(t) and M·∫ΔV dt.
-    const Vec3& phi = r.initial_attitude_error_rad;
-    Mat3 phi_cross;
-    phi_cross << 0.0, -phi.z(), phi.y(), phi.z(), 0.0, -phi.x(), -phi.y(), phi.x(), 0.0;
-    const Mat3 second =
-        from_rotation_vector(-phi).toRotationMatrix() - Mat3::Identity() + phi_cross;
+    const AttitudeRemainder rem(r.initial_attitude_error_rad);
     Vec3 dv_prev = Vec3::Zero(), dv_integral = Vec3::Zero();
-    const auto sensor_cross = [&]() {
-        ErrorTerm c;
-        for (int k = kAccelBiasTerm; k < kBudgetTerms; ++k) {
-            c.velocity_mps -= phi.cross(budget.term(k).velocity_mps);
-            c.position_m -= phi.cross(budget.term(k).position_m);
-        }
-        return c;
-    };
-    const auto predicted = [&](double t) {
-        ErrorTerm e = budget.total();
-        const ErrorTerm c = sensor_cross();
-        e.velocity_mps += second * truth.delta_v_i(t) + c.velocity_mps;
-        e.position_m += second * dv_integral + c.position_m;
-        return e;
-    };
 
     const long every = std::max<long>(1, std::lround(history_period_s / t1));
     const auto record = [&]() {
-        if (history == nullptr) return;
-        FlightSample row;
-        row.t_s = truth.state().t_s;
-        row.truth = truth.state();
-        row.ideal = difference(ideal.state(), truth.state());
-        row.aligned = difference(aligned.state(), truth.state());
-        row.predicted = predicted(row.t_s);
-        history->push_back(row);
+        if (history != nullptr)
+            history->push_back(flight_sample(truth, ideal, aligned, budget, rem, dv_integral));
     };
     if (history != nullptr)
         history->reserve(history->size() + static_cast<size_t>(r.ticks / every) + 2);
@@ -255,18 +294,7 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
         dv_prev = dv_now;
         if (k % every == 0 || k == r.ticks) record();
     }
-
-    r.delta_v_i = truth.delta_v_i(truth.state().t_s);
-    r.truth_end = truth.state();
-    r.ideal_end = ideal.state();
-    r.aligned_end = aligned.state();
-    r.ideal = difference(ideal.state(), truth.state());
-    r.aligned = difference(aligned.state(), truth.state());
-    for (size_t j = 0; j < r.budget.size(); ++j) r.budget[j] = budget.term(static_cast<int>(j));
-    r.attitude_second_order.velocity_mps = second * r.delta_v_i;
-    r.attitude_second_order.position_m = second * dv_integral;
-    r.attitude_sensor_cross = sensor_cross();
-    r.predicted = predicted(truth.state().t_s);
+    finish_flight(r, truth, ideal, aligned, budget, rem, dv_integral);
     return r;
 }
 
