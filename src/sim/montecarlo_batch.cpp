@@ -77,34 +77,45 @@ SINSALIGN_SIMD_CLONES void closed_form(LaneState& L, double t, double omc, doubl
     for (int e = 0; e < kN; ++e) L.x[e] = (L.rate[e] * t + L.amp_cos[e] * omc) + L.amp_sin[e] * s;
 }
 
-/// The counts × nominal weights, then the filter (6) (IirFilter::step's order).
-SINSALIGN_SIMD_CLONES void count_and_filter(LaneState& L, const Sec* sec, int nsec) {
-    double in[kN];
-    count_fast(L.x, L, in);
+/// One section of the filter (6) on element e, its numerator N(x) = n given (IirFilter::step's
+/// order): the section's state moves on and in[e] becomes its output.
+inline __attribute__((always_inline)) void section_step(const Sec& q, double n, double* in,
+                                                        double* x1, double* x2, double* y1,
+                                                        double* dy1, int e) {
+    const double r = (q.g * n - q.c * y1[e]) - q.e * dy1[e];
+    const double dy = dy1[e] + r;
+    const double y = y1[e] + dy;
+    x2[e] = x1[e];
+    x1[e] = in[e];
+    dy1[e] = dy;
+    y1[e] = y;
+    in[e] = y;
+}
+
+/// The filter (6), section by section, on every element of `in`, which becomes its output.
+inline __attribute__((always_inline)) void filter_sections(LaneState& L, const Sec* sec, int nsec,
+                                                           double* in) {
     for (int k = 0; k < nsec; ++k) {
         const Sec q = sec[k];
         double* x1 = L.x1[k];
         double* x2 = L.x2[k];
         double* y1 = L.y1[k];
         double* dy1 = L.dy1[k];
-        for (int e = 0; e < kN; ++e) {
-            double n;
-            if (q.zeros == 2)
-                n = (in[e] + x2[e]) + 2.0 * x1[e];
-            else if (q.zeros == 1)
-                n = in[e] + x1[e];
-            else
-                n = in[e];
-            const double r = (q.g * n - q.c * y1[e]) - q.e * dy1[e];
-            const double dy = dy1[e] + r;
-            const double y = y1[e] + dy;
-            x2[e] = x1[e];
-            x1[e] = in[e];
-            dy1[e] = dy;
-            y1[e] = y;
-            in[e] = y;
+        if (q.zeros == 2) {
+            for (int e = 0; e < kN; ++e)
+                section_step(q, (in[e] + x2[e]) + 2.0 * x1[e], in, x1, x2, y1, dy1, e);
+        } else {
+            for (int e = 0; e < kN; ++e)
+                section_step(q, q.zeros == 1 ? in[e] + x1[e] : in[e], in, x1, x2, y1, dy1, e);
         }
     }
+}
+
+/// The counts × nominal weights, then the filter (6) (IirFilter::step's order).
+SINSALIGN_SIMD_CLONES void count_and_filter(LaneState& L, const Sec* sec, int nsec) {
+    double in[kN];
+    count_fast(L.x, L, in);
+    filter_sections(L, sec, nsec, in);
     for (int e = 0; e < kN; ++e) L.y[e] = in[e];
 }
 
@@ -117,38 +128,7 @@ SINSALIGN_SIMD_CLONES void ticks_block(LaneState& L, const Sec* sec, int nsec, c
         for (int e = 0; e < kN; ++e)
             x[e] = (L.rate[e] * t[j] + L.amp_cos[e] * omc[j]) + L.amp_sin[e] * s[j];
         count_fast(x, L, in);
-        for (int k = 0; k < nsec; ++k) {
-            const Sec q = sec[k];
-            double* x1 = L.x1[k];
-            double* x2 = L.x2[k];
-            double* y1 = L.y1[k];
-            double* dy1 = L.dy1[k];
-            if (q.zeros == 2) {
-                for (int e = 0; e < kN; ++e) {
-                    const double n = (in[e] + x2[e]) + 2.0 * x1[e];
-                    const double r = (q.g * n - q.c * y1[e]) - q.e * dy1[e];
-                    const double dy = dy1[e] + r;
-                    const double y = y1[e] + dy;
-                    x2[e] = x1[e];
-                    x1[e] = in[e];
-                    dy1[e] = dy;
-                    y1[e] = y;
-                    in[e] = y;
-                }
-            } else {
-                for (int e = 0; e < kN; ++e) {
-                    const double n = q.zeros == 1 ? in[e] + x1[e] : in[e];
-                    const double r = (q.g * n - q.c * y1[e]) - q.e * dy1[e];
-                    const double dy = dy1[e] + r;
-                    const double y = y1[e] + dy;
-                    x2[e] = x1[e];
-                    x1[e] = in[e];
-                    dy1[e] = dy;
-                    y1[e] = y;
-                    in[e] = y;
-                }
-            }
-        }
+        filter_sections(L, sec, nsec, in);
     }
     for (int e = 0; e < kN; ++e) L.y[e] = in[e];
 }
@@ -243,107 +223,140 @@ bool same_sections(const detail::Sections& a, const detail::Sections& b) {
 
 }  // namespace
 
+namespace {
+
+/// The lanes of runs idx[0 .. lanes): as run_monte_carlo_one, the dispersed values first, then
+/// the sensors' streams; as simulate_alignment, the static run, the sensors and the aligner.
+/// True when they can run in lock-step (prefiltered readings, the same ticks, clock and T1
+/// filter as lane 0).
+bool prepare_lanes(std::vector<LaneRun>& lr, const Scenario& nominal, std::uint64_t seed,
+                   const long* idx, const RunOptions& options) {
+    bool lockstep = !options.keep_history;
+    for (std::size_t l = 0; l < lr.size(); ++l) {
+        LaneRun& x = lr[l];
+        x.run.index = idx[l];
+        x.run.stream_seed = run_stream_seed(seed, static_cast<std::uint64_t>(idx[l]));
+        Rng rng(x.run.stream_seed);
+        x.run.values = sample_dispersion(nominal, rng);
+        x.s = apply_dispersion(nominal, x.run.values, seed, idx[l]);
+        x.alignment = static_run(x.s);
+        x.sim.emplace(make_sensors(x.s, x.alignment.truth, seed, idx[l]));
+        x.aligner.emplace(x.s.config(), options.method);
+        lockstep = lockstep && x.aligner->accepts_prefiltered() &&
+                   x.s.timing.ticks_t1() == lr[0].s.timing.ticks_t1() &&
+                   x.s.timing.ratio() == lr[0].s.timing.ratio() &&
+                   SensorLanes::same_clock(*x.sim, *lr[0].sim) &&
+                   same_sections(detail::make_sections(x.aligner->filters().t1),
+                                 detail::make_sections(lr[0].aligner->filters().t1));
+    }
+    return lockstep;
+}
+
+/// The lanes' constants into L (unused lanes repeat lane 0: their numbers are computed and never
+/// read), the T1 filter's sections into sec and IirFilter's initial state, reset(0); returns
+/// the number of sections.
+int load_lanes(LaneState& L, const std::vector<LaneRun>& lr, Sec* sec) {
+    const int lanes = static_cast<int>(lr.size());
+    for (int l = 0; l < kW; ++l)
+        SensorLanes::load(*lr[static_cast<std::size_t>(l < lanes ? l : 0)].sim, L, l);
+    const detail::Sections secs = detail::make_sections(lr[0].aligner->filters().t1);
+    for (int k = 0; k < secs.count; ++k) {
+        const auto& q = secs.s[static_cast<std::size_t>(k)];
+        sec[k] = Sec{q.c, q.e, q.g, q.zeros};
+    }
+    for (int k = 0; k < 2; ++k)
+        for (int e = 0; e < kN; ++e) L.x1[k][e] = L.x2[k][e] = L.y1[k][e] = L.dy1[k][e] = 0.0;
+    return secs.count;
+}
+
+/// The disturbance's clock shared by every lane: SensorSimulator::next's cos/sin recurrence,
+/// resynchronised every `resync` ticks.
+struct LaneClock {
+    double t1, f_t1, cs, ss;
+    int resync;
+    long n = 0;
+    double c = 1.0, s = 0.0;
+
+    explicit LaneClock(const SensorSimulator& sim)
+        : t1(SensorLanes::t1(sim)),
+          f_t1(SensorLanes::f_t1(sim)),
+          cs(SensorLanes::cos_step(sim)),
+          ss(SensorLanes::sin_step(sim)),
+          resync(SensorLanes::resync(sim)) {}
+
+    /// The next `block` ticks' t, 1 − cos ωt and sin ωt.
+    void advance(int block, double* tb, double* ob, double* sb) {
+        for (int j = 0; j < block; ++j) {
+            ++n;
+            if (n % resync == 0) {
+                cos_sin_cycles(f_t1 * static_cast<double>(n), c, s);
+            } else {
+                const double cn = c * cs - s * ss;
+                s = s * cs + c * ss;
+                c = cn;
+            }
+            tb[j] = static_cast<double>(n) * t1;
+            ob[j] = 1.0 - c;
+            sb[j] = s;
+        }
+    }
+};
+
+/// The lanes' 1 kHz chain in lock-step, T step by T step up to the last one (ticks after it
+/// change nothing in the result), each aligner fed its lane of the filter's output.
+void run_lockstep(std::vector<LaneRun>& lr) {
+    static thread_local LaneState L;
+    const int lanes = static_cast<int>(lr.size());
+    Sec sec[2]{};
+    const int nsec = load_lanes(L, lr, sec);
+    const TicksBlock kernel = pick_kernel(sec, nsec);
+    bool per_run = false;
+    for (const LaneRun& x : lr) per_run = per_run || SensorLanes::has_per_run_part(*x.sim);
+    LaneClock clock(*lr[0].sim);
+    const int ratio = lr[0].s.timing.ratio();
+    const long last = lr[0].s.timing.ticks_t1() / ratio * ratio;
+    std::vector<double> tb(static_cast<std::size_t>(ratio)), ob(tb.size()), sb(tb.size());
+    while (clock.n < last) {
+        const int block = static_cast<int>(std::min<long>(ratio - clock.n % ratio, last - clock.n));
+        clock.advance(block, tb.data(), ob.data(), sb.data());
+        if (!per_run) {
+            kernel(L, sec, nsec, tb.data(), ob.data(), sb.data(), block);
+        } else {
+            for (int j = 0; j < block; ++j) {
+                closed_form(L, tb[static_cast<std::size_t>(j)], ob[static_cast<std::size_t>(j)],
+                            sb[static_cast<std::size_t>(j)]);
+                for (int l = 0; l < lanes; ++l)
+                    SensorLanes::per_run(*lr[static_cast<std::size_t>(l)].sim, &L.x[l * 6]);
+                count_and_filter(L, sec, nsec);
+            }
+        }
+        for (int l = 0; l < lanes; ++l) {
+            const Array6 y = Eigen::Map<const Array6>(&L.y[l * 6]);
+            lr[static_cast<std::size_t>(l)].aligner->tick_prefiltered(y, block);
+        }
+    }
+}
+
+}  // namespace
+
 std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t seed,
                                          const std::vector<long>& indices,
                                          const RunOptions& options) {
     std::vector<McRun> out;
     out.reserve(indices.size());
     for (std::size_t from = 0; from < indices.size(); from += kW) {
-        const int lanes = static_cast<int>(std::min<std::size_t>(kW, indices.size() - from));
-        std::vector<LaneRun> lr(static_cast<std::size_t>(lanes));
-        bool lockstep = !options.keep_history;
-        for (int l = 0; l < lanes; ++l) {
-            LaneRun& x = lr[static_cast<std::size_t>(l)];
-            const long index = indices[from + static_cast<std::size_t>(l)];
-            // as run_monte_carlo_one: the dispersed values first, then the sensors' streams
-            x.run.index = index;
-            x.run.stream_seed = run_stream_seed(seed, static_cast<std::uint64_t>(index));
-            Rng rng(x.run.stream_seed);
-            x.run.values = sample_dispersion(nominal, rng);
-            x.s = apply_dispersion(nominal, x.run.values, seed, index);
-            // as simulate_alignment
-            x.alignment = static_run(x.s);
-            x.sim.emplace(make_sensors(x.s, x.alignment.truth, seed, index));
-            x.aligner.emplace(x.s.config(), options.method);
-            lockstep = lockstep && x.aligner->accepts_prefiltered() &&
-                       x.s.timing.ticks_t1() == lr[0].s.timing.ticks_t1() &&
-                       x.s.timing.ratio() == lr[0].s.timing.ratio() &&
-                       SensorLanes::same_clock(*x.sim, *lr[0].sim) &&
-                       same_sections(detail::make_sections(x.aligner->filters().t1),
-                                     detail::make_sections(lr[0].aligner->filters().t1));
-        }
-        if (!lockstep) {  // the scalar path, run by run
-            for (int l = 0; l < lanes; ++l) {
+        const std::size_t lanes = std::min<std::size_t>(kW, indices.size() - from);
+        std::vector<LaneRun> lr(lanes);
+        if (!prepare_lanes(lr, nominal, seed, indices.data() + from, options)) {
+            for (std::size_t l = 0; l < lanes; ++l) {  // the scalar path, run by run
                 RunOptions o = options;
                 o.keep_history = false;
-                out.push_back(run_monte_carlo_one(nominal, seed,
-                                                  indices[from + static_cast<std::size_t>(l)], o));
+                out.push_back(run_monte_carlo_one(nominal, seed, indices[from + l], o));
             }
             continue;
         }
-        static thread_local LaneState L;
-        // unused lanes repeat lane 0 (their numbers are computed and never read)
-        for (int l = 0; l < kW; ++l)
-            SensorLanes::load(*lr[static_cast<std::size_t>(l < lanes ? l : 0)].sim, L, l);
-        const detail::Sections secs = detail::make_sections(lr[0].aligner->filters().t1);
-        Sec sec[2]{};
-        for (int k = 0; k < secs.count; ++k) {
-            const auto& q = secs.s[static_cast<std::size_t>(k)];
-            sec[k] = Sec{q.c, q.e, q.g, q.zeros};
-        }
-        // IirFilter's initial state: reset(0)
-        for (int k = 0; k < 2; ++k)
-            for (int e = 0; e < kN; ++e) L.x1[k][e] = L.x2[k][e] = L.y1[k][e] = L.dy1[k][e] = 0.0;
-        const TicksBlock kernel = pick_kernel(sec, secs.count);
-        bool per_run = false;
-        for (int l = 0; l < lanes; ++l)
-            per_run =
-                per_run || SensorLanes::has_per_run_part(*lr[static_cast<std::size_t>(l)].sim);
-
-        const SensorSimulator& clock = *lr[0].sim;
-        const double t1 = SensorLanes::t1(clock), f_t1 = SensorLanes::f_t1(clock);
-        const double cs = SensorLanes::cos_step(clock), ss = SensorLanes::sin_step(clock);
-        const int resync = SensorLanes::resync(clock);
-        const int ratio = lr[0].s.timing.ratio();
-        const long ticks = lr[0].s.timing.ticks_t1();
-        // Ticks after the last T step change nothing in the result: stop there.
-        const long last = ticks / ratio * ratio;
-        double c = 1.0, s = 0.0;
-        std::vector<double> tb(static_cast<std::size_t>(ratio)), ob(tb.size()), sb(tb.size());
-        long n = 0;
-        while (n < last) {
-            const int block = static_cast<int>(std::min<long>(ratio - n % ratio, last - n));
-            for (int j = 0; j < block; ++j) {  // SensorSimulator::next's recurrence
-                ++n;
-                if (n % resync == 0) {
-                    cos_sin_cycles(f_t1 * static_cast<double>(n), c, s);
-                } else {
-                    const double cn = c * cs - s * ss;
-                    s = s * cs + c * ss;
-                    c = cn;
-                }
-                tb[static_cast<std::size_t>(j)] = static_cast<double>(n) * t1;
-                ob[static_cast<std::size_t>(j)] = 1.0 - c;
-                sb[static_cast<std::size_t>(j)] = s;
-            }
-            if (!per_run) {
-                kernel(L, sec, secs.count, tb.data(), ob.data(), sb.data(), block);
-            } else {
-                for (int j = 0; j < block; ++j) {
-                    closed_form(L, tb[static_cast<std::size_t>(j)], ob[static_cast<std::size_t>(j)],
-                                sb[static_cast<std::size_t>(j)]);
-                    for (int l = 0; l < lanes; ++l)
-                        SensorLanes::per_run(*lr[static_cast<std::size_t>(l)].sim, &L.x[l * 6]);
-                    count_and_filter(L, sec, secs.count);
-                }
-            }
-            for (int l = 0; l < lanes; ++l) {
-                const Array6 y = Eigen::Map<const Array6>(&L.y[l * 6]);
-                lr[static_cast<std::size_t>(l)].aligner->tick_prefiltered(y, block);
-            }
-        }
-        for (int l = 0; l < lanes; ++l) {
-            LaneRun& x = lr[static_cast<std::size_t>(l)];
+        run_lockstep(lr);
+        for (LaneRun& x : lr) {
             const AlignmentEstimate f = x.aligner->result();
             x.run.filter = filter_errors(f, x.alignment.truth, x.s.alpha0_rad);
             x.run.analytic =
