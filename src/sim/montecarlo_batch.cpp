@@ -134,6 +134,49 @@ SINSALIGN_SIMD_CLONES void ticks_block(LaneState& L, const Sec* sec, int nsec, c
 }
 
 #ifdef SINSALIGN_X86_KERNELS
+/// The kernels' count of 4 elements, floor(x / w) × nominal by the checked reciprocal
+/// (count_fast's test; the exact division when an element is near an integer).
+__attribute__((target("avx2"), always_inline)) inline __m256d count_avx2(__m256d x, __m256d rinv,
+                                                                         __m256d nom,
+                                                                         const double* weight) {
+    const __m256d one = _mm256_set1_pd(1.0), sign = _mm256_set1_pd(-0.0);
+    const __m256d scale = _mm256_set1_pd(0x1p-49), tiny = _mm256_set1_pd(0x1p-1000);
+    const __m256d q = _mm256_mul_pd(x, rinv);
+    __m256d k = _mm256_floor_pd(q);
+    const __m256d f = _mm256_sub_pd(q, k);
+    const __m256d m = _mm256_add_pd(_mm256_mul_pd(_mm256_andnot_pd(sign, q), scale), tiny);
+    const __m256d ok = _mm256_and_pd(_mm256_cmp_pd(f, m, _CMP_GT_OQ),
+                                     _mm256_cmp_pd(f, _mm256_sub_pd(one, m), _CMP_LT_OQ));
+    if (_mm256_movemask_pd(ok) != 0xF)
+        k = _mm256_floor_pd(_mm256_div_pd(x, _mm256_load_pd(weight)));
+    return _mm256_mul_pd(k, nom);
+}
+
+/// One section of the filter (6) on 4 elements held in registers (IirFilter::step's order, as
+/// section_step): its state moves on; returns its output.
+__attribute__((target("avx2"), always_inline)) inline __m256d section_avx2(__m256d in, int zeros,
+                                                                           __m256d g, __m256d c,
+                                                                           __m256d e, __m256d& x1,
+                                                                           __m256d& x2, __m256d& y1,
+                                                                           __m256d& dy1) {
+    __m256d n = in;  // N(x) of the section's zeros
+    if (zeros == 2)
+        n = _mm256_add_pd(_mm256_add_pd(in, x2), _mm256_mul_pd(_mm256_set1_pd(2.0), x1));
+    else if (zeros == 1)
+        n = _mm256_add_pd(in, x1);
+    const __m256d r = _mm256_sub_pd(_mm256_sub_pd(_mm256_mul_pd(g, n), _mm256_mul_pd(c, y1)),
+                                    _mm256_mul_pd(e, dy1));
+    const __m256d dy = _mm256_add_pd(dy1, r);
+    const __m256d y = _mm256_add_pd(y1, dy);
+    x2 = x1;
+    x1 = in;
+    dy1 = dy;
+    y1 = y;
+    return y;
+}
+#endif
+
+#ifdef SINSALIGN_X86_KERNELS
 #define SINSALIGN_KERNEL_NAME ticks_block_avx2
 #define SINSALIGN_KERNEL_TARGET "avx2"
 #include "montecarlo_batch_kernel.inc"

@@ -6,9 +6,6 @@
 __attribute__((target(SINSALIGN_KERNEL_TARGET))) void SINSALIGN_KERNEL_NAME(
     LaneState& L, const Sec* sec, int nsec, const double* t, const double* omc, const double* s,
     int count) {
-    const __m256d two = _mm256_set1_pd(2.0), one = _mm256_set1_pd(1.0);
-    const __m256d scale = _mm256_set1_pd(0x1p-49), tiny = _mm256_set1_pd(0x1p-1000);
-    const __m256d sign = _mm256_set1_pd(-0.0);
     const __m256d g0 = _mm256_set1_pd(sec[0].g), c0 = _mm256_set1_pd(sec[0].c),
                   e0 = _mm256_set1_pd(sec[0].e);
     const __m256d g1 = _mm256_set1_pd(sec[1].g), c1 = _mm256_set1_pd(sec[1].c),
@@ -30,50 +27,10 @@ __attribute__((target(SINSALIGN_KERNEL_TARGET))) void SINSALIGN_KERNEL_NAME(
                                             _mm256_mul_pd(ac, _mm256_set1_pd(omc[j]))),
                               _mm256_mul_pd(as, _mm256_set1_pd(s[j])));
             // the count floor(x / w), by the checked reciprocal (count_fast)
-            const __m256d q = _mm256_mul_pd(x, rinv);
-            __m256d k = _mm256_floor_pd(q);
-            const __m256d f = _mm256_sub_pd(q, k);
-            const __m256d m = _mm256_add_pd(_mm256_mul_pd(_mm256_andnot_pd(sign, q), scale), tiny);
-            const __m256d ok = _mm256_and_pd(_mm256_cmp_pd(f, m, _CMP_GT_OQ),
-                                             _mm256_cmp_pd(f, _mm256_sub_pd(one, m), _CMP_LT_OQ));
-            if (_mm256_movemask_pd(ok) != 0xF)
-                k = _mm256_floor_pd(_mm256_div_pd(x, _mm256_load_pd(L.weight + b)));
-            __m256d in = _mm256_mul_pd(k, nom);
+            __m256d in = count_avx2(x, rinv, nom, L.weight + b);
             // the filter (6): one or two sections (checked by the caller)
-            {
-                __m256d n = in;  // N(x) of the section's zeros (IirFilter::step)
-                if (za == 2)
-                    n = _mm256_add_pd(_mm256_add_pd(in, ax2), _mm256_mul_pd(two, ax1));
-                else if (za == 1)
-                    n = _mm256_add_pd(in, ax1);
-                const __m256d r =
-                    _mm256_sub_pd(_mm256_sub_pd(_mm256_mul_pd(g0, n), _mm256_mul_pd(c0, ay1)),
-                                  _mm256_mul_pd(e0, ady1));
-                const __m256d dy = _mm256_add_pd(ady1, r);
-                const __m256d y = _mm256_add_pd(ay1, dy);
-                ax2 = ax1;
-                ax1 = in;
-                ady1 = dy;
-                ay1 = y;
-                in = y;
-            }
-            if (nsec == 2) {
-                __m256d n = in;
-                if (zb == 2)
-                    n = _mm256_add_pd(_mm256_add_pd(in, bx2), _mm256_mul_pd(two, bx1));
-                else if (zb == 1)
-                    n = _mm256_add_pd(in, bx1);
-                const __m256d r =
-                    _mm256_sub_pd(_mm256_sub_pd(_mm256_mul_pd(g1, n), _mm256_mul_pd(c1, by1)),
-                                  _mm256_mul_pd(e1, bdy1));
-                const __m256d dy = _mm256_add_pd(bdy1, r);
-                const __m256d y = _mm256_add_pd(by1, dy);
-                bx2 = bx1;
-                bx1 = in;
-                bdy1 = dy;
-                by1 = y;
-                in = y;
-            }
+            in = section_avx2(in, za, g0, c0, e0, ax1, ax2, ay1, ady1);
+            if (nsec == 2) in = section_avx2(in, zb, g1, c1, e1, bx1, bx2, by1, bdy1);
             out = in;
         }
         _mm256_store_pd(L.x1[0] + b, ax1);
