@@ -41,16 +41,12 @@ struct CompareOptions {
     bool zip = false;
     io::PlotStyle plot_style;
     // a recorded log (issue 20): every method on its readings
-    std::string data;
-    std::string data_format = "auto";
-    bool force = false;
+    LogDataChoice log;
     LogWindowChoice window;
 };
 
-/// compare CONFIG --data LOG: every method on the log's readings (each reads the log once), the
-/// analytic solution of the record's means, each method's attitude beside it; the JSON as for a
-/// simulation without truth: methods.<name> holds that method's `filter` part of `align --data`.
-int run_compare_log(const CompareOptions& o) {
+/// The refusals of compare --data: the options that simulate.
+void check_compare_log_options(const CompareOptions& o) {
     if (!o.runs.empty() || !o.sets.empty() || o.zip || !o.threads.empty())
         throw io::InputError(
             "compare: --runs, --set, --zip and --threads simulate; drop them with --data");
@@ -60,22 +56,44 @@ int run_compare_log(const CompareOptions& o) {
             "--data LOG --method M --csv/--plot for each method");
     if (!o.run.run.empty())
         throw io::InputError("compare: --run K replays a Monte Carlo run; drop it with --data");
+}
+
+/// The table of compare --data: the analytic solution's attitude and each method's.
+void print_compare_log(const CompareOptions& o, const ordered_json& doc, const io::LogReport& log) {
+    std::cout << "every method on " << o.log.data
+              << " (no truth: each against the analytic solution "
+              << "of the record's means)\n";
+    io::print_log_window(std::cout, log.window);
+    const auto line = [](const std::string& name, const ordered_json& part) {
+        const ordered_json& e = part["euler_ned_deg"];
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "%-12s heading %12.6f  pitch %10.6f  roll %11.6f deg\n",
+                      name.c_str(), e["yaw"].get<double>(), e["pitch"].get<double>(),
+                      e["roll"].get<double>());
+        std::cout << buf;
+    };
+    line("analytic", doc["analytic"]);
+    for (const auto& [name, part] : doc["methods"].items()) line(name, part);
+}
+
+/// compare CONFIG --data LOG: every method on the log's readings (each reads the log once), the
+/// analytic solution of the record's means, each method's attitude beside it; the JSON as for a
+/// simulation without truth: methods.<name> holds that method's `filter` part of `align --data`.
+int run_compare_log(const CompareOptions& o) {
+    check_compare_log_options(o);
     Scenario s = io::load_scenario(o.file);
-    const std::vector<std::string> inputs = {o.file, o.data};
+    const std::vector<std::string> inputs = {o.file, o.log.data};
     io::check_output_paths({&o.json}, inputs);
-    io::LogOptions lo;
-    lo.format = io::parse_log_format(o.data_format);
-    lo.force = o.force;
+    io::LogOptions lo = log_options(o.log);
     apply_window(o.window, "compare", lo);
     ordered_json doc;
     ordered_json methods = ordered_json::object();
     io::LogReport log;
-    std::vector<std::pair<std::string, AlignmentRun>> runs;
     for (const std::string& m : method_names()) {
         RunOptions ro = run_options(o.run, s, false);
         ro.method = m;
         ro.measure_noise = true;  // the σ of every method (filter.sigma)
-        AlignmentRun run = io::align_from_log(s, o.data, lo, ro, &log);
+        const AlignmentRun run = io::align_from_log(s, o.log.data, lo, ro, &log);
         Scenario record = s;
         record.timing = log.timing;
         auto j = io::alignment_json(record, run, true);
@@ -84,32 +102,15 @@ int run_compare_log(const CompareOptions& o) {
             doc.erase("filter");
             doc["method"] = "compare";
             doc["scenario_file"] = o.file;
-            doc["data_file"] = o.data;
+            doc["data_file"] = o.log.data;
             doc["log_window"] = io::log_window_json(log.window);
             doc["log_checks"] = io::log_checks_json(record, log);
-            for (const std::string& w : log.warnings)
-                std::cerr << "sinsalign: warning: " << w << '\n';
+            print_log_warnings(log);
         }
         methods[m] = j["filter"];
-        runs.emplace_back(m, std::move(run));
     }
     doc["methods"] = methods;
-    if (!o.quiet && o.json != "-") {
-        std::cout << "every method on " << o.data
-                  << " (no truth: each against the analytic solution "
-                  << "of the record's means)\n";
-        io::print_log_window(std::cout, log.window);
-        const auto line = [](const std::string& name, const ordered_json& part) {
-            const ordered_json& e = part["euler_ned_deg"];
-            char buf[200];
-            std::snprintf(buf, sizeof buf, "%-12s heading %12.6f  pitch %10.6f  roll %11.6f deg\n",
-                          name.c_str(), e["yaw"].get<double>(), e["pitch"].get<double>(),
-                          e["roll"].get<double>());
-            std::cout << buf;
-        };
-        line("analytic", doc["analytic"]);
-        for (const auto& [name, part] : methods.items()) line(name, part);
-    }
+    if (!o.quiet && o.json != "-") print_compare_log(o, doc, log);
     io::OutputTransaction out;
     out.forbid_inputs(inputs);
     if (!o.json.empty()) out.add(o.json, [&](std::ostream& os) { os << doc.dump(2) << '\n'; });
@@ -163,8 +164,8 @@ int run_paired(const CompareOptions& o) {
 }
 
 int run_compare(const CompareOptions& o) {
-    if (!o.data.empty()) return run_compare_log(o);
-    if (o.force || o.window.any())
+    if (!o.log.data.empty()) return run_compare_log(o);
+    if (o.log.force || o.window.any())
         throw io::InputError(
             "compare: --force, --from, --to and --window apply to a log; give --data LOG");
     if (!o.runs.empty()) return run_paired(o);
@@ -228,15 +229,12 @@ void add_compare_command(CLI::App& app, Action& action) {
                     "each (timing.duration_s moves timing.average_from_s with it); repeat for a "
                     "grid");
     cmp->add_flag("--zip", o->zip, "with --set: pair the i-th values instead of the grid");
-    cmp->add_option("--data", o->data,
-                    "every method on the readings of this log instead of a simulation (a "
-                    "configuration without truth; docs/raw_log.md)");
-    cmp->add_option("--data-format", o->data_format,
-                    "format of --data: auto, counts, increments, imu-text or psins")
-        ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text", "psins"}));
-    cmp->add_flag("--force", o->force,
-                  "with --data: align the log even when its metadata or physics disagree with "
-                  "the configuration (warnings instead of refusals)");
+    add_data_options(cmp, o->log,
+                     {"every method on the readings of this log instead of a simulation (a "
+                      "configuration without truth; docs/raw_log.md)",
+                      "format of --data: auto, counts, increments, imu-text or psins",
+                      "with --data: align the log even when its metadata or physics disagree "
+                      "with the configuration (warnings instead of refusals)"});
     add_window_options(cmp, o->window);
     add_plot_format_option(cmp, o->plot_style);
     add_run_options(cmp, o->run, false, true);
