@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 PACKAGES=(build-essential cmake libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
           libgtest-dev libgmock-dev libbenchmark-dev python3-numpy python3-matplotlib
-          pybind11-dev python3-pybind11 python3-pytest
+          pybind11-dev python3-pybind11 python3-pytest python3-pandas
           libopenmpi-dev openmpi-bin)
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -14,6 +14,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -23,12 +24,16 @@
 #include <utility>
 #include <vector>
 
+#include "io/check_report.hpp"
 #include "io/errors.hpp"
 #include "io/log_checks.hpp"
 #include "io/montecarlo_report.hpp"
+#include "io/noise_report.hpp"
+#include "io/paired_report.hpp"
 #include "io/report.hpp"
 #include "io/scenario_toml.hpp"
 #include "io/sensor_log.hpp"
+#include "io/sweep.hpp"
 #include "sinsalign/estimator/log_checks.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
 #include "sinsalign/sim/dispersion.hpp"
@@ -660,9 +665,83 @@ py::object montecarlo(py::handle scenario, py::handle runs, py::handle seed, py:
     return json_loads(text);
 }
 
-py::dict compare(py::handle scenario, py::handle seed, py::handle run, bool history) {
+/// A path argument (str, bytes, os.PathLike) as a string; `what` names it in the TypeError.
+std::string path_of(py::handle p, const char* what) {
+    if (PyUnicode_Check(p.ptr()) || PyBytes_Check(p.ptr()) || py::hasattr(p, "__fspath__"))
+        return py::module_::import("os").attr("fsdecode")(p).cast<std::string>();
+    throw py::type_error(std::string(what) + ": expected a path (str or os.PathLike), got " +
+                         py::repr(py::type::handle_of(p)).cast<std::string>());
+}
+
+/// The --set specifications of sweep/compare: a list of "KEY=V1,V2,..." strings.
+std::vector<std::string> set_specs(py::handle set, const char* what) {
+    std::vector<std::string> v;
+    if (set.is_none()) return v;
+    if (PyUnicode_Check(set.ptr())) return {set.cast<std::string>()};
+    for (py::handle h : set) {
+        if (!PyUnicode_Check(h.ptr()))
+            throw io::InputError(std::string(what) +
+                                 ": set: expected strings \"KEY=V1,V2,...\", got " +
+                                 py::repr(h).cast<std::string>());
+        v.push_back(h.cast<std::string>());
+    }
+    return v;
+}
+
+/// compare(runs=N): every method on the same Monte Carlo runs at each point (compare --runs).
+py::object compare_runs(py::handle scenario, py::handle runs_obj, py::handle seed_obj,
+                        py::handle threads_obj, py::handle set, bool zip) {
+    const long runs =
+        to_long(runs_obj, "compare: --runs", 2, kMaxCampaignRuns, " (a spread needs two runs)");
+    const std::uint64_t seed = to_seed(seed_obj, "compare: --seed");
+    const int threads =
+        static_cast<int>(to_long(threads_obj, "compare: --threads", 0, 1024, " (0 = all cores)"));
+    const std::vector<std::string> specs = set_specs(set, "compare");
+    std::vector<io::EditAxis> axes;
+    for (const std::string& spec : specs) axes.push_back(io::parse_edit_axis(spec, "compare"));
+    std::vector<io::EditedPoint> edited;
+    std::string name;
+    if (axes.empty()) {
+        Loaded L = load(scenario);
+        io::require_truth(L.s, L.name, "be compared over Monte Carlo runs (compare --runs)");
+        edited.resize(1);
+        edited[0].scenario = std::move(L.s);
+        name = L.name;
+    } else {  // the points edit the file's text, as the CLI does
+        name = path_of(scenario, "compare: scenario (with set=)");
+        io::require_truth(io::load_scenario(name), name,
+                          "be compared over Monte Carlo runs (compare --runs)");
+        edited = io::edited_points(name, axes, zip, "compare");
+    }
+    const std::string text = without_gil([&](SignalPoll& poll) {
+        std::vector<io::PairedPoint> points;
+        for (const io::EditedPoint& p : edited) {  // Ctrl-C is seen between points
+            poll.check();
+            points.push_back(io::run_paired_point(p, method_names(), runs, seed, threads));
+        }
+        auto j = io::paired_json(points, axes, runs, seed);
+        j["scenario_file"] = name;
+        return j.dump();
+    });
+    return json_loads(text);
+}
+
+py::object compare(py::handle scenario, py::handle seed, py::handle run, bool history,
+                   py::handle runs, py::handle threads, py::handle set, bool zip) {
+    if (!runs.is_none()) {
+        if (!run.is_none())
+            throw io::InputError("compare: --run K replays one run; drop it with --runs");
+        if (history)
+            throw io::InputError("compare: history applies to one run; drop it with runs=");
+        const py::object campaign_seed =
+            seed.is_none() ? py::int_(1) : py::reinterpret_borrow<py::object>(seed);
+        return compare_runs(scenario, runs, campaign_seed, threads, set, zip);
+    }
+    if (!set.is_none() || zip) throw io::InputError("compare: set and zip apply to runs=N");
+    const py::object run_seed =
+        seed.is_none() ? py::int_(0) : py::reinterpret_borrow<py::object>(seed);
     Loaded L = load(scenario);
-    const RunOptions ro = run_options(L.s, "luenberger", seed, run, history);
+    const RunOptions ro = run_options(L.s, "luenberger", run_seed, run, history);
     const Scenario& s = L.s;
     std::vector<AlignOut> outs = without_gil([&](SignalPoll& poll) {
         const AlignmentRun base = static_run(s);
@@ -691,7 +770,121 @@ py::dict compare(py::handle scenario, py::handle seed, py::handle run, bool hist
     py::dict d;
     for (std::size_t i = 0; i < outs.size(); ++i)
         d[py::str(method_names()[i])] = to_python(std::move(outs[i]), history);
+    return std::move(d);
+}
+
+py::object sweep(py::handle scenario, py::handle set, bool zip, py::handle runs, py::handle seed,
+                 py::handle threads, const std::string& method) {
+    io::SweepOptions o;
+    o.file = path_of(scenario, "sweep: scenario");
+    o.axes = io::sweep_axes(set_specs(set, "sweep"));
+    if (o.axes.empty()) throw io::InputError("sweep: set: give at least one \"KEY=V1,V2,...\"");
+    o.zip = zip;
+    o.runs = to_long(runs, "sweep: --runs", 0, kMaxCampaignRuns, " (0 = one run per point)");
+    o.seed = to_seed(seed, "sweep: --seed");
+    o.threads = static_cast<int>(to_long(threads, "sweep: --threads", 0, 1024, " (0 = all cores)"));
+    o.method = method;
+    check_method(method, io::load_scenario(o.file));
+    const std::string text = without_gil([&](SignalPoll& poll) {
+        std::atomic<bool> stop{false};
+        // polled on the calling thread; a Ctrl-C stops the workers before their next point
+        // (or the campaign after its runs in flight), then becomes KeyboardInterrupt
+        const auto progress = [&](long, long) {
+            try {
+                poll.check();
+            } catch (const Interrupted&) {
+                stop = true;
+            }
+        };
+        const auto j = io::run_sweep(o, progress, [&stop] { return stop.load(); });
+        if (stop) throw Interrupted{};
+        return j.dump();
+    });
+    return json_loads(text);
+}
+
+py::object noise(py::handle log, py::handle config, const std::string& data_format, double from_s,
+                 double to_s, py::handle window) {
+    io::NoiseInput in;
+    in.log = path_of(log, "noise: log");
+    if (!config.is_none()) in.config = path_of(config, "noise: config");
+    in.format = io::parse_log_format(data_format);
+    in.from_s = from_s;
+    in.to_s = to_s;
+    if (!window.is_none()) {
+        const std::string w = py::str(window).cast<std::string>();
+        if (w != "auto")
+            throw io::InputError("noise: window = " + w +
+                                 ": allowed: \"auto\" (the longest static stretch) or None");
+        in.auto_window = true;
+    }
+    const std::string text =
+        without_gil([&](SignalPoll&) { return io::noise_json(io::measure_noise(in)).dump(); });
+    return json_loads(text);
+}
+
+py::dict check(py::handle scenario) {
+    const Loaded L = load(scenario);
+    py::dict d;
+    d["scenario_file"] = L.name;
+    d["valid"] = true;
+    d["summary"] = io::check_summary(L.s);
+    py::list lines;
+    for (const std::string& l : io::check_set_up_lines(L.s))
+        lines.append(l.size() > 2 && l.compare(0, 2, "  ") == 0 ? l.substr(2) : l);
+    d["set_up"] = lines;
+    const ResolvedTimeLine t = resolve_time_line(L.s.observer, L.s.timing);
+    py::dict tl;
+    tl["filter_start_s"] = t.filter_start_s;
+    tl["coarse_from_s"] = t.coarse_from_s;
+    tl["start_s"] = t.start_s;
+    d["observer_time_line"] = tl;
     return d;
+}
+
+/// frame(result): a result's table as a pandas DataFrame.
+py::object frame(py::handle result) {
+    py::object pd;
+    try {
+        pd = py::module_::import("pandas");
+    } catch (py::error_already_set&) {
+        throw py::import_error("frame: needs pandas (Debian: apt-get install python3-pandas)");
+    }
+    if (!is_mapping(result))
+        throw py::type_error("frame: expected a result dict of align, compare, sweep or noise");
+    py::dict r = py::reinterpret_borrow<py::dict>(result);
+    if (r.contains("history")) {  // align(..., history=True): one row per T step
+        py::dict h = r["history"];
+        py::dict cols;
+        cols["t_s"] = h["t_s"];
+        static const char* est[6] = {"alpha_x_rad",  "alpha_y_rad",  "alpha_z_rad",
+                                     "eps_x5_radps", "eps_y5_radps", "delta_ay0_mps2"};
+        static const char* rate[6] = {"omega_x_radps", "omega_y_radps", "omega_z_radps",
+                                      "a_x_mps2",      "a_y_mps2",      "a_z_mps2"};
+        for (const char* part : {"chi", "chi_f", "mean"})
+            for (int j = 0; j < 6; ++j)
+                cols[py::str(std::string(part) + "." + est[j])] = h[part].attr("__getitem__")(
+                    py::make_tuple(py::slice(py::none(), py::none(), py::none()), j));
+        for (int j = 0; j < 6; ++j)
+            cols[py::str(std::string("rate.") + rate[j])] = h["rate"].attr("__getitem__")(
+                py::make_tuple(py::slice(py::none(), py::none(), py::none()), j));
+        return pd.attr("DataFrame")(cols);
+    }
+    if (r.contains("points"))  // sweep, compare(runs=): one row per point (per method)
+        return pd.attr("json_normalize")(r["points"]);
+    if (r.contains("command") && py::str(r["command"]).cast<std::string>() == "noise") {
+        py::dict cols;  // one row per cluster time; each triad's curves share its taus
+        for (const char* triad : {"gyro", "accel"}) {
+            py::dict c = r[triad]["curves"];
+            cols[py::str(std::string(triad) + ".tau_s")] = c["tau_s"];
+            for (const char* ax : {"x", "y", "z"})
+                cols[py::str(std::string(triad) + ".adev." + ax)] = c["adev"][ax];
+        }
+        return pd.attr("DataFrame")(cols);
+    }
+    throw io::InputError(
+        "frame: no table in this result: expected align(..., history=True), sweep(), "
+        "compare(runs=N) or noise()");
 }
 
 /// For the overhead measurement (python/bench_overhead.py): the seconds of each of `repeats`
@@ -809,11 +1002,56 @@ Returns the summary JSON as a dict (docs/montecarlo.md): "errors" (filter) and
 delta_ay0_mps2), the predictions and the chain's noise-equivalent times. Ctrl-C stops the
 campaign after the runs in progress.)");
 
-    m.def("compare", &compare, py::arg("scenario"), py::arg("seed") = 0,
-          py::arg("run") = py::none(), py::arg("history") = false,
-          R"(compare(scenario, seed=0, run=None, history=False) -> dict
+    m.def(
+        "compare", &compare, py::arg("scenario"), py::arg("seed") = py::none(),
+        py::arg("run") = py::none(), py::arg("history") = false, py::arg("runs") = py::none(),
+        py::arg("threads") = 0, py::arg("set") = py::none(), py::arg("zip") = false,
+        R"(compare(scenario, seed=0, run=None, history=False, runs=None, threads=0, set=None, zip=False) -> dict
 
-Runs every method of methods() on the same simulated pulses (one simulation, one pass).
+Without runs: every method of methods() on the same simulated pulses (one simulation, one pass).
 Returns {method: the dict of align(scenario, method, seed, run, history)}; with history=True
-each holds "history" (numpy arrays t_s, chi, chi_f, mean, rate; see align()).)");
+each holds "history" (numpy arrays t_s, chi, chi_f, mean, rate; see align()).
+
+With runs=N (`sinsalign compare FILE --runs N --seed S [--set ...] [--zip]`): every method on the
+same N Monte Carlo runs (seed defaults to 1), at each point of `set` (a list of
+"KEY=V1,V2,..."; the grid, or the i-th values together with zip=True; scenario must then be a
+path). Returns the JSON of compare --runs: "points", each with every method's heading, pitch and
+roll spread, its 95 % interval and its own prediction, the best method and the paired
+differences. frame() makes a DataFrame of the points. Ctrl-C is seen between points.)");
+
+    m.def("sweep", &sweep, py::arg("scenario"), py::arg("set"), py::arg("zip") = false,
+          py::arg("runs") = 0, py::arg("seed") = 0, py::arg("threads") = 0,
+          py::arg("method") = "luenberger",
+          R"(sweep(scenario, set, zip=False, runs=0, seed=0, threads=0, method="luenberger") -> dict
+
+`sinsalign sweep FILE --set KEY=V1,V2,... [--zip] [--runs N --seed S] --json`: the scenario file
+(a path) edited at every point of the grid of `set` (a list of "KEY=V1,V2,..." strings, or one),
+or of the i-th values together (zip=True); at each point one alignment (runs=0) or a campaign of
+N runs. Returns the sweep's JSON ("points" ...); frame() makes a DataFrame of it. Ctrl-C stops it
+(the points in progress finish) and raises KeyboardInterrupt.)");
+
+    m.def("noise", &noise, py::arg("log"), py::arg("config") = py::none(),
+          py::arg("data_format") = "auto", py::arg("from_s") = 0.0,
+          py::arg("to_s") = std::numeric_limits<double>::infinity(), py::arg("window") = py::none(),
+          R"(noise(log, config=None, data_format="auto", from_s=0, to_s=inf, window=None) -> dict
+
+`sinsalign noise LOG [--config FILE] [--from S --to S] [--window auto] --json`: the overlapping
+Allan deviation of each channel of a static log and its fitted noise (ARW, VRW, bias
+instability, random walks; docs/noise.md). window="auto" takes the longest static stretch (needs
+config). frame() makes a DataFrame of the Allan curves.)");
+
+    m.def("check", &check, py::arg("scenario"),
+          R"(check(scenario) -> dict
+
+`sinsalign check FILE`: validates the scenario (path or dict; an invalid one raises ValueError
+with every problem) and returns {"valid": True, "summary", "set_up": [lines in plain words:
+site, rocket axis, what the biases leave, the information bound], "observer_time_line":
+{filter_start_s, coarse_from_s, start_s} as resolved}.)");
+
+    m.def("frame", &frame, py::arg("result"),
+          R"(frame(result) -> pandas.DataFrame
+
+The table of a result: align(..., history=True) (one row per T step: t_s, chi.*, chi_f.*, mean.*,
+rate.*, SI units), sweep() and compare(runs=N) (one row per point, nested keys flattened with
+dots), noise() (the Allan curves: gyro.tau_s, gyro.adev.x ..., accel.*). Needs pandas.)");
 }

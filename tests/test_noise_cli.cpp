@@ -4,8 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "support/cli.hpp"
 
@@ -130,6 +134,55 @@ TEST(NoiseCli, RefusesWhatItCannotMeasure) {
     EXPECT_EQ(no_t1.status, 2);
     EXPECT_NE(no_t1.err.find("the sampling period is unknown"), std::string::npos) << no_t1.err;
     EXPECT_EQ(l.tmp.entries().size(), 4u) << "no output written";  // the scenario, two logs, txt
+}
+
+TEST(NoiseCli, WindowAutoFindsTheStaticStretch) {
+    // the first 300 s of the record sway about x (added to the gyro x increments): a
+    // whole-record fit sees the motion; --window auto takes the static rest, as
+    // align --window auto would, and finds the scenario's ARW there
+    Logs l;
+    std::istringstream in(read_text(l.increments));
+    std::ostringstream out;
+    std::string line;
+    int data = -1;  // -1: before the header
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#' || data < 0) {
+            if (!line.empty() && line[0] != '#') data = 0;
+            out << line << '\n';
+            continue;
+        }
+        ++data;
+        if (data <= 30000) {  // 300 s at 100 Hz
+            std::vector<std::string> f;
+            std::stringstream ls(line);
+            for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+            char v[64];
+            // a sway of 2 deg/s amplitude at 0.5 Hz: 0.64 deg of turn
+            const double rate = 2.0 * 0.01745329 * std::sin(3.14159265 * data * 0.01);
+            std::snprintf(v, sizeof v, "%.17g", std::stod(f[1]) + rate * 0.01);
+            f[1] = v;
+            line = f[0];
+            for (std::size_t i = 1; i < f.size(); ++i) line += "," + f[i];
+        }
+        out << line << '\n';
+    }
+    const std::string moved = l.tmp / "moved_inc.csv";
+    std::ofstream(moved) << out.str();
+    const json whole = l.noise(moved);
+    EXPECT_FALSE(whole["warnings"].empty());  // the turn spoils the whole-record fit
+    const json w = l.noise(moved, "--window auto --config '" + l.toml + "'");
+    EXPECT_EQ(w["window"]["chosen"], "auto");
+    EXPECT_GE(w["window"]["from_s"].get<double>(), 300.0);
+    EXPECT_LE(w["window"]["from_s"].get<double>(), 310.0);
+    EXPECT_NEAR(w["window"]["to_s"].get<double>(), 1800.0, 0.01);
+    for (int i = 0; i < 3; ++i)
+        EXPECT_NEAR(w["gyro"]["arw_deg_rth"][i].get<double>(), 0.1, 0.006) << i;
+    EXPECT_TRUE(w["warnings"].empty()) << w["warnings"].dump();
+    // without the site the static checks have nothing to compare with
+    const CliRun no_config = run_cli("noise '" + moved + "' --window auto", l.tmp);
+    EXPECT_EQ(no_config.status, 2);
+    EXPECT_NE(no_config.err.find("--window auto needs --config FILE"), std::string::npos)
+        << no_config.err;
 }
 
 TEST(NoiseCli, InitWritesTheKalmanTableOfTheRecord) {

@@ -22,6 +22,7 @@ struct NoiseOptions {
     std::string data_format = "auto";
     double from_s = 0.0;
     double to_s = std::numeric_limits<double>::infinity();
+    std::string window;  ///< "auto" or empty
     io::PlotStyle plot_style;
     bool quiet = false;
 };
@@ -36,6 +37,7 @@ int run_noise(const NoiseOptions& o) {
     in.format = io::parse_log_format(o.data_format);
     in.from_s = o.from_s;
     in.to_s = o.to_s;
+    in.auto_window = o.window == "auto";
     const io::NoiseReport r = io::measure_noise(in);
     for (const std::string& w : r.warnings) std::cerr << "sinsalign: warning: " << w << '\n';
     if (!o.quiet && o.json != "-") io::print_noise_table(std::cout, r);
@@ -72,6 +74,11 @@ void add_noise_command(CLI::App& app, Action& action) {
         ->check(CLI::IsMember({"auto", "counts", "increments", "imu-text"}));
     cmd->add_option("--from", o->from_s, "start of the window, s after the record's start");
     cmd->add_option("--to", o->to_s, "end of the window, s after the record's start");
+    cmd->add_option("--window", o->window,
+                    "auto: the window is the longest static stretch (at least 120 s free of "
+                    "refused motion, as align --window auto finds it; needs --config), inside "
+                    "--from/--to when given")
+        ->check(CLI::IsMember({"auto"}));
     cmd->add_option("--json", o->json,
                     "write the fit, the curves and the [kalman] assumptions as JSON ('-' = "
                     "standard output)");

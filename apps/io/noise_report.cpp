@@ -157,8 +157,60 @@ void check_window(const NoiseInput& in, double end_s, long ticks, double t1) {
 
 }  // namespace
 
-NoiseReport measure_noise(const NoiseInput& in) {
-    const Setup st = setup_of(in);
+namespace {
+
+// --window auto: a first pass through the whole window with the static checks of `align`, and
+// the longest static stretch of it as the window (s after the record's start).
+NoiseInput auto_window(const NoiseInput& in, const Setup& st) {
+    if (in.config.empty())
+        throw InputError(
+            "noise: --window auto needs --config FILE: the static checks compare "
+            "the readings with the site's gravity and Earth rate");
+    if (in.log == "-")
+        throw InputError("noise: --window auto reads the log twice: give the log as a file");
+    const Scenario cfg = load_scenario(in.config);
+    LogSpec spec;
+    spec.format = st.format;
+    spec.t1_s = st.t1_s;
+    spec.pulses = {st.weights[0], st.weights[3]};
+    spec.rates = cfg.imu.rates;
+    LogTicks r(in.log, spec);
+    LogChecker pre(cfg.config(), LogCheckThresholds{});
+    LogTick tick;
+    long rows = 0;
+    Array6 base = Array6::Zero();  // the readings at the window's start
+    while (r.next(tick)) {
+        const double t = static_cast<double>(tick.index) * st.t1_s;
+        if (t <= in.from_s + 1e-9 * st.t1_s) {
+            base = tick.cumulative;
+            continue;
+        }
+        if (t > in.to_s + 1e-9 * st.t1_s) break;
+        pre.add(tick.cumulative - base, t);
+        ++rows;
+    }
+    const auto stretch = pre.longest_static_stretch(kAutoWindowMin_s);
+    if (!stretch) {
+        const LogCheckResult c = pre.finish();
+        const LogFinding* worst = c.worst_refusal();
+        throw InputError(in.log + ": --window auto: the window (" + std::to_string(rows) +
+                         " rows) has no stretch of at least " + num(kAutoWindowMin_s) +
+                         " s free of refused motion" +
+                         (worst != nullptr ? " (worst: " + worst->message + ")" : "") +
+                         "; give the static stretch with --from/--to");
+    }
+    NoiseInput w = in;  // the checker's ticks count from the window's start; (from, to]
+    w.from_s = in.from_s + static_cast<double>(stretch->first_tick - 1) * st.t1_s;
+    w.to_s = in.from_s + static_cast<double>(stretch->last_tick) * st.t1_s;
+    w.auto_window = false;
+    return w;
+}
+
+}  // namespace
+
+NoiseReport measure_noise(const NoiseInput& given) {
+    const Setup st = setup_of(given);
+    const NoiseInput in = given.auto_window ? auto_window(given, st) : given;
     if (in.from_s < 0 || !(in.to_s > in.from_s)) check_window(in, 0.0, 0, st.t1_s);
     Accumulators a(st.t1_s);
     const double end_s = read_window(in, st, a);
@@ -170,6 +222,9 @@ NoiseReport measure_noise(const NoiseInput& in) {
     r.ticks = a.ticks;
     r.from_s = in.from_s;
     r.to_s = in.from_s + static_cast<double>(a.ticks) * st.t1_s;
+    r.window = given.auto_window                                   ? "auto"
+               : (given.from_s > 0.0 || std::isfinite(given.to_s)) ? "given"
+                                                                   : "whole";
     r.pulse_weight_source = st.weight_source;
     for (int c = 0; c < 6; ++c) {
         NoiseFitOptions o;
@@ -357,7 +412,7 @@ ordered_json noise_json(const NoiseReport& r) {
     j["format"] = r.format;
     j["t1_s"] = r.t1_s;
     j["ticks"] = r.ticks;
-    j["window"] = {{"from_s", r.from_s}, {"to_s", r.to_s}};
+    j["window"] = {{"from_s", r.from_s}, {"to_s", r.to_s}, {"chosen", r.window}};
     j["pulse_weight_source"] = r.pulse_weight_source;
     j["gyro"] = triad_json(r, true);
     j["accel"] = triad_json(r, false);

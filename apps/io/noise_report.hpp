@@ -26,6 +26,10 @@ struct NoiseInput {
     std::string config;  ///< "" = none: the log's metadata must give t1_s (and the weights)
     double from_s = 0.0;
     double to_s = std::numeric_limits<double>::infinity();
+    /// --window auto: the window is the longest stretch of at least kAutoWindowMin_s free of
+    /// refused motion (LogChecker::longest_static_stretch, as `align --window auto` finds it),
+    /// inside from_s/to_s. Needs `config` (the site the static checks compare with).
+    bool auto_window = false;
 };
 
 /// The record's curves and fits, SI; channels gyro x, y, z, accelerometer x, y, z.
@@ -35,6 +39,7 @@ struct NoiseReport {
     double t1_s = 0.0;
     long ticks = 0;  ///< ticks in the window
     double from_s = 0.0, to_s = 0.0;
+    std::string window = "given";          ///< "auto" (--window auto), "given" or "whole"
     std::array<double, 6> pulse_weight{};  ///< rad, m/s; 0 = none found
     std::string pulse_weight_source;       ///< "configuration", "metadata", "detected"
     std::vector<AllanCurve> curves;        ///< 6
