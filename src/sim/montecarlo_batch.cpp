@@ -317,6 +317,7 @@ int load_lanes(LaneState& L, const std::vector<LaneRun>& lr, Sec* sec) {
 struct LaneClock {
     double t1, f_t1, cs, ss;
     int resync;
+    int resync_in = resync;  // n % resync == 0 at the re-synchronisations
     long n = 0;
     double c = 1.0, s = 0.0;
 
@@ -331,13 +332,7 @@ struct LaneClock {
     void advance(int block, double* tb, double* ob, double* sb) {
         for (int j = 0; j < block; ++j) {
             ++n;
-            if (n % resync == 0) {
-                cos_sin_cycles(f_t1 * static_cast<double>(n), c, s);
-            } else {
-                const double cn = c * cs - s * ss;
-                s = s * cs + c * ss;
-                c = cn;
-            }
+            advance_cos_sin(c, s, cs, ss, resync_in, resync, f_t1, n);
             tb[j] = static_cast<double>(n) * t1;
             ob[j] = 1.0 - c;
             sb[j] = s;

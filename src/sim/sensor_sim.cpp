@@ -65,14 +65,7 @@ inline void SensorSimulator::advance() noexcept {  // (used only here)
     ++n_;
     // cos ωt, sin ωt by rotation, re-synchronised with the exact value every T step so that the
     // rounding of the recurrence never accumulates.
-    if (--resync_in_ == 0) {
-        cos_sin_cycles(f_t1_ * static_cast<double>(n_), c_, s_);
-        resync_in_ = resync_every_;
-    } else {
-        const double c = c_ * cos_step_ - s_ * sin_step_;
-        s_ = s_ * cos_step_ + c_ * sin_step_;
-        c_ = c;
-    }
+    advance_cos_sin(c_, s_, cos_step_, sin_step_, resync_in_, resync_every_, f_t1_, n_);
     const double t = static_cast<double>(n_) * t1_s_;
     x_ = rate_ * t + amp_cos_ * (1.0 - c_) + amp_sin_ * s_;
     if (sway_) x_ += sway_->next();

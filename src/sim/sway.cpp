@@ -476,14 +476,7 @@ const Array6& SwayMotion::next() noexcept {
         if (harmonic_) out_ += time_s() * lin_t_;  // f = 0: a constant tilt
         return out_;
     }
-    if (--resync_in_ == 0) {
-        cos_sin_cycles(f_t1_ * static_cast<double>(n_), c_, s_);
-        resync_in_ = kResync;
-    } else {
-        const double c = c_ * cos_step_ - s_ * sin_step_;
-        s_ = s_ * cos_step_ + c_ * sin_step_;
-        c_ = c;
-    }
+    advance_cos_sin(c_, s_, cos_step_, sin_step_, resync_in_, kResync, f_t1_, n_);
     const double s = s_, cm1 = c_ - 1.0;
     for (int i = 0; i < 6; ++i)  // the interval's cubic, then the harmonic first-order part
         out_[i] = ((w0 * y0_[i] + w1 * dy0_[i]) + (w2 * y1_[i] + w3 * dy1_[i])) +

@@ -20,6 +20,22 @@ class SensorLanes;  // the lock-step Monte Carlo batch (src/sim/montecarlo_batch
 /// thousand cycles keeps full precision (the simulator's exact re-synchronisation).
 void cos_sin_cycles(double cycles, double& c, double& s);
 
+/// One tick of (c, s) = (cos ωt, sin ωt) by rotation through (cos_step, sin_step) = (cos ωT1,
+/// sin ωT1); when the countdown `resync_in` reaches 0, the exact values at tick n (cos_sin_cycles
+/// of f T1 · n) instead and the countdown restarts at `every`, so that the recurrence's rounding
+/// never accumulates (the sensors, the sway and the Monte Carlo batch).
+inline void advance_cos_sin(double& c, double& s, double cos_step, double sin_step, int& resync_in,
+                            int every, double f_t1, long n) noexcept {
+    if (--resync_in == 0) {
+        cos_sin_cycles(f_t1 * static_cast<double>(n), c, s);
+        resync_in = every;
+    } else {
+        const double cn = c * cos_step - s * sin_step;
+        s = s * cos_step + c * sin_step;
+        c = cn;
+    }
+}
+
 /// Simulates the pulse outputs of a stationary sensor block, eqs (2), (3), (5): the true angle
 /// and velocity φ_1(t), W_1(t) are integrated in closed form,
 ///   φ_1,i(t) = Ω_1S,i t + (B_i/ω)(cos Φ_i − cos(ωt + Φ_i)),   ω = 2πf,
