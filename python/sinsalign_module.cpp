@@ -568,15 +568,16 @@ py::dict simulate(py::handle scenario, py::handle seed, py::handle run) {
     return d;
 }
 
-py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_obj,
-                            py::handle dv_obj, const std::string& method, bool history) {
-    Loaded L = load(config);
-    const Scenario& s = L.s;
-    check_method(method, s);
-    if (s.imu.present && s.imu.rates)
-        throw io::InputError(
-            "align_increments: the scenario's [imu] rows = \"rates\": the arrays are increments "
-            "(dtheta_rad, dv_mps per row); multiply rates by timing.t1_s, or drop rows");
+/// The three arrays of align_increments, checked (real dtypes, shapes, the scenario's tick count)
+/// and copied with the GIL held: another thread may resize or free the caller's arrays while the
+/// alignment runs without the GIL (issue 21, F6).
+struct IncrementArrays {
+    std::vector<double> t_s, dtheta_rad, dv_mps;
+    long rows = 0;
+};
+
+IncrementArrays increment_arrays(const Scenario& s, py::handle t_obj, py::handle dth_obj,
+                                 py::handle dv_obj) {
     const DArray t = real_array(t_obj, "t_s"), dth = real_array(dth_obj, "dtheta_rad"),
                  dv = real_array(dv_obj, "dv_mps");
     const long ticks = s.timing.ticks_t1();
@@ -596,52 +597,62 @@ py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_
                              " rows: expected " + std::to_string(ticks) +
                              " rows, up to t_s = timing.duration_s = " + num(s.timing.duration_s) +
                              " s of t1_s = " + num(s.timing.t1_s) + " s");
-    RunOptions ro;
-    ro.method = method;
-    ro.keep_history = history;
-    // Owned copies, taken with the GIL held: another thread may resize or free the caller's
-    // arrays while the alignment runs without the GIL (issue 21, F6).
-    const std::vector<double> t_copy(t.data(), t.data() + t.size()),
-        dth_copy(dth.data(), dth.data() + dth.size()), dv_copy(dv.data(), dv.data() + dv.size());
-    const double* pt = t_copy.data();
-    const double* pa = dth_copy.data();
-    const double* pv = dv_copy.data();
-    AlignOut out = without_gil([&](SignalPoll& poll) {
-        AlignmentRun r;
-        if (s.has_truth) r = static_run(s);
-        ArraySource arrays(pt, pa, pv, rows, s.timing.t1_s, s.imu);
-        Polled<ArraySource> polled(arrays, poll);
-        // the physics checks of `align --data` (log_checks.hpp) on the same readings
-        LogChecker checker(s.config(), LogCheckThresholds{});
-        long n = 0;
-        io::CheckedSource source(polled, checker, [&n, pt] { return pt[n++]; });
-        Aligner aligner(s.config(), ro.method);
-        if (ro.keep_history) aligner.keep_history();
-        aligner.measure_noise();
-        run_pipeline(aligner, source, -1);
-        io::LogReport rep;
-        rep.format = io::LogFormat::increments;
-        rep.checks = checker.finish();
-        rep.first_time_s = pt[0];
-        rep.last_time_s = pt[rows - 1];
-        for (const LogFinding& f : rep.checks.findings)
-            if (f.severity == Severity::refusal)
-                throw io::InputError("align_increments: " + f.message);
-        r.filter = aligner.result();
-        r.history = aligner.take_history();
-        if (!s.has_truth)
-            r.analytic = analytic_alignment(s.site(), rep.checks.mean_specific_force_mps2,
-                                            rep.checks.mean_rate_radps);
-        auto j = io::alignment_json(s, r, true);
-        j["scenario_file"] = L.name;
-        io::LogWindowReport w;  // the arrays are the record, every row of them
-        w.from_s = pt[0];
-        w.to_s = pt[rows - 1];
-        w.rows = static_cast<long>(rows);
-        j["log_window"] = io::log_window_json(w);
-        j["log_checks"] = io::log_checks_json(s, rep);
-        return AlignOut{j.dump(), std::move(r.history)};
-    });
+    return {std::vector<double>(t.data(), t.data() + t.size()),
+            std::vector<double>(dth.data(), dth.data() + dth.size()),
+            std::vector<double>(dv.data(), dv.data() + dv.size()), rows};
+}
+
+/// align --data's run on checked arrays: the physics checks of the log on the same readings, a
+/// refusal as InputError, the JSON with log_window and log_checks.
+AlignOut align_arrays(const Scenario& s, const std::string& name, const IncrementArrays& x,
+                      const std::string& method, bool history, SignalPoll& poll) {
+    const double* pt = x.t_s.data();
+    AlignmentRun r;
+    if (s.has_truth) r = static_run(s);
+    ArraySource arrays(pt, x.dtheta_rad.data(), x.dv_mps.data(), x.rows, s.timing.t1_s, s.imu);
+    Polled<ArraySource> polled(arrays, poll);
+    LogChecker checker(s.config(), LogCheckThresholds{});  // log_checks.hpp
+    long n = 0;
+    io::CheckedSource source(polled, checker, [&n, pt] { return pt[n++]; });
+    Aligner aligner(s.config(), method);
+    if (history) aligner.keep_history();
+    aligner.measure_noise();
+    run_pipeline(aligner, source, -1);
+    io::LogReport rep;
+    rep.format = io::LogFormat::increments;
+    rep.checks = checker.finish();
+    rep.first_time_s = pt[0];
+    rep.last_time_s = pt[x.rows - 1];
+    for (const LogFinding& f : rep.checks.findings)
+        if (f.severity == Severity::refusal) throw io::InputError("align_increments: " + f.message);
+    r.filter = aligner.result();
+    r.history = aligner.take_history();
+    if (!s.has_truth)
+        r.analytic = analytic_alignment(s.site(), rep.checks.mean_specific_force_mps2,
+                                        rep.checks.mean_rate_radps);
+    auto j = io::alignment_json(s, r, true);
+    j["scenario_file"] = name;
+    io::LogWindowReport w;  // the arrays are the record, every row of them
+    w.from_s = pt[0];
+    w.to_s = pt[x.rows - 1];
+    w.rows = x.rows;
+    j["log_window"] = io::log_window_json(w);
+    j["log_checks"] = io::log_checks_json(s, rep);
+    return AlignOut{j.dump(), std::move(r.history)};
+}
+
+py::object align_increments(py::handle config, py::handle t_obj, py::handle dth_obj,
+                            py::handle dv_obj, const std::string& method, bool history) {
+    Loaded L = load(config);
+    const Scenario& s = L.s;
+    check_method(method, s);
+    if (s.imu.present && s.imu.rates)
+        throw io::InputError(
+            "align_increments: the scenario's [imu] rows = \"rates\": the arrays are increments "
+            "(dtheta_rad, dv_mps per row); multiply rates by timing.t1_s, or drop rows");
+    const IncrementArrays x = increment_arrays(s, t_obj, dth_obj, dv_obj);
+    AlignOut out = without_gil(
+        [&](SignalPoll& poll) { return align_arrays(s, L.name, x, method, history, poll); });
     return to_python(std::move(out), history);
 }
 
@@ -908,24 +919,10 @@ std::vector<double> cpp_align_seconds(const std::string& path, int repeats) {
 
 }  // namespace
 
-PYBIND11_MODULE(sinsalign, m) {
-    m.doc() =
-        "sinsalign: initial alignment of a strapdown INS of a rocket on an inclined launcher.\n\n"
-        "Every function takes a scenario as a path to a TOML file (docs/scenario.md) or as a\n"
-        "dict with the TOML's structure (what tomllib.load returns). Invalid input raises\n"
-        "ValueError with the CLI's one-line message. Results are the CLI's JSON documents as\n"
-        "dicts (units: arcmin, deg/h, m/s^2; docs/cli.md), numbers identical to the CLI's.\n"
-        "Long calls release the GIL and stop on Ctrl-C (KeyboardInterrupt). docs/python.md.";
-    m.attr("__version__") = SINSALIGN_VERSION;
+namespace {
 
-    py::register_exception_translator([](std::exception_ptr p) {
-        try {
-            if (p) std::rethrow_exception(p);
-        } catch (const io::InputError& e) {
-            PyErr_SetString(PyExc_ValueError, e.what());
-        }
-    });
-
+/// align(), simulate(), methods() and the overhead probe.
+void def_alignment(py::module_& m) {
     m.def("_cpp_align_seconds", &cpp_align_seconds, py::arg("path"), py::arg("repeats"),
           "internal: timings of the plain C++ alignment of a file (python/bench_overhead.py)");
 
@@ -967,7 +964,10 @@ in the body (instrument) axes.
 Returns {"t_s": (N,) tick times n*T1 in s, "dtheta_rad": (N, 3) gyro angle increments in rad,
 "dv_mps": (N, 3) accelerometer velocity increments in m/s}, N = duration_s / t1_s.
 seed and run as for align().)");
+}
 
+/// The recorded-log functions: align_increments(), noise(), check().
+void def_logs(py::module_& m) {
     m.def(
         "align_increments", &align_increments, py::arg("config"), py::arg("t_s"),
         py::arg("dtheta_rad"), py::arg("dv_mps"), py::arg("method") = "luenberger",
@@ -986,6 +986,27 @@ N must be the scenario's ticks (duration_s / t1_s); every value finite. The incr
 summed (Neumaier) into cumulative readings. Returns the dict of align() (truth and analytic
 solution from the scenario). Raises ValueError on bad arrays.)");
 
+    m.def("noise", &noise, py::arg("log"), py::arg("config") = py::none(),
+          py::arg("data_format") = "auto", py::arg("from_s") = 0.0,
+          py::arg("to_s") = std::numeric_limits<double>::infinity(), py::arg("window") = py::none(),
+          R"(noise(log, config=None, data_format="auto", from_s=0, to_s=inf, window=None) -> dict
+
+`sinsalign noise LOG [--config FILE] [--from S --to S] [--window auto] --json`: the overlapping
+Allan deviation of each channel of a static log and its fitted noise (ARW, VRW, bias
+instability, random walks; docs/noise.md). window="auto" takes the longest static stretch (needs
+config). frame() makes a DataFrame of the Allan curves.)");
+
+    m.def("check", &check, py::arg("scenario"),
+          R"(check(scenario) -> dict
+
+`sinsalign check FILE`: validates the scenario (path or dict; an invalid one raises ValueError
+with every problem) and returns {"valid": True, "summary", "set_up": [lines in plain words:
+site, rocket axis, what the biases leave, the information bound], "observer_time_line":
+{filter_start_s, coarse_from_s, start_s} as resolved}.)");
+}
+
+/// montecarlo() and compare().
+void def_campaigns(py::module_& m) {
     m.def("montecarlo", &montecarlo, py::arg("scenario"), py::arg("runs"), py::arg("seed"),
           py::arg("threads") = 1, py::arg("method") = "luenberger",
           R"(montecarlo(scenario, runs, seed, threads=1, method="luenberger") -> dict
@@ -1018,7 +1039,10 @@ same N Monte Carlo runs (seed defaults to 1), at each point of `set` (a list of
 path). Returns the JSON of compare --runs: "points", each with every method's heading, pitch and
 roll spread, its 95 % interval and its own prediction, the best method and the paired
 differences. frame() makes a DataFrame of the points. Ctrl-C is seen between points.)");
+}
 
+/// sweep() and frame().
+void def_studies(py::module_& m) {
     m.def("sweep", &sweep, py::arg("scenario"), py::arg("set"), py::arg("zip") = false,
           py::arg("runs") = 0, py::arg("seed") = 0, py::arg("threads") = 0,
           py::arg("method") = "luenberger",
@@ -1030,28 +1054,36 @@ or of the i-th values together (zip=True); at each point one alignment (runs=0) 
 N runs. Returns the sweep's JSON ("points" ...); frame() makes a DataFrame of it. Ctrl-C stops it
 (the points in progress finish) and raises KeyboardInterrupt.)");
 
-    m.def("noise", &noise, py::arg("log"), py::arg("config") = py::none(),
-          py::arg("data_format") = "auto", py::arg("from_s") = 0.0,
-          py::arg("to_s") = std::numeric_limits<double>::infinity(), py::arg("window") = py::none(),
-          R"(noise(log, config=None, data_format="auto", from_s=0, to_s=inf, window=None) -> dict
-
-`sinsalign noise LOG [--config FILE] [--from S --to S] [--window auto] --json`: the overlapping
-Allan deviation of each channel of a static log and its fitted noise (ARW, VRW, bias
-instability, random walks; docs/noise.md). window="auto" takes the longest static stretch (needs
-config). frame() makes a DataFrame of the Allan curves.)");
-
-    m.def("check", &check, py::arg("scenario"),
-          R"(check(scenario) -> dict
-
-`sinsalign check FILE`: validates the scenario (path or dict; an invalid one raises ValueError
-with every problem) and returns {"valid": True, "summary", "set_up": [lines in plain words:
-site, rocket axis, what the biases leave, the information bound], "observer_time_line":
-{filter_start_s, coarse_from_s, start_s} as resolved}.)");
-
     m.def("frame", &frame, py::arg("result"),
           R"(frame(result) -> pandas.DataFrame
 
 The table of a result: align(..., history=True) (one row per T step: t_s, chi.*, chi_f.*, mean.*,
 rate.*, SI units), sweep() and compare(runs=N) (one row per point, nested keys flattened with
 dots), noise() (the Allan curves: gyro.tau_s, gyro.adev.x ..., accel.*). Needs pandas.)");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(sinsalign, m) {
+    m.doc() =
+        "sinsalign: initial alignment of a strapdown INS of a rocket on an inclined launcher.\n\n"
+        "Every function takes a scenario as a path to a TOML file (docs/scenario.md) or as a\n"
+        "dict with the TOML's structure (what tomllib.load returns). Invalid input raises\n"
+        "ValueError with the CLI's one-line message. Results are the CLI's JSON documents as\n"
+        "dicts (units: arcmin, deg/h, m/s^2; docs/cli.md), numbers identical to the CLI's.\n"
+        "Long calls release the GIL and stop on Ctrl-C (KeyboardInterrupt). docs/python.md.";
+    m.attr("__version__") = SINSALIGN_VERSION;
+
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const io::InputError& e) {
+            PyErr_SetString(PyExc_ValueError, e.what());
+        }
+    });
+
+    def_alignment(m);
+    def_logs(m);
+    def_campaigns(m);
+    def_studies(m);
 }

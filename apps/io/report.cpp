@@ -201,24 +201,22 @@ ordered_json measured_noise_json(const AlignmentEstimate& f) {
              "`sinsalign noise` fits a log (docs/noise.md)"}};
 }
 
-ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool with_filter) {
-    const StaticTruth& t = run.truth;
-    const AnalyticSolution& a = run.analytic;
-    const MethodErrors& m = run.method;
-    const Site site = s.site();
-    ordered_json j;
-    add_document_header(j);
-    // the method of the result under "filter" (the analytic solution alone for --static)
-    j["method"] = with_filter ? run.filter.method : std::string("analytic");
-    j["site"] = {{"latitude_deg", rad_to_deg(s.latitude_rad)},
-                 {"azimuth_deg", rad_to_deg(s.azimuth_rad)},
-                 {"g_mps2", site.g_mps2},
-                 {"mu_rad", site.mu_rad}};
+namespace {
+
+ordered_json site_json(const Scenario& s, const Site& site) {
+    ordered_json j = {{"latitude_deg", rad_to_deg(s.latitude_rad)},
+                      {"azimuth_deg", rad_to_deg(s.azimuth_rad)},
+                      {"g_mps2", site.g_mps2},
+                      {"mu_rad", site.mu_rad}};
     if (s.geodetic_site) {  // added keys only: the seed's site (geocentric) prints as before
-        j["site"]["geodetic_latitude_deg"] = rad_to_deg(s.geodetic_latitude_rad);
-        j["site"]["height_m"] = s.height_m;
-        j["site"]["gravity"] = "WGS-84 normal gravity at the geodetic latitude and height";
+        j["geodetic_latitude_deg"] = rad_to_deg(s.geodetic_latitude_rad);
+        j["height_m"] = s.height_m;
+        j["gravity"] = "WGS-84 normal gravity at the geodetic latitude and height";
     }
+    return j;
+}
+
+ordered_json truth_json(const Scenario& s, const StaticTruth& t) {
     ordered_json truth;
     truth["alpha0_arcmin"] = vec_json(s.alpha0_rad, kArcmin);
     truth["eps3_degph"] = vec_json(t.eps3, kDegph);
@@ -227,7 +225,10 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
     truth["delta_a0_sigma_mps2"] = vec_json(t.delta_a0_sigma);
     truth["delta_a3_sigma_mps2"] = vec_json(t.delta_a3_sigma);
     truth["delta_a1_sigma_mps2"] = vec_json(t.delta_a1_sigma);
-    if (s.has_truth) j["truth"] = truth;  // a configuration has none: no truth, no minus_truth
+    return truth;
+}
+
+ordered_json analytic_json(const Scenario& s, const AnalyticSolution& a, const MethodErrors& m) {
     ordered_json an;
     an["beta_arcmin"] = vec_json(a.beta_rad, kArcmin);
     an["delta_ay0_mps2"] = a.delta_ay0_mps2;
@@ -242,46 +243,124 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
                               {"eps3_degph", vec_json(m.eps3_actual_radps, kDegph)},
                               {"eps3_formula_degph", vec_json(m.eps3_radps, kDegph)},
                               {"eps3_exact_degph", vec_json(m.eps3_exact_radps, kDegph)}};
-    j["analytic"] = an;
-    if (with_filter) {
-        const AlignmentEstimate& f = run.filter;
-        ordered_json fj;
-        fj["alpha_arcmin"] = vec_json(f.alpha_rad, kArcmin);
-        fj["delta_ay0_mps2"] = f.delta_ay0_mps2;
-        fj["eps3_degph"] = vec_json(f.eps3_radps, kDegph);
-        fj["eps0_degph"] = vec_json(f.eps0_radps, kDegph);
-        fj["eps1_degph"] = vec_json(f.eps1_radps, kDegph);
-        fj["quaternion"] = {f.q_0_1.w(), f.q_0_1.x(), f.q_0_1.y(), f.q_0_1.z()};
-        fj["minus_analytic"] = {{"alpha_arcmin", vec_json(f.alpha_rad - a.beta_rad, kArcmin)},
-                                {"eps3_degph", vec_json(f.eps3_radps - a.eps3_radps, kDegph)},
-                                {"delta_ay0_mps2", f.delta_ay0_mps2 - a.delta_ay0_mps2}};
-        if (s.has_truth) {  // estimate minus truth, the one definition (montecarlo.hpp)
-            const McErrors e = filter_errors(f, t, s.alpha0_rad);
-            fj["minus_truth"] = {
-                {"alpha_arcmin",
-                 vec_json(Vec3(e[kErrAlphaX], e[kErrAlphaY], e[kErrAlphaZ]), kArcmin)},
-                {"eps3_degph",
-                 vec_json(Vec3(e[kErrEps3X], e[kErrEps3Y], f.eps3_radps.z()), kDegph)},
-                {"delta_ay0_mps2", e[kErrDeltaAy0]}};
-        }
-        fj["coarse_start"] = {{"beta_arcmin", vec_json(f.coarse.beta_rad, kArcmin)},
-                              {"delta_ay0_mps2", f.coarse.delta_ay0_mps2},
-                              {"eps3_degph", vec_json(f.coarse.eps3_radps, kDegph)}};
-        fj["averaged_steps"] = f.averaged_steps;
-        if (ordered_json sg = sigma_json(s.site(), f); !sg.is_null()) fj["sigma"] = sg;
-        if (!f.noise_sigma_note.empty()) fj["sigma_note"] = f.noise_sigma_note;
-        if (ordered_json mn = measured_noise_json(f); !mn.is_null()) fj["measured_noise"] = mn;
-        j["filter"] = fj;
+    return an;
+}
+
+ordered_json filter_json(const Scenario& s, const AlignmentRun& run) {
+    const AlignmentEstimate& f = run.filter;
+    const AnalyticSolution& a = run.analytic;
+    ordered_json fj;
+    fj["alpha_arcmin"] = vec_json(f.alpha_rad, kArcmin);
+    fj["delta_ay0_mps2"] = f.delta_ay0_mps2;
+    fj["eps3_degph"] = vec_json(f.eps3_radps, kDegph);
+    fj["eps0_degph"] = vec_json(f.eps0_radps, kDegph);
+    fj["eps1_degph"] = vec_json(f.eps1_radps, kDegph);
+    fj["quaternion"] = {f.q_0_1.w(), f.q_0_1.x(), f.q_0_1.y(), f.q_0_1.z()};
+    fj["minus_analytic"] = {{"alpha_arcmin", vec_json(f.alpha_rad - a.beta_rad, kArcmin)},
+                            {"eps3_degph", vec_json(f.eps3_radps - a.eps3_radps, kDegph)},
+                            {"delta_ay0_mps2", f.delta_ay0_mps2 - a.delta_ay0_mps2}};
+    if (s.has_truth) {  // estimate minus truth, the one definition (montecarlo.hpp)
+        const McErrors e = filter_errors(f, run.truth, s.alpha0_rad);
+        fj["minus_truth"] = {
+            {"alpha_arcmin", vec_json(Vec3(e[kErrAlphaX], e[kErrAlphaY], e[kErrAlphaZ]), kArcmin)},
+            {"eps3_degph", vec_json(Vec3(e[kErrEps3X], e[kErrEps3Y], f.eps3_radps.z()), kDegph)},
+            {"delta_ay0_mps2", e[kErrDeltaAy0]}};
     }
+    fj["coarse_start"] = {{"beta_arcmin", vec_json(f.coarse.beta_rad, kArcmin)},
+                          {"delta_ay0_mps2", f.coarse.delta_ay0_mps2},
+                          {"eps3_degph", vec_json(f.coarse.eps3_radps, kDegph)}};
+    fj["averaged_steps"] = f.averaged_steps;
+    if (ordered_json sg = sigma_json(s.site(), f); !sg.is_null()) fj["sigma"] = sg;
+    if (!f.noise_sigma_note.empty()) fj["sigma_note"] = f.noise_sigma_note;
+    if (ordered_json mn = measured_noise_json(f); !mn.is_null()) fj["measured_noise"] = mn;
+    return fj;
+}
+
+}  // namespace
+
+ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool with_filter) {
+    ordered_json j;
+    add_document_header(j);
+    // the method of the result under "filter" (the analytic solution alone for --static)
+    j["method"] = with_filter ? run.filter.method : std::string("analytic");
+    j["site"] = site_json(s, s.site());
+    if (s.has_truth) j["truth"] = truth_json(s, run.truth);  // a configuration has none
+    j["analytic"] = analytic_json(s, run.analytic, run.method);
+    if (with_filter) j["filter"] = filter_json(s, run);
     add_ned_keys(j, s, run);
     if (with_filter) add_hand_over(j, s, run);
     return j;
 }
 
-void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, bool with_filter) {
+namespace {
+
+/// The rows of the attitude and the accelerometers' totals (17)-(29).
+void print_attitude_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run,
+                         bool with_filter) {
     const StaticTruth& t = run.truth;
     const AnalyticSolution& a = run.analytic;
     const MethodErrors& m = run.method;
+    const bool truth = s.has_truth;
+    row(os, "attitude, analytic solution, arcmin", "beta (17),(24)",
+        fmt3("%.3f", a.beta_rad, kArcmin));
+    if (with_filter) {
+        const AlignmentEstimate& f = run.filter;
+        row(os, "attitude, filter, arcmin", "alpha^ (44)", fmt3("%.3f", f.alpha_rad, kArcmin),
+            fmt3("%+.4f", f.alpha_rad - a.beta_rad, kArcmin));
+    }
+    if (truth)
+        row(os, "attitude error, north/up/east axes, arcmin", "d alpha_3(0) (29)",
+            fmt3("%.3f", m.alpha3_rad, kArcmin));
+    if (truth)
+        row(os, "method error of the analytic attitude, arcmin", "alpha - beta (20),(26)",
+            fmt3("%.4f", m.alpha_actual_rad, kArcmin),
+            "formula " + fmt3("%.4f", m.alpha_rad, kArcmin));
+    if (truth)
+        row(os, "total accelerometer error, launch frame, m/s^2", "Delta a_0^Sigma (12)",
+            fmt3("%.4e", t.delta_a0_sigma));
+    if (truth)
+        row(os, "total accelerometer error, north/up/east, m/s^2", "Delta a_3^Sigma (12)",
+            fmt3("%.4e", t.delta_a3_sigma));
+}
+
+/// The rows of the vertical accelerometer error and the drifts (27)-(29), (34), (45).
+void print_drift_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run,
+                      bool with_filter) {
+    const StaticTruth& t = run.truth;
+    const AnalyticSolution& a = run.analytic;
+    const MethodErrors& m = run.method;
+    const bool truth = s.has_truth;
+    row(os, "vertical accelerometer error, analytic, m/s^2", "Delta a^_y0^c (19)",
+        fmt("%.6e", a.delta_ay0_mps2));
+    if (with_filter) {
+        const AlignmentEstimate& f = run.filter;
+        row(os, "vertical accelerometer error, filter, m/s^2", "Delta a^_y0 (34)",
+            fmt("%.6e", f.delta_ay0_mps2), fmt("%+.3e", f.delta_ay0_mps2 - a.delta_ay0_mps2));
+    }
+    if (truth)
+        row(os, "gyro drift, north/up/east, deg/h", "eps_3 (4)", fmt3("%.5f", t.eps3, kDegph));
+    if (truth)
+        row(os, "total gyro error, north/up/east, deg/h", "eps_3^Sigma (12)",
+            fmt3("%.5f", t.eps3_sigma, kDegph));
+    row(os, "drift estimate, analytic, north/up/east, deg/h", "eps^_3^c (27)",
+        fmt3("%.5f", a.eps3_radps, kDegph));
+    if (with_filter) {
+        const AlignmentEstimate& f = run.filter;
+        row(os, "drift estimate, filter, north/up/east, deg/h", "eps^_3^Sigma (45)",
+            fmt3("%.5f", f.eps3_radps, kDegph), fmt3("%+.6f", f.eps3_radps - a.eps3_radps, kDegph));
+        row(os, "drift estimate, filter, body axes, deg/h", "eps^_1 (45)",
+            fmt3("%.5f", f.eps1_radps, kDegph));
+    }
+    if (truth)
+        row(os, "method error of the analytic drift estimate, deg/h", "eps_3^S - eps^_3 (28),(29)",
+            fmt3("%.5f", m.eps3_actual_radps, kDegph),
+            "(28) " + fmt3("%.5f", m.eps3_exact_radps, kDegph) + " (29) " +
+                fmt3("%.5f", m.eps3_radps, kDegph));
+}
+
+}  // namespace
+
+void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, bool with_filter) {
     os << "Results of the alignment (the seed's section 7 table; angles in arcmin, drifts in "
           "deg/h)\n";
     os << "method: " << (with_filter ? run.filter.method : std::string("analytic solution only"))
@@ -313,52 +392,8 @@ void print_table(std::ostream& os, const Scenario& s, const AlignmentRun& run, b
     if (truth)
         row(os, "true attitude: tilt, azimuth, inclination, arcmin", "alpha(0) (2)",
             fmt3("%.3f", s.alpha0_rad, kArcmin));
-    row(os, "attitude, analytic solution, arcmin", "beta (17),(24)",
-        fmt3("%.3f", a.beta_rad, kArcmin));
-    if (with_filter) {
-        const AlignmentEstimate& f = run.filter;
-        row(os, "attitude, filter, arcmin", "alpha^ (44)", fmt3("%.3f", f.alpha_rad, kArcmin),
-            fmt3("%+.4f", f.alpha_rad - a.beta_rad, kArcmin));
-    }
-    if (truth)
-        row(os, "attitude error, north/up/east axes, arcmin", "d alpha_3(0) (29)",
-            fmt3("%.3f", m.alpha3_rad, kArcmin));
-    if (truth)
-        row(os, "method error of the analytic attitude, arcmin", "alpha - beta (20),(26)",
-            fmt3("%.4f", m.alpha_actual_rad, kArcmin),
-            "formula " + fmt3("%.4f", m.alpha_rad, kArcmin));
-    if (truth)
-        row(os, "total accelerometer error, launch frame, m/s^2", "Delta a_0^Sigma (12)",
-            fmt3("%.4e", t.delta_a0_sigma));
-    if (truth)
-        row(os, "total accelerometer error, north/up/east, m/s^2", "Delta a_3^Sigma (12)",
-            fmt3("%.4e", t.delta_a3_sigma));
-    row(os, "vertical accelerometer error, analytic, m/s^2", "Delta a^_y0^c (19)",
-        fmt("%.6e", a.delta_ay0_mps2));
-    if (with_filter) {
-        const AlignmentEstimate& f = run.filter;
-        row(os, "vertical accelerometer error, filter, m/s^2", "Delta a^_y0 (34)",
-            fmt("%.6e", f.delta_ay0_mps2), fmt("%+.3e", f.delta_ay0_mps2 - a.delta_ay0_mps2));
-    }
-    if (truth)
-        row(os, "gyro drift, north/up/east, deg/h", "eps_3 (4)", fmt3("%.5f", t.eps3, kDegph));
-    if (truth)
-        row(os, "total gyro error, north/up/east, deg/h", "eps_3^Sigma (12)",
-            fmt3("%.5f", t.eps3_sigma, kDegph));
-    row(os, "drift estimate, analytic, north/up/east, deg/h", "eps^_3^c (27)",
-        fmt3("%.5f", a.eps3_radps, kDegph));
-    if (with_filter) {
-        const AlignmentEstimate& f = run.filter;
-        row(os, "drift estimate, filter, north/up/east, deg/h", "eps^_3^Sigma (45)",
-            fmt3("%.5f", f.eps3_radps, kDegph), fmt3("%+.6f", f.eps3_radps - a.eps3_radps, kDegph));
-        row(os, "drift estimate, filter, body axes, deg/h", "eps^_1 (45)",
-            fmt3("%.5f", f.eps1_radps, kDegph));
-    }
-    if (truth)
-        row(os, "method error of the analytic drift estimate, deg/h", "eps_3^S - eps^_3 (28),(29)",
-            fmt3("%.5f", m.eps3_actual_radps, kDegph),
-            "(28) " + fmt3("%.5f", m.eps3_exact_radps, kDegph) + " (29) " +
-                fmt3("%.5f", m.eps3_radps, kDegph));
+    print_attitude_rows(os, s, run, with_filter);
+    print_drift_rows(os, s, run, with_filter);
     print_ned_rows(os, s, run, with_filter);
 }
 
