@@ -93,3 +93,37 @@ def test_sweep_azimuth_example(tmp_path):
     assert len([ln for ln in lines if ln.strip()[:1].isdigit()]) == 12
     assert out.stat().st_size > 10000
     assert pathlib.Path(out).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_threads_calling_every_function_at_once_match_sequential_calls(tmp_path):
+    """Six threads, each a different function of the module at the same time (issue 21, F8):
+    align, align_increments, compare, montecarlo, check and noise give what a sequential call
+    gives, bit for bit (the dicts compare equal, numpy arrays by value)."""
+    import numpy as np
+    from conftest import run_cli, short_scenario
+    path, d = short_scenario(tmp_path)
+    sim = sinsalign.simulate(path, seed=2)
+    log = tmp_path / "raw.csv"
+    run_cli("simulate", path, "--raw", log, "--raw-format", "increments", "--seed", 2)
+    calls = {
+        "align": lambda: sinsalign.align(path, method="kalman", seed=2),
+        "increments": lambda: sinsalign.align_increments(path, sim["t_s"], sim["dtheta_rad"],
+                                                         sim["dv_mps"]),
+        "compare": lambda: sinsalign.compare(path, seed=2),
+        "montecarlo": lambda: sinsalign.montecarlo(SEED_MC, runs=8, seed=4, threads=1),
+        "check": lambda: sinsalign.check(d),
+        "noise": lambda: sinsalign.noise(log),
+    }
+    want = {k: f() for k, f in calls.items()}
+    for _ in range(2):
+        got = {}
+        ths = [threading.Thread(target=lambda k=k, f=f: got.__setitem__(k, f()))
+               for k, f in calls.items()]
+        for th in ths:
+            th.start()
+        for th in ths:
+            th.join()
+        assert got.keys() == want.keys()
+        for k in want:
+            assert got[k] == want[k], k
+    assert np.array_equal(sim["dv_mps"], sinsalign.simulate(path, seed=2)["dv_mps"])
