@@ -11,6 +11,7 @@
 #include "io/scenario_toml.hpp"
 #include "sinsalign/core/ned.hpp"
 #include "sinsalign/core/units.hpp"
+#include "sinsalign/estimator/information_bound.hpp"
 #include "sinsalign/sim/simulation.hpp"
 #include "support/cli.hpp"
 
@@ -163,4 +164,38 @@ TEST(NedErrors, ObserversSigmaFromTheRecordsNoiseMatchesTheChainModelsPrediction
     const AlignmentRun i0 = simulate_alignment(s, o);
     EXPECT_FALSE(i0.filter.has_noise_covariance);
     EXPECT_FALSE(i0.filter.has_covariance);
+}
+
+TEST(NedErrors, AKalmanDesignThatUnderstatesTheRecordsNoiseGetsTheBoundAndANote) {
+    // White gyro noise of 0.03 deg/sqrt(h) in the readings. A design that knows it keeps its own
+    // covariance; one that assumes 100 times less (a data sheet of another IMU, or the floor of
+    // an unset [kalman]) would claim a heading sigma far below what the record allows: its
+    // sigma is raised to the information bound of the measured noise, and the note says why.
+    Scenario s = io::load_scenario(kSource + "/scenarios/seed.toml");
+    s.accel.disturbance.setZero();
+    s.gyro.disturbance.setZero();
+    s.random.gyro_arw_radprs = units::deg_rth_to_rad_rts(0.03);
+    s.random.accel_vrw_mpsprs = units::mps_rth_to_mps_rts(0.002);
+    s.kalman.gyro_arw_radprs = s.random.gyro_arw_radprs;
+    s.kalman.accel_vrw_mpsprs = s.random.accel_vrw_mpsprs;
+    RunOptions o;
+    o.method = "kalman";
+    o.seed = 5;
+    o.measure_noise = true;
+    const AlignmentRun right = simulate_alignment(s, o);
+    EXPECT_TRUE(right.filter.noise_sigma_note.empty()) << right.filter.noise_sigma_note;
+    const double bound_yaw = information_bound(s.site(), s.random.gyro_arw_radprs,
+                                               s.random.accel_vrw_mpsprs, s.timing.duration_s)
+                                 .azimuth_rad;
+    const double right_yaw = std::sqrt(right.filter.covariance(1, 1));
+    EXPECT_GT(right_yaw, 0.9 * bound_yaw);
+    s.kalman.gyro_arw_radprs /= 100.0;
+    const AlignmentRun wrong = simulate_alignment(s, o);
+    EXPECT_NE(wrong.filter.noise_sigma_note.find("its covariance is optimistic"),
+              std::string::npos);
+    const double wrong_yaw = std::sqrt(wrong.filter.covariance(1, 1));
+    EXPECT_GT(wrong_yaw, 0.9 * bound_yaw);  // at least the bound of the measured noise
+    EXPECT_LT(wrong_yaw, 1.2 * bound_yaw);
+    const auto j = io::alignment_json(s, wrong, true);
+    EXPECT_TRUE(j["filter"].contains("sigma_note"));
 }

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "sinsalign/core/units.hpp"
 #include "sinsalign/estimator/information_bound.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
 
@@ -303,6 +304,45 @@ void Aligner::measure_noise() {
                                                    AllanAccumulator(t), AllanAccumulator(t)});
 }
 
+void Aligner::check_design_noise(AlignmentEstimate& f) const {
+    // Only a record whose gyros fit the noise model says what the noise is (docs/methods.md).
+    for (std::size_t j = 0; j < 3; ++j)
+        if (!f.noise_fit[j].fitted || !f.noise_fit[j].fits_model) return;
+    const KalmanDesign& k = config_.kalman;  // kalman and i0kf both take these densities
+    const double design_g = std::max(k.gyro_arw_radprs, k.gyro_arw_floor_radprs);
+    const double design_a = std::max(k.accel_vrw_mpsprs, k.accel_vrw_floor_mpsprs);
+    double measured_g = 0.0, measured_a = 0.0;
+    for (std::size_t j = 0; j < 3; ++j) {
+        measured_g = std::max(measured_g, f.noise[j].white);
+        if (f.noise_fit[3 + j].fitted && f.noise_fit[3 + j].fits_model)
+            measured_a = std::max(measured_a, f.noise[3 + j].white);
+    }
+    constexpr double kFactor = 2.0;  // beyond the spread of a fitted density (a few per cent)
+    if (!(measured_g > kFactor * design_g) && !(measured_a > kFactor * design_a)) return;
+    // The method's covariance assumes less noise than the record holds: raise each variance to
+    // at least the information bound of the measured white noise over the record (no unbiased
+    // estimator does better), adding a diagonal so the matrix stays a covariance.
+    const double record_s = static_cast<double>((*noise_)[0].ticks()) * config_.timing.t_s;
+    Array6 var;
+    for (int j = 0; j < 6; ++j) {
+        const double n = f.noise[static_cast<std::size_t>(j)].white;
+        var[j] = n * n / record_s;
+    }
+    const MethodEstimate bound = estimate_from_readings(site_, coarse_readings_, var);
+    for (int i = 0; i < 6; ++i)
+        f.covariance(i, i) += std::max(0.0, bound.covariance(i, i) - f.covariance(i, i));
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "the method's design assumes white noise of %.3g deg/sqrt(h) (gyro) and %.3g "
+                  "m/s/sqrt(h) (accelerometer), the record's measured noise is %.3g deg/sqrt(h) "
+                  "and %.3g m/s/sqrt(h): its covariance is optimistic, so sigma is raised to the "
+                  "information bound of the measured noise; set [kalman] from the record "
+                  "(sinsalign init --noise-from LOG)",
+                  design_g * 60.0 / units::kRadPerDeg, design_a * 60.0,
+                  measured_g * 60.0 / units::kRadPerDeg, measured_a * 60.0);
+    f.noise_sigma_note = text;
+}
+
 void Aligner::add_noise_covariance(AlignmentEstimate& f, bool averaged) const {
     static constexpr const char* kChannel[6] = {
         "gyro x", "gyro y", "gyro z", "accelerometer x", "accelerometer y", "accelerometer z"};
@@ -314,7 +354,10 @@ void Aligner::add_noise_covariance(AlignmentEstimate& f, bool averaged) const {
         f.noise[j] = {fit.white, fit.gm_sigma, fit.gm_correlation_s};
     }
     f.noise_measured = true;
-    if (f.has_covariance) return;  // the method's own covariance is its σ
+    if (f.has_covariance) {  // the method's own covariance is its σ, unless the data deny it
+        check_design_noise(f);
+        return;
+    }
     if (!averaged) {
         f.noise_sigma_note =
             "no sigma for this method: it has no covariance, and its spread is not the chain "

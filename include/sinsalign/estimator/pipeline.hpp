@@ -162,6 +162,10 @@ class Aligner {
     /// result()'s noise part: the fits of the measured noise and, for a method without a
     /// covariance, the covariance from them (AlignmentEstimate::noise_covariance).
     void add_noise_covariance(AlignmentEstimate& f, bool averaged) const;
+    /// For a method with a covariance (kalman, i0kf): when the record's measured white noise is
+    /// more than twice what its design assumes, the covariance raised to the information bound
+    /// of the measured noise, and noise_sigma_note saying so.
+    void check_design_noise(AlignmentEstimate& f) const;
     /// The body's turn (body axes, rad) from its mean attitude over the window from step `from`
     /// to its attitude at the last step: the residual at the end of a straight-line fit of the
     /// cumulative T1-filtered gyro angles (Earth rate and drifts are the line).
