@@ -294,13 +294,22 @@ ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool wit
 
 namespace {
 
+/// What the rows of the table read: the truth, the analytic solution, its methodical errors, and
+/// whether the scenario has a truth (a configuration does not: its rows of truth are left out).
+struct TableParts {
+    const StaticTruth& t;
+    const AnalyticSolution& a;
+    const MethodErrors& m;
+    bool truth;
+};
+TableParts table_parts(const Scenario& s, const AlignmentRun& run) {
+    return {run.truth, run.analytic, run.method, s.has_truth};
+}
+
 /// The rows of the attitude and the accelerometers' totals (17)-(29).
 void print_attitude_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run,
                          bool with_filter) {
-    const StaticTruth& t = run.truth;
-    const AnalyticSolution& a = run.analytic;
-    const MethodErrors& m = run.method;
-    const bool truth = s.has_truth;
+    const auto& [t, a, m, truth] = table_parts(s, run);
     row(os, "attitude, analytic solution, arcmin", "beta (17),(24)",
         fmt3("%.3f", a.beta_rad, kArcmin));
     if (with_filter) {
@@ -326,10 +335,7 @@ void print_attitude_rows(std::ostream& os, const Scenario& s, const AlignmentRun
 /// The rows of the vertical accelerometer error and the drifts (27)-(29), (34), (45).
 void print_drift_rows(std::ostream& os, const Scenario& s, const AlignmentRun& run,
                       bool with_filter) {
-    const StaticTruth& t = run.truth;
-    const AnalyticSolution& a = run.analytic;
-    const MethodErrors& m = run.method;
-    const bool truth = s.has_truth;
+    const auto& [t, a, m, truth] = table_parts(s, run);
     row(os, "vertical accelerometer error, analytic, m/s^2", "Delta a^_y0^c (19)",
         fmt("%.6e", a.delta_ay0_mps2));
     if (with_filter) {
