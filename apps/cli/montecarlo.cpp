@@ -9,6 +9,7 @@
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "common.hpp"
@@ -16,6 +17,7 @@
 #include "io/interrupt.hpp"
 #include "io/montecarlo_report.hpp"
 #include "io/output.hpp"
+#include "io/plot_style.hpp"
 #include "io/progress.hpp"
 #include "io/scenario_toml.hpp"
 #include "mpi/mpi_campaign.hpp"
@@ -53,11 +55,40 @@ CampaignOptions campaign_options(const MonteCarloOptions& o) {
     return co;
 }
 
+/// Every output of the command, or none (issue 21, F4): the CSVs are streams that the
+/// campaign writes run by run in index order (McRunStream), the JSON summaries are written at
+/// commit from what the campaign leaves at its end (`summary`), so no run is kept in memory.
+/// The outputs are added in the order of the options, as before the streaming.
+struct MonteCarloOutputs {
+    io::OutputTransaction out;
+    std::vector<std::ostream*> csv;
+    std::function<nlohmann::ordered_json()> summary;  ///< set once the campaign is done
+
+    MonteCarloOutputs(const MonteCarloOptions& o) {
+        out.forbid_inputs({o.file});
+        const auto json = [this](std::ostream& os) { os << summary().dump(2) << '\n'; };
+        if (!o.json.empty()) out.add(o.json, json);
+        if (!o.csv.empty()) csv.push_back(&out.add_stream(o.csv));
+        if (!o.plot.empty()) {  // plot_with_tool_styled, with runs.csv streamed
+            const std::string csv_path = o.plot + "/runs.csv", json_path = o.plot + "/summary.json";
+            out.add_directory(o.plot);
+            csv.push_back(&out.add_stream(csv_path));
+            out.add(json_path, json);
+            const std::vector<std::string> options =
+                io::plot_style_args({o.plot_style.format, io::scenario_title(o.file)});
+            out.after_commit([csv_path, json_path, dir = o.plot, options] {
+                io::run_plot_tool("plot_montecarlo.py", {csv_path, json_path, dir}, options);
+            });
+        }
+    }
+};
+
 /// The table (unless quiet), then --json, --csv and --plot: every output, or none.
 void write_montecarlo_outputs(const MonteCarloOptions& o, const Scenario& s, const Campaign& c,
+                              const io::McNedStats& ned, MonteCarloOutputs& outputs,
                               double elapsed) {
-    const auto summary = [&]() {
-        auto j = io::montecarlo_json(s, c);
+    outputs.summary = [&]() {
+        auto j = io::montecarlo_json(s, c, &ned);
         if (c.partial) {  // interrupted: the summary of runs 0..k-1, k = "runs"
             j["partial"] = true;
             j["requested_runs"] = c.requested_runs;
@@ -67,40 +98,35 @@ void write_montecarlo_outputs(const MonteCarloOptions& o, const Scenario& s, con
     };
     const Site site = s.site();  // for the heading, pitch, roll errors
     if (!o.quiet && o.json != "-") {
-        io::print_montecarlo_table(std::cout, c, &site);
+        io::print_montecarlo_table(std::cout, c, &site, &ned);
         std::printf("%ld runs in %.3f s on %d threads x %d ranks (%.1f runs/s)%s\n", c.runs,
                     elapsed, c.threads, mpi::size(), static_cast<double>(c.runs) / elapsed,
                     c.partial ? " [interrupted: partial summary]" : "");
     }
-    io::OutputTransaction out;  // every output of the command, or none
-    out.forbid_inputs({o.file});
-    if (!o.json.empty())
-        out.add(o.json, [&](std::ostream& os) { os << summary().dump(2) << '\n'; });
-    if (!o.csv.empty())
-        out.add(o.csv, [&](std::ostream& os) { io::write_montecarlo_csv(os, c, &site); });
-    if (!o.plot.empty())
-        io::plot_with_tool_styled(
-            out, "plot_montecarlo.py", o.plot, "runs.csv",
-            [&](std::ostream& os) { io::write_montecarlo_csv(os, c, &site); }, "summary.json",
-            [&](std::ostream& os) { os << summary().dump(2) << '\n'; },
-            {o.plot_style.format, io::scenario_title(o.file)});
-    out.commit();
+    outputs.out.commit();
 }
 
 int run_montecarlo(const MonteCarloOptions& o) {
+    // Progress (io/progress.hpp) and interruption (io/interrupt.hpp): SIGINT / SIGTERM stop the
+    // campaign between runs; the summary of the finished prefix is written, marked partial. From
+    // the start, so that a signal during the set-up has the documented outcome too.
+    io::install_interrupt_handlers();
     const Scenario s = io::load_scenario(o.file);
     io::require_truth(s, o.file, "montecarlo");
-    const CampaignOptions co = campaign_options(o);
+    CampaignOptions co = campaign_options(o);
     const long runs = co.runs;
     const std::vector<std::string> inputs = {o.file};
     io::check_output_paths({&o.json, &o.csv}, inputs);
     // on every rank: a refusal on rank 0 alone would leave the others waiting for it
     io::check_output_directory(o.plot, {"runs.csv", "summary.json"}, inputs);
     const bool root = mpi::is_root();  // only rank 0 prints and writes (mpi_campaign.hpp)
+    std::optional<MonteCarloOutputs> outputs;
+    if (root) outputs.emplace(o);
+    const Site site = s.site();
+    io::McRunStream stream(site, root ? outputs->csv : std::vector<std::ostream*>{});
+    co.keep_runs = false;  // the runs go through `stream` in index order, none is kept
+    co.sink = [&stream](const McRun& r) { stream(r); };
 
-    // Progress (io/progress.hpp) and interruption (io/interrupt.hpp): SIGINT / SIGTERM stop the
-    // campaign between runs; the summary of the finished prefix is written, marked partial.
-    io::install_interrupt_handlers();
     io::Progress bar("montecarlo", runs, "runs", o.quiet || !root);
     // under MPI rank 0 sees its own share: shown scaled to the whole campaign
     const ProgressCallback progress = [&bar, runs](long done, long total) {
@@ -114,7 +140,11 @@ int run_montecarlo(const MonteCarloOptions& o) {
     const int status = mpi::broadcast_int(root && c.partial ? 128 + stop_signal : 0);
     if (!root) return status;
     bar.finish(c.runs, c.partial);
-    write_montecarlo_outputs(o, s, c, elapsed);
+    if (c.runs == 0) {  // F12: no run finished, so there is no summary to write (docs)
+        std::fprintf(stderr, "montecarlo: interrupted before any run finished; nothing written\n");
+        return status;  // the transaction removes the CSVs' temporary files
+    }
+    write_montecarlo_outputs(o, s, c, stream.ned_statistics(), *outputs, elapsed);
     return status;
 }
 

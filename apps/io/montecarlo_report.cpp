@@ -68,6 +68,19 @@ ordered_json per_error(const McErrors& v, bool available = true) {
     return j;
 }
 
+/// Sample std over predicted std per error; null where nothing is predicted.
+ordered_json std_ratio_json(const Campaign& c) {
+    ordered_json ratio;
+    for (int i = 0; i < kMcErrorCount; ++i) {
+        const double pred = c.prediction.std_total[i];
+        if (pred > 0.0)
+            ratio[kMcErrorNames[i]] = c.filter_stats[static_cast<std::size_t>(i)].std / pred;
+        else
+            ratio[kMcErrorNames[i]] = nullptr;
+    }
+    return ratio;
+}
+
 }  // namespace
 
 Vec3 mc_ned_errors(const Site& site, const McRun& r, bool analytic) {
@@ -87,7 +100,29 @@ std::array<ErrorStats, 3> ned_error_statistics(const Site& site, const std::vect
     return {sample_statistics(v[0]), sample_statistics(v[1]), sample_statistics(v[2])};
 }
 
-ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
+McRunStream::McRunStream(const Site& site, std::vector<std::ostream*> csv)
+    : site_(site), csv_(std::move(csv)), ned_(6) {
+    for (std::ostream* os : csv_) write_montecarlo_csv_header(*os, true);
+}
+
+void McRunStream::operator()(const McRun& r) {
+    const Vec3 ned[2] = {mc_ned_errors(site_, r, false), mc_ned_errors(site_, r, true)};
+    const double row[6] = {ned[0][0], ned[0][1], ned[0][2], ned[1][0], ned[1][1], ned[1][2]};
+    ned_.add(row);
+    for (std::ostream* os : csv_) write_montecarlo_csv_row(*os, r, ned);
+}
+
+McNedStats McRunStream::ned_statistics() {
+    const std::vector<ErrorStats> st = ned_.statistics();
+    McNedStats out;
+    for (std::size_t i = 0; i < 3; ++i) {
+        out.filter[i] = st[i];
+        out.analytic[i] = st[3 + i];
+    }
+    return out;
+}
+
+ordered_json montecarlo_json(const Scenario& s, const Campaign& c, const McNedStats* ned) {
     const McPrediction& p = c.prediction;
     const bool has_prediction = p.source != McPredictionSource::none;
     ordered_json j;
@@ -115,8 +150,10 @@ ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
     j["errors"] = stats_json(c.filter_stats);
     j["analytic_errors"] = stats_json(c.analytic_stats);
     // heading, pitch, roll errors of the body in NED (estimate - truth, arcmin; no prediction)
-    j["errors_ned"] = ned_stats_json(ned_error_statistics(s.site(), c.results, false));
-    j["analytic_errors_ned"] = ned_stats_json(ned_error_statistics(s.site(), c.results, true));
+    j["errors_ned"] =
+        ned_stats_json(ned ? ned->filter : ned_error_statistics(s.site(), c.results, false));
+    j["analytic_errors_ned"] =
+        ned_stats_json(ned ? ned->analytic : ned_error_statistics(s.site(), c.results, true));
     j["prediction_source"] = prediction_source_name(p.source);
     j["prediction_method"] = p.method;
     j["predicted_std"] = per_error(p.std_total, has_prediction);
@@ -125,15 +162,7 @@ ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
     j["predicted_std_random"] = per_error(p.std_random, has_prediction);
     j["predicted_mean"] = per_error(p.mean, has_prediction);
     j["nominal_analytic_error"] = per_error(p.nominal_error);
-    ordered_json ratio;
-    for (int i = 0; i < kMcErrorCount; ++i) {
-        const double pred = p.std_total[i];
-        if (pred > 0.0)
-            ratio[kMcErrorNames[i]] = c.filter_stats[static_cast<std::size_t>(i)].std / pred;
-        else
-            ratio[kMcErrorNames[i]] = nullptr;
-    }
-    j["std_ratio"] = ratio;
+    j["std_ratio"] = std_ratio_json(c);
     ordered_json teff, tloop;
     for (int k = 0; k < kNoisePathCount; ++k) {
         const char* name = noise_path_name(static_cast<NoisePath>(k));
@@ -147,7 +176,7 @@ ordered_json montecarlo_json(const Scenario& s, const Campaign& c) {
     return j;
 }
 
-void write_montecarlo_csv(std::ostream& os, const Campaign& c, const Site* site) {
+void write_montecarlo_csv_header(std::ostream& os, bool with_ned) {
     os << "index,stream_seed";
     const char* axes[3] = {"x", "y", "z"};
     const char* values[6][2] = {{"accel_bias", "mps2"}, {"gyro_drift", "degph"},
@@ -158,11 +187,14 @@ void write_montecarlo_csv(std::ostream& os, const Campaign& c, const Site* site)
             os << ',' << v[0] << '_' << a << (v[1][0] != '\0' ? "_" : "") << v[1];
     for (const char* n : kMcErrorNames) os << ',' << n;
     for (const char* n : kMcErrorNames) os << ",analytic_" << n;
-    if (site != nullptr) {
+    if (with_ned) {
         for (const char* n : kNedErrorNames) os << ',' << n;
         for (const char* n : kNedErrorNames) os << ",analytic_" << n;
     }
     os << '\n';
+}
+
+void write_montecarlo_csv_row(std::ostream& os, const McRun& r, const Vec3* ned) {
     char buf[40];
     const auto put = [&](double v) {
         std::snprintf(buf, sizeof buf, ",%.17g", v);
@@ -171,26 +203,37 @@ void write_montecarlo_csv(std::ostream& os, const Campaign& c, const Site* site)
     const auto put3 = [&](const Vec3& v, double scale) {
         for (int i = 0; i < 3; ++i) put(v[i] * scale);
     };
+    std::snprintf(buf, sizeof buf, "%ld,%" PRIu64, r.index, r.stream_seed);
+    os << buf;
+    put3(r.values.accel_bias_mps2, 1.0);
+    put3(r.values.gyro_drift_radps, kDegph);
+    put3(r.values.accel_scale_error, 1.0);
+    put3(r.values.gyro_scale_error, 1.0);
+    put3(r.values.alpha0_rad, kArcmin);
+    put3(r.values.phase_rad, kDeg);
+    for (int i = 0; i < kMcErrorCount; ++i) put(r.filter[i] * mc_error_unit(i));
+    for (int i = 0; i < kMcErrorCount; ++i) put(r.analytic[i] * mc_error_unit(i));
+    if (ned != nullptr) {
+        put3(ned[0], kArcmin);
+        put3(ned[1], kArcmin);
+    }
+    os << '\n';
+}
+
+void write_montecarlo_csv(std::ostream& os, const Campaign& c, const Site* site) {
+    write_montecarlo_csv_header(os, site != nullptr);
     for (const McRun& r : c.results) {
-        std::snprintf(buf, sizeof buf, "%ld,%" PRIu64, r.index, r.stream_seed);
-        os << buf;
-        put3(r.values.accel_bias_mps2, 1.0);
-        put3(r.values.gyro_drift_radps, kDegph);
-        put3(r.values.accel_scale_error, 1.0);
-        put3(r.values.gyro_scale_error, 1.0);
-        put3(r.values.alpha0_rad, kArcmin);
-        put3(r.values.phase_rad, kDeg);
-        for (int i = 0; i < kMcErrorCount; ++i) put(r.filter[i] * mc_error_unit(i));
-        for (int i = 0; i < kMcErrorCount; ++i) put(r.analytic[i] * mc_error_unit(i));
-        if (site != nullptr) {
-            put3(mc_ned_errors(*site, r, false), kArcmin);
-            put3(mc_ned_errors(*site, r, true), kArcmin);
+        if (site == nullptr) {
+            write_montecarlo_csv_row(os, r, nullptr);
+        } else {
+            const Vec3 ned[2] = {mc_ned_errors(*site, r, false), mc_ned_errors(*site, r, true)};
+            write_montecarlo_csv_row(os, r, ned);
         }
-        os << '\n';
     }
 }
 
-void print_montecarlo_table(std::ostream& os, const Campaign& c, const Site* site) {
+void print_montecarlo_table(std::ostream& os, const Campaign& c, const Site* site,
+                            const McNedStats* ned) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
                   "Monte Carlo: %s, %ld runs, seed %" PRIu64 " (errors = estimate - truth, %s)\n",
@@ -214,8 +257,8 @@ void print_montecarlo_table(std::ostream& os, const Campaign& c, const Site* sit
         os << buf;
     }
     if (site == nullptr) return;
-    const auto f = ned_error_statistics(*site, c.results, false);
-    const auto a = ned_error_statistics(*site, c.results, true);
+    const auto f = ned ? ned->filter : ned_error_statistics(*site, c.results, false);
+    const auto a = ned ? ned->analytic : ned_error_statistics(*site, c.results, true);
     for (int i = 0; i < 3; ++i) {
         std::snprintf(buf, sizeof buf, "%-16s %13.5g %12.5g %13.5g %12.5g %12s %7s\n",
                       kNedErrorNames[i], f[i].mean * kArcmin, f[i].std * kArcmin,

@@ -29,22 +29,54 @@ Vec3 mc_ned_errors(const Site& site, const McRun& r, bool analytic);
 std::array<ErrorStats, 3> ned_error_statistics(const Site& site, const std::vector<McRun>& runs,
                                                bool analytic);
 
+/// The heading, pitch, roll statistics of the filter and the analytic solution.
+struct McNedStats {
+    std::array<ErrorStats, 3> filter{};
+    std::array<ErrorStats, 3> analytic{};
+};
+
+/// What a campaign that does not keep its runs (CampaignOptions::keep_runs false, the CLI's
+/// montecarlo; issue 21, F4) needs of every run for its report: given each run in index order
+/// (CampaignOptions::sink), it writes the run's CSV row to every stream (the header at
+/// construction) and keeps the columns of the NED statistics, so that the summary, the table
+/// and the CSV equal, byte for byte, those made from Campaign::results.
+class McRunStream {
+  public:
+    McRunStream(const Site& site, std::vector<std::ostream*> csv);
+    void operator()(const McRun& r);
+    /// ned_error_statistics of the runs given so far (both solutions).
+    McNedStats ned_statistics();
+
+  private:
+    Site site_;
+    std::vector<std::ostream*> csv_;
+    SampleColumns ned_;  ///< filter heading, pitch, roll, then the analytic ones
+};
+
 /// The summary: runs, seed, the spreads and random errors in the file's units, `errors`
 /// (filter) and `analytic_errors` as {mean, std, rms, max_abs}, `predicted_std` (total) with its
 /// parts `predicted_std_dispersion` and `predicted_std_random`, `predicted_mean` (the nominal
 /// analytic error), `std_ratio` (sample std / predicted std; null where nothing is predicted),
 /// and the noise-equivalent times of the chain. Nothing in it depends on the thread count or
 /// the wall time.
-nlohmann::ordered_json montecarlo_json(const Scenario& s, const Campaign& c);
+/// `ned`: the NED statistics when the campaign kept no runs (McRunStream); null: from c.results.
+nlohmann::ordered_json montecarlo_json(const Scenario& s, const Campaign& c,
+                                       const McNedStats* ned = nullptr);
 
 /// One row per run, in index order: index, stream seed, the drawn values, the filter's errors
 /// and the analytic errors (prefixed `analytic_`).
 /// With a site, the heading, pitch, roll errors follow (`heading_arcmin`, ...,
 /// `analytic_heading_arcmin`, ...).
 void write_montecarlo_csv(std::ostream& os, const Campaign& c, const Site* site = nullptr);
+/// Its header line, and one run's row (`ned`: the run's mc_ned_errors, filter then analytic,
+/// or null without a site).
+void write_montecarlo_csv_header(std::ostream& os, bool with_ned);
+void write_montecarlo_csv_row(std::ostream& os, const McRun& r, const Vec3* ned);
 
 /// A text table: per error the mean and std of the filter and the analytic solution, the
 /// predicted std and the ratio.
-void print_montecarlo_table(std::ostream& os, const Campaign& c, const Site* site = nullptr);
+/// `ned` as for montecarlo_json.
+void print_montecarlo_table(std::ostream& os, const Campaign& c, const Site* site = nullptr,
+                            const McNedStats* ned = nullptr);
 
 }  // namespace sinsalign::io

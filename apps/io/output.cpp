@@ -21,6 +21,7 @@
 #include <iostream>
 #include <mutex>
 #include <streambuf>
+#include <utility>
 
 #include "io/errors.hpp"
 #include "io/interrupt.hpp"
@@ -241,9 +242,28 @@ std::string nearest_existing(std::string dir) {
 // --- the transaction --------------------------------------------------------------------------
 
 struct OutputTransaction::Impl {
+    /// An output written while the command runs (add_stream): its descriptor is open from the
+    /// start. Standard output gets a temporary file instead, copied out at commit(), so that the
+    /// outputs still reach it in the order they were added.
+    struct Stream {
+        int fd = -1;
+        std::FILE* spill = nullptr;  ///< standard output: the bytes wait here
+        std::unique_ptr<FdBuf> buf;
+        std::unique_ptr<std::ostream> os;
+        Stream() = default;
+        Stream(const Stream&) = delete;
+        Stream& operator=(const Stream&) = delete;
+        ~Stream() {
+            if (spill != nullptr)
+                std::fclose(spill);
+            else if (fd >= 0)
+                ::close(fd);
+        }
+    };
     struct Output {
         std::string path;
         OutputWriter writer;
+        std::shared_ptr<Stream> stream;  ///< add_stream(); null: `writer` runs at commit
     };
     /// How a temporary file was put in place, so that a later failure can take it back.
     enum class Placed { no, exchanged, backed_up, created, replaced_for_good };
@@ -331,19 +351,19 @@ struct OutputTransaction::Impl {
             throw InputError(o.path + ": write failed (" + reason(errno) + ")");
     }
 
-    void write_one(const Output& o) {
-        refuse_output_onto_input(o.path, inputs);
-        const Target t = resolve(o.path);
+    /// Opens the output's target for writing: a temporary file beside a file target (registered
+    /// for removal), the target itself when it is direct; -1 for standard output.
+    int open_target(const std::string& path) {
+        refuse_output_onto_input(path, inputs);
+        const Target t = resolve(path);
         switch (t.kind) {
             case TargetKind::standard_output:
-                run(o, std::cout, nullptr);
-                return;
+                return -1;
             case TargetKind::direct: {
                 const int fd = ::open(t.path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
                 if (fd < 0)
-                    throw InputError(o.path + ": cannot open for writing (" + reason(errno) + ")");
-                run_on_fd(o, fd);
-                return;
+                    throw InputError(path + ": cannot open for writing (" + reason(errno) + ")");
+                return fd;
             }
             case TargetKind::file:
                 break;
@@ -354,27 +374,81 @@ struct OutputTransaction::Impl {
         int fd = -1;
         Temp temp;
         temp.target = t.path;
-        temp.shown = o.path;
+        temp.shown = path;
         for (int attempt = 0; fd < 0; ++attempt) {
             temp.tmp = t.dir + "/." + base + "." + random_hex() + ".tmp";
             SignalBlock block;  // a signal between open and claim must not leave the file
             temp.slot = register_temp(temp.tmp);
             if (temp.slot < 0)
-                throw InputError(o.path + ": cannot create file (too many outputs at once)");
+                throw InputError(path + ": cannot create file (too many outputs at once)");
             fd = ::open(temp.tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
                         0666);
             if (fd < 0) {
                 const int err = errno;
                 release_temp(temp.slot);
                 if (err != EEXIST || attempt == 100)
-                    throw InputError(o.path + ": cannot create file in " + t.dir + " (" +
+                    throw InputError(path + ": cannot create file in " + t.dir + " (" +
                                      reason(err) + ")");
             } else {
                 temps.push_back(temp);
             }
         }
         if (t.exists) (void)::fchmod(fd, t.mode);
-        run_on_fd(o, fd);
+        return fd;
+    }
+
+    void write_one(const Output& o) {
+        if (o.stream) return finish_stream(o);
+        const int fd = open_target(o.path);
+        if (fd < 0)
+            run(o, std::cout, nullptr);
+        else
+            run_on_fd(o, fd);
+    }
+
+    /// add_stream(): the stream opened now, written by the command until commit().
+    void open_stream(Output& o) {
+        auto st = std::make_shared<Stream>();
+        st->fd = open_target(o.path);
+        if (st->fd < 0) {
+            st->spill = std::tmpfile();
+            if (st->spill == nullptr)
+                throw InputError("standard output: cannot make a temporary file (" + reason(errno) +
+                                 ")");
+            st->fd = ::fileno(st->spill);
+        }
+        st->buf = std::make_unique<FdBuf>(st->fd);
+        st->os = std::make_unique<std::ostream>(st->buf.get());
+        o.stream = std::move(st);
+    }
+
+    /// commit() of a stream: flushed and checked; a file closed, standard output's bytes copied.
+    static void finish_stream(const Output& o) {
+        Stream& st = *o.stream;
+        const std::string shown = o.path == "-" ? "standard output" : o.path;
+        st.os->flush();
+        if (!*st.os || st.buf->error() != 0) {
+            const int err = st.buf->error();
+            throw InputError(shown + ": write failed" + (err ? " (" + reason(err) + ")" : ""));
+        }
+        if (st.spill == nullptr) {
+            const int fd = std::exchange(st.fd, -1);
+            if (::close(fd) != 0 && errno != EINTR)
+                throw InputError(shown + ": write failed (" + reason(errno) + ")");
+            return;
+        }
+        if (::lseek(st.fd, 0, SEEK_SET) != 0)
+            throw InputError(shown + ": write failed (" + reason(errno) + ")");
+        std::vector<char> buf(std::size_t{1} << 16);
+        for (;;) {
+            const ssize_t n = ::read(st.fd, buf.data(), buf.size());
+            if (n < 0 && errno == EINTR) continue;
+            if (n < 0) throw InputError(shown + ": write failed (" + reason(errno) + ")");
+            if (n == 0) break;
+            std::cout.write(buf.data(), n);
+        }
+        std::cout.flush();
+        if (!std::cout) throw InputError(shown + ": write failed");
     }
 
     /// Puts `t` in place of its target, so that take_back() can undo it: an existing target is
@@ -489,7 +563,19 @@ void OutputTransaction::add(const std::string& path, OutputWriter writer) {
     } catch (const InputError&) {
         if (!under(path, impl_->dirs)) throw;  // its directory is made at commit
     }
-    impl_->outputs.push_back({path, std::move(writer)});
+    impl_->outputs.push_back({path, std::move(writer), nullptr});
+}
+
+std::ostream& OutputTransaction::add_stream(const std::string& path) {
+    impl_->make_dirs();  // a stream inside a directory of add_directory() needs it now
+    add(path, {});
+    try {
+        impl_->open_stream(impl_->outputs.back());
+    } catch (...) {
+        impl_->outputs.pop_back();
+        throw;
+    }
+    return *impl_->outputs.back().stream->os;
 }
 
 void OutputTransaction::add_directory(const std::string& dir) {

@@ -56,6 +56,13 @@ class OutputTransaction {
     /// never be written (missing directory, a directory, a path already added, ...); a path
     /// inside a directory given before to add_directory() is checked at commit(), once it exists.
     void add(const std::string& path, OutputWriter writer);
+    /// An output written while the command runs (a campaign's per-run CSV, issue 21 F4): its
+    /// temporary file is made now (and the directories of add_directory() before it), the
+    /// stream returned is written until commit(), which flushes and checks it and renames it
+    /// with the others; without commit() it is removed like the rest. Standard output ("-")
+    /// receives the bytes at commit(), in the order the outputs were added. The stream is valid
+    /// until the transaction ends. Throws InputError as add() does.
+    std::ostream& add_stream(const std::string& path);
     /// A directory (with its parents) made at commit() before any file; removed again by a
     /// failing commit() if it did not exist. Throws InputError now if it cannot be made.
     void add_directory(const std::string& dir);

@@ -283,6 +283,11 @@ Campaign gather_campaign(const Campaign& c, const CampaignOptions& options) {
     out.partial = k < options.runs;
     out.filter_stats = error_statistics(out.results, false);
     out.analytic_stats = error_statistics(out.results, true);
+    // the caller's sink sees the runs in index order as in one process; rank 0 held them all
+    // anyway (the gather), so only their copy in `results` is dropped without keep_runs
+    if (options.sink)
+        for (const McRun& r : out.results) options.sink(r);
+    if (!options.keep_runs) std::vector<McRun>().swap(out.results);
     return out;
 }
 }  // namespace
@@ -296,6 +301,8 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
     if (distributed) {
         o.indices = rank_indices(options.runs, g_rank, g_size);
         o.predict = g_rank == 0 && options.predict;
+        o.keep_runs = true;  // for the gather; rank 0 gives them to the sink in index order
+        o.sink = {};
     }
     o.stop = [&channel, user = options.stop] {
         return channel.stop_requested() || (user && user());

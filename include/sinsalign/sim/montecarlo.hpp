@@ -4,15 +4,20 @@
 // (apps/cli/montecarlo.cpp) reads the scenario and writes JSON/CSV/plots. docs/montecarlo.md.
 //
 // Reproducibility: run k draws everything (dispersed values first, then the sensor noise) from
-// one stream seeded with run_stream_seed(S, k), so it depends on (S, k) alone; results are stored
-// by index and every statistic is computed in index order after all runs, so the thread count
-// never changes a number.
+// one stream seeded with run_stream_seed(S, k), so it depends on (S, k) alone; the finished runs
+// go through a reorder buffer (OrderedSink) into the statistics strictly in index order, so the
+// thread count never changes a number, and a campaign need not keep its runs (issue 21, F4).
 #pragma once
 
 #include <array>
 #include <complex>
+#include <condition_variable>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
+#include <map>
+#include <mutex>
+#include <string>
 #include <vector>
 
 #include "sinsalign/estimator/noise_chain.hpp"
@@ -82,6 +87,122 @@ ErrorStats sample_statistics(const std::vector<double>& values);
 /// Statistics in index order (the order of `runs`) of the filter's or the analytic errors.
 McStats error_statistics(const std::vector<McRun>& runs, bool analytic);
 
+/// An append-only temporary file (std::tmpfile: gone when closed, also when the process dies)
+/// for what a long campaign or sweep would otherwise hold in memory until its end. Where no
+/// temporary file can be made it keeps the bytes in memory instead (the result is the same).
+class SpillFile {
+  public:
+    SpillFile();
+    ~SpillFile();
+    SpillFile(const SpillFile&) = delete;
+    SpillFile& operator=(const SpillFile&) = delete;
+    /// Appends; throws std::runtime_error when the file cannot be written (a full disk).
+    void write(const void* data, std::size_t bytes);
+    void write(const std::string& text) { write(text.data(), text.size()); }
+    /// Calls chunk(data, bytes) over everything written so far, in order (pieces of any size).
+    void read_all(const std::function<void(const char*, std::size_t)>& chunk);
+    std::uint64_t size() const noexcept { return size_; }
+
+  private:
+    std::FILE* file_ = nullptr;
+    std::vector<char> memory_;  ///< when no temporary file could be made
+    std::uint64_t size_ = 0;
+};
+
+/// The statistics of several samples given row by row in index order, bit for bit those of
+/// sample_statistics on each column: the first pass (shift, sums, largest magnitude) runs as the
+/// rows come; the second (the deviations from the mean, known only at the end) needs every
+/// value again, so the rows beyond the first `rows_in_memory` wait in a SpillFile (8 bytes per
+/// value on disk instead of the whole McRun in memory).
+class SampleColumns {
+  public:
+    static constexpr long kRowsInMemory = 1L << 15;
+    explicit SampleColumns(int columns, long rows_in_memory = kRowsInMemory);
+    void add(const double* row);
+    long rows() const noexcept { return rows_; }
+    /// sample_statistics of every column (all zero without rows).
+    std::vector<ErrorStats> statistics();
+
+  private:
+    struct FirstPass {
+        double shift = 0.0, sum = 0.0, sum_sq = 0.0, max_abs = 0.0;
+    };
+    int columns_;
+    long rows_in_memory_;
+    long rows_ = 0;
+    std::vector<FirstPass> first_;
+    std::vector<double> memory_;  ///< the first rows_in_memory_ rows
+    SpillFile spill_;             ///< the rows after them
+};
+
+/// A reorder buffer (issue 21, F3/F4): items finished out of order on several threads, at
+/// positions 0, 1, 2, ..., go to `consume` strictly in position order, one call at a time (on
+/// the thread whose put() made the next position ready). A producer acquires its position
+/// first and waits while it lies `window` or more positions ahead of the next to consume, so
+/// at most `window` items wait here whatever the count.
+template <class T>
+class OrderedSink {
+  public:
+    OrderedSink(long window, std::function<void(long position, T& item)> consume)
+        : window_(window), consume_(std::move(consume)) {}
+    /// Blocks until `position` < consumed() + window or close(); false once closed.
+    bool acquire(long position) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [&] { return closed_ || position < next_ + window_; });
+        return !closed_;
+    }
+    /// Item `position` is finished: buffered, and consumed with every buffered successor when it
+    /// is the next. What `consume` throws propagates here (and nothing more is consumed).
+    void put(long position, T item) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        if (failed_) return;
+        buffer_.emplace(position, std::move(item));
+        if (draining_) return;  // the thread draining now takes it in turn
+        draining_ = true;
+        try {
+            for (auto it = buffer_.begin(); it != buffer_.end() && it->first == next_;
+                 it = buffer_.begin()) {
+                T x = std::move(it->second);
+                buffer_.erase(it);
+                const long at = next_;
+                lock.unlock();
+                consume_(at, x);  // outside the lock: the producers go on meanwhile
+                lock.lock();
+                ++next_;
+                cv_.notify_all();
+            }
+        } catch (...) {
+            if (!lock.owns_lock()) lock.lock();
+            draining_ = false;
+            failed_ = closed_ = true;
+            buffer_.clear();
+            cv_.notify_all();
+            throw;
+        }
+        draining_ = false;
+    }
+    /// Wakes every waiting producer; acquire() is false from now on (put() still consumes).
+    void close() {
+        std::lock_guard<std::mutex> lock(mutex_);
+        closed_ = true;
+        cv_.notify_all();
+    }
+    /// Positions consumed so far: the longest finished prefix once the producers are done.
+    long consumed() const {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return next_;
+    }
+
+  private:
+    long window_;
+    std::function<void(long, T&)> consume_;
+    mutable std::mutex mutex_;
+    std::condition_variable cv_;
+    std::map<long, T> buffer_;
+    long next_ = 0;
+    bool draining_ = false, closed_ = false, failed_ = false;
+};
+
 /// Where a campaign's predicted σ comes from.
 enum class McPredictionSource {
     chain_model,  ///< the seed's observers: the analytic Jacobian and the Luenberger chain's T_eff
@@ -141,6 +262,14 @@ struct CampaignOptions {
     /// Runs per lock-step batch (1 = the scalar path, run_monte_carlo_one); 0 = kMcBatchLanes.
     int batch = 0;
     bool predict = true;  ///< compute Campaign::prediction (predict_monte_carlo)
+    /// Keep every run in Campaign::results (tests, the Python module, paired reports). false:
+    /// only the statistics and `sink` see the runs, and the campaign's memory is bounded by the
+    /// runs in flight instead of growing with `runs` (the CLI's montecarlo, issue 21 F4).
+    bool keep_runs = true;
+    /// Called with every run of the summary (the prefix 0..k-1 after a stop) in index order, one
+    /// call at a time, on a worker thread (e.g. the per-run CSV). What it throws stops the
+    /// campaign and comes out of run_campaign.
+    std::function<void(const McRun&)> sink;
 };
 
 /// Called on the calling thread while the workers run (about every 0.2 s) and once at the end.
@@ -150,20 +279,26 @@ struct Campaign {
     /// Runs in the summary: all requested ones, or k after a stop (the finished prefix).
     long runs = 0;
     long requested_runs = 0;
-    bool partial = false;  ///< stopped: `results` holds the prefix 0..k−1 of the requested runs
+    /// stopped: the summary is that of the prefix 0..k−1 of the requested runs (k = runs; 0 when
+    /// the stop came before the first run finished: then every statistic is meaningless and
+    /// nothing is predicted)
+    bool partial = false;
     std::uint64_t seed = 0;
     std::string method = "luenberger";  ///< the alignment method of every run
     /// The instant of the method's attitude, and so of the truth its errors are taken against:
     /// the mean attitude α(0) (record_mean) or the true attitude at the last sample.
     AttitudeInstant errors_instant = AttitudeInstant::record_mean;
     int threads = 0;             ///< workers used (not part of any result)
-    std::vector<McRun> results;  ///< by index
+    std::vector<McRun> results;  ///< by index (empty unless CampaignOptions::keep_runs)
     McStats filter_stats{};
     McStats analytic_stats{};
     McPrediction prediction;
 };
 
-/// Runs the campaign: `threads` workers pull batches of run indices from an atomic counter. Throws
+/// Runs the campaign: `threads` workers pull batches of run indices from an atomic counter, the
+/// finished batches reach the statistics (and the sink) through an OrderedSink in index order.
+/// The set-up is O(1) in `runs` (no per-run array; the prediction is computed after the runs,
+/// and not at all when none finished), so a stop comes into effect at once. Throws
 /// std::invalid_argument for bad options (runs < 1 or > 1e7, threads < 0 or > 1024); an exception
 /// in a run stops the campaign and is rethrown here after every worker has finished.
 Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
