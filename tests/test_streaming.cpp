@@ -24,6 +24,7 @@
 
 #include "io/montecarlo_report.hpp"
 #include "io/scenario_toml.hpp"
+#include "io/sweep.hpp"
 #include "support/cli.hpp"
 #include "support/temp_dir.hpp"
 
@@ -271,4 +272,32 @@ TEST(InterruptCli, SigintBeforeAnyRunFinishedWritesNothingAndExits130) {
     EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 1) << message;  // one line
     EXPECT_LT(took, 0.6 + 5.0);  // the set-up is not O(runs) and no batch is waited for
     EXPECT_EQ(tmp.entries(), (std::vector<std::string>{"err.txt", "scenario.toml"}));
+}
+
+TEST(Streaming, TheSweepStreamWritesTheBytesOfTheWholeDocument) {
+    // every prefix of the points (0, some, all: a partial document has "partial" and
+    // "points_done" before the points) gives sweep_document's dump(2) and write_sweep_csv
+    io::SweepOptions o;
+    o.file = kSrc + "/scenarios/seed.toml";
+    o.axes = io::sweep_axes({"site.latitude_deg=40,50,65"});
+    o.threads = 2;
+    o.seed = 3;
+    const auto points = io::edited_points(o.file, o.axes, false, "sweep");
+    std::vector<long> all = {0, 1, 2};
+    const io::SweepEntries entries = io::run_sweep_points(points, all, o, {}, {});
+    ASSERT_EQ(entries.size(), 3u);
+    for (std::size_t k = 0; k <= entries.size(); ++k) {
+        const io::SweepEntries prefix(entries.begin(), entries.begin() + static_cast<long>(k));
+        const auto doc = io::sweep_document(o, points, prefix);
+        io::SweepStream stream(o, points);
+        for (const auto& [p, text] : prefix) stream.add(p, nlohmann::ordered_json::parse(text));
+        std::ostringstream json, csv, ref_csv;
+        stream.write_json(json);
+        stream.write_csv(csv);
+        io::write_sweep_csv(ref_csv, o.axes, doc["points"], false);
+        EXPECT_EQ(json.str(), doc.dump(2) + "\n") << k;
+        EXPECT_EQ(csv.str(), ref_csv.str()) << k;
+    }
+    io::SweepStream stream(o, points);
+    EXPECT_THROW(stream.add(1, nlohmann::ordered_json::object()), std::logic_error);
 }

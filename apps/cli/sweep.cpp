@@ -78,8 +78,11 @@ SweepPlan plan_sweep(const SweepOptions& o) {
     return plan;
 }
 
-/// Single runs: the points dealt out to the ranks, then to the threads of each rank.
-io::SweepEntries sweep_single_runs(const SweepPlan& plan, io::Progress& bar, int& stop_signal) {
+/// Single runs: the points dealt out to the ranks, then to the threads of each rank. On one
+/// rank they stream into `doc` in point order; over ranks each rank's entries are gathered to
+/// rank 0 as text (which then holds them all) and streamed there.
+void sweep_single_runs(const SweepPlan& plan, io::Progress& bar, int& stop_signal,
+                       io::SweepStream& doc) {
     std::vector<long> mine;
     for (long p = 0; p < plan.count; ++p)
         if (p % mpi::size() == mpi::rank()) mine.push_back(p);
@@ -89,14 +92,24 @@ io::SweepEntries sweep_single_runs(const SweepPlan& plan, io::Progress& bar, int
         channel.poll();
         bar.update(done * plan.count / share);
     };
-    io::SweepEntries local = io::run_sweep_points(plan.points, mine, plan.sweep, poll,
-                                                  [&] { return channel.stop_requested(); });
+    const auto stop = [&] { return channel.stop_requested(); };
+    if (mpi::size() == 1) {
+        io::run_sweep_points(plan.points, mine, plan.sweep, poll, stop,
+                             [&doc](long p, const ordered_json& j) { doc.add(p, j); });
+        stop_signal = channel.finish();
+        return;
+    }
+    const io::SweepEntries local = io::run_sweep_points(plan.points, mine, plan.sweep, poll, stop);
     stop_signal = channel.finish();
-    return local;
+    for (const auto& [p, text] : mpi::gather_texts(local)) {  // sorted by point on rank 0
+        if (p != doc.done()) break;                           // the longest finished prefix
+        doc.add(p, ordered_json::parse(text));
+    }
 }
 
-/// Campaigns: each point's campaign spread over the ranks, rank 0 keeping the entries.
-io::SweepEntries sweep_campaigns(const SweepPlan& plan, io::Progress& bar, int& stop_signal) {
+/// Campaigns: each point's campaign spread over the ranks, rank 0 streaming the entries.
+void sweep_campaigns(const SweepPlan& plan, io::Progress& bar, int& stop_signal,
+                     io::SweepStream& doc) {
     const io::SweepCampaignRunner run = [&](const Scenario& s, const CampaignOptions& co,
                                             const ProgressCallback& each, bool& stop_after) {
         int sig = 0;
@@ -109,31 +122,13 @@ io::SweepEntries sweep_campaigns(const SweepPlan& plan, io::Progress& bar, int& 
     };
     const auto progress = [&bar](long done, long) { bar.update(done); };
     const auto agree = [](bool stopped) { return mpi::broadcast_int(stopped ? 1 : 0) != 0; };
-    return io::run_sweep_campaigns(plan.points, plan.sweep, run, progress, agree, mpi::is_root());
+    io::run_sweep_campaigns(plan.points, plan.sweep, run, progress, agree, mpi::is_root(),
+                            [&doc](long p, const ordered_json& j) { doc.add(p, j); });
 }
 
-void print_sweep_table(const ordered_json& doc, long k, long count, long runs) {
-    const bool campaign = runs > 0;
-    std::printf(
-        "sweep: %ld of %ld points%s (%s)\n", k, count, k < count ? " [interrupted]" : "",
-        campaign ? ("Monte Carlo, " + std::to_string(runs) + " runs each").c_str() : "single runs");
-    for (const auto& p : doc["points"]) {
-        std::printf("  %s:", p["set"].dump().c_str());
-        const auto& e = campaign ? p["errors"] : p["filter_errors"];
-        for (const char* n : {"alpha_x_arcmin", "alpha_y_arcmin", "alpha_z_arcmin"}) {
-            const double v = campaign ? e[n]["std"].get<double>() : e[n].get<double>();
-            std::printf(" %s%s %.5g", n, campaign ? " std" : "", v);
-        }
-        std::printf("\n");
-    }
-}
-
-void write_sweep_outputs(const SweepOptions& o, const std::vector<io::EditAxis>& axes,
-                         const ordered_json& doc, bool campaign) {
-    const auto csv = [&](std::ostream& os) {
-        io::write_sweep_csv(os, axes, doc["points"], campaign);
-    };
-    const auto json = [&](std::ostream& os) { os << doc.dump(2) << '\n'; };
+void write_sweep_outputs(const SweepOptions& o, io::SweepStream& doc) {
+    const auto csv = [&](std::ostream& os) { doc.write_csv(os); };
+    const auto json = [&](std::ostream& os) { doc.write_json(os); };
     io::OutputTransaction out;  // every output of the command, or none
     out.forbid_inputs({o.file});
     if (!o.json.empty()) out.add(o.json, json);
@@ -154,19 +149,20 @@ int run_sweep(const SweepOptions& o) {
     io::Progress bar("sweep", campaign ? plan.count * runs : plan.count, "runs",
                      o.quiet || !root_rank);
     int stop_signal = 0;
-    const io::SweepEntries local = campaign ? sweep_campaigns(plan, bar, stop_signal)
-                                            : sweep_single_runs(plan, bar, stop_signal);
+    // the points' entries, their CSV rows and table lines in temporary files (issue 21, F3)
+    io::SweepStream doc(plan.sweep, plan.points);
+    if (campaign)
+        sweep_campaigns(plan, bar, stop_signal, doc);
+    else
+        sweep_single_runs(plan, bar, stop_signal, doc);
     io::end_interruptible();  // from here a signal removes the outputs' temporary files and ends
-    const auto gathered = campaign ? mpi::gather_texts(root_rank ? local : io::SweepEntries{})
-                                   : mpi::gather_texts(local);
     if (!root_rank) return mpi::broadcast_int(0);
-    long k = 0;
-    const ordered_json doc = io::sweep_document(plan.sweep, plan.points, gathered, &k);
+    const long k = doc.done();
     const bool partial = k < plan.count;
     const int status = mpi::broadcast_int(partial ? 128 + (stop_signal != 0 ? stop_signal : 2) : 0);
     bar.finish(campaign ? k * runs : k, partial);
-    if (!o.quiet && o.json != "-") print_sweep_table(doc, k, plan.count, runs);
-    write_sweep_outputs(o, plan.sweep.axes, doc, campaign);
+    if (!o.quiet && o.json != "-") doc.print_table(stdout);
+    write_sweep_outputs(o, doc);
     return status;
 }
 

@@ -5,6 +5,7 @@
 // calls run_sweep. docs/montecarlo.md.
 #pragma once
 
+#include <cstdio>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -45,11 +46,20 @@ nlohmann::ordered_json sweep_run_entry(const EditedPoint& pt, long p, const std:
 /// Point p's entry of a campaign: the point, its values, the keys moved and the campaign JSON.
 nlohmann::ordered_json sweep_campaign_entry(const EditedPoint& pt, long p, const Campaign& c);
 
+/// A finished point's entry, given in point order (issue 21, F3).
+using SweepSink = std::function<void(long point, const nlohmann::ordered_json& entry)>;
+
 /// Single runs of the points `which` (indices into `points`) on `threads` workers (0 = all
 /// cores, at most one a point). A worker stops before its next point once `stop()` is true;
 /// `poll(done)` is called on the calling thread about every 50 ms while they run. The first
-/// exception of a point is rethrown after every worker has finished. The entries in the order
-/// they finished.
+/// exception of a point is rethrown after every worker has finished. The entries go to `sink`
+/// in the order of `which` through a reorder buffer (the longest finished prefix of `which`;
+/// a worker waits before a point more than 4 × threads ahead), so memory is bounded by the
+/// points in flight.
+void run_sweep_points(const std::vector<EditedPoint>& points, const std::vector<long>& which,
+                      const SweepOptions& o, const std::function<void(long done)>& poll,
+                      const std::function<bool()>& stop, const SweepSink& sink);
+/// The same, the entries as text (in the order of `which`).
 SweepEntries run_sweep_points(const std::vector<EditedPoint>& points,
                               const std::vector<long>& which, const SweepOptions& o,
                               const std::function<void(long done)>& poll,
@@ -64,9 +74,11 @@ using SweepCampaignRunner =
 /// A campaign at each point in order, until one is partial or `stop_after` is set; `agree`
 /// makes that decision common (MPI: rank 0's; identity when empty). With `keep` false (another
 /// rank than 0) no entry is kept. progress(done, total) counts runs over the whole sweep.
+/// With a `sink`, the kept entries go to it (in point order) instead of the result.
 SweepEntries run_sweep_campaigns(const std::vector<EditedPoint>& points, const SweepOptions& o,
                                  const SweepCampaignRunner& run, const SweepProgress& progress,
-                                 const std::function<bool(bool)>& agree, bool keep);
+                                 const std::function<bool(bool)>& agree, bool keep,
+                                 const SweepSink& sink = {});
 
 /// The sweep's document from the finished entries sorted by point: the longest prefix of
 /// finished points (`done` receives its length; partial = true when it is short of them all).
@@ -77,6 +89,32 @@ nlohmann::ordered_json sweep_document(const SweepOptions& o, const std::vector<E
 /// error and the analytic one (single runs) or the filter's mean and std (campaigns).
 void write_sweep_csv(std::ostream& os, const std::vector<EditAxis>& axes,
                      const nlohmann::ordered_json& points, bool campaign);
+
+/// The sweep's document, CSV and table written as the points come (issue 21, F3): each entry
+/// given in point order is turned at once into its text in the document, its CSV row and its
+/// table line, kept in temporary files (SpillFile) instead of memory; the outputs are then the
+/// bytes of sweep_document(...).dump(2), write_sweep_csv and the table made from the whole
+/// document, whose head ("partial", "points_done") needs the count known only at the end.
+class SweepStream {
+  public:
+    SweepStream(const SweepOptions& o, const std::vector<EditedPoint>& points);
+    /// Point `p` (= done(), the next in order) with its entry.
+    void add(long p, const nlohmann::ordered_json& entry);
+    long done() const noexcept { return done_; }
+    /// sweep_document(o, points, the entries).dump(2), byte for byte.
+    void write_json(std::ostream& os);
+    /// write_sweep_csv of the same points.
+    void write_csv(std::ostream& os);
+    /// The table of `sinsalign sweep` (one line per point after the heading).
+    void print_table(std::FILE* out);
+
+  private:
+    const SweepOptions& o_;
+    const std::vector<EditedPoint>& points_;
+    bool campaign_;
+    long done_ = 0;
+    SpillFile json_, csv_, table_;
+};
 
 /// The whole sweep in this process (threads, no MPI): every point's scenario validated first,
 /// then its runs; `stop()` (may be empty) ends it early, the document then partial.
