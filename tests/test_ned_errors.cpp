@@ -20,7 +20,18 @@ using namespace sinsalign::testing;
 
 namespace {
 const std::string kSource = SINSALIGN_SOURCE_DIR;
+
+/// The seed's case without its harmonic disturbance (3), with white gyro noise arw_deg_rth and
+/// accelerometer noise of 0.002 m/s/sqrt(h): a record whose noise the Allan fit can see.
+Scenario noisy_seed(double arw_deg_rth) {
+    Scenario s = io::load_scenario(kSource + "/scenarios/seed.toml");
+    s.accel.disturbance.setZero();
+    s.gyro.disturbance.setZero();
+    s.random.gyro_arw_radprs = units::deg_rth_to_rad_rts(arw_deg_rth);
+    s.random.accel_vrw_mpsprs = units::mps_rth_to_mps_rts(0.002);
+    return s;
 }
+}  // namespace
 
 TEST(NedErrors, DifferenceIsWrapped) {
     const Quat a = q_ned_body_from_euler(Vec3(units::deg_to_rad(179.5), 0.1, 0.2));
@@ -131,11 +142,7 @@ TEST(NedErrors, ObserversSigmaFromTheRecordsNoiseMatchesTheChainModelsPrediction
     // (predict_monte_carlo, itself checked against Monte Carlo spreads in test_montecarlo.cpp:
     // 400 runs of this case give 4.90', the prediction 5.07'). One record's ARW is known to a
     // few per cent, so each run is within 8 %.
-    Scenario s = io::load_scenario(kSource + "/scenarios/seed.toml");
-    s.accel.disturbance.setZero();
-    s.gyro.disturbance.setZero();
-    s.random.gyro_arw_radprs = units::deg_rth_to_rad_rts(0.003);
-    s.random.accel_vrw_mpsprs = units::mps_rth_to_mps_rts(0.002);
+    Scenario s = noisy_seed(0.003);
     const double want = predict_monte_carlo(s).std_random[kErrAlphaY] / units::kRadPerArcmin;
     EXPECT_NEAR(want, 5.07, 0.01);
     for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
@@ -171,11 +178,7 @@ TEST(NedErrors, AKalmanDesignThatUnderstatesTheRecordsNoiseGetsTheBoundAndANote)
     // covariance; one that assumes 100 times less (a data sheet of another IMU, or the floor of
     // an unset [kalman]) would claim a heading sigma far below what the record allows: its
     // sigma is raised to the information bound of the measured noise, and the note says why.
-    Scenario s = io::load_scenario(kSource + "/scenarios/seed.toml");
-    s.accel.disturbance.setZero();
-    s.gyro.disturbance.setZero();
-    s.random.gyro_arw_radprs = units::deg_rth_to_rad_rts(0.03);
-    s.random.accel_vrw_mpsprs = units::mps_rth_to_mps_rts(0.002);
+    Scenario s = noisy_seed(0.03);
     s.kalman.gyro_arw_radprs = s.random.gyro_arw_radprs;
     s.kalman.accel_vrw_mpsprs = s.random.accel_vrw_mpsprs;
     RunOptions o;
