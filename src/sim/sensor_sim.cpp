@@ -74,27 +74,19 @@ inline void SensorSimulator::advance() noexcept {  // (used only here)
 
 const PulseCounts& SensorSimulator::next() noexcept {
     advance();
-    const Array6 q = x_ / weight_;
-    for (int i = 0; i < 6; ++i)
-        counts_[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(std::floor(q[i]));
+    floor_ = (x_ / weight_).floor();
+    for (int i = 0; i < 6; ++i)  // exact: |floor| < 2^63 (the counts' own range)
+        counts_[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(floor_[i]);
     return counts_;
 }
 
 void SensorSimulator::next_reading(Array6& cumulative) noexcept {
     advance();
-    const Array6 q = x_ / weight_;
-    Array6 f;
-    for (int i = 0; i < 6; ++i) {  // floor(q), exact (|q| < 2^63 as for the counts)
-        std::int64_t c = static_cast<std::int64_t>(q[i]);  // towards zero
-        double fc = static_cast<double>(c);
-        if (fc > q[i]) {
-            --c;
-            fc -= 1.0;
-        }
-        counts_[static_cast<std::size_t>(i)] = c;
-        f[i] = fc;
-    }
-    cumulative = f * nominal_;  // = counts × nominal weights (an integer-valued double is exact)
+    // E{·} of (5) on the whole vector (Eigen's packet floor: exact, like std::floor), and the
+    // reading = counts × nominal weights (an integer-valued double times a weight is the same
+    // product as the integer's); the integer counts are not formed on this path.
+    floor_ = (x_ / weight_).floor();
+    cumulative = floor_ * nominal_;
 }
 
 }  // namespace sinsalign

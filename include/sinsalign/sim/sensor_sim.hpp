@@ -61,10 +61,7 @@ class SensorSimulator {
     /// next(), then reading(): the same numbers, without the round trip through the integers.
     void next_reading(Array6& cumulative) noexcept;
     /// The readings of the last tick's counts: counts × nominal weights.
-    void reading(Array6& cumulative) const noexcept {
-        for (int i = 0; i < 6; ++i)
-            cumulative[i] = static_cast<double>(counts_[static_cast<std::size_t>(i)]) * nominal_[i];
-    }
+    void reading(Array6& cumulative) const noexcept { cumulative = floor_ * nominal_; }
     /// The true cumulative φ_1, W_1 at the end of the last tick (before quantization).
     const Array6& true_cumulative() const noexcept { return x_; }
     long tick() const noexcept { return n_; }
@@ -94,7 +91,8 @@ class SensorSimulator {
     int resync_in_;  ///< ticks to the next re-synchronisation (n_ % resync_every_ == 0 then)
     long n_ = 0;
     Array6 x_ = Array6::Zero();
-    PulseCounts counts_{};
+    Array6 floor_ = Array6::Zero();  ///< the last tick's counts as doubles (exact)
+    PulseCounts counts_{};  ///< the same as integers (next() only)
     std::optional<RandomSensorErrors> noise_;
     std::optional<SwayMotion> sway_;
 };
