@@ -8,6 +8,15 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 }  // namespace
 
+// The count E{x/w} of (5) is a floor per channel: one instruction with SSE4.1 (roundpd), a
+// dozen without. The per-tick reading is compiled twice and chosen once at load time; floor is
+// exact either way, so the two give the same bits (as the Monte Carlo batch's kernels do).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(SINSALIGN_SANITIZE)
+#define SINSALIGN_FLOOR_CLONES __attribute__((target_clones("sse4.1", "default")))
+#else
+#define SINSALIGN_FLOOR_CLONES
+#endif
+
 void cos_sin_cycles(double cycles, double& c, double& s) {
     const double frac = cycles - std::floor(cycles);
     c = std::cos(kTwoPi * frac);
@@ -74,18 +83,18 @@ inline void SensorSimulator::advance() noexcept {  // (used only here)
 
 const PulseCounts& SensorSimulator::next() noexcept {
     advance();
-    floor_ = (x_ / weight_).floor();
-    for (int i = 0; i < 6; ++i)  // exact: |floor| < 2^63 (the counts' own range)
+    for (int i = 0; i < 6; ++i) {  // exact: |floor| < 2^63 (the counts' own range)
+        floor_[i] = std::floor(x_[i] / weight_[i]);
         counts_[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(floor_[i]);
+    }
     return counts_;
 }
 
-void SensorSimulator::next_reading(Array6& cumulative) noexcept {
+SINSALIGN_FLOOR_CLONES void SensorSimulator::next_reading(Array6& cumulative) noexcept {
     advance();
-    // E{·} of (5) on the whole vector (Eigen's packet floor: exact, like std::floor), and the
-    // reading = counts × nominal weights (an integer-valued double times a weight is the same
-    // product as the integer's); the integer counts are not formed on this path.
-    floor_ = (x_ / weight_).floor();
+    // the reading = counts × nominal weights: an integer-valued double times a weight is the
+    // same product as the integer's; the integer counts are not formed on this path
+    for (int i = 0; i < 6; ++i) floor_[i] = std::floor(x_[i] / weight_[i]);
     cumulative = floor_ * nominal_;
 }
 
