@@ -279,18 +279,12 @@ TEST(Sway, SensorVelocityAndPositionStayBounded) {
                 vbound);
 }
 
-TEST(Sway, IntegrationErrorIsFarBelowAPulse) {
-    SwayParams p;
-    p.amplitude_rad = Vec3(arcsec_to_rad(120.0), arcsec_to_rad(100.0), arcsec_to_rad(110.0));
-    p.frequency_hz = 5.0;
-    p.phase_rad = Vec3(0.3, 1.9, -2.2);
-    p.lever_arm_m = Vec3(1.0, 4.8, -1.0);
-    p.random_rms_rad = Vec3::Constant(arcsec_to_rad(30.0));
-    p.random_frequency_hz = 3.0;
-    p.random_damping = 0.2;
+/// The largest per-tick error, in pulses (gyro, accelerometer), of the motion's increments
+/// against the 64-panel reference over 200 ticks at the start, the middle and the end of 600 s.
+std::pair<double, double> worst_tick_error(const SwayParams& p, std::uint64_t seed) {
     const Site site = test_site();
     const Quat q0 = test_attitude();
-    SwayMotion m(p, site, q0, kT1, 11);
+    SwayMotion m(p, site, q0, kT1, seed);
     Reference ref{p, site, q0};
     double worst_g = 0.0, worst_a = 0.0;
     const long windows[3] = {0, 300000, 599800};
@@ -316,12 +310,46 @@ TEST(Sway, IntegrationErrorIsFarBelowAPulse) {
             worst_a = std::max(worst_a, (got - want).tail<3>().abs().maxCoeff() / kAccelPulse);
         }
     }
+    return {worst_g, worst_a};
+}
+
+TEST(Sway, IntegrationErrorIsFarBelowAPulse) {
+    SwayParams p;
+    p.amplitude_rad = Vec3(arcsec_to_rad(120.0), arcsec_to_rad(100.0), arcsec_to_rad(110.0));
+    p.frequency_hz = 5.0;
+    p.phase_rad = Vec3(0.3, 1.9, -2.2);
+    p.lever_arm_m = Vec3(1.0, 4.8, -1.0);
+    p.random_rms_rad = Vec3::Constant(arcsec_to_rad(30.0));
+    p.random_frequency_hz = 3.0;
+    p.random_damping = 0.2;
+    const auto [worst_g, worst_a] = worst_tick_error(p, 11);
     EXPECT_LT(worst_g, 1e-4);
     EXPECT_LT(worst_a, 1e-4);
     std::printf(
         "[sway] per-tick integration error vs 64-panel reference: gyro %.3e, accel %.3e "
         "pulse\n",
         worst_g, worst_a);
+}
+
+TEST(Sway, TheCostTargetsSwayKeepsItsMeasuredAccuracy) {
+    // issue 23 (d): 60″ at 2 Hz, phases (0, 90°, 216°), r = (0.5, 3, 0.5) m, wind 30″ RMS at
+    // 0.3 Hz, ζ = 0.05. Its grid (M, m) is coarser than the fast case's; the error must stay at
+    // the 1.4e-7 pulse the per-tick quadrature had (docs/sway.md).
+    SwayParams p;
+    p.amplitude_rad = Vec3::Constant(arcsec_to_rad(60.0));
+    p.frequency_hz = 2.0;
+    p.phase_rad = Vec3(0.0, deg_to_rad(90.0), deg_to_rad(216.0));
+    p.lever_arm_m = Vec3(0.5, 3.0, 0.5);
+    p.random_rms_rad = Vec3::Constant(arcsec_to_rad(30.0));
+    p.random_frequency_hz = 0.3;
+    p.random_damping = 0.05;
+    for (std::uint64_t seed : {3u, 4u}) {
+        const auto [worst_g, worst_a] = worst_tick_error(p, seed);
+        EXPECT_LT(worst_g, 1.4e-7) << "seed " << seed;
+        EXPECT_LT(worst_a, 1.4e-7) << "seed " << seed;
+        std::printf("[sway] target (d), seed %d: per-tick error gyro %.3e, accel %.3e pulse\n",
+                    static_cast<int>(seed), worst_g, worst_a);
+    }
 }
 
 TEST(Sway, NoDriftOverSixHundredSeconds) {

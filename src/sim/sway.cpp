@@ -15,7 +15,7 @@ constexpr double kTwoPi = 6.283185307179586476925286766559;
 /// sin, cos ωt are re-synchronised with their exact values every kResync ticks.
 constexpr int kResync = 64;
 /// The remainder's grid: 2π · 2 f_max · H at most this (the remainder's fastest part is at 2f).
-constexpr double kCoarseStep = 0.2;
+constexpr double kCoarseStep = 0.26;
 /// The random samples: ⅔ ζ ω_n H_s (the share of θ̇_r's variance the cubic leaves out) and
 /// ω_n H_s at most these.
 constexpr double kSampleDeficit = 2e-3;
@@ -151,14 +151,7 @@ void SwayMotion::setup_grid() noexcept {
     m_sample_ = ms;
     h_coarse_s_ = static_cast<double>(mc) * t1_s_;
     h_sample_s_ = static_cast<double>(ms) * t1_s_;
-    for (int j = 1; j <= mc; ++j) {  // cubic Hermite on the coarse interval at tick j
-        const double s = static_cast<double>(j) / static_cast<double>(mc);
-        double* w = herm_[j - 1];
-        w[0] = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s);
-        w[1] = s * (1.0 - s) * (1.0 - s) * h_coarse_s_;
-        w[2] = s * s * (3.0 - 2.0 * s);
-        w[3] = s * s * (s - 1.0) * h_coarse_s_;
-    }
+    inv_h_sample_ = 1.0 / h_sample_s_;
     cos_node_ = std::cos(omega_ * h_coarse_s_);
     sin_node_ = std::sin(omega_ * h_coarse_s_);
     for (int q = 0; q < 3; ++q) {
@@ -259,10 +252,10 @@ void SwayMotion::random_lin_coeffs() noexcept {
 }
 
 void SwayMotion::random_state(double tau, Vec3& th, Vec3& thd, Vec3& thdd) const noexcept {
-    const double h = h_sample_s_;
+    const double ih = inv_h_sample_;
     th = rc_[0] + tau * (rc_[1] + tau * (rc_[2] + tau * rc_[3]));
-    thd = (rc_[1] + tau * (2.0 * rc_[2] + (3.0 * tau) * rc_[3])) / h;
-    thdd = (2.0 * rc_[2] + (6.0 * tau) * rc_[3]) / (h * h);
+    thd = (rc_[1] + tau * (2.0 * rc_[2] + (3.0 * tau) * rc_[3])) * ih;
+    thdd = (2.0 * rc_[2] + (6.0 * tau) * rc_[3]) * (ih * ih);
 }
 
 void SwayMotion::harmonic_state(double s, double c, Vec3& th, Vec3& thd) const noexcept {
@@ -368,7 +361,7 @@ SwayMotion::NodeValues SwayMotion::eval_node(double s, double c, double tau) con
         const Array6 der =
             lin_[1] + tau * (2.0 * lin_[2] + tau * (3.0 * lin_[3] + (4.0 * tau) * lin_[4]));
         v.y += val;
-        v.dy += der / h_sample_s_;
+        v.dy += der * inv_h_sample_;
     }
     return v;
 }
@@ -414,16 +407,7 @@ void SwayMotion::node_ahead() noexcept {
 void SwayMotion::start_coarse_interval() noexcept {
     y0_ = y1_;
     dy0_ = dy1_;
-    if (random_ && node_in_piece_ == piece_intervals_) {  // a new sample interval
-        add_sample_integral();
-        draw_sample();
-        sample_start_ = n_;
-        node_in_piece_ = 0;
-        ahead_first_ = 0;
-        ahead_[0] = eval_node(s_, c_, 0.0);  // the same θ, θ̇; θ̈_r (so dy) from the new piece
-        ahead_count_ = 1;
-        dy0_ = ahead_[0].n + ahead_[0].dy;
-    }
+    if (random_ && node_in_piece_ == piece_intervals_) start_sample_piece();
     const bool four_nodes = piece_intervals_ >= 3;
     const int need = four_nodes && node_in_piece_ < 2 ? 4 - node_in_piece_ : 2;
     while (ahead_count_ < need) node_ahead();
@@ -451,12 +435,56 @@ void SwayMotion::start_coarse_interval() noexcept {
     for (int i = 0; i < 6; ++i) neumaier_add(cum_[i], cum_c_[i], inc[i]);
     y1_ = (cum_ + cum_c_) + (next_node.y - v_0_);
     dy1_ = n1 + next_node.dy;
+    start_cubic();
     n_prev_[0] = n_prev_[1];
     n_prev_[1] = n0;
     ahead_first_ = (ahead_first_ + 1) & 3;
     --ahead_count_;
     ++node_in_piece_;
     j_ = 0;
+}
+
+void SwayMotion::start_sample_piece() noexcept {
+    // A new sample interval starts at this node: θ and θ̇ go on, θ̈_r jumps (the cubic of the
+    // new piece). Of the node's values only the derivative of the telescoped accelerometer
+    // parts depends on θ̈ — linearly: [θ̈_r × r]' and v̇ = ẇ × r, ẇ = C θ × (θ × θ̈) − B θ × θ̈ + (no
+    // θ̈) — so the node is corrected by the jump instead of evaluated again.
+    const double ih2 = inv_h_sample_ * inv_h_sample_;
+    const Vec3 thdd_end = (2.0 * rc_[2] + 6.0 * rc_[3]) * ih2;  // θ̈_r of the old piece at τ = 1
+    NodeValues boundary = ahead(0);
+    add_sample_integral();
+    draw_sample();
+    sample_start_ = n_;
+    const Vec3 jump = 2.0 * rc_[2] * ih2 - thdd_end;  // the new piece at τ = 0
+    Vec3 th = Vec3::Zero(), thd;
+    if (harmonic_) harmonic_state(s_, c_, th, thd);
+    th += rc_[0];
+    const So3Coeffs k = so3_coeffs(th.squaredNorm());
+    const Vec3 txj = th.cross(jump);
+    const Vec3 wd_jump = k.c * th.cross(txj) - k.b * txj;
+    boundary.dy.tail<3>() += (jump.cross(p_.lever_arm_m) + wd_jump.cross(p_.lever_arm_m)).array();
+    node_in_piece_ = 0;
+    ahead_first_ = 0;
+    ahead_[0] = boundary;
+    ahead_count_ = 1;
+    dy0_ = boundary.n + boundary.dy;
+}
+
+void SwayMotion::start_cubic() noexcept {
+    // The cubic Hermite of (y0, ẏ0, y1, ẏ1) over the interval, in powers of the tick j = 0..M:
+    //   P(j) = y0 + a1 j + a2 j² + a3 j³,  a1 = ẏ0 T1,
+    //   a2 = (3(y1 − y0) − H(2ẏ0 + ẏ1))/M²,  a3 = (2(y0 − y1) + H(ẏ0 + ẏ1))/M³,
+    // walked by its forward differences (three additions per channel and tick; their rounding
+    // restarts from the exact node values every interval).
+    const double m = static_cast<double>(m_coarse_);
+    const double hc = h_coarse_s_;
+    const Array6 a1 = dy0_ * t1_s_;
+    const Array6 a2 = (3.0 * (y1_ - y0_) - hc * (2.0 * dy0_ + dy1_)) / (m * m);
+    const Array6 a3 = (2.0 * (y0_ - y1_) + hc * (dy0_ + dy1_)) / (m * m * m);
+    poly_ = y0_;
+    diff1_ = (a1 + a2) + a3;
+    diff2_ = 2.0 * a2 + 6.0 * a3;
+    diff3_ = 6.0 * a3;
 }
 
 void SwayMotion::add_sample_integral() noexcept {
@@ -468,19 +496,18 @@ void SwayMotion::add_sample_integral() noexcept {
 const Array6& SwayMotion::next() noexcept {
     if (j_ == m_coarse_) start_coarse_interval();
     ++n_;
-    const double* w = herm_[j_++];
-    const double w0 = w[0], w1 = w[1], w2 = w[2], w3 = w[3];
+    ++j_;
+    poly_ += diff1_;  // the interval's cubic at tick j (start_cubic)
+    diff1_ += diff2_;
+    diff2_ += diff3_;
     if (!harmonic_ || !(p_.frequency_hz > 0.0)) {
-        for (int i = 0; i < 6; ++i)
-            out_[i] = (w0 * y0_[i] + w1 * dy0_[i]) + (w2 * y1_[i] + w3 * dy1_[i]);
+        out_ = poly_;
         if (harmonic_) out_ += time_s() * lin_t_;  // f = 0: a constant tilt
         return out_;
     }
     advance_cos_sin(c_, s_, cos_step_, sin_step_, resync_in_, kResync, f_t1_, n_);
     const double s = s_, cm1 = c_ - 1.0;
-    for (int i = 0; i < 6; ++i)  // the interval's cubic, then the harmonic first-order part
-        out_[i] = ((w0 * y0_[i] + w1 * dy0_[i]) + (w2 * y1_[i] + w3 * dy1_[i])) +
-                  (s * lin_s_[i] + cm1 * lin_c_[i]);
+    out_ = poly_ + (s * lin_s_ + cm1 * lin_c_);  // then the harmonic first-order part
     return out_;
 }
 

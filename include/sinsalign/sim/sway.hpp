@@ -121,6 +121,8 @@ class SwayMotion {
     void random_lin_coeffs() noexcept;
     void start_coarse_interval() noexcept;
     void node_ahead() noexcept;
+    void start_cubic() noexcept;
+    void start_sample_piece() noexcept;
     void harmonic_state(double s, double c, Vec3& th, Vec3& thd) const noexcept;
 
     SwayParams p_;
@@ -155,11 +157,14 @@ class SwayMotion {
            cum_c_ = Array6::Zero();  // Neumaier sum of its integral at node k
     Array6 y0_ = Array6::Zero(), dy0_ = Array6::Zero(), y1_ = Array6::Zero(), dy1_ = Array6::Zero();
     static constexpr int kMaxCoarse = 50;
-    double herm_[kMaxCoarse][4]{};  // Hermite weights per tick of an interval
+    // the interval's cubic at the current tick and its forward differences (start_cubic)
+    Array6 poly_ = Array6::Zero(), diff1_ = Array6::Zero(), diff2_ = Array6::Zero(),
+           diff3_ = Array6::Zero();
     // random part: the exact transition every m ticks, the cubic in between
     int m_sample_ = 1;
     long sample_start_ = 0;  // its first tick
     double h_sample_s_ = 0.0;
+    double inv_h_sample_ = 0.0;  // 1 / h_sample_s_
     SecondOrderDiscrete disc_{};
     Eigen::Matrix2d chol_ = Eigen::Matrix2d::Zero();  // Cholesky factor of disc_.q (unit RMS)
     Rng rng_;
