@@ -92,7 +92,7 @@ class SensorSimulator {
     long n_ = 0;
     Array6 x_ = Array6::Zero();
     Array6 floor_ = Array6::Zero();  ///< the last tick's counts as doubles (exact)
-    PulseCounts counts_{};  ///< the same as integers (next() only)
+    PulseCounts counts_{};           ///< the same as integers (next() only)
     std::optional<RandomSensorErrors> noise_;
     std::optional<SwayMotion> sway_;
 };
