@@ -171,7 +171,9 @@ TEST(MonteCarlo, PredictionPerMethod) {
     const double seen_s = s.timing.duration_s - resolve_time_line(s.observer, s.timing).start_s;
     const double bound = s.random.gyro_arw_radprs / (s.site().omega_north() * std::sqrt(seen_s));
     EXPECT_NEAR(k.std_random[kErrAlphaY] / bound, 1.0, 0.1);
+    // i0: its fit's noise model (test_ned_errors.cpp checks it against a campaign)
     const McPrediction n = predict_monte_carlo(s, "i0");
-    EXPECT_EQ(n.source, McPredictionSource::none);
-    EXPECT_EQ(n.std_total.abs().maxCoeff(), 0.0);
+    EXPECT_EQ(n.source, McPredictionSource::noise_model);
+    EXPECT_GT(n.std_random[kErrAlphaY], 0.0);
+    EXPECT_EQ(n.std_random[kErrEps3X], 0.0);
 }

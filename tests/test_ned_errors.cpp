@@ -165,12 +165,71 @@ TEST(NedErrors, ObserversSigmaFromTheRecordsNoiseMatchesTheChainModelsPrediction
     EXPECT_FALSE(seed.filter.has_noise_covariance);
     EXPECT_NE(seed.filter.noise_sigma_note.find("gyro x do not fit"), std::string::npos)
         << seed.filter.noise_sigma_note;
-    // i0 has no sigma of its own and none from the noise
+}
+
+TEST(NedErrors, I0SigmaFromItsFitsNoiseModelMatchesTheMonteCarloSpread) {
+    // i0's σ (i0_noise_covariance: the fit of the velocity track linearised, the gyros' angle
+    // error integrated to the end) with the true densities against the sample spread of a
+    // campaign of the noisy seed. n runs estimate a σ to 1/√(2n) (7.1 % at 100); the bound is 3
+    // of that. At 600 s the heading, 2.86′, is 1.3 times the information bound's 2.19′ and
+    // pitch and roll (0.04′, 0.06′) 50 times: the end attitude carries the gyros' integrated
+    // noise (400 runs, seed 7: 2.95′, 0.040′, 0.063′, docs/methods.md). The campaign here is of
+    // a 300 s record (half the time; the model is the same for any length).
+    Scenario s = noisy_seed(0.003);
+    EXPECT_NEAR(predict_monte_carlo(s, "i0").std_random[kErrAlphaY] / units::kRadPerArcmin, 2.86,
+                0.01);
+    s.timing.duration_s = 300.0;
+    s.timing.average_from_s = 225.0;
+    const McPrediction p = predict_monte_carlo(s, "i0");
+    ASSERT_EQ(p.source, McPredictionSource::noise_model);
+    CampaignOptions o;
+    o.runs = 100;
+    o.seed = 24;
     o.method = "i0";
-    o.seed = 1;
-    const AlignmentRun i0 = simulate_alignment(s, o);
-    EXPECT_FALSE(i0.filter.has_noise_covariance);
-    EXPECT_FALSE(i0.filter.has_covariance);
+    o.predict = false;
+    const Campaign c = run_campaign(s, o);
+    const double tolerance = 3.0 / std::sqrt(2.0 * static_cast<double>(o.runs));
+    for (int e : {kErrAlphaX, kErrAlphaY, kErrAlphaZ, kErrDeltaAy0}) {
+        const double sample = c.filter_stats[static_cast<std::size_t>(e)].std;
+        std::printf("%s (SI): sample %.4g, predicted %.4g\n", io::kMcErrorNames[e], sample,
+                    p.std_random[e]);
+        EXPECT_NEAR(sample / p.std_random[e], 1.0, tolerance)
+            << io::kMcErrorNames[e] << ": sample " << sample << ", predicted " << p.std_random[e];
+    }
+    EXPECT_EQ(p.std_random[kErrEps3X], 0.0);  // ε̂_3 = 0: no drift estimate, no σ of it
+}
+
+TEST(NedErrors, I0JsonCarriesTheSigmaOfHeadingPitchRollFromTheRecordsNoise) {
+    // One record's measured noise (Aligner::measure_noise) through i0's model: within 10 % of
+    // the prediction from the true densities (a record's ARW is known to a few per cent).
+    const Scenario s = noisy_seed(0.003);
+    const McPrediction p = predict_monte_carlo(s, "i0");
+    RunOptions o;
+    o.method = "i0";
+    o.seed = 3;
+    o.measure_noise = true;
+    const AlignmentRun run = simulate_alignment(s, o);
+    ASSERT_TRUE(run.filter.has_noise_covariance) << run.filter.noise_sigma_note;
+    EXPECT_FALSE(run.filter.has_covariance);
+    const auto j = io::alignment_json(s, run, true);
+    ASSERT_TRUE(j["filter"].contains("sigma"));
+    const auto& sg = j["filter"]["sigma"];
+    const Eigen::Matrix3d ned = euler_ned_jacobian(s.site(), s.alpha0_rad);
+    const char* names[3] = {"yaw", "pitch", "roll"};
+    for (int i = 0; i < 3; ++i) {
+        double want = 0.0;  // the NED angle's σ from the α σ (a signed permutation here)
+        for (int k = 0; k < 3; ++k) want += std::pow(ned(i, k) * p.std_random[k], 2);
+        want = std::sqrt(want) / units::kRadPerArcmin;
+        EXPECT_NEAR(sg["euler_ned_arcmin"][names[i]].get<double>() / want, 1.0, 0.1) << names[i];
+    }
+    EXPECT_GT(sg["delta_ay0_mps2"].get<double>(), 0.0);
+    EXPECT_FALSE(sg.contains("eps3_degph"));  // i0 estimates no drift
+    EXPECT_NE(sg["from"].get<std::string>().find("i0 fit's noise model"), std::string::npos);
+    // the seed itself (its disturbance (3) rules the gyros' Allan deviation): none, and why
+    const AlignmentRun seed =
+        simulate_alignment(io::load_scenario(kSource + "/scenarios/seed.toml"), o);
+    EXPECT_FALSE(seed.filter.has_noise_covariance);
+    EXPECT_NE(seed.filter.noise_sigma_note.find("do not fit"), std::string::npos);
 }
 
 TEST(NedErrors, AKalmanDesignThatUnderstatesTheRecordsNoiseGetsTheBoundAndANote) {

@@ -88,8 +88,9 @@ TEST(PairedCompare, CommandAgreesWithMontecarloAndMovesTheAveraging) {
     EXPECT_EQ(k["prediction_source"], "method covariance");
     const double want = mc["predicted_std"]["alpha_y_arcmin"].get<double>();
     EXPECT_NEAR(k["heading_arcmin"]["predicted_std"].get<double>(), want, 1e-9 * want);
-    EXPECT_EQ(j["points"][1]["methods"]["i0"]["prediction_source"], "none");
-    EXPECT_TRUE(j["points"][1]["methods"]["i0"]["heading_arcmin"]["predicted_std"].is_null());
+    // i0's own: its fit's noise model (the campaign's scenario has no random errors: σ 0)
+    EXPECT_EQ(j["points"][1]["methods"]["i0"]["prediction_source"], "method noise model");
+    EXPECT_FALSE(j["points"][1]["methods"]["i0"]["heading_arcmin"]["predicted_std"].is_null());
     EXPECT_FALSE(
         j["points"][1]["methods"]["luenberger"]["heading_arcmin"]["predicted_std"].is_null());
     // a refusal: --set without --runs

@@ -28,8 +28,8 @@ double chi2_quantile(double z, double k) {
 }
 
 // Each method's own prediction (montecarlo.hpp: the chain model for the seed's observers, the
-// method's covariance on the nominal scenario for kalman and i0kf, none for i0), in NED through
-// the α → NED map of the nominal attitude.
+// method's covariance on the nominal scenario for kalman and i0kf, its fit's noise model for
+// i0), in NED through the α → NED map of the nominal attitude.
 void predict(MethodSpread& m, const Scenario& s, std::uint64_t seed) {
     const McPrediction p = predict_monte_carlo(s, m.method, seed);
     m.prediction_source = prediction_source_name(p.source);

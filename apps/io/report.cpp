@@ -148,10 +148,14 @@ const Eigen::Matrix<double, 6, 6>* sigma_covariance(const AlignmentEstimate& f, 
     }
     if (f.has_noise_covariance) {
         if (from)
-            *from =
-                "the record's measured noise through the observers' chain model (1 sigma; "
-                "the random part only: methodical errors (20)-(29) not included; "
-                "docs/methods.md)";
+            *from = f.method == "i0"
+                        ? "the record's measured noise through the i0 fit's noise model (1 "
+                          "sigma; the random part only: gyro drifts and accelerometer biases, "
+                          "e.g. the heading's eps_east/(Omega cos phi), not included; "
+                          "docs/methods.md)"
+                        : "the record's measured noise through the observers' chain model (1 "
+                          "sigma; the random part only: methodical errors (20)-(29) not "
+                          "included; docs/methods.md)";
         return &f.noise_covariance;
     }
     return nullptr;
@@ -165,14 +169,17 @@ ordered_json sigma_json(const Site& site, const AlignmentEstimate& f) {
     const Eigen::Matrix3d jac = euler_ned_jacobian(site, f.alpha_rad);
     const Eigen::Matrix3d ned = jac * p.topLeftCorner<3, 3>() * jac.transpose();
     const auto sd = [](double v) { return v > 0.0 ? std::sqrt(v) : 0.0; };
-    return {{"euler_ned_arcmin",
-             {{"yaw", sd(ned(0, 0)) * kArcmin},
-              {"pitch", sd(ned(1, 1)) * kArcmin},
-              {"roll", sd(ned(2, 2)) * kArcmin}}},
-            {"alpha_arcmin", vec_json(Vec3(sd(p(0, 0)), sd(p(1, 1)), sd(p(2, 2))), kArcmin)},
-            {"eps3_degph", vec_json(Vec3(sd(p(3, 3)), sd(p(4, 4)), 0.0), kDegph)},
-            {"delta_ay0_mps2", sd(p(5, 5))},
-            {"from", from}};
+    ordered_json j = {
+        {"euler_ned_arcmin",
+         {{"yaw", sd(ned(0, 0)) * kArcmin},
+          {"pitch", sd(ned(1, 1)) * kArcmin},
+          {"roll", sd(ned(2, 2)) * kArcmin}}},
+        {"alpha_arcmin", vec_json(Vec3(sd(p(0, 0)), sd(p(1, 1)), sd(p(2, 2))), kArcmin)}};
+    // a method that estimates no drift (i0: ε̂_3 = 0) has no σ of it
+    if (f.method != "i0") j["eps3_degph"] = vec_json(Vec3(sd(p(3, 3)), sd(p(4, 4)), 0.0), kDegph);
+    j["delta_ay0_mps2"] = sd(p(5, 5));
+    j["from"] = from;
+    return j;
 }
 
 ordered_json measured_noise_json(const AlignmentEstimate& f) {

@@ -7,6 +7,7 @@
 
 #include "sinsalign/core/units.hpp"
 #include "sinsalign/estimator/information_bound.hpp"
+#include "sinsalign/estimator/methods/i0.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
 
 namespace sinsalign {
@@ -293,7 +294,7 @@ AlignmentEstimate Aligner::result(std::size_t i) const {
         h.q_0_1 = (f.q_0_1 * from_rotation_vector(turn_from_mean(k.averaged ? 1 : 0))).normalized();
         h.propagated = true;
     }
-    if (noise_) add_noise_covariance(f, k.averaged);
+    if (noise_) add_noise_covariance(f, k);
     return f;
 }
 
@@ -343,31 +344,16 @@ void Aligner::check_design_noise(AlignmentEstimate& f) const {
     f.noise_sigma_note = text;
 }
 
-void Aligner::add_noise_covariance(AlignmentEstimate& f, bool averaged) const {
+namespace {
+
+/// Whether the measured noise of every channel is one to build σ on (docs/methods.md, "σ of every
+/// method"). The gyros carry the heading: their noise must fit the model (a record in motion
+/// does not); false, and the note why, otherwise. An accelerometer whose white noise hides under
+/// the pulse rounding within the record (no fit, or a poor one) is taken as fitted, and said so
+/// in the note: its share, the tilt, is small beside the rounding's own.
+bool noise_fits_for_sigma(AlignmentEstimate& f) {
     static constexpr const char* kChannel[6] = {
         "gyro x", "gyro y", "gyro z", "accelerometer x", "accelerometer y", "accelerometer z"};
-    for (std::size_t j = 0; j < 6; ++j) {
-        NoiseFitOptions options;  // the fit starts where the pulse rounding no longer rules
-        options.quantum = j < 3 ? config_.pulses.gyro_rad : config_.pulses.accel_mps;
-        f.noise_fit[j] = fit_noise((*noise_)[j].curve(), options);
-        const NoiseFit& fit = f.noise_fit[j];
-        f.noise[j] = {fit.white, fit.gm_sigma, fit.gm_correlation_s};
-    }
-    f.noise_measured = true;
-    if (f.has_covariance) {  // the method's own covariance is its σ, unless the data deny it
-        check_design_noise(f);
-        return;
-    }
-    if (!averaged) {
-        f.noise_sigma_note =
-            "no sigma for this method: it has no covariance, and its spread is not the chain "
-            "model's (the observers') nor the information bound's";
-        return;
-    }
-    // The gyros carry the heading: their noise must fit the model (a record in motion does
-    // not). An accelerometer whose white noise hides under the pulse rounding within the
-    // record (no fit, or a poor one) is taken as fitted, and said so: its share, the tilt, is
-    // small beside the rounding's own.
     for (std::size_t j = 0; j < 6; ++j) {
         const NoiseFit& fit = f.noise_fit[j];
         char chi2[32];
@@ -377,14 +363,14 @@ void Aligner::add_noise_covariance(AlignmentEstimate& f, bool averaged) const {
                                      "no sigma: the record is too short to fit the noise "
                                      "of ") +
                                  kChannel[j] + " (fewer than 6 Allan points)";
-            return;
+            return false;
         }
         if (j < 3 && !fit.fits_model) {
             f.noise_sigma_note = std::string("no sigma: the readings of ") + kChannel[j] +
                                  " do not fit a white + Gauss-Markov noise model (chi2/dof " +
                                  chi2 +
                                  " > 3): a disturbance or motion dominates their Allan deviation";
-            return;
+            return false;
         }
         if (j >= 3 && fit.fitted && fit.fits_model && !(fit.white > 0.0))
             f.noise_sigma_note += std::string(f.noise_sigma_note.empty() ? "" : "; ") +
@@ -400,8 +386,39 @@ void Aligner::add_noise_covariance(AlignmentEstimate& f, bool averaged) const {
                                                             "in this record, taken as 0 (pitch "
                                                             "and roll sigma are lower bounds)"));
     }
-    const Eigen::Matrix<double, 6, 6> jac = analytic_jacobian(site_, coarse_readings_);
-    f.noise_covariance = observer_noise_covariance(NoiseChainModel(config_), jac, f.noise);
+    return true;
+}
+
+}  // namespace
+
+void Aligner::add_noise_covariance(AlignmentEstimate& f, const Track& k) const {
+    for (std::size_t j = 0; j < 6; ++j) {
+        NoiseFitOptions options;  // the fit starts where the pulse rounding no longer rules
+        options.quantum = j < 3 ? config_.pulses.gyro_rad : config_.pulses.accel_mps;
+        f.noise_fit[j] = fit_noise((*noise_)[j].curve(), options);
+        const NoiseFit& fit = f.noise_fit[j];
+        f.noise[j] = {fit.white, fit.gm_sigma, fit.gm_correlation_s};
+    }
+    f.noise_measured = true;
+    if (f.has_covariance) {  // the method's own covariance is its σ, unless the data deny it
+        check_design_noise(f);
+        return;
+    }
+    // the one last-estimate method without a covariance that has a noise model of its own
+    const auto* i0 = dynamic_cast<const I0Alignment*>(k.method.get());
+    if (!k.averaged && i0 == nullptr) {
+        f.noise_sigma_note =
+            "no sigma for this method: it has no covariance, and its spread is not the chain "
+            "model's (the observers') nor the information bound's";
+        return;
+    }
+    if (!noise_fits_for_sigma(f)) return;
+    if (i0 != nullptr) {
+        f.noise_covariance = i0->noise_covariance(f.noise);
+    } else {
+        const Eigen::Matrix<double, 6, 6> jac = analytic_jacobian(site_, coarse_readings_);
+        f.noise_covariance = observer_noise_covariance(NoiseChainModel(config_), jac, f.noise);
+    }
     f.has_noise_covariance = true;
 }
 

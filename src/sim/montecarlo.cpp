@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "sinsalign/estimator/information_bound.hpp"
+#include "sinsalign/estimator/methods/i0.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
 #include "sinsalign/estimator/observers.hpp"
 
@@ -227,6 +228,28 @@ Params params_of(const Scenario& s) {
     return p;
 }
 
+/// The scenario's random-error keys as each channel's noise (the same on the three axes).
+ReadingNoise reading_noise(const RandomErrors& r) {
+    ReadingNoise noise;
+    for (std::size_t j = 0; j < 3; ++j) {
+        noise[j] = {r.gyro_arw_radprs, r.gyro_bias_instability_radps, r.gyro_bias_correlation_s};
+        noise[3 + j] = {r.accel_vrw_mpsprs, r.accel_bias_instability_mps2,
+                        r.accel_bias_correlation_s};
+    }
+    return noise;
+}
+
+/// i0's random part: its fit's noise model (i0_noise_covariance) about the true track, the body
+/// at α(0), with the scenario's densities (docs/methods.md, "σ of every method").
+McErrors i0_random_std(const Scenario& s) {
+    const Site site = s.site();
+    const double dt = kI0FitEvery * s.timing.t1_s;
+    const long samples = std::lround(std::floor(s.timing.duration_s / dt + 1e-9));
+    const Eigen::Matrix4d c = i0_noise_covariance(site, site.q_3_0 * body_turn(s.alpha0_rad), dt,
+                                                  samples, reading_noise(s.random));
+    return i0_alpha_covariance(site, s.alpha0_rad, c).diagonal().array().sqrt();
+}
+
 McErrors analytic_error_at(const Scenario& s, const Site& site, const Params& p) {
     TriadErrors accel = s.accel, gyro = s.gyro;
     accel.bias = p.segment<3>(0);
@@ -247,6 +270,8 @@ const char* prediction_source_name(McPredictionSource s) noexcept {
             return "chain model";
         case McPredictionSource::covariance:
             return "method covariance";
+        case McPredictionSource::noise_model:
+            return "method noise model";
         case McPredictionSource::none:
             return "none";
     }
@@ -258,6 +283,14 @@ McPrediction predict_monte_carlo(const Scenario& nominal, const std::string& met
     if (method == "luenberger") return predict_monte_carlo(nominal);
     McPrediction p = predict_monte_carlo(nominal);
     p.method = method;
+    p.t_eff_s.fill(0.0);
+    p.t_loop_only_s.fill(0.0);
+    if (method == "i0") {  // the dispersion part as for the others, the random part its own
+        p.source = McPredictionSource::noise_model;
+        p.std_random = i0_random_std(nominal);
+        p.std_total = (p.std_dispersion.square() + p.std_random.square()).sqrt();
+        return p;
+    }
     RunOptions o;
     o.method = method;
     o.seed = seed;
@@ -272,8 +305,6 @@ McPrediction predict_monte_carlo(const Scenario& nominal, const std::string& met
     for (int i = 0; i < kMcErrorCount; ++i)
         p.std_random[i] = std::sqrt(run.filter.covariance(i, i));
     p.std_total = (p.std_dispersion.square() + p.std_random.square()).sqrt();
-    p.t_eff_s.fill(0.0);
-    p.t_loop_only_s.fill(0.0);
     return p;
 }
 
@@ -360,14 +391,9 @@ McErrors random_variance(const Scenario& s, const Site& site, McPrediction& pr) 
         pr.t_loop_only_s[static_cast<std::size_t>(k)] =
             model.loop_only_time_s(static_cast<NoisePath>(k));
     }
-    const RandomErrors& r = s.random;
-    ReadingNoise noise;
-    for (std::size_t j = 0; j < 3; ++j) {
-        noise[j] = {r.gyro_arw_radprs, r.gyro_bias_instability_radps, r.gyro_bias_correlation_s};
-        noise[3 + j] = {r.accel_vrw_mpsprs, r.accel_bias_instability_mps2,
-                        r.accel_bias_correlation_s};
-    }
-    return observer_noise_covariance(model, pr.jacobian_reading, noise).diagonal().array();
+    return observer_noise_covariance(model, pr.jacobian_reading, reading_noise(s.random))
+        .diagonal()
+        .array();
 }
 
 }  // namespace

@@ -72,10 +72,10 @@ struct AlignmentEstimate {
     bool noise_measured = false;
     std::array<NoiseFit, 6> noise_fit{};
     ReadingNoise noise{};
-    /// For the seed's observers (no covariance of their own), when the noise was measured and
-    /// every channel fits the noise model: the random part of their result's covariance from
-    /// that noise through the chain model (noise_chain.hpp). Otherwise noise_sigma_note says why
-    /// there is none.
+    /// For the seed's observers and i0 (no covariance of their own), when the noise was
+    /// measured and every gyro fits the noise model: the random part of their result's
+    /// covariance from that noise, through the chain model (noise_chain.hpp) or i0's fit model
+    /// (methods/i0.hpp). Otherwise noise_sigma_note says why there is none.
     bool has_noise_covariance = false;
     std::string noise_sigma_note;
     Eigen::Matrix<double, 6, 6> noise_covariance = Eigen::Matrix<double, 6, 6>::Zero();
@@ -160,8 +160,9 @@ class Aligner {
     [[gnu::noinline]] bool tick_with_extras(const Array6& reading) noexcept;
     void t_step() noexcept;
     /// result()'s noise part: the fits of the measured noise and, for a method without a
-    /// covariance, the covariance from them (AlignmentEstimate::noise_covariance).
-    void add_noise_covariance(AlignmentEstimate& f, bool averaged) const;
+    /// covariance, the covariance from them (AlignmentEstimate::noise_covariance): the chain
+    /// model for the seed's observers, the fit's own model for i0 (i0_noise_covariance).
+    void add_noise_covariance(AlignmentEstimate& f, const Track& k) const;
     /// For a method with a covariance (kalman, i0kf): when the record's measured white noise is
     /// more than twice what its design assumes, the covariance raised to the information bound
     /// of the measured noise, and noise_sigma_note saying so.

@@ -207,7 +207,8 @@ class OrderedSink {
 enum class McPredictionSource {
     chain_model,  ///< the seed's observers: the analytic Jacobian and the Luenberger chain's T_eff
     covariance,   ///< a Kalman-type method: its own reported covariance (random part)
-    none,         ///< the method reports no uncertainty (i0): nothing is predicted
+    noise_model,  ///< i0: its fit's noise model with the scenario's densities (random part)
+    none,         ///< the method reports no uncertainty: nothing is predicted
 };
 const char* prediction_source_name(McPredictionSource s) noexcept;
 
@@ -241,8 +242,9 @@ McPrediction predict_monte_carlo(const Scenario& nominal);
 /// The prediction for the campaign's method: the chain model for the seed's observers; for a
 /// method with a covariance, the same dispersion part (every unbiased method shares the analytic
 /// limit's errors) and the random part from the covariance the method reports on the nominal
-/// scenario (one simulated run, run 0 of the campaign seed); for a method without one, none
-/// (source none, every σ zero).
+/// scenario (one simulated run, run 0 of the campaign seed); for i0 the same dispersion part and
+/// the random part from its fit's noise model (i0_noise_covariance, no run); for a method with
+/// neither, none (source none, every σ zero).
 McPrediction predict_monte_carlo(const Scenario& nominal, const std::string& method,
                                  std::uint64_t seed = 1);
 

@@ -19,11 +19,33 @@
 #include <string_view>
 
 #include "sinsalign/estimator/method.hpp"
+#include "sinsalign/estimator/noise_chain.hpp"
 
 namespace sinsalign {
 
 /// V_i0(t): the integral of the specific force of a body at rest in i0 (frame 3 at t = 0), m/s.
 Vec3 gravity_integral_i0(const Site& site, double t_s) noexcept;
+/// The fit takes one sample of (V_ib0, V_i0) every kI0FitEvery ticks T1 (every T at the seed's
+/// timing).
+inline constexpr int kI0FitEvery = 50;
+
+/// The random part of the i0 result (docs/methods.md, "σ of every method"): the covariance of
+/// (δ_x, δ_y, δ_z, Δâ_y0) from the readings' white noise and Gauss-Markov biases, δ the small
+/// turn of the end attitude (frame 3 at the end, rad: C_3←1 estimated = (I + [δ×]) C_3←1). The
+/// fit of `samples` samples, one every sample_s from t = sample_s, linearised about the true
+/// track (q_i0_ib0: the body at t = 0 in i0, whose axes carry `noise`): the turn's error
+/// θ = M⁻¹ Σ [ũ_n×] δV_n (ũ the time-centered V_i0, M = Σ [ũ×]ᵀ[ũ×]), the scale's Σ ũ·δV / Σ|ũ|²,
+/// δV_n the velocity track's noise (the accelerometers' random walk plus Σ ψ × ΔV_i0 of the
+/// gyros' angle error ψ), δ = ψ(t_end) − θ. One pass over the samples, O(samples).
+Eigen::Matrix4d i0_noise_covariance(const Site& site, const Quat& q_i0_ib0, double sample_s,
+                                    long samples, const ReadingNoise& noise);
+/// The covariance of (α_x, α_y, α_z, ε_x3, ε_y3, Δa_y0) (MethodEstimate's order) of an attitude
+/// α from one of (δ, Δâ_y0) as i0_noise_covariance gives it: dα = K⁻¹ C_0←3 δ with K the turns
+/// of S_α = Y(α_y) ∘ Z(α_z) ∘ X(α_x) (δ_0 = Y Z x dα_x + y dα_y + Y z dα_z); ε̂_3 (not estimated)
+/// has none.
+Eigen::Matrix<double, 6, 6> i0_alpha_covariance(const Site& site, const Vec3& alpha_rad,
+                                                const Eigen::Matrix4d& covariance);
+
 /// Wahba's problem by SVD: the rotation R maximising tr(Rᵀ B) (B = Σ b iᵀ of vector pairs).
 Eigen::Matrix3d wahba_rotation(const Eigen::Matrix3d& b) noexcept;
 
@@ -31,7 +53,7 @@ class I0Alignment final : public AlignmentMethod {
   public:
     /// t1_s: the sensor tick T1; the fit takes one sample of (V_ib0, V_i0) every fit_every ticks
     /// (50: every T).
-    I0Alignment(const Site& site, double t1_s, int fit_every = 50);
+    I0Alignment(const Site& site, double t1_s, int fit_every = kI0FitEvery);
 
     std::string_view name() const noexcept override { return "i0"; }
     TimeLine time_line() const noexcept override { return TimeLine::last_estimate; }
@@ -54,6 +76,10 @@ class I0Alignment final : public AlignmentMethod {
     /// of it, a_n = g + Δâ_y0, ε̂_3 = 0, Ω_9 = Ω_3 (the nominal Earth rate) and Ω_8 consistent
     /// with it.
     AnalyticSolution solution() const noexcept;
+    /// The random part of estimate() from the readings' noise (i0_noise_covariance about this
+    /// record's fit, mapped by i0_alpha_covariance); zero before three fit samples. At the end
+    /// only (O(samples)).
+    Eigen::Matrix<double, 6, 6> noise_covariance(const ReadingNoise& noise) const;
 
     /// q_0_1 at the last increment (frame 0 → body).
     Quat attitude() const noexcept;
