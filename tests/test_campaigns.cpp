@@ -373,6 +373,91 @@ TEST(InterruptCli, SigtermUnderMpiStopsEveryRank) {
     check_partial(out, scen, status, status, "");
 }
 
+namespace {
+
+/// The seed's Monte Carlo case with random sensor errors and a sway: a batch of 8 runs takes
+/// 1.5 s of CPU here, longer than the 1 s Open MPI's mpirun waits between forwarding a signal
+/// to the ranks and killing them (odls_base_sigkill_timeout).
+fs::path slow_campaign_scenario(const fs::path& d) {
+    std::string text = read_file(kSrc + "/scenarios/seed_montecarlo.toml");
+    const auto insert_after = [&text](const std::string& at, const std::string& what) {
+        const std::size_t k = text.find(at);
+        if (k != std::string::npos) text.insert(k + at.size(), what);
+    };
+    insert_after("[accel]\n", "vrw_mps_rth = 0.05\n");
+    insert_after(
+        "[gyro]\n",
+        "arw_deg_rth = 0.003\nbias_instability_degph = 0.01\nbias_correlation_s = 300.0\n");
+    text +=
+        "\n[sway]\namplitude_arcsec = [20.0, 10.0, 5.0]\nfrequency_hz = 0.7\n"
+        "lever_arm_m = [0.1, 2.0, 0.0]\nrandom_rms_arcsec = [5.0, 5.0, 5.0]\n"
+        "random_frequency_hz = 0.3\nrandom_damping = 0.2\n";
+    const fs::path p = d / "slow_mc.toml";
+    std::ofstream(p) << text;
+    return p;
+}
+
+/// Starts `cmd` in its own process group, sends `sig` to its leader alone (as Ctrl-C reaches
+/// mpirun: each rank has a process group of its own) after `after_s`; returns the status and
+/// the seconds from the signal to the exit.
+std::pair<int, double> signal_leader_after(const std::string& cmd, double after_s, int sig) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        ::setpgid(0, 0);
+        ::execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+        ::_exit(127);
+    }
+    ::setpgid(pid, pid);
+    std::this_thread::sleep_for(std::chrono::duration<double>(after_s));
+    const auto t0 = std::chrono::steady_clock::now();
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return {WIFEXITED(status) ? WEXITSTATUS(status)
+                              : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0),
+            took};
+}
+
+}  // namespace
+
+TEST(InterruptCli, CtrlCOnMpirunWritesThePartialSummaryWithinTheGrace) {
+    // issue 21, F9: SIGINT to mpirun alone. Open MPI 4.1 sends the ranks SIGCONT, 1 s later
+    // SIGTERM and about 1 s after that SIGKILL, while a batch of this case takes longer: the
+    // ranks must take the finished runs without waiting for the batch in flight.
+    if (mpirun().empty()) GTEST_SKIP() << "mpirun is not installed";
+    const fs::path d = temp_dir() / "ctrl_c_mpirun";
+    fs::create_directories(d);
+    const fs::path scen = slow_campaign_scenario(d), json = d / "mc.json", csv = d / "mc.csv";
+    const std::string cmd = mpi_prefix(2) + "'" + kCli + "' montecarlo '" + scen.string() +
+                            "' --runs 1000 --seed 3 --threads 1 -q --json '" + json.string() +
+                            "' --csv '" + csv.string() + "'";
+    std::pair<int, double> r{0, 0.0};
+    for (const double after_s : {6.0, 12.0}) {  // again, later, if no batch was done in time
+        fs::remove(json);
+        fs::remove(csv);
+        r = signal_leader_after(cmd, after_s, SIGINT);
+        if (fs::exists(json)) break;
+    }
+    // Open MPI's mpirun exits 1 after a signal whatever its ranks return (its handler sets its
+    // status before it signals them); the ranks end with 143 (they get SIGTERM)
+    EXPECT_NE(r.first, 0);
+    EXPECT_LT(r.second, 5.0);
+    ASSERT_TRUE(fs::exists(json)) << "no summary written (mpirun status " << r.first << ")";
+    const auto doc = nlohmann::ordered_json::parse(read_file(json));
+    ASSERT_TRUE(doc.contains("partial"));
+    EXPECT_TRUE(doc["partial"].get<bool>());
+    EXPECT_EQ(doc["requested_runs"].get<long>(), 1000);
+    const long k = doc["runs"].get<long>();
+    EXPECT_GT(k, 0);
+    EXPECT_LT(k, 1000);
+    std::istringstream rows(read_file(csv));
+    long lines = 0;
+    for (std::string line; std::getline(rows, line);) ++lines;
+    EXPECT_EQ(lines, k + 1);  // the header and one row per run of the summary
+}
+
 TEST(MpiCli, ARefusalUnderMpiEndsEveryRankWithItsStatus) {
     // an error of any rank ends them all (MPI_Abort with the status): none is left waiting in a
     // collective, and mpirun exits with the refusal's 2, the message naming the rank

@@ -173,7 +173,9 @@ void add_montecarlo_command(CLI::App& app, Action& action) {
     mc->add_option("--method", o->method,
                    "alignment method of every run (docs/methods.md); default luenberger")
         ->check(CLI::IsMember(method_names()));
-    mc->callback([o, &action] { action = [o] { return run_montecarlo(*o); }; });
+    // under MPI an interrupted rank ends once its outputs are written (mpi::end_interrupted)
+    mc->callback(
+        [o, &action] { action = [o] { return mpi::end_interrupted(run_montecarlo(*o)); }; });
 }
 
 }  // namespace sinsalign::cli

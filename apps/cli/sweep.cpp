@@ -190,7 +190,8 @@ void add_sweep_command(CLI::App& app, Action& action) {
                  "combination");
     sw->add_flag("-q,--quiet", o->quiet, "do not print the table nor the progress");
     add_run_options(sw, o->run, true, false);
-    sw->callback([o, &action] { action = [o] { return run_sweep(*o); }; });
+    // under MPI an interrupted rank ends once its outputs are written (mpi::end_interrupted)
+    sw->callback([o, &action] { action = [o] { return mpi::end_interrupted(run_sweep(*o)); }; });
 }
 
 }  // namespace sinsalign::cli

@@ -4,9 +4,10 @@
 //
 //  * While a campaign is interruptible (install_interrupt_handlers() was called and
 //    end_interruptible() was not), the first SIGINT or SIGTERM is only recorded (a sig_atomic_t):
-//    the campaign checks interrupted() between runs (and every 4096 ticks inside one), stops, and
-//    the command writes the summary of the runs finished so far with "partial": true and exits
-//    with 128 + the signal (130 for SIGINT, 143 for SIGTERM).
+//    the campaign's workers check interrupted() between batches of runs and stop (under MPI the
+//    main thread takes the runs finished so far at once, without waiting for the batch in
+//    flight: mpi_campaign.hpp), and the command writes the summary of the runs finished so far
+//    with "partial": true and exits with 128 + the signal (130 for SIGINT, 143 for SIGTERM).
 //  * Any other case — a second SIGINT/SIGTERM, one that arrives while nothing is interruptible
 //    (the outputs are being written), SIGHUP, SIGPIPE, SIGXFSZ — removes every live temporary
 //    file (register_temp()) and ends the process with the signal's default action.

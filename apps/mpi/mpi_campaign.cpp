@@ -2,13 +2,21 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 #include <type_traits>
 
 #include "io/interrupt.hpp"
+#include "sinsalign/estimator/methods/registry.hpp"
 
 #ifdef SINSALIGN_HAVE_MPI
 #include <mpi.h>
@@ -21,6 +29,7 @@ namespace {
 bool g_active = false;
 int g_rank = 0;
 int g_size = 1;
+bool g_stopped = false;  ///< a StopChannel finished with a signal (end_interrupted)
 
 bool launched_by_mpi() {
     for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
@@ -225,10 +234,23 @@ int StopChannel::finish() {
         MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
         int root = m.signal;
         MPI_Bcast(&root, 1, MPI_INT, 0, MPI_COMM_WORLD);
+        if (root != 0 || any != 0) g_stopped = true;
         return root != 0 ? root : any;
     }
 #endif
+    if (m.signal != 0) g_stopped = true;
     return m.signal;
+}
+
+int end_interrupted(int status) noexcept {
+    if (!(g_active && g_stopped)) return status;
+#ifdef SINSALIGN_HAVE_MPI
+    // no rank ends before rank 0 has written: a launcher that sees a rank end without finalizing
+    // may kill the others
+    if (g_size > 1) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+    std::fflush(nullptr);  // the table and messages (std::cout is synchronised with stdio)
+    std::_Exit(status);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -247,24 +269,110 @@ std::vector<long> rank_indices(long runs, int r, int ranks) {
 
 #ifdef SINSALIGN_HAVE_MPI
 namespace {
-/// Gathers the finished runs of every rank (each rank's own finished prefix: a run after a gap
-/// on one rank lies after that gap in the campaign too) and rebuilds the campaign on rank 0;
-/// the other ranks get their own `c` back.
-Campaign gather_campaign(const Campaign& c, const CampaignOptions& options) {
-    std::vector<char> bytes(c.results.size() * sizeof(PackedRun));
-    for (std::size_t k = 0; k < c.results.size(); ++k) {
-        const PackedRun p = pack(c.results[k]);
-        std::memcpy(bytes.data() + k * sizeof(PackedRun), &p, sizeof p);
+
+/// This rank's share of a distributed campaign, computed on a thread of its own so that the main
+/// thread (the only one that talks MPI) answers a stop at once (issue 21, F9: Open MPI's mpirun
+/// forwards SIGTERM and kills the ranks 1 s later, often before the batch in flight is done).
+/// The finished runs arrive in this rank's index order (the core's reorder buffer); on a stop the
+/// main thread takes the prefix finished so far and leaves the thread to end with its batch.
+/// Everything the thread reads is owned here and shared with it, so it may outlive the call.
+struct Flight {
+    Scenario nominal;
+    CampaignOptions options;
+    std::atomic<bool> stop{false};
+    std::atomic<long> done{0};
+    std::mutex mutex;
+    std::condition_variable cv;
+    std::vector<PackedRun> runs;  ///< this rank's finished prefix (guarded by mutex)
+    bool taken = false;           ///< the main thread took `runs`; later runs are dropped
+    bool finished = false;        ///< the thread's campaign returned or threw
+    std::exception_ptr error;
+    std::thread thread;
+};
+
+std::shared_ptr<Flight> launch(const Scenario& nominal, const CampaignOptions& o) {
+    auto f = std::make_shared<Flight>();
+    f->nominal = nominal;
+    f->options = o;
+    Flight* p = f.get();
+    f->options.keep_runs = false;  // the sink below keeps them, packed
+    f->options.predict = false;    // rank 0 predicts once the prefix is known
+    f->options.stop = [p, user = o.stop] {
+        return p->stop.load(std::memory_order_relaxed) || io::interrupted() || (user && user());
+    };
+    f->options.sink = [p](const McRun& r) {
+        const PackedRun packed = pack(r);
+        std::lock_guard<std::mutex> lock(p->mutex);
+        if (!p->taken) p->runs.push_back(packed);
+    };
+    f->thread = std::thread([f] {
+        std::exception_ptr error;
+        try {
+            const ProgressCallback progress = [p = f.get()](long d, long) { p->done.store(d); };
+            sinsalign::run_campaign(f->nominal, f->options, progress);
+        } catch (...) {
+            error = std::current_exception();
+        }
+        std::lock_guard<std::mutex> lock(f->mutex);
+        f->error = error;
+        f->finished = true;
+        f->cv.notify_all();
+    });
+    return f;
+}
+
+/// On the main thread: polls the stop channel (this rank's signal, rank 0's message) and shows
+/// rank 0's progress until the share is done or a stop comes, then takes the finished prefix; a
+/// thread still in its batch is left to end on its own (it stops before the next one).
+std::vector<PackedRun> land(Flight& f, StopChannel& channel, const ProgressCallback& progress,
+                            long total) {
+    std::unique_lock<std::mutex> lock(f.mutex);
+    long reported = -1;
+    bool stop = false;
+    try {
+        while (!f.finished && !stop) {
+            f.cv.wait_for(lock, std::chrono::milliseconds(20));
+            lock.unlock();
+            stop = channel.poll();
+            const long d = f.done.load();
+            if (progress && g_rank == 0 && d != reported && d < total) progress(d, total);
+            reported = d;
+            lock.lock();
+        }
+    } catch (...) {  // from the progress: the thread stops after its batch, on its own
+        f.stop.store(true);
+        f.thread.detach();
+        throw;
     }
+    f.stop.store(true);
+    f.taken = true;
+    std::vector<PackedRun> runs = std::move(f.runs);
+    const bool finished = f.finished;
+    lock.unlock();
+    if (finished) {
+        f.thread.join();
+        if (f.error) std::rethrow_exception(f.error);
+    } else {
+        f.thread.detach();  // holds its Flight; the rank ends without waiting (end_interrupted)
+    }
+    if (progress && g_rank == 0) progress(static_cast<long>(runs.size()), total);
+    return runs;
+}
+
+/// Gathers the finished runs of every rank (each rank's own finished prefix: a run after a gap
+/// on one rank lies after that gap in the campaign too) and rebuilds the campaign on rank 0
+/// from `head` (seed, method, threads); the other ranks get `head` with their own count.
+Campaign gather_campaign(const std::vector<PackedRun>& local, Campaign head,
+                         const Scenario& nominal, const CampaignOptions& options) {
+    std::vector<char> bytes(local.size() * sizeof(PackedRun));
+    if (!local.empty()) std::memcpy(bytes.data(), local.data(), bytes.size());
     const std::vector<char> all = gather_blocks(bytes, static_cast<int>(sizeof(PackedRun)));
-    if (g_rank != 0) return c;
-    Campaign out;
-    out.seed = options.seed;
-    out.method = c.method;
-    out.errors_instant = c.errors_instant;
-    out.threads = c.threads;
-    out.prediction = c.prediction;
+    Campaign out = std::move(head);
     out.requested_runs = options.runs;
+    if (g_rank != 0) {
+        out.runs = static_cast<long>(local.size());
+        return out;
+    }
     const std::size_t n = all.size() / sizeof(PackedRun);
     out.results.reserve(n);
     for (std::size_t k = 0; k < n; ++k) {
@@ -283,6 +391,10 @@ Campaign gather_campaign(const Campaign& c, const CampaignOptions& options) {
     out.partial = k < options.runs;
     out.filter_stats = error_statistics(out.results, false);
     out.analytic_stats = error_statistics(out.results, true);
+    // as one process: after the runs, none when no run finished
+    if (options.predict && k > 0)
+        out.prediction = predict_monte_carlo(nominal, options.method, options.seed);
+    if (k == 0) out.prediction.source = McPredictionSource::none;
     // the caller's sink sees the runs in index order as in one process; rank 0 held them all
     // anyway (the gather), so only their copy in `results` is dropped without keep_runs
     if (options.sink)
@@ -290,44 +402,66 @@ Campaign gather_campaign(const Campaign& c, const CampaignOptions& options) {
     if (!options.keep_runs) std::vector<McRun>().swap(out.results);
     return out;
 }
+
+/// What the campaign of this rank's share would report besides its numbers: the core's choice of
+/// the thread count (all cores for 0, at most one per batch) and the method's attitude instant.
+Campaign campaign_head(const Scenario& nominal, const CampaignOptions& o) {
+    Campaign c;
+    c.seed = o.seed;
+    c.method = o.method;
+    c.errors_instant = make_method(o.method, nominal.config(), nominal.site())->attitude_instant();
+    const long batch = o.batch == 0 ? kMcBatchLanes : o.batch;
+    const long batches = (static_cast<long>(o.indices.size()) + batch - 1) / batch;
+    long threads = o.threads;
+    if (threads == 0) threads = std::max(1U, std::thread::hardware_concurrency());
+    c.threads = static_cast<int>(std::max<long>(1, std::min<long>(threads, batches)));
+    if (batches == 0) c.threads = 0;  // more ranks than batches: this one has nothing to do
+    return c;
+}
+
+/// The campaign over the ranks: each rank's share on a thread (launch), the main thread polling
+/// for a stop (land), then the gather to rank 0.
+Campaign run_distributed(const Scenario& nominal, const CampaignOptions& options,
+                         const ProgressCallback& progress, int* stop_signal) {
+    StopChannel channel;
+    CampaignOptions o = options;
+    o.indices = rank_indices(options.runs, g_rank, g_size);
+    o.sink = {};
+    const Campaign head = campaign_head(nominal, o);
+    std::vector<PackedRun> local;
+    if (!o.indices.empty()) {
+        const std::shared_ptr<Flight> flight = launch(nominal, o);
+        local = land(*flight, channel, progress, static_cast<long>(o.indices.size()));
+    }
+    const int sig = channel.finish();
+    if (stop_signal) *stop_signal = sig;
+    Campaign c = gather_campaign(local, head, nominal, options);
+    if (g_rank != 0) c.partial = sig != 0;
+    return c;
+}
+
 }  // namespace
 #endif
 
 Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
                       const ProgressCallback& progress, int* stop_signal) {
+#ifdef SINSALIGN_HAVE_MPI
+    if (g_active && g_size > 1) return run_distributed(nominal, options, progress, stop_signal);
+#endif
+    // one rank: the core's campaign on this thread, streaming into the caller's sink
     StopChannel channel;
     CampaignOptions o = options;
-    const bool distributed = g_active && g_size > 1;
-    if (distributed) {
-        o.indices = rank_indices(options.runs, g_rank, g_size);
-        o.predict = g_rank == 0 && options.predict;
-        o.keep_runs = true;  // for the gather; rank 0 gives them to the sink in index order
-        o.sink = {};
-    }
     o.stop = [&channel, user = options.stop] {
         return channel.stop_requested() || (user && user());
     };
     const ProgressCallback poll = [&](long done, long total) {
         channel.poll();
-        if (progress && g_rank == 0) progress(done, total);
+        if (progress) progress(done, total);
     };
-    Campaign c;
-    if (!o.indices.empty() || !distributed) {
-        c = sinsalign::run_campaign(nominal, o, poll);
-    } else {  // more ranks than batches: this one has nothing to do
-        c.seed = o.seed;
-        c.method = o.method;
-        c.threads = 0;
-        if (o.predict) c.prediction = predict_monte_carlo(nominal, o.method, o.seed);
-    }
+    Campaign c = sinsalign::run_campaign(nominal, o, poll);
     const int sig = channel.finish();
     if (stop_signal) *stop_signal = sig;
-    if (!distributed) return c;
-#ifdef SINSALIGN_HAVE_MPI
-    return gather_campaign(c, options);
-#else
     return c;
-#endif
 }
 
 std::vector<std::pair<long, std::string>> gather_texts(

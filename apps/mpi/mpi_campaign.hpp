@@ -60,15 +60,26 @@ class StopChannel {
     Impl* impl_;
 };
 
+/// Ends the command's process when it runs under MPI and a campaign was stopped by a signal
+/// (a StopChannel finished with one): flushes stdio and _Exit(status) at once, without
+/// MPI_Finalize and without waiting for the batch still in flight on this rank's compute thread.
+/// Open MPI's mpirun, once it has forwarded the signal, no longer completes the finalize and
+/// kills the ranks 1 s later (issue 21, F9). Call it after the outputs are committed (or
+/// removed). Otherwise returns `status`.
+int end_interrupted(int status) noexcept;
+
 /// The indices of `runs` that this rank runs: batches of kMcBatchLanes consecutive indices dealt
 /// out round robin (so that the finished prefix grows evenly on every rank).
 std::vector<long> rank_indices(long runs, int rank, int ranks);
 
 /// A campaign over all ranks. On rank 0: the Campaign of all runs in index order with its
 /// statistics (or, when stopped, of the longest finished prefix: partial = true), `prediction`
-/// included; on the other ranks: a Campaign holding only their own results (its numbers mean
-/// nothing). `progress` is called on rank 0 with its own share (done, total of rank 0).
-/// `stop_signal` receives the signal that stopped the campaign (0 = none), on every rank.
+/// included; on the other ranks: a Campaign without results (its numbers mean nothing).
+/// `progress` is called on rank 0 with its own share (done, total of rank 0). `stop_signal`
+/// receives the signal that stopped the campaign (0 = none), on every rank. Over several ranks
+/// each rank computes its share on a thread of its own while the main thread polls for a stop:
+/// a stop takes the runs finished so far at once (within ~20 ms), the batch in flight is left
+/// to its thread (see end_interrupted).
 Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
                       const ProgressCallback& progress, int* stop_signal);
 
