@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -276,7 +277,16 @@ namespace {
 /// The finished runs arrive in this rank's index order (the core's reorder buffer); on a stop the
 /// main thread takes the prefix finished so far and leaves the thread to end with its batch.
 /// Everything the thread reads is owned here and shared with it, so it may outlive the call.
+/// Rank 0 computes the prediction meanwhile on a second thread (it depends on the scenario, the
+/// method and the seed alone), so that a stop does not wait for it either.
 struct Flight {
+    Flight() = default;
+    Flight(const Flight&) = delete;
+    Flight& operator=(const Flight&) = delete;
+    ~Flight() {  // the last owner may be one of the threads themselves, at its very end
+        for (std::thread* t : {&thread, &predictor})
+            if (t->joinable()) t->detach();
+    }
     Scenario nominal;
     CampaignOptions options;
     std::atomic<bool> stop{false};
@@ -288,7 +298,17 @@ struct Flight {
     bool finished = false;        ///< the thread's campaign returned or threw
     std::exception_ptr error;
     std::thread thread;
+    std::thread predictor;  ///< rank 0 only
+    McPrediction prediction;
+    std::exception_ptr prediction_error;
 };
+
+/// Rank 0: the prediction of the campaign, computed meanwhile by the Flight's predictor.
+McPrediction take_prediction(Flight& f) {
+    f.predictor.join();
+    if (f.prediction_error) std::rethrow_exception(f.prediction_error);
+    return std::move(f.prediction);
+}
 
 std::shared_ptr<Flight> launch(const Scenario& nominal, const CampaignOptions& o) {
     auto f = std::make_shared<Flight>();
@@ -305,6 +325,14 @@ std::shared_ptr<Flight> launch(const Scenario& nominal, const CampaignOptions& o
         std::lock_guard<std::mutex> lock(p->mutex);
         if (!p->taken) p->runs.push_back(packed);
     };
+    if (g_rank == 0 && o.predict)
+        f->predictor = std::thread([f] {
+            try {
+                f->prediction = predict_monte_carlo(f->nominal, f->options.method, f->options.seed);
+            } catch (...) {
+                f->prediction_error = std::current_exception();
+            }
+        });
     f->thread = std::thread([f] {
         std::exception_ptr error;
         try {
@@ -341,7 +369,6 @@ std::vector<PackedRun> land(Flight& f, StopChannel& channel, const ProgressCallb
         }
     } catch (...) {  // from the progress: the thread stops after its batch, on its own
         f.stop.store(true);
-        f.thread.detach();
         throw;
     }
     f.stop.store(true);
@@ -361,9 +388,11 @@ std::vector<PackedRun> land(Flight& f, StopChannel& channel, const ProgressCallb
 
 /// Gathers the finished runs of every rank (each rank's own finished prefix: a run after a gap
 /// on one rank lies after that gap in the campaign too) and rebuilds the campaign on rank 0
-/// from `head` (seed, method, threads); the other ranks get `head` with their own count.
+/// from `head` (seed, method, threads) and `predict` (called when a run finished); the other
+/// ranks get `head` with their own count.
 Campaign gather_campaign(const std::vector<PackedRun>& local, Campaign head,
-                         const Scenario& nominal, const CampaignOptions& options) {
+                         const std::function<McPrediction()>& predict,
+                         const CampaignOptions& options) {
     std::vector<char> bytes(local.size() * sizeof(PackedRun));
     if (!local.empty()) std::memcpy(bytes.data(), local.data(), bytes.size());
     const std::vector<char> all = gather_blocks(bytes, static_cast<int>(sizeof(PackedRun)));
@@ -392,8 +421,7 @@ Campaign gather_campaign(const std::vector<PackedRun>& local, Campaign head,
     out.filter_stats = error_statistics(out.results, false);
     out.analytic_stats = error_statistics(out.results, true);
     // as one process: after the runs, none when no run finished
-    if (options.predict && k > 0)
-        out.prediction = predict_monte_carlo(nominal, options.method, options.seed);
+    if (options.predict && k > 0) out.prediction = predict();
     if (k == 0) out.prediction.source = McPredictionSource::none;
     // the caller's sink sees the runs in index order as in one process; rank 0 held them all
     // anyway (the gather), so only their copy in `results` is dropped without keep_runs
@@ -429,13 +457,15 @@ Campaign run_distributed(const Scenario& nominal, const CampaignOptions& options
     o.sink = {};
     const Campaign head = campaign_head(nominal, o);
     std::vector<PackedRun> local;
+    std::shared_ptr<Flight> flight;  // on rank 0 always: it has batch 0
     if (!o.indices.empty()) {
-        const std::shared_ptr<Flight> flight = launch(nominal, o);
+        flight = launch(nominal, o);
         local = land(*flight, channel, progress, static_cast<long>(o.indices.size()));
     }
     const int sig = channel.finish();
     if (stop_signal) *stop_signal = sig;
-    Campaign c = gather_campaign(local, head, nominal, options);
+    const auto predict = [&] { return take_prediction(*flight); };
+    Campaign c = gather_campaign(local, head, predict, options);
     if (g_rank != 0) c.partial = sig != 0;
     return c;
 }
