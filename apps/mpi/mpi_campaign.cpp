@@ -12,6 +12,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <type_traits>
@@ -386,48 +387,90 @@ std::vector<PackedRun> land(Flight& f, StopChannel& channel, const ProgressCallb
     return runs;
 }
 
+constexpr long kGatherWindow = 32768;  ///< run indices per round of the gather (8 MB on rank 0)
+
+/// The accumulators of rank 0's summary while the runs arrive in index order.
+struct PrefixSummary {
+    PrefixSummary(Campaign& c, const CampaignOptions& o) : out(c), options(o) {}
+    Campaign& out;
+    const CampaignOptions& options;
+    SampleColumns columns{2 * kMcErrorCount};  ///< without keep_runs: as the core's own
+    long next = 0;                             ///< the runs 0..next-1 are all in
+
+    /// One window [.., hi) of every rank's runs, in any order: those that continue the prefix
+    /// go to the caller's sink and the statistics; false once the prefix has ended.
+    bool add(const std::vector<char>& all, long hi) {
+        std::vector<PackedRun> runs(all.size() / sizeof(PackedRun));
+        if (!runs.empty()) std::memcpy(runs.data(), all.data(), runs.size() * sizeof(PackedRun));
+        std::sort(runs.begin(), runs.end(),
+                  [](const PackedRun& a, const PackedRun& b) { return a.index < b.index; });
+        for (const PackedRun& p : runs) {
+            if (p.index != next) return false;  // a gap: the runs after it are dropped
+            McRun r = unpack(p);
+            if (options.sink) options.sink(r);  // in index order, as in one process
+            if (options.keep_runs) {
+                out.results.push_back(std::move(r));
+            } else {
+                double row[2 * kMcErrorCount];
+                for (int i = 0; i < kMcErrorCount; ++i) {
+                    row[i] = r.filter[i];
+                    row[kMcErrorCount + i] = r.analytic[i];
+                }
+                columns.add(row);
+            }
+            ++next;
+        }
+        return next == hi;
+    }
+    /// The statistics of the prefix, bit for bit those of the core (kept runs or columns).
+    void statistics() {
+        if (options.keep_runs) {
+            out.filter_stats = error_statistics(out.results, false);
+            out.analytic_stats = error_statistics(out.results, true);
+            return;
+        }
+        const std::vector<ErrorStats> st = columns.statistics();
+        for (std::size_t i = 0; i < static_cast<std::size_t>(kMcErrorCount); ++i) {
+            out.filter_stats[i] = st[i];
+            out.analytic_stats[i] = st[kMcErrorCount + i];
+        }
+    }
+};
+
 /// Gathers the finished runs of every rank (each rank's own finished prefix: a run after a gap
-/// on one rank lies after that gap in the campaign too) and rebuilds the campaign on rank 0
-/// from `head` (seed, method, threads) and `predict` (called when a run finished); the other
-/// ranks get `head` with their own count.
+/// on one rank lies after that gap in the campaign too) window by window of kGatherWindow run
+/// indices, so that rank 0 holds one window of the others' runs at a time, and builds the
+/// campaign's summary on rank 0 from `head` (seed, method, threads) and `predict` (called when
+/// a run finished); the other ranks get `head` with their own count.
 Campaign gather_campaign(const std::vector<PackedRun>& local, Campaign head,
                          const std::function<McPrediction()>& predict,
                          const CampaignOptions& options) {
-    std::vector<char> bytes(local.size() * sizeof(PackedRun));
-    if (!local.empty()) std::memcpy(bytes.data(), local.data(), bytes.size());
-    const std::vector<char> all = gather_blocks(bytes, static_cast<int>(sizeof(PackedRun)));
     Campaign out = std::move(head);
     out.requested_runs = options.runs;
+    std::optional<PrefixSummary> sum;
+    if (g_rank == 0) sum.emplace(out, options);
+    std::size_t at = 0;  // this rank's next run to send (its runs increase by index)
+    for (long lo = 0; lo < options.runs; lo += kGatherWindow) {
+        const long hi = std::min(options.runs, lo + kGatherWindow);
+        const std::size_t from = at;
+        while (at < local.size() && local[at].index < hi) ++at;
+        std::vector<char> bytes((at - from) * sizeof(PackedRun));
+        if (!bytes.empty()) std::memcpy(bytes.data(), local.data() + from, bytes.size());
+        const std::vector<char> all = gather_blocks(bytes, static_cast<int>(sizeof(PackedRun)));
+        int more = g_rank == 0 && sum->add(all, hi) ? 1 : 0;
+        MPI_Bcast(&more, 1, MPI_INT, 0, MPI_COMM_WORLD);
+        if (more == 0) break;
+    }
     if (g_rank != 0) {
         out.runs = static_cast<long>(local.size());
         return out;
     }
-    const std::size_t n = all.size() / sizeof(PackedRun);
-    out.results.reserve(n);
-    for (std::size_t k = 0; k < n; ++k) {
-        PackedRun p;
-        std::memcpy(&p, all.data() + k * sizeof(PackedRun), sizeof p);
-        out.results.push_back(unpack(p));
-    }
-    std::sort(out.results.begin(), out.results.end(),
-              [](const McRun& a, const McRun& b) { return a.index < b.index; });
-    long k = 0;
-    while (k < static_cast<long>(out.results.size()) &&
-           out.results[static_cast<std::size_t>(k)].index == k)
-        ++k;
-    out.results.resize(static_cast<std::size_t>(k));
-    out.runs = k;
-    out.partial = k < options.runs;
-    out.filter_stats = error_statistics(out.results, false);
-    out.analytic_stats = error_statistics(out.results, true);
+    out.runs = sum->next;
+    out.partial = out.runs < options.runs;
+    sum->statistics();
     // as one process: after the runs, none when no run finished
-    if (options.predict && k > 0) out.prediction = predict();
-    if (k == 0) out.prediction.source = McPredictionSource::none;
-    // the caller's sink sees the runs in index order as in one process; rank 0 held them all
-    // anyway (the gather), so only their copy in `results` is dropped without keep_runs
-    if (options.sink)
-        for (const McRun& r : out.results) options.sink(r);
-    if (!options.keep_runs) std::vector<McRun>().swap(out.results);
+    if (options.predict && out.runs > 0) out.prediction = predict();
+    if (out.runs == 0) out.prediction.source = McPredictionSource::none;
     return out;
 }
 
