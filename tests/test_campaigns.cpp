@@ -425,37 +425,41 @@ std::pair<int, double> signal_leader_after(const std::string& cmd, double after_
 TEST(InterruptCli, CtrlCOnMpirunWritesThePartialSummaryWithinTheGrace) {
     // issue 21, F9: SIGINT to mpirun alone. Open MPI 4.1 sends the ranks SIGCONT, 1 s later
     // SIGTERM and about 1 s after that SIGKILL, while a batch of this case takes longer: the
-    // ranks must take the finished runs without waiting for the batch in flight.
+    // ranks must take the finished runs without waiting for the batch in flight (2 ranks, and
+    // the one rank of -np 1)
     if (mpirun().empty()) GTEST_SKIP() << "mpirun is not installed";
     const fs::path d = temp_dir() / "ctrl_c_mpirun";
     fs::create_directories(d);
     const fs::path scen = slow_campaign_scenario(d), json = d / "mc.json", csv = d / "mc.csv";
-    const std::string cmd = mpi_prefix(2) + "'" + kCli + "' montecarlo '" + scen.string() +
-                            "' --runs 1000 --seed 3 --threads 1 -q --json '" + json.string() +
-                            "' --csv '" + csv.string() + "'";
-    std::pair<int, double> r{0, 0.0};
-    for (const double after_s : {6.0, 12.0}) {  // again, later, if no batch was done in time
-        fs::remove(json);
-        fs::remove(csv);
-        r = signal_leader_after(cmd, after_s, SIGINT);
-        if (fs::exists(json)) break;
+    for (const int ranks : {2, 1}) {
+        SCOPED_TRACE("ranks " + std::to_string(ranks));
+        const std::string cmd = mpi_prefix(ranks) + "'" + kCli + "' montecarlo '" + scen.string() +
+                                "' --runs 1000 --seed 3 --threads 1 -q --json '" + json.string() +
+                                "' --csv '" + csv.string() + "'";
+        std::pair<int, double> r{0, 0.0};
+        for (const double after_s : {6.0, 12.0}) {  // again, later, if no batch was done in time
+            fs::remove(json);
+            fs::remove(csv);
+            r = signal_leader_after(cmd, after_s, SIGINT);
+            if (fs::exists(json)) break;
+        }
+        // Open MPI's mpirun exits 1 after a signal whatever its ranks return (its handler sets
+        // its status before it signals them); the ranks end with 143 (they get SIGTERM)
+        EXPECT_NE(r.first, 0);
+        EXPECT_LT(r.second, 5.0);
+        ASSERT_TRUE(fs::exists(json)) << "no summary written (mpirun status " << r.first << ")";
+        const auto doc = nlohmann::ordered_json::parse(read_file(json));
+        ASSERT_TRUE(doc.contains("partial"));
+        EXPECT_TRUE(doc["partial"].get<bool>());
+        EXPECT_EQ(doc["requested_runs"].get<long>(), 1000);
+        const long k = doc["runs"].get<long>();
+        EXPECT_GT(k, 0);
+        EXPECT_LT(k, 1000);
+        std::istringstream rows(read_file(csv));
+        long lines = 0;
+        for (std::string line; std::getline(rows, line);) ++lines;
+        EXPECT_EQ(lines, k + 1);  // the header and one row per run of the summary
     }
-    // Open MPI's mpirun exits 1 after a signal whatever its ranks return (its handler sets its
-    // status before it signals them); the ranks end with 143 (they get SIGTERM)
-    EXPECT_NE(r.first, 0);
-    EXPECT_LT(r.second, 5.0);
-    ASSERT_TRUE(fs::exists(json)) << "no summary written (mpirun status " << r.first << ")";
-    const auto doc = nlohmann::ordered_json::parse(read_file(json));
-    ASSERT_TRUE(doc.contains("partial"));
-    EXPECT_TRUE(doc["partial"].get<bool>());
-    EXPECT_EQ(doc["requested_runs"].get<long>(), 1000);
-    const long k = doc["runs"].get<long>();
-    EXPECT_GT(k, 0);
-    EXPECT_LT(k, 1000);
-    std::istringstream rows(read_file(csv));
-    long lines = 0;
-    for (std::string line; std::getline(rows, line);) ++lines;
-    EXPECT_EQ(lines, k + 1);  // the header and one row per run of the summary
 }
 
 TEST(MpiCli, ARefusalUnderMpiEndsEveryRankWithItsStatus) {

@@ -311,7 +311,10 @@ McPrediction take_prediction(Flight& f) {
     return std::move(f.prediction);
 }
 
-std::shared_ptr<Flight> launch(const Scenario& nominal, const CampaignOptions& o) {
+/// Starts the share `o` on its thread; `keep` receives its finished runs in index order until
+/// the main thread takes them (default: packed into Flight::runs, for the gather).
+std::shared_ptr<Flight> launch(const Scenario& nominal, const CampaignOptions& o,
+                               std::function<void(const McRun&)> keep = {}) {
     auto f = std::make_shared<Flight>();
     f->nominal = nominal;
     f->options = o;
@@ -321,10 +324,10 @@ std::shared_ptr<Flight> launch(const Scenario& nominal, const CampaignOptions& o
     f->options.stop = [p, user = o.stop] {
         return p->stop.load(std::memory_order_relaxed) || io::interrupted() || (user && user());
     };
-    f->options.sink = [p](const McRun& r) {
-        const PackedRun packed = pack(r);
+    if (!keep) keep = [p](const McRun& r) { p->runs.push_back(pack(r)); };
+    f->options.sink = [p, keep = std::move(keep)](const McRun& r) {
         std::lock_guard<std::mutex> lock(p->mutex);
-        if (!p->taken) p->runs.push_back(packed);
+        if (!p->taken) keep(r);
     };
     if (g_rank == 0 && o.predict)
         f->predictor = std::thread([f] {
@@ -383,7 +386,8 @@ std::vector<PackedRun> land(Flight& f, StopChannel& channel, const ProgressCallb
     } else {
         f.thread.detach();  // holds its Flight; the rank ends without waiting (end_interrupted)
     }
-    if (progress && g_rank == 0) progress(static_cast<long>(runs.size()), total);
+    const long count = runs.empty() ? f.done.load() : static_cast<long>(runs.size());
+    if (progress && g_rank == 0) progress(std::min(count, total), total);
     return runs;
 }
 
@@ -406,21 +410,33 @@ struct PrefixSummary {
                   [](const PackedRun& a, const PackedRun& b) { return a.index < b.index; });
         for (const PackedRun& p : runs) {
             if (p.index != next) return false;  // a gap: the runs after it are dropped
-            McRun r = unpack(p);
-            if (options.sink) options.sink(r);  // in index order, as in one process
-            if (options.keep_runs) {
-                out.results.push_back(std::move(r));
-            } else {
-                double row[2 * kMcErrorCount];
-                for (int i = 0; i < kMcErrorCount; ++i) {
-                    row[i] = r.filter[i];
-                    row[kMcErrorCount + i] = r.analytic[i];
-                }
-                columns.add(row);
-            }
-            ++next;
+            consume(unpack(p));
         }
         return next == hi;
+    }
+    /// Run `next`: to the caller's sink (in index order, as in one process) and the statistics.
+    void consume(McRun r) {
+        if (options.sink) options.sink(r);
+        if (options.keep_runs) {
+            out.results.push_back(std::move(r));
+        } else {
+            double row[2 * kMcErrorCount];
+            for (int i = 0; i < kMcErrorCount; ++i) {
+                row[i] = r.filter[i];
+                row[kMcErrorCount + i] = r.analytic[i];
+            }
+            columns.add(row);
+        }
+        ++next;
+    }
+    /// The summary of the runs 0..next-1 (after the last add or consume).
+    void finish(const std::function<McPrediction()>& predict) {
+        out.runs = next;
+        out.partial = next < options.runs;
+        statistics();
+        // as one process: after the runs, none when no run finished
+        if (options.predict && next > 0) out.prediction = predict();
+        if (next == 0) out.prediction.source = McPredictionSource::none;
     }
     /// The statistics of the prefix, bit for bit those of the core (kept runs or columns).
     void statistics() {
@@ -465,24 +481,19 @@ Campaign gather_campaign(const std::vector<PackedRun>& local, Campaign head,
         out.runs = static_cast<long>(local.size());
         return out;
     }
-    out.runs = sum->next;
-    out.partial = out.runs < options.runs;
-    sum->statistics();
-    // as one process: after the runs, none when no run finished
-    if (options.predict && out.runs > 0) out.prediction = predict();
-    if (out.runs == 0) out.prediction.source = McPredictionSource::none;
+    sum->finish(predict);
     return out;
 }
 
 /// What the campaign of this rank's share would report besides its numbers: the core's choice of
 /// the thread count (all cores for 0, at most one per batch) and the method's attitude instant.
-Campaign campaign_head(const Scenario& nominal, const CampaignOptions& o) {
+Campaign campaign_head(const Scenario& nominal, const CampaignOptions& o, long share) {
     Campaign c;
     c.seed = o.seed;
     c.method = o.method;
     c.errors_instant = make_method(o.method, nominal.config(), nominal.site())->attitude_instant();
     const long batch = o.batch == 0 ? kMcBatchLanes : o.batch;
-    const long batches = (static_cast<long>(o.indices.size()) + batch - 1) / batch;
+    const long batches = (share + batch - 1) / batch;
     long threads = o.threads;
     if (threads == 0) threads = std::max(1U, std::thread::hardware_concurrency());
     c.threads = static_cast<int>(std::max<long>(1, std::min<long>(threads, batches)));
@@ -498,7 +509,7 @@ Campaign run_distributed(const Scenario& nominal, const CampaignOptions& options
     CampaignOptions o = options;
     o.indices = rank_indices(options.runs, g_rank, g_size);
     o.sink = {};
-    const Campaign head = campaign_head(nominal, o);
+    const Campaign head = campaign_head(nominal, o, static_cast<long>(o.indices.size()));
     std::vector<PackedRun> local;
     std::shared_ptr<Flight> flight;  // on rank 0 always: it has batch 0
     if (!o.indices.empty()) {
@@ -513,6 +524,32 @@ Campaign run_distributed(const Scenario& nominal, const CampaignOptions& options
     return c;
 }
 
+/// One rank under MPI (mpirun -np 1): the campaign on its thread as over several ranks (a stop
+/// does not wait for the batch in flight), its runs streamed in index order into the summary
+/// and the caller's sink as the core does, none kept.
+Campaign run_solo(const Scenario& nominal, const CampaignOptions& options,
+                  const ProgressCallback& progress, int* stop_signal) {
+    struct Solo {  // shared with the thread's sink, which stops calling it once the runs are taken
+        explicit Solo(const CampaignOptions& o) : options(o), sum(out, options) {}
+        Campaign out;
+        CampaignOptions options;
+        PrefixSummary sum;
+    };
+    StopChannel channel;
+    const auto solo = std::make_shared<Solo>(options);
+    solo->out = campaign_head(nominal, options, options.runs);
+    solo->out.requested_runs = options.runs;
+    CampaignOptions o = options;
+    o.sink = {};
+    const std::shared_ptr<Flight> flight =
+        launch(nominal, o, [solo](const McRun& r) { solo->sum.consume(r); });
+    land(*flight, channel, progress, options.runs);
+    const int sig = channel.finish();
+    if (stop_signal) *stop_signal = sig;
+    solo->sum.finish([&] { return take_prediction(*flight); });
+    return std::move(solo->out);
+}
+
 }  // namespace
 #endif
 
@@ -520,6 +557,7 @@ Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
                       const ProgressCallback& progress, int* stop_signal) {
 #ifdef SINSALIGN_HAVE_MPI
     if (g_active && g_size > 1) return run_distributed(nominal, options, progress, stop_signal);
+    if (g_active) return run_solo(nominal, options, progress, stop_signal);
 #endif
     // one rank: the core's campaign on this thread, streaming into the caller's sink
     StopChannel channel;
