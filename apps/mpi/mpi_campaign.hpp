@@ -76,8 +76,8 @@ std::vector<long> rank_indices(long runs, int rank, int ranks);
 /// statistics (or, when stopped, of the longest finished prefix: partial = true), `prediction`
 /// included; on the other ranks: a Campaign without results (its numbers mean nothing).
 /// `progress` is called on rank 0 with its own share (done, total of rank 0). `stop_signal`
-/// receives the signal that stopped the campaign (0 = none), on every rank. Over several ranks
-/// each rank computes its share on a thread of its own while the main thread polls for a stop:
+/// receives the signal that stopped the campaign (0 = none), on every rank. Under MPI (one rank
+/// too) each rank computes its share on a thread of its own while the main thread polls for a stop:
 /// a stop takes the runs finished so far at once (within ~20 ms), the batch in flight is left
 /// to its thread (see end_interrupted).
 Campaign run_campaign(const Scenario& nominal, const CampaignOptions& options,
