@@ -39,11 +39,17 @@ AllanAccumulator::AllanAccumulator(double period_s) : period_s_(period_s) {
 void AllanAccumulator::push(int level, double value) noexcept {
     Level& l = levels_[level];
     const std::int64_t i = l.samples++;
-    l.ring[i % kRing] = value;
-    for (int c = 0; c < cluster_count(level); ++c) {
+    if (i > 0 && ++l.newest == kRing) l.newest = 0;  // = i % kRing, kept without a division
+    l.ring[l.newest] = value;
+    const int n = cluster_count(level);
+    for (int c = 0; c < n; ++c) {
         const int r = cluster_ratio(level, c);
         if (i < 2 * r) break;
-        const double d = value - 2.0 * l.ring[(i - r) % kRing] + l.ring[(i - 2 * r) % kRing];
+        int back1 = l.newest - r;  // (i − r) % kRing
+        if (back1 < 0) back1 += kRing;
+        int back2 = back1 - r;  // (i − 2r) % kRing
+        if (back2 < 0) back2 += kRing;
+        const double d = value - 2.0 * l.ring[back1] + l.ring[back2];
         l.sum[c] += d * d;
         ++l.count[c];
     }

@@ -46,115 +46,178 @@ Eigen::ArrayXd column(int term, const Eigen::ArrayXd& tau, double tau_c) {
     }
 }
 
-// Non-negative least squares min |A x − b|, x ≥ 0, for at most four columns: the least-squares
-// solution of every subset of columns; the best one whose coefficients are all positive is the
-// NNLS optimum (its support's unconstrained solution).
-Eigen::VectorXd nnls_small(const Eigen::MatrixXd& a, const Eigen::VectorXd& b) {
-    const int n = static_cast<int>(a.cols());
-    Eigen::VectorXd best = Eigen::VectorXd::Zero(n);
-    double best_r = b.squaredNorm();
-    for (int mask = 1; mask < (1 << n); ++mask) {
-        std::vector<int> cols;
-        for (int j = 0; j < n; ++j)
-            if (mask & (1 << j)) cols.push_back(j);
-        Eigen::MatrixXd s(a.rows(), static_cast<Eigen::Index>(cols.size()));
-        for (std::size_t j = 0; j < cols.size(); ++j) s.col(j) = a.col(cols[j]);
-        const Eigen::VectorXd x = s.colPivHouseholderQr().solve(b);
-        if ((x.array() <= 0.0).any()) continue;
-        const double r = (s * x - b).squaredNorm();
-        if (r < best_r) {
-            best_r = r;
-            best.setZero();
-            for (std::size_t j = 0; j < cols.size(); ++j) best[cols[j]] = x[j];
-        }
-    }
-    return best;
-}
-
-// One weighted NNLS at a fixed τc: coefficients (in the order of `terms`) and χ².
-double solve_at(const Points& p, const std::vector<int>& terms, double tau_c,
-                const Eigen::ArrayXd& sigma, Eigen::VectorXd& coef, Eigen::MatrixXd& a) {
-    a.resize(p.tau.size(), static_cast<Eigen::Index>(terms.size()));
-    for (std::size_t j = 0; j < terms.size(); ++j)
-        a.col(j) = (column(terms[j], p.tau, tau_c) / sigma).matrix();
-    const Eigen::VectorXd b = (p.avar / sigma).matrix();
-    Eigen::VectorXd scale = a.colwise().norm().transpose();
-    for (Eigen::Index j = 0; j < scale.size(); ++j)
-        if (scale[j] == 0.0) scale[j] = 1.0;
-    coef = nnls_small(a * scale.cwiseInverse().asDiagonal(), b).cwiseQuotient(scale);
-    return (a * coef - b).squaredNorm();
-}
-
-std::vector<double> tau_c_grid(const Points& p, bool with_gm) {
+std::vector<double> tau_c_grid(const Points& p) {
     std::vector<double> grid{0.0};
     const double lo = 10.0 * p.tau[0], hi = p.tau[p.tau.size() - 1] / (2.0 * kPeakOfGm);
-    if (!with_gm || hi <= lo) return grid;
+    if (hi <= lo) return grid;
     for (int i = 0; i < kTauGrid; ++i)
         grid.push_back(lo * std::pow(hi / lo, static_cast<double>(i) / (kTauGrid - 1)));
     return grid;
 }
 
-void finish_term_fit(const Points& p, const std::vector<int>& terms, const Eigen::VectorXd& coef,
-                     const Eigen::MatrixXd& a, TermFit& f) {
-    std::vector<Eigen::Index> active;
+/// The columns of every term on the points, computed once per set of points: Q, N, K, and the
+/// Gauss-Markov column at every τc of the grid (index 0: τc = 0, a zero column).
+struct Design {
+    const Points& p;
+    std::vector<double> grid;
+    std::array<Eigen::ArrayXd, kTerms> fixed;  ///< kGM unused
+    std::vector<Eigen::ArrayXd> gm;
+    explicit Design(const Points& pts) : p(pts), grid(tau_c_grid(pts)) {
+        for (int t : {kQ, kN, kK}) fixed[t] = column(t, p.tau, 0.0);
+        for (double tc : grid) gm.push_back(column(kGM, p.tau, tc));
+    }
+    const Eigen::ArrayXd& col(int term, std::size_t grid_index) const {
+        return term == kGM ? gm[grid_index] : fixed[term];
+    }
+};
+
+using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kTerms, kTerms>;
+using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kTerms, 1>;
+
+/// The weighted normal equations of a model, its columns scaled to unit norm: G = DᵀAᵀWAD,
+/// h = DᵀAᵀWb, bb = bᵀWb (W = 1/σ², D = the columns' inverse norms).
+struct Normal {
+    Small g;
+    SmallVec h, scale;
+    double bb = 0.0;
+};
+
+Normal normal_equations(const Design& d, const std::vector<int>& terms, std::size_t gi,
+                        const Eigen::ArrayXd& w) {
+    const auto k = static_cast<Eigen::Index>(terms.size());
+    Normal ne;
+    ne.g.resize(k, k);
+    ne.h.resize(k);
+    ne.scale.resize(k);
+    const Eigen::ArrayXd wb = w * d.p.avar;
+    ne.bb = (wb * d.p.avar).sum();
+    for (Eigen::Index j = 0; j < k; ++j) {
+        const Eigen::ArrayXd wc = w * d.col(terms[static_cast<std::size_t>(j)], gi);
+        for (Eigen::Index l = j; l < k; ++l)
+            ne.g(j, l) = ne.g(l, j) = (wc * d.col(terms[static_cast<std::size_t>(l)], gi)).sum();
+        ne.h[j] = (wc * d.p.avar).sum();
+    }
+    for (Eigen::Index j = 0; j < k; ++j) ne.scale[j] = ne.g(j, j) > 0 ? std::sqrt(ne.g(j, j)) : 1.0;
+    for (Eigen::Index j = 0; j < k; ++j) {
+        ne.h[j] /= ne.scale[j];
+        for (Eigen::Index l = 0; l < k; ++l) ne.g(j, l) /= ne.scale[j] * ne.scale[l];
+    }
+    return ne;
+}
+
+// The least-squares solution on the columns of `mask`; kept in x (unscaled) when all its
+// coefficients are positive and its residual bᵀWb − hᵀx is below best_r.
+void try_subset(const Normal& ne, int mask, SmallVec& x, double& best_r) {
+    const int n = static_cast<int>(ne.h.size());
+    int cols[kTerms], m = 0;
+    for (int j = 0; j < n; ++j)
+        if (mask & (1 << j)) cols[m++] = j;
+    Small gs(m, m);
+    SmallVec hs(m);
+    for (int a = 0; a < m; ++a) {
+        hs[a] = ne.h[cols[a]];
+        for (int b = 0; b < m; ++b) gs(a, b) = ne.g(cols[a], cols[b]);
+    }
+    const Eigen::LLT<Small> llt(gs);
+    if (llt.info() != Eigen::Success) return;  // a zero or dependent column
+    const SmallVec xs = llt.solve(hs);
+    if (!xs.allFinite() || (xs.array() <= 0.0).any()) return;
+    const double r = std::max(ne.bb - hs.dot(xs), 0.0);
+    if (r >= best_r) return;
+    best_r = r;
+    x.setZero();
+    for (int a = 0; a < m; ++a) x[cols[a]] = xs[a] / ne.scale[cols[a]];
+}
+
+// Non-negative least squares min |A x − b|, x ≥ 0, for at most four columns, from the normal
+// equations: the least-squares solution of every subset of columns; the best one whose
+// coefficients are all positive is the NNLS optimum (its support's unconstrained solution). The
+// full set first: when its solution is positive it is the optimum. Returns the residual.
+double nnls_small(const Normal& ne, SmallVec& x) {
+    const int n = static_cast<int>(ne.h.size());
+    const int full = (1 << n) - 1;
+    x = SmallVec::Zero(n);
+    double best_r = ne.bb;
+    try_subset(ne, full, x, best_r);
+    if ((x.array() > 0.0).all()) return best_r;
+    for (int mask = 1; mask < full; ++mask) try_subset(ne, mask, x, best_r);
+    return best_r;
+}
+
+void finish_term_fit(const Design& d, const std::vector<int>& terms, const SmallVec& coef,
+                     const Normal& ne, TermFit& f) {
+    int active[kTerms], m = 0;
     for (std::size_t j = 0; j < terms.size(); ++j) {
-        f.coef[terms[j]] = coef[j];
-        if (coef[j] > 0) active.push_back(static_cast<Eigen::Index>(j));
+        f.coef[terms[j]] = coef[static_cast<Eigen::Index>(j)];
+        if (coef[static_cast<Eigen::Index>(j)] > 0) active[m++] = static_cast<int>(j);
     }
     if (f.coef[kGM] == 0.0) f.tau_c = 0.0;
-    if (!active.empty()) {
-        Eigen::MatrixXd s(a.rows(), static_cast<Eigen::Index>(active.size()));
-        for (std::size_t j = 0; j < active.size(); ++j) s.col(j) = a.col(active[j]);
-        const Eigen::MatrixXd cov = (s.transpose() * s).inverse();
-        for (std::size_t j = 0; j < active.size(); ++j) f.var[terms[active[j]]] = cov(j, j);
+    if (m > 0) {  // the formal covariance (AᵀWA)⁻¹ of the active coefficients
+        Small gs(m, m);
+        for (int a = 0; a < m; ++a)
+            for (int b = 0; b < m; ++b) gs(a, b) = ne.g(active[a], active[b]);
+        const Small inv = gs.inverse();
+        for (int a = 0; a < m; ++a) {
+            const double s = ne.scale[active[a]];
+            f.var[terms[static_cast<std::size_t>(active[a])]] = inv(a, a) / (s * s);
+        }
     }
-    Eigen::ArrayXd total = Eigen::ArrayXd::Zero(p.tau.size());
+    Eigen::ArrayXd total = Eigen::ArrayXd::Zero(d.p.tau.size());
     std::array<Eigen::ArrayXd, kTerms> part;
     for (int t = 0; t < kTerms; ++t) {
-        part[t] = f.coef[t] * column(t, p.tau, f.tau_c);
+        part[t] = f.coef[t] * column(t, d.p.tau, f.tau_c);
         total += part[t];
     }
     for (int t = 0; t < kTerms; ++t)
         f.max_share[t] = total.maxCoeff() > 0 ? (part[t] / total.max(1e-300)).maxCoeff() : 0.0;
 }
 
+/// How thoroughly a model is fitted: every `grid_stride`-th τc of the grid, `reweightings`.
+struct FitEffort {
+    int reweightings = 3;
+    std::size_t grid_stride = 1;
+};
+
 // The model `terms` fitted: τc on the grid, weights first from the measured AVAR, then from
 // the model (reweightings).
-TermFit fit_terms(const Points& p, const std::vector<int>& terms, int reweightings) {
+TermFit fit_terms(const Design& d, const std::vector<int>& terms, const FitEffort& e) {
+    const Points& p = d.p;
     const bool with_gm = std::find(terms.begin(), terms.end(), kGM) != terms.end();
-    const std::vector<double> grid = tau_c_grid(p, with_gm);
+    const std::size_t grid_n = with_gm ? d.grid.size() : 1;
     Eigen::ArrayXd ref = p.avar;
     TermFit f;
-    Eigen::VectorXd coef;
-    Eigen::MatrixXd a;
-    for (int it = 0; it <= reweightings; ++it) {
-        const Eigen::ArrayXd sigma = ref * p.rel;
+    SmallVec coef;
+    Normal best_ne;
+    std::size_t best_gi = 0;
+    for (int it = 0; it <= e.reweightings; ++it) {
+        const Eigen::ArrayXd w = (ref * p.rel).square().inverse();
         double best = std::numeric_limits<double>::infinity();
-        for (double tc : grid) {
-            Eigen::VectorXd c;
-            Eigen::MatrixXd m;
-            const double chi2 = solve_at(p, terms, tc, sigma, c, m);
-            if (chi2 < best) best = chi2, coef = c, a = m, f.tau_c = tc;
+        for (std::size_t gi = 0; gi < grid_n; gi += e.grid_stride) {
+            Normal ne = normal_equations(d, terms, gi, w);
+            SmallVec c;
+            const double chi2 = nnls_small(ne, c);
+            if (chi2 < best) best = chi2, coef = c, best_ne = std::move(ne), best_gi = gi;
         }
         f.chi2 = best;
+        f.tau_c = d.grid[best_gi];
         ref = Eigen::ArrayXd::Zero(p.tau.size());
         for (std::size_t j = 0; j < terms.size(); ++j)
-            ref += coef[j] * column(terms[j], p.tau, f.tau_c);
+            ref += coef[static_cast<Eigen::Index>(j)] * d.col(terms[j], best_gi);
         ref = ref.max(1e-300);
     }
     f.params = static_cast<int>(terms.size()) + (with_gm ? 1 : 0);
-    finish_term_fit(p, terms, coef, a, f);
+    finish_term_fit(d, terms, coef, best_ne, f);
     return f;
 }
 
 // The model of least Mallows Cp among those whose GM and K terms are visible.
-TermFit select_model(const Points& p, const NoiseFitOptions& o) {
+TermFit select_model(const Points& p, const NoiseFitOptions& o, const FitEffort& e) {
     static const std::array<std::vector<int>, 4> models = {
         std::vector<int>{kQ, kN}, std::vector<int>{kQ, kN, kK}, std::vector<int>{kQ, kN, kGM},
         std::vector<int>{kQ, kN, kGM, kK}};
+    const Design d(p);
     std::array<TermFit, 4> fits;
-    for (std::size_t i = 0; i < models.size(); ++i)
-        fits[i] = fit_terms(p, models[i], o.reweightings);
+    for (std::size_t i = 0; i < models.size(); ++i) fits[i] = fit_terms(d, models[i], e);
     const TermFit& full = fits[3];
     const double n = static_cast<double>(p.tau.size());
     const double s2 = std::max(full.chi2 / std::max(n - full.params, 1.0), 1e-300);
@@ -252,15 +315,25 @@ NoiseFit fit_noise(const AllanCurve& c, const NoiseFitOptions& o) {
     }
     // fitted = false: too short a record (fewer than 8 points or less than a decade of T)
     if (first >= last || last - first < 8 || c.tau_s[last - 1] < 10.0 * c.tau_s[first]) return out;
+    const FitEffort full{o.reweightings, 1};
     Points p = points_of(c, first, last);
-    TermFit f = select_model(p, o);
-    // Unmodelled motion at short T (vibration, dither, rocking): move the start up.
-    while (chi2_per_dof(f, p) > o.chi2_max && first + 1 < last &&
-           c.tau_s[first + 1] * std::pow(10.0, o.min_decades) <= end_s && last - first > 8) {
-        ++first;
-        Points q = points_of(c, first, last);
-        f = select_model(q, o);
-        p = std::move(q);
+    TermFit f = select_model(p, o, full);
+    // Unmodelled motion at short T (vibration, dither, rocking): move the start up. The start is
+    // searched with a one-pass fit on every fourth τc of the grid; the result is the full fit
+    // at the start found (or at the last one tried).
+    if (chi2_per_dof(f, p) > o.chi2_max) {
+        const FitEffort quick{0, 4};
+        const std::size_t first0 = first;
+        while (first + 1 < last && c.tau_s[first + 1] * std::pow(10.0, o.min_decades) <= end_s &&
+               last - first > 8) {
+            ++first;
+            const Points q = points_of(c, first, last);
+            if (chi2_per_dof(select_model(q, o, quick), q) <= o.chi2_max) break;
+        }
+        if (first != first0) {
+            p = points_of(c, first, last);
+            f = select_model(p, o, full);
+        }
     }
     NoiseFit r = to_noise_fit(f, p, record_s, o);
     r.allan_min = out.allan_min;

@@ -49,6 +49,7 @@ class AllanAccumulator {
     struct Level {
         std::array<double, kRing> ring{};
         std::int64_t samples = 0;
+        int newest = 0;  ///< the ring's index of the last sample, (samples − 1) % kRing
         std::array<double, 16> sum{};
         std::array<std::int64_t, 16> count{};
     };

@@ -23,7 +23,7 @@
 // cos ωt, kept by a rotation recurrence re-synchronised exactly every 64 ticks) and for the random
 // part (the exact integral of its cubic), ∫ ω̇_rel × r = [ω_rel × r]; only the nonlinear remainder
 // (second order and up: coning, centripetal, gravity and Earth rate in tilted axes, Coriolis) by
-// quadrature, on a coarse grid of H = M T1 with 2π·2f_max·H <= 0.2 (M = 1 for fast sway): its
+// quadrature, on a coarse grid of H = M T1 with 2π·2f_max·H <= 0.26 (M = 1 for fast sway): its
 // cumulative by the 4-node Adams–Moulton rule between grid nodes and the cubic Hermite in
 // between. The random part's exact transition is drawn every m T1 (m a multiple of M), with
 // ⅔ζω_n m T1 <= 2e-3: the cubic between samples keeps the variance of θ̇_r within 0.2 % (the
