@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <bit>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -22,7 +23,7 @@ bool is_digit(char c) noexcept { return static_cast<unsigned>(c - '0') < 10u; }
 // --- lines ------------------------------------------------------------------------------------
 
 LineReader::LineReader(const std::string& path)
-    : path_(path == "-" ? "standard input" : path), buf_(new char[kBlock]) {
+    : path_(path == "-" ? "standard input" : path), buf_(new char[kBlock + kPad]()) {
     if (path == "-") {
         file_ = stdin;
     } else {
@@ -263,26 +264,129 @@ inline const char* fast_integer(const char* p, std::int64_t& v) noexcept {
 
 inline bool blank(char c) noexcept { return c == ' ' || c == '\t'; }
 
-/// One field at p (no blank before it): its end, or nullptr. A lone "0" (half the fields of a
-/// quantized log) takes no conversion.
-inline const char* fast_field(const char* p, bool integer, double& real, std::int64_t& whole) {
-    if (p[0] == '0' && (p[1] == ',' || static_cast<unsigned char>(p[1]) <= ' ')) {
+/// 8 bytes from p as one word, the first byte lowest (LineReader::kPad keeps 8 readable bytes
+/// past every line).
+inline std::uint64_t load8(const char* p) noexcept {
+    static_assert(std::endian::native == std::endian::little, "the first byte is the lowest");
+    std::uint64_t w = 0;
+    std::memcpy(&w, p, sizeof w);
+    return w;
+}
+
+/// The top bit of each byte of w below '-' (a separator, a blank, the line's end, a '+'): exact
+/// up to the first such byte (a borrow only starts there and runs upwards).
+inline std::uint64_t stop_bytes(std::uint64_t w) noexcept {
+    return (w - 0x2D2D2D2D2D2D2D2Du) & ~w & 0x8080808080808080u;
+}
+
+/// The text of a field: its bytes from p up to the first byte below '-', in words.
+struct FieldText {
+    std::uint64_t words[3] = {0, 0, 0};
+    std::size_t length = 0;
+};
+
+/// The field's text at p, or false when it is empty or longer than FieldMemo::kMaxText. A word
+/// past the first is read only when the one before holds no stop byte, so before e.
+bool field_text(const char* p, const char* e, FieldText& t) noexcept {
+    for (std::size_t k = 0; k < 3; ++k) {
+        if (p + 8 * k > e) return false;
+        const std::uint64_t w = load8(p + 8 * k);
+        if (const std::uint64_t stop = stop_bytes(w); stop != 0) {
+            const auto n = static_cast<unsigned>(__builtin_ctzll(stop)) >> 3;  // its bytes here
+            t.words[k] = n == 0 ? 0 : w & (~std::uint64_t{0} >> (64 - 8 * n));
+            t.length = 8 * k + n;
+            return t.length > 0;
+        }
+        t.words[k] = w;
+    }
+    return false;
+}
+
+std::size_t slot(std::uint64_t key) noexcept {
+    static_assert(FieldMemo::kEntries == 16, "the hash takes the top 4 bits");
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15u) >> 60);
+}
+
+/// A real field that is not a short text seen before: a long text seen before, or the fast
+/// path, remembered when it took exactly the text. A column that misses more than a quarter of
+/// its lookups (a noisy log) stops remembering.
+[[gnu::noinline]] const char* memo_miss(const char* p, const char* e, FieldMemo::Column& c,
+                                        double& v) noexcept {
+    FieldText t;
+    if (!field_text(p, e, t)) return fast_real(p, v);
+    const bool is_short = t.length < 8;
+    FieldMemo::Long& x = c.longs[slot(t.words[0] ^ t.words[1] ^ t.words[2])];
+    if (!is_short && x.length == t.length && x.words[0] == t.words[0] && x.words[1] == t.words[1] &&
+        x.words[2] == t.words[2]) {
+        v = x.value;
+        return p + t.length;
+    }
+    const char* q = fast_real(p, v);
+    if (q == p + t.length && is_short)
+        c.shorts[slot(t.words[0])] = {t.words[0], v};
+    else if (q == p + t.length)
+        x = {{t.words[0], t.words[1], t.words[2]}, t.length, v};
+    constexpr long kMinMisses = 1024;
+    if (++c.misses > kMinMisses && 4 * c.misses > c.lookups) c.off = true;
+    return q;
+}
+
+/// A real field through its column's memo: a text of 1 to 7 bytes (its word, the bytes past it
+/// zero, says its length too: no text byte is zero) takes the value it had before.
+inline const char* memo_real(const char* p, const char* e, FieldMemo::Column& c,
+                             double& v) noexcept {
+    if (c.off) return fast_real(p, v);
+    ++c.lookups;
+    const std::uint64_t w = load8(p);
+    const std::uint64_t stop = stop_bytes(w);
+    if ((stop & 0xFF) == 0 && stop != 0) {
+        const auto n = static_cast<unsigned>(__builtin_ctzll(stop)) >> 3;
+        const std::uint64_t text = w & (~std::uint64_t{0} >> (64 - 8 * n));
+        if (const FieldMemo::Short& x = c.shorts[slot(text)]; x.text == text) {
+            v = x.value;
+            return p + n;
+        }
+    }
+    return memo_miss(p, e, c, v);
+}
+
+/// A lone "0" (half the fields of a quantized log): no conversion.
+inline bool lone_zero(const char* p) noexcept {
+    return p[0] == '0' && (p[1] == ',' || static_cast<unsigned char>(p[1]) <= ' ');
+}
+
+/// One field at p (no blank before it): its end, or nullptr. A real field with a memo column
+/// looks there first.
+inline const char* fast_field(const char* p, const char* e, bool integer, double& real,
+                              std::int64_t& whole, FieldMemo::Column* memo) {
+    if (lone_zero(p)) {
         real = 0.0;
         whole = 0;
         return p + 1;
     }
-    return integer ? fast_integer(p, whole) : fast_real(p, real);
+    if (integer) return fast_integer(p, whole);
+    return memo != nullptr ? memo_real(p, e, *memo, real) : fast_real(p, real);
 }
 
-template <Separators S>
-bool scan_fields(const char* p, const char* e, int n, const bool* integer, double* reals,
-                 std::int64_t* ints) noexcept {
-    for (int i = 0;; ++i) {
-        if (static_cast<unsigned char>(*p) <= ' ')  // a blank (or the line's end)
+/// The fields of a row at p; the byte at e ends any number (LineReader's '\r' or '\n', a comment
+/// character or a blank), so no field runs past it.
+template <Separators S, int kN = 0>
+bool scan_fields(const char* p, const char* e, int count, const bool* integer, double* reals,
+                 std::int64_t* ints, FieldMemo* memo) noexcept {
+    const int n = kN > 0 ? kN : count;  // the rows of every format but psins: 7, unrolled
+    FieldMemo::Column* const columns = memo != nullptr ? memo->columns : nullptr;
+    for (int i = 0; i < n; ++i) {
+        if (static_cast<unsigned char>(*p) <= ' ') {  // a blank (or the line's end)
             while (p < e && blank(*p)) ++p;
-        if (p >= e) return false;
-        p = fast_field(p, integer[i], reals[i], ints[i]);
-        if (p == nullptr || p > e) return false;
+            if (p >= e) return false;
+        }
+        p = fast_field(p, e, integer[i], reals[i], ints[i],
+                       columns != nullptr && i > 0 ? columns + i : nullptr);
+        if (p == nullptr) return false;
+        if (S != Separators::blank && *p == ',' && i + 1 < n) {  // the common case
+            ++p;
+            continue;
+        }
         const char* s = p;
         if (static_cast<unsigned char>(*p) <= ' ')
             while (p < e && blank(*p)) ++p;
@@ -295,22 +399,28 @@ bool scan_fields(const char* p, const char* e, int n, const bool* integer, doubl
             return false;
         }
     }
+    return false;
 }
 
 }  // namespace
 
 bool scan_row(const char* b, const char* e, Separators s, int n, const bool* integer, double* reals,
-              std::int64_t* ints) noexcept {
+              std::int64_t* ints, FieldMemo* memo) noexcept {
     if (n <= 0) return false;
+    if (n > FieldMemo::kColumns) memo = nullptr;
+    constexpr int k7 = 7;
     switch (s) {
         case Separators::comma:
-            return scan_fields<Separators::comma>(b, e, n, integer, reals, ints);
+            return n == k7 ? scan_fields<Separators::comma, k7>(b, e, n, integer, reals, ints, memo)
+                           : scan_fields<Separators::comma>(b, e, n, integer, reals, ints, memo);
         case Separators::blank:
-            return scan_fields<Separators::blank>(b, e, n, integer, reals, ints);
+            return scan_fields<Separators::blank>(b, e, n, integer, reals, ints, memo);
         case Separators::blank_or_comma:
             break;
     }
-    return scan_fields<Separators::blank_or_comma>(b, e, n, integer, reals, ints);
+    return n == k7
+               ? scan_fields<Separators::blank_or_comma, k7>(b, e, n, integer, reals, ints, memo)
+               : scan_fields<Separators::blank_or_comma>(b, e, n, integer, reals, ints, memo);
 }
 
 // --- fields and comments ------------------------------------------------------------------------

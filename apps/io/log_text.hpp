@@ -30,6 +30,8 @@ class LineReader {
   public:
     static constexpr std::size_t kBlock = std::size_t{1} << 20;     ///< 1 MiB
     static constexpr std::size_t kMaxLine = std::size_t{64} << 10;  ///< 64 KiB, every format
+    /// Zero bytes behind the block: 8 bytes past any line's end are readable (the word scan).
+    static constexpr std::size_t kPad = 16;
 
     explicit LineReader(const std::string& path);
     ~LineReader();
@@ -117,16 +119,45 @@ struct Field {
 /// counts as a field.
 int split_fields(const char* b, const char* e, Separators s, Field* out, int max) noexcept;
 
-/// The fast path of one row: a line [b, e) from LineReader, whose end is followed by a byte that
-/// is not a digit (its '\r' or '\n', or the comment character the caller cut at), split as `s`
-/// says into exactly `n` numbers, field i an integer when integer[i] (into ints[i]) and a real
-/// otherwise (into reals[i]). True when every field is a plain decimal ("-12", "0.007",
-/// "4.84813681109536e-07") that converts exactly by the fast path: the same values as
-/// parse_real() / parse_integer(). False for anything else (a field count, a sign '+', an
-/// exponent of 4 digits, more than 19 digits, "nan", damage): the caller then takes the exact
-/// path (split_fields() and parse_real()), which gives the value or the message. No allocation.
+/// The values of the real fields read so far, by their exact text (at most 24 bytes), a few per
+/// column: a log of quantized increments (count × weight) repeats a handful of texts in each
+/// column, and a text seen before takes its value without a conversion. The same bytes give the
+/// same double however they are read, so the values are those of parse_real(). Fixed size, no
+/// allocation; a column whose texts rarely repeat (a noisy real log) stops looking.
+struct FieldMemo {
+    static constexpr int kColumns = 8;
+    static constexpr int kEntries = 16;  ///< per column, direct-mapped by a hash of the text
+    static constexpr std::size_t kMaxText = 24;
+    struct Short {  ///< a text of 1 to 7 bytes: its word (zero past the text), its value
+        std::uint64_t text = 0;
+        double value = 0.0;
+    };
+    struct Long {  ///< a text of 8 to 24 bytes
+        std::uint64_t words[3] = {0, 0, 0};
+        std::size_t length = 0;
+        double value = 0.0;
+    };
+    struct Column {
+        Short shorts[kEntries];
+        Long longs[kEntries];
+        long lookups = 0, misses = 0;
+        bool off = false;
+    };
+    Column columns[kColumns];
+};
+
+/// The fast path of one row: a line [b, e) from LineReader (8 bytes past e readable), whose end
+/// is followed by a byte that is not a digit (its '\r' or '\n', or the comment character the
+/// caller cut at), split as `s` says into exactly `n` numbers, field i an integer when
+/// integer[i] (into ints[i]) and a real otherwise (into reals[i]). True when every field is a
+/// plain decimal ("-12", "0.007", "4.84813681109536e-07") that converts exactly by the fast path:
+/// the same values as parse_real() / parse_integer(). False for anything else (a field count, a
+/// sign '+', an exponent of 4 digits, more than 19 digits, "nan", damage): the caller then takes
+/// the exact path (split_fields() and parse_real()), which gives the value or the message. With
+/// `memo`, the real fields after the first (the time, which never repeats) are looked up in it
+/// first. No allocation.
 bool scan_row(const char* b, const char* e, Separators s, int n, const bool* integer, double* reals,
-              std::int64_t* ints) noexcept;
+              std::int64_t* ints, FieldMemo* memo = nullptr) noexcept;
 
 /// Spaces and tabs off both ends.
 void trim_blanks(const char*& b, const char*& e) noexcept;

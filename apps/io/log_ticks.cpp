@@ -1,5 +1,6 @@
 #include "io/log_ticks.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -101,7 +102,7 @@ const char* log_header(LogFormat f) {
 // --- increments -> cumulative readings --------------------------------------------------------
 
 void IncrementSum::add(const Array6& x) noexcept {
-    for (int i = 0; i < 6; ++i) neumaier_add(sum_[i], comp_[i], x[i]);  // core/numerics.hpp
+    neumaier_add6(sum_.data(), comp_.data(), x.data());  // core/numerics.hpp
     value_ = sum_ + comp_;
 }
 
@@ -299,8 +300,8 @@ void LogTicks::parse_native(const char* b, const char* e) {
     static constexpr bool kRealKinds[kNative] = {false, false, false, false, false, false, false};
     double reals[kNative];
     std::int64_t ints[kNative];
-    if (scan_row(b, e, Separators::comma, kNative, counts ? kCountsKinds : kRealKinds, reals,
-                 ints)) {
+    if (scan_row(b, e, Separators::comma, kNative, counts ? kCountsKinds : kRealKinds, reals, ints,
+                 &memo_)) {
         for (std::size_t i = 0; i < 6; ++i) {
             if (counts)
                 counts_[i] = ints[i + 1];
@@ -345,7 +346,7 @@ void LogTicks::parse_imu_text(const char* b, const char* e) {
     static constexpr bool kKinds[kNative] = {false, false, false, false, false, false, false};
     double v[kNative];
     std::int64_t unused[kNative];
-    if (!scan_row(b, e, Separators::blank_or_comma, kNative, kKinds, v, unused))
+    if (!scan_row(b, e, Separators::blank_or_comma, kNative, kKinds, v, unused, &memo_))
         return parse_imu_text_exactly(b, e);
     check_text_time(v[0]);
     const double scale = spec_.rates ? spec_.t1_s : 1.0;
@@ -424,12 +425,14 @@ void LogTicks::psins_row_done() {
 void LogTicks::check_native_time(double t) {
     const double t1 = spec_.t1_s;
     const double expect = static_cast<double>(row_) * t1;
+    if (!(std::abs(t - expect) <= kTimeTol * t1)) native_time_problem(t);
+    prev_time_ = time_;
+    time_ = t;
+}
+
+void LogTicks::native_time_problem(double t) const {
+    const double t1 = spec_.t1_s;
     const double tol = kTimeTol * t1;
-    if (std::abs(t - expect) <= tol) {
-        prev_time_ = time_;
-        time_ = t;
-        return;
-    }
     const std::string n = std::to_string(row_);
     const std::string want = "expected t_s = " + num(tick_time(row_, t1)) + " = " + n + " * t1_s";
     const std::string where = " (row " + n + ", t1_s = " + num(t1) + " s)";
@@ -472,10 +475,14 @@ void LogTicks::check_text_time(double t) {
     time_ = t;
 }
 
+bool LogTicks::in_bounds(const Array6& inc) noexcept {
+    const double angle = std::max({std::abs(inc[0]), std::abs(inc[1]), std::abs(inc[2])});
+    const double velocity = std::max({std::abs(inc[3]), std::abs(inc[4]), std::abs(inc[5])});
+    return angle <= kMaxAngle && velocity <= kMaxVelocity;
+}
+
 void LogTicks::check_bounds(const Array6& inc) const {
-    if (inc.head<3>().abs().maxCoeff() <= kMaxAngle &&
-        inc.tail<3>().abs().maxCoeff() <= kMaxVelocity)
-        return;
+    if (in_bounds(inc)) return;
     const Array6 kLimit =
         (Array6() << kMaxAngle, kMaxAngle, kMaxAngle, kMaxVelocity, kMaxVelocity, kMaxVelocity)
             .finished();
@@ -531,14 +538,19 @@ void LogTicks::make_tick(LogTick& t) {
             cum[k] = static_cast<double>(c) * weights_[k];
         }
         prev_ = counts_;
-        check_bounds(inc);
+        if (!in_bounds(inc)) check_bounds(inc);
     } else {
         inc = Eigen::Map<const Array6>(values_.data());
-        check_bounds(inc);
+        if (!in_bounds(inc)) check_bounds(inc);
         sum_.add(inc);  // compensated: exact to a rounding however long the log
+        if (format_ == LogFormat::increments) {  // body axes already
+            t.increment = inc;
+            t.cumulative = sum_.value();
+            return;
+        }
         cum = sum_.value();
     }
-    if (format_ == LogFormat::counts || format_ == LogFormat::increments) {
+    if (format_ == LogFormat::counts) {
         t.increment = inc;
         t.cumulative = cum;
         return;

@@ -134,7 +134,10 @@ class LogTicks {
     void parse_psins_exactly(const char* b, const char* e);
     void psins_row_done();
     void check_native_time(double t);
+    [[noreturn, gnu::cold]] void native_time_problem(double t) const;
     void check_text_time(double t);
+    /// Every increment of the row within kMaxAngle, kMaxVelocity (the test of check_bounds()).
+    static bool in_bounds(const Array6& inc) noexcept;
     void check_bounds(const Array6& inc) const;
     void start_record();
     void set_window(const LogWindow& w);
@@ -161,6 +164,7 @@ class LogTicks {
     std::array<std::int64_t, 6> prev_{};     ///< counts: the previous row's
     std::array<std::int64_t, 6> running_{};  ///< psins: the counts summed over every row
     IncrementSum sum_;                       ///< increments, imu-text: the compensated sums
+    FieldMemo memo_;                         ///< increments, imu-text: values by their text
     Array6 weights_ = Array6::Zero();        ///< counts, psins: per log axis
     bool started_ = false, ended_ = false;
 };

@@ -195,8 +195,7 @@ void LogChecker::add(const Array6& cumulative, double log_time_s) {
         sum_tick_ = 0.0;
         window_start_time_ = log_time_s;
     }
-    sum_ +=
-        cumulative - (windows_.empty() ? Array6::Zero().eval() : windows_.back().end_cumulative);
+    sum_ += cumulative - window_base_;
     sum_tick_ += static_cast<double>(n_);
     ++in_window_;
     last_ = cumulative;
@@ -216,6 +215,7 @@ void LogChecker::close_window() {
     windows_.push_back(w);
     in_window_ = 0;
     if (windows_.size() == kMaxWindows) merge_windows();
+    window_base_ = windows_.back().end_cumulative;
 }
 
 void LogChecker::merge_windows() {  // neighbours in pairs: half as many windows, twice as long

@@ -6,6 +6,9 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "sinsalign/core/quaternion.hpp"
 
@@ -21,6 +24,27 @@ inline void neumaier_add(double& s, double& c, double x) noexcept {
         c += (x - t) + s;
     }
     s = t;
+}
+
+/// neumaier_add() on six channels at once: s[i], c[i] with x[i], the same operations channel by
+/// channel (the branch taken as a select of the two sums, both computed), two channels per SSE2
+/// step; the same bits as six calls of neumaier_add().
+inline void neumaier_add6(double* s, double* c, const double* x) noexcept {
+#if defined(__SSE2__)
+    const __m128d magnitude = _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFF));
+    for (int k = 0; k < 6; k += 2) {
+        const __m128d sk = _mm_loadu_pd(s + k), xk = _mm_loadu_pd(x + k);
+        const __m128d t = _mm_add_pd(sk, xk);
+        const __m128d s_larger = _mm_cmpge_pd(_mm_and_pd(sk, magnitude), _mm_and_pd(xk, magnitude));
+        const __m128d if_s = _mm_add_pd(_mm_sub_pd(sk, t), xk);
+        const __m128d if_x = _mm_add_pd(_mm_sub_pd(xk, t), sk);
+        const __m128d term = _mm_or_pd(_mm_and_pd(s_larger, if_s), _mm_andnot_pd(s_larger, if_x));
+        _mm_storeu_pd(c + k, _mm_add_pd(_mm_loadu_pd(c + k), term));
+        _mm_storeu_pd(s + k, t);
+    }
+#else
+    for (int k = 0; k < 6; ++k) neumaier_add(s[k], c[k], x[k]);
+#endif
 }
 
 /// The strapdown increment of one tick k from the body-frame angle and velocity increments

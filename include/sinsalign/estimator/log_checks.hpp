@@ -170,6 +170,7 @@ class LogChecker {
     long in_window_ = 0;
     double window_start_time_ = 0.0;
     Array6 last_ = Array6::Zero();
+    Array6 window_base_ = Array6::Zero();  ///< the reading before the open window: the last end
     double last_log_time_ = 0.0;
     double first_log_time_ = 0.0;
     std::vector<Window> windows_;
