@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -328,6 +329,66 @@ TEST(RawLog, ForeignLogWithoutMetadataCrlfAndSpacesIsAccepted) {
     const auto a = json_of(s, io::align_from_log(s, p, LogFormat::increments));
     const auto b = json_of(s, io::align_from_log(s, q, LogFormat::automatic));
     expect_same_numbers(a, b, 0.0);
+}
+
+TEST(RawLog, RepeatedFieldTextsReadAsTheirValues) {
+    // The reader's memo of field texts (io::FieldMemo): texts of every length repeated across
+    // rows and columns, with and without a space after the comma, give the value parse_real()
+    // gives each text; a damaged field after its text was seen is still refused.
+    TempDir tmp;
+    const double t1 = 0.001;
+    const std::vector<std::string> texts = {"0",
+                                            "0.007",
+                                            "-0.001",
+                                            "4.84813681109536e-07",
+                                            "-9.69627362219072e-07",
+                                            "0.009000000000000001",
+                                            "1234.5",
+                                            "0.0123456789012345678",
+                                            "0.12345678",
+                                            "-1.5e3",
+                                            "0.5"};
+    std::vector<std::string> lines = {io::log_header(LogFormat::increments)};
+    std::vector<std::array<std::string, 6>> rows;
+    for (long k = 1; k <= 400; ++k) {
+        std::array<std::string, 6> r;
+        std::string line = io::shortest(io::tick_time(k, t1));
+        for (std::size_t i = 0; i < 6; ++i) {
+            r[i] = texts[static_cast<std::size_t>(k * 7 + static_cast<long>(i) * (k % 5)) %
+                         texts.size()];
+            line += (k % 3 == 0 ? ", " : ",") + r[i];
+        }
+        rows.push_back(r);
+        lines.push_back(line);
+    }
+    const std::string p = tmp.path("repeated.csv");
+    write_lines(p, lines);
+    io::LogSpec spec;
+    spec.t1_s = t1;
+    io::LogTicks ticks(p, spec);
+    io::LogTick t;
+    for (const auto& r : rows) {
+        ASSERT_TRUE(ticks.next(t));
+        for (std::size_t i = 0; i < 6; ++i) {
+            double want = 0.0;
+            ASSERT_EQ(io::parse_real(r[i].data(), r[i].data() + r[i].size(), want),
+                      io::NumberError::none);
+            EXPECT_EQ(std::memcmp(&want, &t.increment[static_cast<int>(i)], sizeof want), 0)
+                << "row " << t.row << " field " << i << " = " << r[i];
+        }
+    }
+    EXPECT_FALSE(ticks.next(t));
+    lines.push_back(io::shortest(io::tick_time(401, t1)) + ",0.007x,0,0,0,0,0");
+    write_lines(p, lines);
+    io::LogTicks damaged(p, spec);
+    for (std::size_t k = 0; k < rows.size(); ++k) ASSERT_TRUE(damaged.next(t));
+    try {
+        damaged.next(t);
+        ADD_FAILURE() << "the damaged row was read";
+    } catch (const io::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(":402: dtheta_x_rad = '0.007x'"), std::string::npos)
+            << e.what();
+    }
 }
 
 // --- damage: each refused with its line ----------------------------------------------------------

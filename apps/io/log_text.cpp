@@ -307,32 +307,61 @@ std::size_t slot(std::uint64_t key) noexcept {
     return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15u) >> 60);
 }
 
-/// A real field that is not a short text seen before: a long text seen before, or the fast
-/// path, remembered when it took exactly the text. A column that misses more than a quarter of
+/// A real field whose text was not seen before (or is longer than FieldMemo::kMaxText): the
+/// fast path, remembered when it took exactly the text. A column that misses more than a quarter of
 /// its lookups (a noisy log) stops remembering.
 [[gnu::noinline]] const char* memo_miss(const char* p, const char* e, FieldMemo::Column& c,
                                         double& v) noexcept {
     FieldText t;
     if (!field_text(p, e, t)) return fast_real(p, v);
-    const bool is_short = t.length < 8;
-    FieldMemo::Long& x = c.longs[slot(t.words[0] ^ t.words[1] ^ t.words[2])];
-    if (!is_short && x.length == t.length && x.words[0] == t.words[0] && x.words[1] == t.words[1] &&
-        x.words[2] == t.words[2]) {
-        v = x.value;
-        return p + t.length;
-    }
     const char* q = fast_real(p, v);
-    if (q == p + t.length && is_short)
+    if (q == p + t.length && t.length < 8)
         c.shorts[slot(t.words[0])] = {t.words[0], v};
     else if (q == p + t.length)
-        x = {{t.words[0], t.words[1], t.words[2]}, t.length, v};
+        c.longs[slot(t.words[0] ^ t.words[1] ^ t.words[2])] = {
+            {t.words[0], t.words[1], t.words[2]}, t.length, v};
     constexpr long kMinMisses = 1024;
     if (++c.misses > kMinMisses && 4 * c.misses > c.lookups) c.off = true;
     return q;
 }
 
-/// A real field through its column's memo: a text of 1 to 7 bytes (its word, the bytes past it
-/// zero, says its length too: no text byte is zero) takes the value it had before.
+/// The bytes of w below its first stop byte, the rest zero; n: how many (0..7). stop != 0.
+inline std::uint64_t text_bytes(std::uint64_t w, std::uint64_t stop, unsigned& n) noexcept {
+    n = static_cast<unsigned>(__builtin_ctzll(stop)) >> 3;
+    return w & ((stop ^ (stop - 1)) >> 8);  // the bits below the first stop byte
+}
+
+/// A text of 8 to 23 bytes at p (first word w, no stop byte in it, so p + 8 <= e) seen before:
+/// its end, with v its value; else nullptr.
+inline const char* long_hit(const char* p, std::uint64_t w, const FieldMemo::Column& c,
+                            double& v) noexcept {
+    unsigned n = 0;
+    const std::uint64_t w1 = load8(p + 8);
+    std::uint64_t w2 = 0;
+    std::size_t length = 8;
+    if (const std::uint64_t stop1 = stop_bytes(w1); stop1 != 0) {
+        const std::uint64_t t1 = text_bytes(w1, stop1, n);
+        const FieldMemo::Long& x = c.longs[slot(w ^ t1)];
+        if (x.length != length + n || x.words[0] != w || x.words[1] != t1 || x.words[2] != 0)
+            return nullptr;
+        v = x.value;
+        return p + x.length;
+    }
+    w2 = load8(p + 16);  // p + 16 <= e likewise
+    const std::uint64_t stop2 = stop_bytes(w2);
+    if (stop2 == 0) return nullptr;
+    const std::uint64_t t2 = text_bytes(w2, stop2, n);
+    length = 16 + n;
+    const FieldMemo::Long& x = c.longs[slot(w ^ w1 ^ t2)];
+    if (x.length != length || x.words[0] != w || x.words[1] != w1 || x.words[2] != t2)
+        return nullptr;
+    v = x.value;
+    return p + length;
+}
+
+/// A real field through its column's memo: a text seen before takes the value it had. A text of
+/// 1 to 7 bytes is its word (the bytes past it zero: no text byte is zero, so the word says the
+/// length too); a longer one its three words and length.
 inline const char* memo_real(const char* p, const char* e, FieldMemo::Column& c,
                              double& v) noexcept {
     if (c.off) return fast_real(p, v);
@@ -340,12 +369,14 @@ inline const char* memo_real(const char* p, const char* e, FieldMemo::Column& c,
     const std::uint64_t w = load8(p);
     const std::uint64_t stop = stop_bytes(w);
     if ((stop & 0xFF) == 0 && stop != 0) {
-        const auto n = static_cast<unsigned>(__builtin_ctzll(stop)) >> 3;
-        const std::uint64_t text = w & (~std::uint64_t{0} >> (64 - 8 * n));
+        unsigned n = 0;
+        const std::uint64_t text = text_bytes(w, stop, n);
         if (const FieldMemo::Short& x = c.shorts[slot(text)]; x.text == text) {
             v = x.value;
             return p + n;
         }
+    } else if (stop == 0) {
+        if (const char* q = long_hit(p, w, c, v)) return q;
     }
     return memo_miss(p, e, c, v);
 }
@@ -375,6 +406,7 @@ bool scan_fields(const char* p, const char* e, int count, const bool* integer, d
                  std::int64_t* ints, FieldMemo* memo) noexcept {
     const int n = kN > 0 ? kN : count;  // the rows of every format but psins: 7, unrolled
     FieldMemo::Column* const columns = memo != nullptr ? memo->columns : nullptr;
+#pragma GCC unroll 8
     for (int i = 0; i < n; ++i) {
         if (static_cast<unsigned char>(*p) <= ' ') {  // a blank (or the line's end)
             while (p < e && blank(*p)) ++p;

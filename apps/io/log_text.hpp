@@ -119,7 +119,7 @@ struct Field {
 /// counts as a field.
 int split_fields(const char* b, const char* e, Separators s, Field* out, int max) noexcept;
 
-/// The values of the real fields read so far, by their exact text (at most 24 bytes), a few per
+/// The values of the real fields read so far, by their exact text (at most 23 bytes), a few per
 /// column: a log of quantized increments (count × weight) repeats a handful of texts in each
 /// column, and a text seen before takes its value without a conversion. The same bytes give the
 /// same double however they are read, so the values are those of parse_real(). Fixed size, no
@@ -127,7 +127,7 @@ int split_fields(const char* b, const char* e, Separators s, Field* out, int max
 struct FieldMemo {
     static constexpr int kColumns = 8;
     static constexpr int kEntries = 16;  ///< per column, direct-mapped by a hash of the text
-    static constexpr std::size_t kMaxText = 24;
+    static constexpr std::size_t kMaxText = 23;
     struct Short {  ///< a text of 1 to 7 bytes: its word (zero past the text), its value
         std::uint64_t text = 0;
         double value = 0.0;

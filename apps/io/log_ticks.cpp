@@ -101,11 +101,6 @@ const char* log_header(LogFormat f) {
 
 // --- increments -> cumulative readings --------------------------------------------------------
 
-void IncrementSum::add(const Array6& x) noexcept {
-    neumaier_add6(sum_.data(), comp_.data(), x.data());  // core/numerics.hpp
-    value_ = sum_ + comp_;
-}
-
 // --- the head: comments, metadata, the header line or the three psins rows
 // ------------------------
 
@@ -242,9 +237,7 @@ void LogTicks::read_psins_row(const char* b, const char* e, int k) {
 bool LogTicks::data_line(const char*& b, const char*& e) {
     if (format_ == LogFormat::counts || format_ == LogFormat::increments) {
         if (!lines_.next(b, e)) return false;
-        if (b == e)
-            fail(lines_.line(),
-                 std::string("empty line: expected a row of 7 fields ") + log_header(format_));
+        if (b == e) empty_line();
         return true;
     }
     const char comment = format_ == LogFormat::psins ? '%' : '#';
@@ -267,7 +260,47 @@ bool LogTicks::data_line(const char*& b, const char*& e) {
     return false;
 }
 
+bool LogTicks::next_increments(LogTick& t) {
+    static constexpr bool kReals[kNative] = {false, false, false, false, false, false, false};
+    double v[kNative];
+    std::int64_t unused[kNative];
+    const char* b = nullptr;
+    const char* e = nullptr;
+    while (!ended_ && lines_.next(b, e)) {
+        if (b == e) empty_line();
+        ++row_;
+        if (scan_row(b, e, Separators::comma, kNative, kReals, v, unused, &memo_)) {
+            std::memcpy(values_.data(), v + 1, sizeof values_);
+            check_native_time(v[0]);
+        } else {
+            parse_native_exactly(b, e);
+        }
+        const double mid = time_ - 0.5 * spec_.t1_s;
+        if (!(mid < to_)) {
+            ended_ = true;  // the window is complete: the rest of the log is not read
+            break;
+        }
+        if (mid < from_) continue;
+        if (!started_) start_record();
+        t.row = row_;
+        t.index = ++index_;
+        t.time_s = last_time_ = time_;
+        t.increment = Eigen::Map<const Array6>(values_.data());
+        if (!in_bounds(t.increment)) check_bounds(t.increment);
+        sum_.add(t.increment);  // compensated: exact to a rounding however long the log
+        t.cumulative = sum_.value();
+        return true;
+    }
+    return false;
+}
+
+void LogTicks::empty_line() const {
+    fail(lines_.line(),
+         std::string("empty line: expected a row of 7 fields ") + log_header(format_));
+}
+
 bool LogTicks::next(LogTick& t) {
+    if (format_ == LogFormat::increments) return next_increments(t);
     const char* b = nullptr;
     const char* e = nullptr;
     while (!ended_ && data_line(b, e)) {
@@ -475,12 +508,6 @@ void LogTicks::check_text_time(double t) {
     time_ = t;
 }
 
-bool LogTicks::in_bounds(const Array6& inc) noexcept {
-    const double angle = std::max({std::abs(inc[0]), std::abs(inc[1]), std::abs(inc[2])});
-    const double velocity = std::max({std::abs(inc[3]), std::abs(inc[4]), std::abs(inc[5])});
-    return angle <= kMaxAngle && velocity <= kMaxVelocity;
-}
-
 void LogTicks::check_bounds(const Array6& inc) const {
     if (in_bounds(inc)) return;
     const Array6 kLimit =
@@ -543,14 +570,9 @@ void LogTicks::make_tick(LogTick& t) {
         inc = Eigen::Map<const Array6>(values_.data());
         if (!in_bounds(inc)) check_bounds(inc);
         sum_.add(inc);  // compensated: exact to a rounding however long the log
-        if (format_ == LogFormat::increments) {  // body axes already
-            t.increment = inc;
-            t.cumulative = sum_.value();
-            return;
-        }
         cum = sum_.value();
     }
-    if (format_ == LogFormat::counts) {
+    if (format_ == LogFormat::counts || format_ == LogFormat::increments) {
         t.increment = inc;
         t.cumulative = cum;
         return;

@@ -6,12 +6,15 @@
 // read by compensated summation. No allocation per row.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "io/log_text.hpp"
+#include "sinsalign/core/numerics.hpp"
 #include "sinsalign/estimator/config.hpp"
 #include "sinsalign/estimator/readings.hpp"
 
@@ -42,7 +45,10 @@ struct LogWindow {
 /// of counts × weight to a few ulps.
 class IncrementSum {
   public:
-    void add(const Array6& increment) noexcept;
+    void add(const Array6& increment) noexcept {
+        neumaier_add6(sum_.data(), comp_.data(), increment.data());  // core/numerics.hpp
+        value_ = sum_ + comp_;
+    }
     /// The cumulative readings φ_1*, W_1* (rad, m/s) after the increments added so far.
     const Array6& value() const noexcept { return value_; }
 
@@ -126,6 +132,9 @@ class LogTicks {
     void read_psins_head();
     void read_psins_row(const char* b, const char* e, int k);
     bool data_line(const char*& b, const char*& e);
+    /// next() of the increments format: the row's numbers, its time, bounds and sums in one pass.
+    bool next_increments(LogTick& t);
+    [[noreturn, gnu::cold]] void empty_line() const;
     void parse_native(const char* b, const char* e);
     void parse_native_exactly(const char* b, const char* e);
     void parse_imu_text(const char* b, const char* e);
@@ -137,7 +146,11 @@ class LogTicks {
     [[noreturn, gnu::cold]] void native_time_problem(double t) const;
     void check_text_time(double t);
     /// Every increment of the row within kMaxAngle, kMaxVelocity (the test of check_bounds()).
-    static bool in_bounds(const Array6& inc) noexcept;
+    static bool in_bounds(const Array6& inc) noexcept {
+        const double angle = std::max({std::abs(inc[0]), std::abs(inc[1]), std::abs(inc[2])});
+        const double velocity = std::max({std::abs(inc[3]), std::abs(inc[4]), std::abs(inc[5])});
+        return angle <= kMaxAngle && velocity <= kMaxVelocity;
+    }
     void check_bounds(const Array6& inc) const;
     void start_record();
     void set_window(const LogWindow& w);
