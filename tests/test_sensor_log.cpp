@@ -332,9 +332,10 @@ TEST(RawLog, ForeignLogWithoutMetadataCrlfAndSpacesIsAccepted) {
 }
 
 TEST(RawLog, RepeatedFieldTextsReadAsTheirValues) {
-    // The reader's memo of field texts (io::FieldMemo): texts of every length repeated across
-    // rows and columns, with and without a space after the comma, give the value parse_real()
-    // gives each text; a damaged field after its text was seen is still refused.
+    // The reader's memos of field and row texts (io::FieldMemo, io::RowMemo): texts of every
+    // length repeated across rows and columns, with and without a space after the comma, give
+    // the value parse_real() gives each text; a damaged row after its texts were seen is still
+    // refused with its message.
     TempDir tmp;
     const double t1 = 0.001;
     const std::vector<std::string> texts = {"0",
@@ -378,16 +379,23 @@ TEST(RawLog, RepeatedFieldTextsReadAsTheirValues) {
         }
     }
     EXPECT_FALSE(ticks.next(t));
-    lines.push_back(io::shortest(io::tick_time(401, t1)) + ",0.007x,0,0,0,0,0");
-    write_lines(p, lines);
-    io::LogTicks damaged(p, spec);
-    for (std::size_t k = 0; k < rows.size(); ++k) ASSERT_TRUE(damaged.next(t));
-    try {
-        damaged.next(t);
-        ADD_FAILURE() << "the damaged row was read";
-    } catch (const io::InputError& e) {
-        EXPECT_NE(std::string(e.what()).find(":402: dtheta_x_rad = '0.007x'"), std::string::npos)
-            << e.what();
+    const std::string seen = lines[1].substr(lines[1].find(','));  // a row text read before
+    const std::pair<std::string, std::string> damage[] = {
+        {",0.007x,0,0,0,0,0", ":402: dtheta_x_rad = '0.007x'"},
+        {seen, ":402: t_s = '0.4o1'"},
+        {seen + ",0", ":402: 8 fields, expected 7"}};
+    for (const auto& [row, message] : damage) {
+        std::vector<std::string> bad = lines;
+        bad.push_back((row == damage[1].first ? std::string("0.4o1") : io::shortest(0.401)) + row);
+        write_lines(p, bad);
+        io::LogTicks damaged(p, spec);
+        for (std::size_t k = 0; k < rows.size(); ++k) ASSERT_TRUE(damaged.next(t));
+        try {
+            damaged.next(t);
+            ADD_FAILURE() << "the damaged row was read: " << row;
+        } catch (const io::InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+        }
     }
 }
 

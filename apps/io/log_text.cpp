@@ -217,10 +217,67 @@ inline const char* run(const char* p, std::uint64_t& m) noexcept {
     }
 }
 
+/// 8 bytes from p as one word, the first byte lowest (LineReader::kPad keeps 8 readable bytes
+/// past every line).
+inline std::uint64_t load8(const char* p) noexcept {
+    static_assert(std::endian::native == std::endian::little, "the first byte is the lowest");
+    std::uint64_t w = 0;
+    std::memcpy(&w, p, sizeof w);
+    return w;
+}
+
+/// How many of w's bytes, the lowest first, are digits before the first other byte (0..8): a
+/// byte is a digit when neither byte + 0x46 nor byte - 0x30 sets its top bit (a carry or borrow
+/// only starts at a non-digit and runs upwards, so the bytes below it are exact).
+inline unsigned digit_count(std::uint64_t w) noexcept {
+    const std::uint64_t other =
+        ((w + 0x4646464646464646u) | (w - 0x3030303030303030u)) & 0x8080808080808080u;
+    return other == 0 ? 8u : static_cast<unsigned>(__builtin_ctzll(other)) >> 3;
+}
+
+/// The value of w's k (1..8) lowest bytes, all digits, the lowest the leading one: the digits
+/// moved to the top (zeros in front), then summed in pairs, fours and eights.
+inline std::uint64_t digits_value(std::uint64_t w, unsigned k) noexcept {
+    w = (w & 0x0F0F0F0F0F0F0F0Fu) << (8 * (8 - k));
+    w = w * 10 + (w >> 8);
+    constexpr std::uint64_t kPairs = 0x000000FF000000FFu;
+    return ((w & kPairs) * (100 + (std::uint64_t{1000000} << 32)) +
+            ((w >> 16) & kPairs) * (1 + (std::uint64_t{10000} << 32))) >>
+           32;
+}
+
+/// The common short decimal in the word at p (after the sign): at most 7 digits and a point,
+/// its end inside the word, no exponent ("600", "0.007", "123.456": the time field). Its end,
+/// or nullptr (the digit loops decide). m < 10^7 and 10^frac (frac <= 6) are exact: the one
+/// division rounds correctly, as in the loops.
+inline const char* short_real(const char* p, double& v) noexcept {
+    const std::uint64_t w = load8(p);
+    const unsigned whole = digit_count(w);
+    if (whole == 0 || whole > 6) return nullptr;
+    const char after = static_cast<char>(w >> (8 * whole));
+    if (after != '.') {
+        if ((after | 0x20) == 'e') return nullptr;
+        v = static_cast<double>(digits_value(w, whole));
+        return p + whole;
+    }
+    const unsigned frac = digit_count(w >> (8 * whole + 8));  // zeros shifted in: no digits
+    if (frac == 0 || whole + 1 + frac > 7) return nullptr;    // the byte after it is in w
+    const std::uint64_t low = (std::uint64_t{1} << (8 * whole)) - 1;
+    const std::uint64_t digits = (w & low) | ((w >> 8) & ~low);  // the point taken out
+    const char* q = p + whole + 1 + frac;
+    if ((*q | 0x20) == 'e') return nullptr;
+    v = static_cast<double>(digits_value(digits, whole + frac)) / kPow10[frac];
+    return q;
+}
+
 /// A plain decimal at p: its end, or nullptr when the fast path cannot convert it exactly.
 inline const char* fast_real(const char* p, double& v) noexcept {
     const bool neg = *p == '-';
     p += neg;
+    if (const char* q = short_real(p, v)) {
+        if (neg) v = -v;
+        return q;
+    }
     std::uint64_t m = 0;
     const char* q = run(p, m);
     long nd = q - p;
@@ -263,15 +320,6 @@ inline const char* fast_integer(const char* p, std::int64_t& v) noexcept {
 }
 
 inline bool blank(char c) noexcept { return c == ' ' || c == '\t'; }
-
-/// 8 bytes from p as one word, the first byte lowest (LineReader::kPad keeps 8 readable bytes
-/// past every line).
-inline std::uint64_t load8(const char* p) noexcept {
-    static_assert(std::endian::native == std::endian::little, "the first byte is the lowest");
-    std::uint64_t w = 0;
-    std::memcpy(&w, p, sizeof w);
-    return w;
-}
 
 /// The top bit of each byte of w below '-' (a separator, a blank, the line's end, a '+'): exact
 /// up to the first such byte (a borrow only starts there and runs upwards).
@@ -453,6 +501,69 @@ bool scan_row(const char* b, const char* e, Separators s, int n, const bool* int
     return n == k7
                ? scan_fields<Separators::blank_or_comma, k7>(b, e, n, integer, reals, ints, memo)
                : scan_fields<Separators::blank_or_comma>(b, e, n, integer, reals, ints, memo);
+}
+
+// --- whole rows
+// -----------------------------------------------------------------------------------
+
+RowMemo::RowMemo() : table_(new Entry[kEntries]) {}
+
+bool RowMemo::key(const char* b, const char* e, std::uint64_t* words, std::size_t& slot) noexcept {
+    const auto length = static_cast<std::size_t>(e - b);
+    if (length == 0 || length > kMaxText) return false;
+    std::uint64_t h = length;
+    for (std::size_t k = 0; k < kMaxText / 8; ++k) {
+        const std::size_t at = 8 * k;
+        std::uint64_t w = 0;
+        if (at < length) {
+            w = load8(b + at);
+            if (length - at < 8) w &= ~std::uint64_t{0} >> (64 - 8 * (length - at));
+        }
+        words[k] = w;
+        h = (h ^ w) * 0x9E3779B97F4A7C15u;
+    }
+    slot = static_cast<std::size_t>(h >> 54);  // 10 bits: kEntries
+    static_assert(kEntries == 1024, "the slot takes the top 10 bits");
+    return true;
+}
+
+const double* RowMemo::find(const char* b, const char* e) noexcept {
+    if (off_) return nullptr;
+    ++lookups_;
+    std::uint64_t words[kMaxText / 8];
+    std::size_t slot = 0;
+    if (key(b, e, words, slot)) {
+        const Entry& x = table_[slot];
+        bool same = x.length == static_cast<std::size_t>(e - b);
+        for (std::size_t k = 0; k < kMaxText / 8; ++k) same &= x.words[k] == words[k];
+        if (same) return x.values;
+    }
+    constexpr long kMinMisses = 1024;
+    if (++misses_ > kMinMisses && 4 * misses_ > lookups_) off_ = true;
+    return nullptr;
+}
+
+void RowMemo::store(const char* b, const char* e, const double* values) noexcept {
+    if (off_) return;
+    std::uint64_t words[kMaxText / 8];
+    std::size_t slot = 0;
+    if (!key(b, e, words, slot)) return;
+    Entry& x = table_[slot];
+    std::memcpy(x.words, words, sizeof words);
+    x.length = static_cast<std::size_t>(e - b);
+    std::memcpy(x.values, values, sizeof x.values);
+}
+
+bool fast_real_field(const char* b, const char* e, double& v) noexcept {
+    return b < e && fast_real(b, v) == e;
+}
+
+const char* after_first_comma(const char* b, const char* e) noexcept {
+    const std::uint64_t x = load8(b) ^ 0x2C2C2C2C2C2C2C2Cu;  // a comma: a zero byte
+    const std::uint64_t zero = (x - 0x0101010101010101u) & ~x & 0x8080808080808080u;
+    if (zero == 0) return nullptr;
+    const char* comma = b + (static_cast<unsigned>(__builtin_ctzll(zero)) >> 3);
+    return comma < e ? comma + 1 : nullptr;
 }
 
 // --- fields and comments ------------------------------------------------------------------------

@@ -146,6 +146,46 @@ struct FieldMemo {
     Column columns[kColumns];
 };
 
+/// The values of whole rows by the text after their time field: a log of quantized increments
+/// at rest repeats a few hundred such texts in 600 000 rows (the seed's), and a text seen before
+/// takes the six values it had, with no field scanned. Exact like FieldMemo (the same bytes, the
+/// same doubles); one table allocated once (1024 entries, direct-mapped), no allocation per
+/// row; a log whose rows rarely repeat stops looking.
+class RowMemo {
+  public:
+    static constexpr std::size_t kEntries = 1024;
+    static constexpr std::size_t kMaxText = 48;  ///< longer texts are not remembered
+    static constexpr int kValues = 6;
+
+    RowMemo();
+    /// The values remembered for the text [b, e) (8 bytes past e readable), or nullptr.
+    const double* find(const char* b, const char* e) noexcept;
+    /// Remembers the values of the text [b, e).
+    void store(const char* b, const char* e, const double* values) noexcept;
+
+  private:
+    struct Entry {
+        std::uint64_t words[kMaxText / 8] = {};
+        std::size_t length = 0;  ///< 0: empty
+        double values[kValues] = {};
+    };
+    /// The text's words (the bytes past e zero) and its slot; false when it is too long.
+    static bool key(const char* b, const char* e, std::uint64_t* words, std::size_t& slot) noexcept;
+
+    std::unique_ptr<Entry[]> table_;
+    long lookups_ = 0, misses_ = 0;
+    bool off_ = false;
+};
+
+/// The fast path of one field [b, e) of a LineReader line (8 bytes past e readable, the byte at
+/// e not part of a number): true when it is a plain decimal that converts exactly, into v (the
+/// value parse_real() gives); false for anything else (then parse_real() decides).
+bool fast_real_field(const char* b, const char* e, double& v) noexcept;
+
+/// After the first comma of a row when it is within its first 8 bytes (a time field "599.999,"),
+/// else nullptr. 8 bytes past e readable.
+const char* after_first_comma(const char* b, const char* e) noexcept;
+
 /// The fast path of one row: a line [b, e) from LineReader (8 bytes past e readable), whose end
 /// is followed by a byte that is not a digit (its '\r' or '\n', or the comment character the
 /// caller cut at), split as `s` says into exactly `n` numbers, field i an integer when

@@ -260,6 +260,14 @@ bool LogTicks::data_line(const char*& b, const char*& e) {
     return false;
 }
 
+inline void LogTicks::check_native_time(double t) {
+    const double t1 = spec_.t1_s;
+    const double expect = static_cast<double>(row_) * t1;
+    if (!(std::abs(t - expect) <= kTimeTol * t1)) native_time_problem(t);
+    prev_time_ = time_;
+    time_ = t;
+}
+
 bool LogTicks::next_increments(LogTick& t) {
     static constexpr bool kReals[kNative] = {false, false, false, false, false, false, false};
     double v[kNative];
@@ -269,11 +277,18 @@ bool LogTicks::next_increments(LogTick& t) {
     while (!ended_ && lines_.next(b, e)) {
         if (b == e) empty_line();
         ++row_;
-        if (scan_row(b, e, Separators::comma, kNative, kReals, v, unused, &memo_)) {
-            std::memcpy(values_.data(), v + 1, sizeof values_);
+        const double* row = v + 1;  // the row's six increments
+        const char* tail = after_first_comma(b, e);
+        const double* known = tail != nullptr ? rows_.find(tail, e) : nullptr;
+        if (known != nullptr && fast_real_field(b, tail - 1, v[0])) {
+            row = known;  // a row text seen before
             check_native_time(v[0]);
+        } else if (scan_row(b, e, Separators::comma, kNative, kReals, v, unused, &memo_)) {
+            check_native_time(v[0]);
+            if (tail != nullptr) rows_.store(tail, e, row);
         } else {
             parse_native_exactly(b, e);
+            row = values_.data();
         }
         const double mid = time_ - 0.5 * spec_.t1_s;
         if (!(mid < to_)) {
@@ -285,8 +300,11 @@ bool LogTicks::next_increments(LogTick& t) {
         t.row = row_;
         t.index = ++index_;
         t.time_s = last_time_ = time_;
-        t.increment = Eigen::Map<const Array6>(values_.data());
-        if (!in_bounds(t.increment)) check_bounds(t.increment);
+        t.increment = Eigen::Map<const Array6>(row);
+        if (!in_bounds(t.increment)) {
+            std::memcpy(values_.data(), row, sizeof values_);  // the message quotes them
+            check_bounds(t.increment);
+        }
         sum_.add(t.increment);  // compensated: exact to a rounding however long the log
         t.cumulative = sum_.value();
         return true;
@@ -299,8 +317,7 @@ void LogTicks::empty_line() const {
          std::string("empty line: expected a row of 7 fields ") + log_header(format_));
 }
 
-bool LogTicks::next(LogTick& t) {
-    if (format_ == LogFormat::increments) return next_increments(t);
+bool LogTicks::next_rows(LogTick& t) {
     const char* b = nullptr;
     const char* e = nullptr;
     while (!ended_ && data_line(b, e)) {
@@ -454,14 +471,6 @@ void LogTicks::psins_row_done() {
 }
 
 // --- time ---------------------------------------------------------------------------------------
-
-void LogTicks::check_native_time(double t) {
-    const double t1 = spec_.t1_s;
-    const double expect = static_cast<double>(row_) * t1;
-    if (!(std::abs(t - expect) <= kTimeTol * t1)) native_time_problem(t);
-    prev_time_ = time_;
-    time_ = t;
-}
 
 void LogTicks::native_time_problem(double t) const {
     const double t1 = spec_.t1_s;

@@ -108,7 +108,9 @@ class LogTicks {
 
     /// The next tick of the window; false after its last one. Damage throws InputError
     /// "path:line: ...".
-    bool next(LogTick& t);
+    bool next(LogTick& t) {
+        return format_ == LogFormat::increments ? next_increments(t) : next_rows(t);
+    }
     /// Reads the log again from its first row (two passes: --window auto); a seekable file only.
     void rewind(const LogWindow& window);
 
@@ -134,6 +136,8 @@ class LogTicks {
     bool data_line(const char*& b, const char*& e);
     /// next() of the increments format: the row's numbers, its time, bounds and sums in one pass.
     bool next_increments(LogTick& t);
+    /// next() of the other formats.
+    bool next_rows(LogTick& t);
     [[noreturn, gnu::cold]] void empty_line() const;
     void parse_native(const char* b, const char* e);
     void parse_native_exactly(const char* b, const char* e);
@@ -178,6 +182,7 @@ class LogTicks {
     std::array<std::int64_t, 6> running_{};  ///< psins: the counts summed over every row
     IncrementSum sum_;                       ///< increments, imu-text: the compensated sums
     FieldMemo memo_;                         ///< increments, imu-text: values by their text
+    RowMemo rows_;                           ///< increments: a row's values by its text
     Array6 weights_ = Array6::Zero();        ///< counts, psins: per log axis
     bool started_ = false, ended_ = false;
 };
