@@ -57,6 +57,27 @@ std::string number_problem(NumberError err, const std::string& name, const Field
     return shown + ": expected " + want;
 }
 
+/// The message of an imu-text time stamp that check_text_time() refused (the first of its three
+/// tests that fails): built only then, so that a good row allocates nothing.
+[[noreturn, gnu::cold]] void text_time_problem(const LogTicks& r, double t, double prev_s,
+                                               double t1) {
+    const double step = t - prev_s;
+    const std::string prev = " (previous row time = " + num(prev_s) + "; t1_s = " + num(t1) + " s)";
+    if (!(step > 0.0))
+        r.fail(r.line(), "time = " + num(t) + " does not increase" + prev +
+                             ": expected steps of t1_s within 1 %");
+    if (step > LogTicks::kGap * t1) {
+        const double missing = std::round(step / t1) - 1.0;
+        r.fail(r.line(), "gap: time = " + num(t) + " is " + num(step) +
+                             " s after the previous row, about " + num(missing) +
+                             (missing == 1.0 ? " row" : " rows") + " missing" + prev +
+                             ": expected steps of t1_s within 1 %, a step > 1.5 t1_s is a gap");
+    }
+    r.fail(r.line(), "time = " + num(t) + ": a step of " + num(step) + " s" + prev +
+                         ": expected steps of t1_s within 1 % (jitter); another rate needs another "
+                         "timing.t1_s");
+}
+
 }  // namespace
 
 double tick_time(long n, double t1_s) {
@@ -495,23 +516,8 @@ void LogTicks::check_text_time(double t) {
     const double t1 = spec_.t1_s;
     if (row_ > 1) {
         const double step = t - time_;
-        const std::string prev =
-            " (previous row time = " + num(time_) + "; t1_s = " + num(t1) + " s)";
-        if (!(step > 0.0))
-            fail(lines_.line(), "time = " + num(t) + " does not increase" + prev +
-                                    ": expected steps of t1_s within 1 %");
-        if (step > kGap * t1) {
-            const double missing = std::round(step / t1) - 1.0;
-            fail(lines_.line(),
-                 "gap: time = " + num(t) + " is " + num(step) +
-                     " s after the previous row, about " + num(missing) +
-                     (missing == 1.0 ? " row" : " rows") + " missing" + prev +
-                     ": expected steps of t1_s within 1 %, a step > 1.5 t1_s is a gap");
-        }
-        if (std::abs(step - t1) > kJitter * t1)
-            fail(lines_.line(), "time = " + num(t) + ": a step of " + num(step) + " s" + prev +
-                                    ": expected steps of t1_s within 1 % (jitter); another rate "
-                                    "needs another timing.t1_s");
+        if (!(step > 0.0) || step > kGap * t1 || std::abs(step - t1) > kJitter * t1)
+            text_time_problem(*this, t, time_, t1);
     }
     prev_time_ = time_;
     time_ = t;
