@@ -30,6 +30,8 @@ class LineReader {
   public:
     static constexpr std::size_t kBlock = std::size_t{1} << 20;     ///< 1 MiB
     static constexpr std::size_t kMaxLine = std::size_t{64} << 10;  ///< 64 KiB, every format
+    /// Zero bytes behind the block: 8 bytes past any line's end are readable (the word scan).
+    static constexpr std::size_t kPad = 16;
 
     explicit LineReader(const std::string& path);
     ~LineReader();
@@ -117,16 +119,85 @@ struct Field {
 /// counts as a field.
 int split_fields(const char* b, const char* e, Separators s, Field* out, int max) noexcept;
 
-/// The fast path of one row: a line [b, e) from LineReader, whose end is followed by a byte that
-/// is not a digit (its '\r' or '\n', or the comment character the caller cut at), split as `s`
-/// says into exactly `n` numbers, field i an integer when integer[i] (into ints[i]) and a real
-/// otherwise (into reals[i]). True when every field is a plain decimal ("-12", "0.007",
-/// "4.84813681109536e-07") that converts exactly by the fast path: the same values as
-/// parse_real() / parse_integer(). False for anything else (a field count, a sign '+', an
-/// exponent of 4 digits, more than 19 digits, "nan", damage): the caller then takes the exact
-/// path (split_fields() and parse_real()), which gives the value or the message. No allocation.
+/// The values of the real fields read so far, by their exact text (at most 23 bytes), a few per
+/// column: a log of quantized increments (count × weight) repeats a handful of texts in each
+/// column, and a text seen before takes its value without a conversion. The same bytes give the
+/// same double however they are read, so the values are those of parse_real(). Fixed size, no
+/// allocation; a column whose texts rarely repeat (a noisy real log) stops looking.
+struct FieldMemo {
+    static constexpr int kColumns = 8;
+    static constexpr int kEntries = 16;  ///< per column, direct-mapped by a hash of the text
+    static constexpr std::size_t kMaxText = 23;
+    struct Short {  ///< a text of 1 to 7 bytes: its word (zero past the text), its value
+        std::uint64_t text = 0;
+        double value = 0.0;
+    };
+    struct Long {  ///< a text of 8 to 24 bytes
+        std::uint64_t words[3] = {0, 0, 0};
+        std::size_t length = 0;
+        double value = 0.0;
+    };
+    struct Column {
+        Short shorts[kEntries];
+        Long longs[kEntries];
+        long lookups = 0, misses = 0;
+        bool off = false;
+    };
+    Column columns[kColumns];
+};
+
+/// The values of whole rows by the text after their time field: a log of quantized increments
+/// at rest repeats a few hundred such texts in 600 000 rows (the seed's), and a text seen before
+/// takes the six values it had, with no field scanned. Exact like FieldMemo (the same bytes, the
+/// same doubles); one table allocated once (1024 entries, direct-mapped), no allocation per
+/// row; a log whose rows rarely repeat stops looking.
+class RowMemo {
+  public:
+    static constexpr std::size_t kEntries = 1024;
+    static constexpr std::size_t kMaxText = 48;  ///< longer texts are not remembered
+    static constexpr int kValues = 6;
+
+    RowMemo();
+    /// The values remembered for the text [b, e) (8 bytes past e readable), or nullptr.
+    const double* find(const char* b, const char* e) noexcept;
+    /// Remembers the values of the text [b, e).
+    void store(const char* b, const char* e, const double* values) noexcept;
+
+  private:
+    struct Entry {
+        std::uint64_t words[kMaxText / 8] = {};
+        std::size_t length = 0;  ///< 0: empty
+        double values[kValues] = {};
+    };
+    /// The text's words (the bytes past e zero) and its slot; false when it is too long.
+    static bool key(const char* b, const char* e, std::uint64_t* words, std::size_t& slot) noexcept;
+
+    std::unique_ptr<Entry[]> table_;
+    long lookups_ = 0, misses_ = 0;
+    bool off_ = false;
+};
+
+/// The fast path of one field [b, e) of a LineReader line (8 bytes past e readable, the byte at
+/// e not part of a number): true when it is a plain decimal that converts exactly, into v (the
+/// value parse_real() gives); false for anything else (then parse_real() decides).
+bool fast_real_field(const char* b, const char* e, double& v) noexcept;
+
+/// After the first comma of a row when it is within its first 8 bytes (a time field "599.999,"),
+/// else nullptr. 8 bytes past e readable.
+const char* after_first_comma(const char* b, const char* e) noexcept;
+
+/// The fast path of one row: a line [b, e) from LineReader (8 bytes past e readable), whose end
+/// is followed by a byte that is not a digit (its '\r' or '\n', or the comment character the
+/// caller cut at), split as `s` says into exactly `n` numbers, field i an integer when
+/// integer[i] (into ints[i]) and a real otherwise (into reals[i]). True when every field is a
+/// plain decimal ("-12", "0.007", "4.84813681109536e-07") that converts exactly by the fast path:
+/// the same values as parse_real() / parse_integer(). False for anything else (a field count, a
+/// sign '+', an exponent of 4 digits, more than 19 digits, "nan", damage): the caller then takes
+/// the exact path (split_fields() and parse_real()), which gives the value or the message. With
+/// `memo`, the real fields after the first (the time, which never repeats) are looked up in it
+/// first. No allocation.
 bool scan_row(const char* b, const char* e, Separators s, int n, const bool* integer, double* reals,
-              std::int64_t* ints) noexcept;
+              std::int64_t* ints, FieldMemo* memo = nullptr) noexcept;
 
 /// Spaces and tabs off both ends.
 void trim_blanks(const char*& b, const char*& e) noexcept;

@@ -1,5 +1,6 @@
 #include "io/log_ticks.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -56,6 +57,27 @@ std::string number_problem(NumberError err, const std::string& name, const Field
     return shown + ": expected " + want;
 }
 
+/// The message of an imu-text time stamp that check_text_time() refused (the first of its three
+/// tests that fails): built only then, so that a good row allocates nothing.
+[[noreturn, gnu::cold]] void text_time_problem(const LogTicks& r, double t, double prev_s,
+                                               double t1) {
+    const double step = t - prev_s;
+    const std::string prev = " (previous row time = " + num(prev_s) + "; t1_s = " + num(t1) + " s)";
+    if (!(step > 0.0))
+        r.fail(r.line(), "time = " + num(t) + " does not increase" + prev +
+                             ": expected steps of t1_s within 1 %");
+    if (step > LogTicks::kGap * t1) {
+        const double missing = std::round(step / t1) - 1.0;
+        r.fail(r.line(), "gap: time = " + num(t) + " is " + num(step) +
+                             " s after the previous row, about " + num(missing) +
+                             (missing == 1.0 ? " row" : " rows") + " missing" + prev +
+                             ": expected steps of t1_s within 1 %, a step > 1.5 t1_s is a gap");
+    }
+    r.fail(r.line(), "time = " + num(t) + ": a step of " + num(step) + " s" + prev +
+                         ": expected steps of t1_s within 1 % (jitter); another rate needs another "
+                         "timing.t1_s");
+}
+
 }  // namespace
 
 double tick_time(long n, double t1_s) {
@@ -99,11 +121,6 @@ const char* log_header(LogFormat f) {
 }
 
 // --- increments -> cumulative readings --------------------------------------------------------
-
-void IncrementSum::add(const Array6& x) noexcept {
-    for (int i = 0; i < 6; ++i) neumaier_add(sum_[i], comp_[i], x[i]);  // core/numerics.hpp
-    value_ = sum_ + comp_;
-}
 
 // --- the head: comments, metadata, the header line or the three psins rows
 // ------------------------
@@ -241,9 +258,7 @@ void LogTicks::read_psins_row(const char* b, const char* e, int k) {
 bool LogTicks::data_line(const char*& b, const char*& e) {
     if (format_ == LogFormat::counts || format_ == LogFormat::increments) {
         if (!lines_.next(b, e)) return false;
-        if (b == e)
-            fail(lines_.line(),
-                 std::string("empty line: expected a row of 7 fields ") + log_header(format_));
+        if (b == e) empty_line();
         return true;
     }
     const char comment = format_ == LogFormat::psins ? '%' : '#';
@@ -266,7 +281,64 @@ bool LogTicks::data_line(const char*& b, const char*& e) {
     return false;
 }
 
-bool LogTicks::next(LogTick& t) {
+inline void LogTicks::check_native_time(double t) {
+    const double t1 = spec_.t1_s;
+    const double expect = static_cast<double>(row_) * t1;
+    if (!(std::abs(t - expect) <= kTimeTol * t1)) native_time_problem(t);
+    prev_time_ = time_;
+    time_ = t;
+}
+
+bool LogTicks::next_increments(LogTick& t) {
+    static constexpr bool kReals[kNative] = {false, false, false, false, false, false, false};
+    double v[kNative];
+    std::int64_t unused[kNative];
+    const char* b = nullptr;
+    const char* e = nullptr;
+    while (!ended_ && lines_.next(b, e)) {
+        if (b == e) empty_line();
+        ++row_;
+        const double* row = v + 1;  // the row's six increments
+        const char* tail = after_first_comma(b, e);
+        const double* known = tail != nullptr ? rows_.find(tail, e) : nullptr;
+        if (known != nullptr && fast_real_field(b, tail - 1, v[0])) {
+            row = known;  // a row text seen before
+            check_native_time(v[0]);
+        } else if (scan_row(b, e, Separators::comma, kNative, kReals, v, unused, &memo_)) {
+            check_native_time(v[0]);
+            if (tail != nullptr) rows_.store(tail, e, row);
+        } else {
+            parse_native_exactly(b, e);
+            row = values_.data();
+        }
+        const double mid = time_ - 0.5 * spec_.t1_s;
+        if (!(mid < to_)) {
+            ended_ = true;  // the window is complete: the rest of the log is not read
+            break;
+        }
+        if (mid < from_) continue;
+        if (!started_) start_record();
+        t.row = row_;
+        t.index = ++index_;
+        t.time_s = last_time_ = time_;
+        t.increment = Eigen::Map<const Array6>(row);
+        if (!in_bounds(t.increment)) {
+            std::memcpy(values_.data(), row, sizeof values_);  // the message quotes them
+            check_bounds(t.increment);
+        }
+        sum_.add(t.increment);  // compensated: exact to a rounding however long the log
+        t.cumulative = sum_.value();
+        return true;
+    }
+    return false;
+}
+
+void LogTicks::empty_line() const {
+    fail(lines_.line(),
+         std::string("empty line: expected a row of 7 fields ") + log_header(format_));
+}
+
+bool LogTicks::next_rows(LogTick& t) {
     const char* b = nullptr;
     const char* e = nullptr;
     while (!ended_ && data_line(b, e)) {
@@ -299,8 +371,8 @@ void LogTicks::parse_native(const char* b, const char* e) {
     static constexpr bool kRealKinds[kNative] = {false, false, false, false, false, false, false};
     double reals[kNative];
     std::int64_t ints[kNative];
-    if (scan_row(b, e, Separators::comma, kNative, counts ? kCountsKinds : kRealKinds, reals,
-                 ints)) {
+    if (scan_row(b, e, Separators::comma, kNative, counts ? kCountsKinds : kRealKinds, reals, ints,
+                 &memo_)) {
         for (std::size_t i = 0; i < 6; ++i) {
             if (counts)
                 counts_[i] = ints[i + 1];
@@ -345,7 +417,7 @@ void LogTicks::parse_imu_text(const char* b, const char* e) {
     static constexpr bool kKinds[kNative] = {false, false, false, false, false, false, false};
     double v[kNative];
     std::int64_t unused[kNative];
-    if (!scan_row(b, e, Separators::blank_or_comma, kNative, kKinds, v, unused))
+    if (!scan_row(b, e, Separators::blank_or_comma, kNative, kKinds, v, unused, &memo_))
         return parse_imu_text_exactly(b, e);
     check_text_time(v[0]);
     const double scale = spec_.rates ? spec_.t1_s : 1.0;
@@ -421,15 +493,9 @@ void LogTicks::psins_row_done() {
 
 // --- time ---------------------------------------------------------------------------------------
 
-void LogTicks::check_native_time(double t) {
+void LogTicks::native_time_problem(double t) const {
     const double t1 = spec_.t1_s;
-    const double expect = static_cast<double>(row_) * t1;
     const double tol = kTimeTol * t1;
-    if (std::abs(t - expect) <= tol) {
-        prev_time_ = time_;
-        time_ = t;
-        return;
-    }
     const std::string n = std::to_string(row_);
     const std::string want = "expected t_s = " + num(tick_time(row_, t1)) + " = " + n + " * t1_s";
     const std::string where = " (row " + n + ", t1_s = " + num(t1) + " s)";
@@ -450,32 +516,15 @@ void LogTicks::check_text_time(double t) {
     const double t1 = spec_.t1_s;
     if (row_ > 1) {
         const double step = t - time_;
-        const std::string prev =
-            " (previous row time = " + num(time_) + "; t1_s = " + num(t1) + " s)";
-        if (!(step > 0.0))
-            fail(lines_.line(), "time = " + num(t) + " does not increase" + prev +
-                                    ": expected steps of t1_s within 1 %");
-        if (step > kGap * t1) {
-            const double missing = std::round(step / t1) - 1.0;
-            fail(lines_.line(),
-                 "gap: time = " + num(t) + " is " + num(step) +
-                     " s after the previous row, about " + num(missing) +
-                     (missing == 1.0 ? " row" : " rows") + " missing" + prev +
-                     ": expected steps of t1_s within 1 %, a step > 1.5 t1_s is a gap");
-        }
-        if (std::abs(step - t1) > kJitter * t1)
-            fail(lines_.line(), "time = " + num(t) + ": a step of " + num(step) + " s" + prev +
-                                    ": expected steps of t1_s within 1 % (jitter); another rate "
-                                    "needs another timing.t1_s");
+        if (!(step > 0.0) || step > kGap * t1 || std::abs(step - t1) > kJitter * t1)
+            text_time_problem(*this, t, time_, t1);
     }
     prev_time_ = time_;
     time_ = t;
 }
 
 void LogTicks::check_bounds(const Array6& inc) const {
-    if (inc.head<3>().abs().maxCoeff() <= kMaxAngle &&
-        inc.tail<3>().abs().maxCoeff() <= kMaxVelocity)
-        return;
+    if (in_bounds(inc)) return;
     const Array6 kLimit =
         (Array6() << kMaxAngle, kMaxAngle, kMaxAngle, kMaxVelocity, kMaxVelocity, kMaxVelocity)
             .finished();
@@ -531,10 +580,10 @@ void LogTicks::make_tick(LogTick& t) {
             cum[k] = static_cast<double>(c) * weights_[k];
         }
         prev_ = counts_;
-        check_bounds(inc);
+        if (!in_bounds(inc)) check_bounds(inc);
     } else {
         inc = Eigen::Map<const Array6>(values_.data());
-        check_bounds(inc);
+        if (!in_bounds(inc)) check_bounds(inc);
         sum_.add(inc);  // compensated: exact to a rounding however long the log
         cum = sum_.value();
     }
