@@ -391,11 +391,24 @@ bool noise_fits_for_sigma(AlignmentEstimate& f) {
 
 }  // namespace
 
+const std::array<NoiseFit, 6>& Aligner::measured_noise_fits() const {
+    const std::int64_t samples = (*noise_)[0].ticks();
+    if (!noise_fits_ || noise_fits_ticks_ != samples) {
+        std::array<NoiseFit, 6> fits;
+        for (std::size_t j = 0; j < 6; ++j) {
+            NoiseFitOptions options;  // the fit starts where the pulse rounding no longer rules
+            options.quantum = j < 3 ? config_.pulses.gyro_rad : config_.pulses.accel_mps;
+            fits[j] = fit_noise((*noise_)[j].curve(), options);
+        }
+        noise_fits_ = fits;
+        noise_fits_ticks_ = samples;
+    }
+    return *noise_fits_;
+}
+
 void Aligner::add_noise_covariance(AlignmentEstimate& f, const Track& k) const {
+    f.noise_fit = measured_noise_fits();
     for (std::size_t j = 0; j < 6; ++j) {
-        NoiseFitOptions options;  // the fit starts where the pulse rounding no longer rules
-        options.quantum = j < 3 ? config_.pulses.gyro_rad : config_.pulses.accel_mps;
-        f.noise_fit[j] = fit_noise((*noise_)[j].curve(), options);
         const NoiseFit& fit = f.noise_fit[j];
         f.noise[j] = {fit.white, fit.gm_sigma, fit.gm_correlation_s};
     }

@@ -163,6 +163,9 @@ class Aligner {
     /// covariance, the covariance from them (AlignmentEstimate::noise_covariance): the chain
     /// model for the seed's observers, the fit's own model for i0 (i0_noise_covariance).
     void add_noise_covariance(AlignmentEstimate& f, const Track& k) const;
+    /// The six channels' fits of the measured noise, fitted once per record length and shared by
+    /// every method's result() (compare asks for four).
+    const std::array<NoiseFit, 6>& measured_noise_fits() const;
     /// For a method with a covariance (kalman, i0kf): when the record's measured white noise is
     /// more than twice what its design assumes, the covariance raised to the information bound
     /// of the measured noise, and noise_sigma_note saying so.
@@ -192,6 +195,8 @@ class Aligner {
     bool keep_history_ = false;
     std::optional<std::array<AllanAccumulator, 6>> noise_;
     Array6 noise_reading_ = Array6::Zero(), noise_previous_ = Array6::Zero();  ///< raw, at T
+    mutable std::optional<std::array<NoiseFit, 6>> noise_fits_;  ///< measured_noise_fits()
+    mutable std::int64_t noise_fits_ticks_ = -1;                 ///< ... at this many samples
     Array6 coarse_readings_ = Array6::Zero();  ///< the coarse mean (Ω_1, a_1) at the start
     /// Line-fit sums of the cumulative gyro angles φ (T Σ (8)) over two windows: from the
     /// method's start and from the averaging start: Σ1, Σt, Σt², Σφ, Σtφ (t from the window start).
