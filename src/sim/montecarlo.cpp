@@ -64,6 +64,8 @@ McRun run_monte_carlo_one(const Scenario& nominal, std::uint64_t campaign_seed, 
     r.filter = filter_errors(run.filter, run.truth,
                              at_end ? body_angles(run.truth_hand_over_q_0_1) : s.alpha0_rad);
     r.analytic = analytic_errors(run.analytic, run.truth, s.alpha0_rad);
+    r.has_covariance = run.filter.has_covariance;
+    r.covariance = run.filter.covariance;
     return r;
 }
 

@@ -399,6 +399,8 @@ std::vector<McRun> run_monte_carlo_batch(const Scenario& nominal, std::uint64_t 
             x.run.filter = filter_errors(f, x.alignment.truth, x.s.alpha0_rad);
             x.run.analytic =
                 analytic_errors(x.alignment.analytic, x.alignment.truth, x.s.alpha0_rad);
+            x.run.has_covariance = f.has_covariance;
+            x.run.covariance = f.covariance;
             out.push_back(x.run);
         }
     }

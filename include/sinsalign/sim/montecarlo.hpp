@@ -56,6 +56,12 @@ struct McRun {
     DispersedValues values;         ///< what this run drew
     McErrors filter = McErrors::Zero();
     McErrors analytic = McErrors::Zero();
+    /// The method's own reported covariance of `filter` (AlignmentEstimate::covariance, SI, the
+    /// McErrors order) when it has one (kalman, i0kf): the per-run σ a consistency test (NEES)
+    /// needs. Not in the CSV, not sent between MPI ranks.
+    bool has_covariance = false;
+    Eigen::Matrix<double, kMcErrorCount, kMcErrorCount> covariance =
+        Eigen::Matrix<double, kMcErrorCount, kMcErrorCount>::Zero();
 };
 
 /// Run `index` of the campaign seeded with `campaign_seed`: a pure function of its arguments.
