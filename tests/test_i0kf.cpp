@@ -7,8 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "envelope.hpp"
+#include "sinsalign/core/ned.hpp"
 #include "sinsalign/core/units.hpp"
 #include "sinsalign/estimator/methods/i0kf.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
@@ -176,4 +179,134 @@ TEST(MonteCarlo, PredictionPerMethod) {
     EXPECT_EQ(n.source, McPredictionSource::noise_model);
     EXPECT_GT(n.std_random[kErrAlphaY], 0.0);
     EXPECT_EQ(n.std_random[kErrEps3X], 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Consistency of i0kf's covariance (issue 19): a campaign's sample spread of the hand-over
+// attitude against the σ the filter reports in each run.
+
+namespace {
+
+/// The noisy seed without (3) at 180 s: white gyro and accelerometer noise, the design knowing
+/// the densities (the TOML reader's rule: [kalman] from [random]).
+Scenario noisy_short_seed(double arw_deg_rth, double vrw_mps_rth) {
+    Scenario s = short_seed(180.0, false);
+    s.random.gyro_arw_radprs = deg_rth_to_rad_rts(arw_deg_rth);
+    s.random.accel_vrw_mpsprs = mps_rth_to_mps_rts(vrw_mps_rth);
+    s.kalman.gyro_arw_radprs = s.random.gyro_arw_radprs;
+    s.kalman.accel_vrw_mpsprs = s.random.accel_vrw_mpsprs;
+    return s;
+}
+
+/// The χ² quantile with k degrees of freedom at the standard normal quantile z (Wilson–Hilferty,
+/// better than 0.1 % for k >= 100).
+double chi2_quantile(double k, double z) {
+    const double a = 2.0 / (9.0 * k);
+    return k * std::pow(1.0 - a + z * std::sqrt(a), 3);
+}
+
+struct Consistency {
+    long runs = 0;
+    Vec3 mean, sample_sigma, reported_sigma;  ///< heading, pitch, roll (rad): minus static limit
+    double nees = 0.0;                        ///< mean over the runs of eᵀ P⁻¹ e (3 angles)
+};
+
+/// Errors are the hand-over's minus the static limit's (the deterministic part: the seed's
+/// methodical errors, not in σ), turned into NED (heading, pitch, roll) with the scenario's
+/// Jacobian; P is each run's own covariance of α turned the same way.
+Consistency consistency(const Scenario& s, long runs, std::uint64_t seed) {
+    CampaignOptions o;
+    o.runs = runs;
+    o.seed = seed;
+    o.method = "i0kf";
+    o.predict = false;
+    const Campaign c = run_campaign(s, o);
+    const Eigen::Matrix3d j = euler_ned_jacobian(s.site(), s.alpha0_rad);
+    Consistency r;
+    r.runs = static_cast<long>(c.results.size());
+    std::vector<Vec3> e;
+    Vec3 var = Vec3::Zero(), sum = Vec3::Zero();
+    for (const McRun& run : c.results) {
+        EXPECT_TRUE(run.has_covariance);
+        const Vec3 ea = (run.filter - run.analytic).head<3>().matrix();
+        const Vec3 en = j * ea;
+        const Eigen::Matrix3d p = j * run.covariance.topLeftCorner<3, 3>() * j.transpose();
+        r.nees += en.dot(p.ldlt().solve(en));
+        var += p.diagonal();
+        sum += en;
+        e.push_back(en);
+    }
+    const double n = static_cast<double>(r.runs);
+    r.nees /= n;
+    r.mean = sum / n;
+    Vec3 ss = Vec3::Zero();
+    for (const Vec3& x : e) ss += (x - r.mean).cwiseAbs2();
+    r.sample_sigma = (ss / (n - 1.0)).cwiseSqrt();
+    r.reported_sigma = (var / n).cwiseSqrt();
+    return r;
+}
+
+/// (a) the mean NEES within the 99 % interval of χ²(3N)/N; (b) sample σ / reported σ per axis
+/// within exp(±3/√(2N)) (a σ from N normal samples has a relative error of 1/√(2N): 3 of it,
+/// 0.76–1.31 at 60 runs); (c) the mean error within 3 σ/√N of the static limit.
+void expect_consistent(const Consistency& c, const char* what) {
+    const double n = static_cast<double>(c.runs);
+    const double lo = chi2_quantile(3.0 * n, -2.576) / n, hi = chi2_quantile(3.0 * n, 2.576) / n;
+    const char* axis[3] = {"heading", "pitch", "roll"};
+    std::printf("%s, %ld runs: NEES %.3f (99 %%: %.3f-%.3f)\n", what, c.runs, c.nees, lo, hi);
+    EXPECT_GT(c.nees, lo) << what;
+    EXPECT_LT(c.nees, hi) << what;
+    const double band = std::exp(3.0 / std::sqrt(2.0 * n));
+    for (int i = 0; i < 3; ++i) {
+        const double ratio = c.sample_sigma[i] / c.reported_sigma[i];
+        std::printf("  %s: sample %.4f', reported %.4f' (ratio %.3f), mean %+.4f' (%.2f σ/√N)\n",
+                    axis[i], c.sample_sigma[i] / kRadPerArcmin, c.reported_sigma[i] / kRadPerArcmin,
+                    ratio, c.mean[i] / kRadPerArcmin,
+                    c.mean[i] / (c.reported_sigma[i] / std::sqrt(n)));
+        EXPECT_GT(ratio, 1.0 / band) << what << " " << axis[i];
+        EXPECT_LT(ratio, band) << what << " " << axis[i];
+        EXPECT_LT(std::abs(c.mean[i]), 3.0 * c.reported_sigma[i] / std::sqrt(n))
+            << what << " " << axis[i];
+    }
+}
+
+}  // namespace
+
+// ARW 0.01 °/√h, VRW 0.002 m/s/√h, still pad, 180 s, the design's bound of (3) at the truth
+// (none: 1e-6 m/s²). Measured (seed 19): NEES 2.60 for 60 runs; sample/reported σ 0.98 heading
+// (17.2′), 0.89 pitch, 0.98 roll. Without the tilt ψ̂(T) in the hand-over's covariance (before
+// issue 19's check) pitch and roll were 0.35 and 0.39 and the NEES 5.8.
+TEST(I0KfConsistency, NoiseCampaignMatchesTheReportedCovariance) {
+    Scenario s = noisy_short_seed(0.01, 0.002);
+    s.i0kf.disturbance_accel_mps2 = 1e-6;
+    expect_consistent(consistency(s, 100, 19), "still pad");
+}
+
+// The same on a swaying pad: 20″ RMS wind per axis (1 Hz, ζ 0.2), a 30″ harmonic at 2 Hz with
+// coning phases and a lever arm of (0.4, 3, −0.5) m.
+TEST(I0KfConsistency, SwayingPadCampaignMatchesTheReportedCovariance) {
+    Scenario s = noisy_short_seed(0.01, 0.002);
+    s.i0kf.disturbance_accel_mps2 = 1e-6;
+    s.sway.random_rms_rad = Vec3::Constant(arcsec_to_rad(20.0));
+    s.sway.random_frequency_hz = 1.0;
+    s.sway.random_damping = 0.2;
+    s.sway.amplitude_rad = Vec3::Constant(arcsec_to_rad(30.0));
+    s.sway.frequency_hz = 2.0;
+    s.sway.phase_rad = Vec3(0.0, 90.0, 216.0) * kRadPerDeg;
+    s.sway.lever_arm_m = Vec3(0.4, 3.0, -0.5);
+    expect_consistent(consistency(s, 100, 19), "swaying pad");
+}
+
+// The default design bounds the seed's disturbance (3) (A = 2.934 m/s² at 0.25 Hz) whether or not
+// the record has it: without (3) its σ is an upper bound, 2.4× the spread in heading and 2.4–2.8×
+// in level at 180 s (60 runs: NEES 0.84), documented in docs/methods.md. Asserted as measured.
+TEST(I0KfConsistency, DefaultDesignIsConservativeWithoutTheDisturbance) {
+    const Consistency c = consistency(noisy_short_seed(0.01, 0.002), 60, 19);
+    const double lo = chi2_quantile(3.0 * 60.0, -2.576) / 60.0;
+    EXPECT_LT(c.nees, lo);
+    for (int i = 0; i < 3; ++i) {
+        const double ratio = c.sample_sigma[i] / c.reported_sigma[i];
+        EXPECT_GT(ratio, 0.25) << i;
+        EXPECT_LT(ratio, 0.6) << i;
+    }
 }

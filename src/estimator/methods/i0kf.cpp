@@ -201,9 +201,9 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
 }
 
 Quat I0KfAlignment::attitude_at(const I0KfSolution& s, const Quat& q, const Eigen::Matrix3d& m,
-                                double t_s) const noexcept {
+                                double t_s, const Vec3& tilt) const noexcept {
     const Quat q_i0_ib0(Eigen::Matrix3d(s.c.transpose()));
-    const Vec3 psi = m * s.eps_1();  // the computed frame's drift error, ib0
+    const Vec3 psi = m * s.eps_1() + tilt;  // the computed frame's drift (+ noise) error, ib0
     const Quat q_i0_3t = from_rotation_vector(site_.omega_3 * t_s);
     return (q_i0_3t.conjugate() * q_i0_ib0 * from_rotation_vector(-psi) * q).normalized();
 }
@@ -320,10 +320,7 @@ double I0KfAlignment::solve_with(I0KfSolution& s, const Vertical* v,
     Vec6 p;
     for (int it = 0; it <= kIterations; ++it) {
         const Vec3 up = s.c.col(1), north = s.c.col(0);
-        for (int j = 0; j < 3; ++j) x.segment<3>(3 * j) = s.c.row(j).transpose();
-        x.segment<3>(9) = s.delta_a_up_mps2 * up;
-        x.segment<3>(12) = s.eps_1();
-        x.segment<3>(15) = s.lever_arm_m;
+        x = parameters(s);
         Eigen::Matrix<double, kParams, 9> j = Eigen::Matrix<double, kParams, 9>::Zero();
         for (int i = 0; i < 3; ++i) {
             const Eigen::Matrix3d dc = skew(Vec3::Unit(i)) * s.c;
@@ -396,9 +393,43 @@ double I0KfAlignment::wind_psd() const noexcept {
     return h < 0 ? -1.0 : kWindPsd[h];
 }
 
+Eigen::Matrix<double, I0KfAlignment::kParams, 1> I0KfAlignment::parameters(
+    const I0KfSolution& s) noexcept {
+    Eigen::Matrix<double, kParams, 1> x;
+    for (int j = 0; j < 3; ++j) x.segment<3>(3 * j) = s.c.row(j).transpose();
+    x.segment<3>(9) = s.delta_a_up_mps2 * s.c.col(1);
+    x.segment<3>(12) = s.eps_1();
+    x.segment<3>(15) = s.lever_arm_m;
+    return x;
+}
+
+Vec3 I0KfAlignment::tilt_estimate(const I0KfSolution& s) const noexcept {
+    // the noise states' estimate given the constants: ẑ(x) = s_0 − S x (the two-stage filter)
+    return s_.block<3, 1>(3, 0) - s_.block<3, kParams>(3, 1) * parameters(s);
+}
+
 Quat I0KfAlignment::hand_over_attitude(const I0KfSolution& s) const noexcept {
-    const Quat q_3_1 = attitude_at(s, q_ib0_1_, m_, time_s());
+    return hand_over_attitude(s, tilt_estimate(s));
+}
+
+Quat I0KfAlignment::hand_over_attitude(const I0KfSolution& s, const Vec3& tilt) const noexcept {
+    const Quat q_3_1 = attitude_at(s, q_ib0_1_, m_, time_s(), tilt);
     return (site_.q_3_0.conjugate() * q_3_1).normalized();
+}
+
+Eigen::Matrix3d I0KfAlignment::tilt_covariance(const I0KfSolution& s) const noexcept {
+    // the tilt's own uncertainty given the constants (P_ψψ) through the hand-over's angles; the
+    // constants' part is in the Jacobian of estimate() (ψ̂ depends on them)
+    const Vec3 tilt = tilt_estimate(s);
+    Eigen::Matrix3d r;
+    for (int i = 0; i < 3; ++i) {
+        const Vec3 e = 1e-7 * Vec3::Unit(i);
+        Vec3 d = body_angles(hand_over_attitude(s, tilt + e)) -
+                 body_angles(hand_over_attitude(s, tilt - e));
+        d[1] = wrap_pi(d[1]);
+        r.col(i) = d / 2e-7;
+    }
+    return r * p_.block<3, 3>(3, 3) * r.transpose();
 }
 
 MethodEstimate I0KfAlignment::estimate() const noexcept {
@@ -428,6 +459,7 @@ MethodEstimate I0KfAlignment::estimate() const noexcept {
     Eigen::Matrix<double, 9, 9> cov = Eigen::Matrix<double, 9, 9>::Zero();
     for (int i = 0; i < 9; ++i) cov.col(i) = scaled_solve<9>(s.hessian, Vec9::Unit(i));
     m.covariance = j * cov * j.transpose();
+    m.covariance.topLeftCorner<3, 3>() += tilt_covariance(s);
     m.has_covariance = m.covariance.allFinite() && m.alpha_rad.allFinite();
     return m;
 }

@@ -81,8 +81,13 @@ class I0KfAlignment final : public AlignmentMethod {
     I0KfSolution solve() const noexcept;
     /// The velocity channel alone.
     I0KfSolution solve_velocity() const noexcept;
-    /// q_0_1 at the last increment from a solution.
+    /// q_0_1 at the last increment from a solution, corrected by the velocity filter's estimate
+    /// of the tilt noise ψ at the end (tilt_estimate).
     Quat hand_over_attitude(const I0KfSolution& s) const noexcept;
+    /// The same with a given ψ (ib0 axes).
+    Quat hand_over_attitude(const I0KfSolution& s, const Vec3& tilt) const noexcept;
+    /// ψ̂ at the last step given the solution's constants: ŝ_0 − S x (the two-stage filter).
+    Vec3 tilt_estimate(const I0KfSolution& s) const noexcept;
     /// The wind PSD (rad²·s) of the hypothesis solve() kept; −1 before the vertical channel runs.
     double wind_psd() const noexcept;
     double time_s() const noexcept { return static_cast<double>(ticks_) * t1_s_; }
@@ -107,8 +112,10 @@ class I0KfAlignment final : public AlignmentMethod {
     void try_start_vertical() noexcept;
     void start_vertical(const I0KfSolution& s) noexcept;
     void vertical_update() noexcept;
-    Quat attitude_at(const I0KfSolution& s, const Quat& q, const Eigen::Matrix3d& m,
-                     double t_s) const noexcept;
+    Quat attitude_at(const I0KfSolution& s, const Quat& q, const Eigen::Matrix3d& m, double t_s,
+                     const Vec3& tilt = Vec3::Zero()) const noexcept;
+    static Eigen::Matrix<double, kParams, 1> parameters(const I0KfSolution& s) noexcept;
+    Eigen::Matrix3d tilt_covariance(const I0KfSolution& s) const noexcept;
     Vec3 vertical_offset(const I0KfSolution& s, double frozen_up) const noexcept;
     double solve_with(I0KfSolution& s, const Vertical* v, double frozen_up) const noexcept;
     I0KfSolution start_solution() const noexcept;
