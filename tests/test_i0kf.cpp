@@ -294,6 +294,12 @@ TEST(I0KfConsistency, SwayingPadCampaignMatchesTheReportedCovariance) {
     s.sway.frequency_hz = 2.0;
     s.sway.phase_rad = Vec3(0.0, 90.0, 216.0) * kRadPerDeg;
     s.sway.lever_arm_m = Vec3(0.4, 3.0, -0.5);
+    RunOptions o;  // the pad does sway: the hand-over's truth is off the mean attitude
+    o.method = "i0kf";
+    o.seed = 19;
+    const AlignmentRun r = simulate_alignment(s, o);
+    EXPECT_GT(turn_angle_between(r.truth_hand_over_q_0_1, body_turn(s.alpha0_rad)),
+              arcsec_to_rad(10.0));
     expect_consistent(consistency(s, 100, 19), "swaying pad");
 }
 
