@@ -15,8 +15,6 @@ using nlohmann::ordered_json;
 using namespace sinsalign::units;
 
 namespace {
-constexpr double kArcmin = 1.0 / kRadPerArcmin;
-constexpr double kDegph = 1.0 / kRadpsPerDegph;
 
 /// Estimate minus truth (α_y wrapped), the Monte Carlo's convention.
 struct Errors {

@@ -13,7 +13,6 @@ using nlohmann::ordered_json;
 using namespace sinsalign::units;
 
 namespace {
-constexpr double kArcmin = 1.0 / kRadPerArcmin;
 
 const char* const kTermNames[kBudgetTerms] = {"attitude", "accel_bias", "accel_scale", "gyro_drift",
                                               "gyro_scale"};

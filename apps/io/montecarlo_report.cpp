@@ -30,8 +30,6 @@ double mc_error_unit(int i) noexcept {
 
 namespace {
 
-constexpr double kArcmin = 1.0 / kRadPerArcmin;
-
 ordered_json ned_stats_json(const std::array<ErrorStats, 3>& st) {
     ordered_json j;
     for (int i = 0; i < 3; ++i)
@@ -41,7 +39,6 @@ ordered_json ned_stats_json(const std::array<ErrorStats, 3>& st) {
                                 {"max_abs", st[i].max_abs * kArcmin}};
     return j;
 }
-constexpr double kDegph = 1.0 / kRadpsPerDegph;
 constexpr double kDeg = 1.0 / kRadPerDeg;
 
 ordered_json stats_json(const McStats& st) {

@@ -16,7 +16,6 @@ using nlohmann::ordered_json;
 
 namespace {
 
-constexpr double kArcmin = 1.0 / units::kRadPerArcmin;
 constexpr double kZ95 = 1.959963984540054;
 constexpr const char* kNed[3] = {"heading", "pitch", "roll"};
 

@@ -14,8 +14,6 @@ using nlohmann::ordered_json;
 using namespace sinsalign::units;
 
 namespace {
-constexpr double kArcmin = 1.0 / kRadPerArcmin;
-constexpr double kDegph = 1.0 / kRadpsPerDegph;
 
 std::string fmt(const char* f, double v) { return format_number(f, v); }
 std::string fmt3(const char* f, const Vec3& v, double scale = 1.0) {

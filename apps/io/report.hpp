@@ -6,9 +6,15 @@
 #include <ostream>
 #include <vector>
 
+#include "sinsalign/core/units.hpp"
 #include "sinsalign/sim/simulation.hpp"
 
 namespace sinsalign::io {
+
+/// The reports' units: an angle in rad times kArcmin is in arcmin, a rate in rad/s times kDegph
+/// in °/h.
+inline constexpr double kArcmin = 1.0 / units::kRadPerArcmin;
+inline constexpr double kDegph = 1.0 / units::kRadpsPerDegph;
 
 /// JSON of an alignment (keys in docs/cli.md). `with_filter` adds the time-domain results.
 nlohmann::ordered_json alignment_json(const Scenario& s, const AlignmentRun& run, bool with_filter);
