@@ -308,23 +308,19 @@ ordered_json curves_json(const NoiseReport& r, int first, double scale) {
 }
 
 ordered_json fit_details(const NoiseReport& r, int first) {
-    ordered_json j;
-    ordered_json model = ordered_json::array(), from = ordered_json::array(),
-                 to = ordered_json::array(), chi2 = ordered_json::array(),
-                 fits = ordered_json::array();
+    ordered_json j = {{"model", ordered_json::array()},
+                      {"fit_from_s", ordered_json::array()},
+                      {"fit_to_s", ordered_json::array()},
+                      {"chi2_per_dof", ordered_json::array()},
+                      {"fits_model", ordered_json::array()}};
     for (int c = first; c < first + 3; ++c) {
         const NoiseFit& f = r.fits[c];
-        model.push_back(f.fitted ? ordered_json(f.model) : ordered_json(nullptr));
-        from.push_back(f.from_s);
-        to.push_back(f.to_s);
-        chi2.push_back(f.chi2_per_dof);
-        fits.push_back(f.fitted && f.fits_model);
+        j["model"].push_back(f.fitted ? ordered_json(f.model) : ordered_json(nullptr));
+        j["fit_from_s"].push_back(f.from_s);
+        j["fit_to_s"].push_back(f.to_s);
+        j["chi2_per_dof"].push_back(f.chi2_per_dof);
+        j["fits_model"].push_back(f.fitted && f.fits_model);
     }
-    j["model"] = model;
-    j["fit_from_s"] = from;
-    j["fit_to_s"] = to;
-    j["chi2_per_dof"] = chi2;
-    j["fits_model"] = fits;
     return j;
 }
 
