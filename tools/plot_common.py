@@ -6,6 +6,8 @@ Every tools/plot_*.py takes its positional arguments first, then
     --title NAME           (the scenario's name, put in front of every title)
 as `sinsalign ... --plot DIR --plot-format FMT` passes them.
 """
+import argparse
+import json
 import os
 
 import matplotlib
@@ -21,6 +23,24 @@ def add_style_arguments(parser):
     parser.add_argument("--format", choices=FORMATS, default="png",
                         help="figure file format (png at 300 dpi, pdf, svg); default png")
     parser.add_argument("--title", default="", help="scenario name shown in every title")
+
+
+def parse_arguments(doc, *positional, argv=None):
+    """A tool's positional arguments (named), then --format and --title; sets the style up.
+    `doc` is the tool's docstring: its first line describes the tool in --help."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    for name in positional:
+        parser.add_argument(name)
+    add_style_arguments(parser)
+    args = parser.parse_args(argv)
+    setup()
+    return args
+
+
+def load_json(path):
+    """The JSON document a `sinsalign ... --plot` command wrote beside its CSV."""
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
 
 
 def setup():

@@ -6,8 +6,6 @@ Writes OUTDIR/accuracy.FMT: each method's heading, pitch and roll spread (1 sigm
 its 95 % interval as error bars and its own prediction (open marker) where it has one, against
 the record's length (or the points' order when the record does not change). PNG at 300 dpi.
 """
-import argparse
-import json
 
 import plot_common
 
@@ -15,16 +13,9 @@ MARKERS = ("o", "s", "^", "D", "v", "P")
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("csv")
-    p.add_argument("json")
-    p.add_argument("outdir")
-    plot_common.add_style_arguments(p)
-    a = p.parse_args()
-    plot_common.setup()
+    a = plot_common.parse_arguments(__doc__, "csv", "json", "outdir")
     import matplotlib.pyplot as plt
-    with open(a.json, encoding="utf-8") as f:
-        doc = json.load(f)
+    doc = plot_common.load_json(a.json)
     points = doc["points"]
     durations = [pt["duration_s"] for pt in points]
     by_time = len(set(durations)) == len(durations) and len(points) > 1

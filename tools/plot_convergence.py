@@ -6,9 +6,7 @@ Writes OUTDIR/convergence.FMT (the estimates over time) and OUTDIR/error_vs_anal
 (distance of the smoothed estimate and of the running mean from the analytic solution, on a log
 scale, with the accuracy targets). PNG at 300 dpi.
 """
-import argparse
 import csv
-import json
 
 import numpy as np
 
@@ -62,19 +60,12 @@ def envelope(t, v, bins=120):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("history")
-    ap.add_argument("result")
-    ap.add_argument("outdir")
-    plot_common.add_style_arguments(ap)
-    args = ap.parse_args()
-    plot_common.setup()
+    args = plot_common.parse_arguments(__doc__, "history", "result", "outdir")
     import matplotlib.pyplot as plt
 
     with open(args.history) as f:
         rows = list(csv.DictReader(f))
-    with open(args.result) as f:
-        result = json.load(f)
+    result = plot_common.load_json(args.result)
     if not rows:
         raise SystemExit(f"plot_convergence.py: {args.history} has no rows")
     t = np.array([float(r["t_s"]) for r in rows])

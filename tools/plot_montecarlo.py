@@ -8,9 +8,7 @@ and OUTDIR/scatter.FMT (pairs of errors with the 1σ, 2σ and 3σ ellipses of th
 covariance and the predicted ± 3σ box). PNG at 300 dpi.
 Needs numpy and matplotlib (Debian: python3-numpy, python3-matplotlib for /usr/bin/python3).
 """
-import argparse
 import csv
-import json
 import math
 
 import numpy as np
@@ -61,18 +59,11 @@ def ellipse(mean, cov, k, n=200):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("runs_csv")
-    ap.add_argument("summary_json")
-    ap.add_argument("outdir")
-    plot_common.add_style_arguments(ap)
-    args = ap.parse_args()
-    plot_common.setup()
+    args = plot_common.parse_arguments(__doc__, "runs_csv", "summary_json", "outdir")
     import matplotlib.pyplot as plt
 
     runs = load(args.runs_csv)
-    with open(args.summary_json) as f:
-        summary = json.load(f)
+    summary = plot_common.load_json(args.summary_json)
     pred_mean = summary["predicted_mean"]
     pred_std = summary["predicted_std"]
     sample = summary["errors"]

@@ -8,8 +8,6 @@ straight lines of their slopes (dashed: -1 angle/velocity noise, -1/2 white rate
 +1/2 rate random walk; the Gauss-Markov bump dotted) and the fitted range shaded; the fitted
 values with their sigma in the legend (docs/noise.md). PNG at 300 dpi.
 """
-import argparse
-import json
 import numpy as np
 
 import plot_common
@@ -88,15 +86,8 @@ def panel(ax, triad, gyro, fmt_title):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("csv")
-    p.add_argument("json")
-    p.add_argument("outdir")
-    plot_common.add_style_arguments(p)
-    a = p.parse_args()
-    plot_common.setup()
-    with open(a.json, encoding="utf-8") as f:
-        doc = json.load(f)
+    a = plot_common.parse_arguments(__doc__, "csv", "json", "outdir")
+    doc = plot_common.load_json(a.json)
     import matplotlib.pyplot as plt
     fig, axs = plt.subplots(1, 2, figsize=(7.2, 4.6))
     where = f"{doc['window']['from_s']:.6g}–{doc['window']['to_s']:.6g} s of {doc['log_file']}"

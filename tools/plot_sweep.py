@@ -8,9 +8,7 @@ Two or more keys: OUTDIR/sweep_heatmap.FMT, a heat map of each error (single run
 std (campaigns) over the first two keys (further keys at their first value).
 Needs numpy and matplotlib (Debian: python3-numpy, python3-matplotlib for /usr/bin/python3).
 """
-import argparse
 import csv
-import json
 import os
 import sys
 
@@ -37,16 +35,9 @@ def number(text):
 
 
 def main(argv):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("csv_path")
-    parser.add_argument("json_path")
-    parser.add_argument("out")
-    plot_common.add_style_arguments(parser)
-    args = parser.parse_args(argv[1:])
-    csv_path, json_path, out = args.csv_path, args.json_path, args.out
-    plot_common.setup()
-    with open(json_path, encoding="utf-8") as f:
-        doc = json.load(f)
+    args = plot_common.parse_arguments(__doc__, "csv_path", "json_path", "out", argv=argv[1:])
+    csv_path, out = args.csv_path, args.out
+    doc = plot_common.load_json(args.json_path)
     with open(csv_path, newline="", encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     keys = doc["keys"]
