@@ -31,14 +31,43 @@ RateSample sample_of(const StaticTruth& t) {
     return r;
 }
 
+/// A Kalman alignment on the bench's case, started from its analytic solution.
+KalmanAlignment started_kalman(const Site& site, const StaticTruth& t) {
+    KalmanAlignment k(site, KalmanDesign{}, 0.05);
+    k.start(analytic_alignment(site, t.a_1c, t.omega_1c));
+    return k;
+}
+
+/// One T1 = 1 ms increment of the static case's true readings.
+Array6 static_increment(const StaticTruth& t) {
+    Array6 d;
+    d.head<3>() = t.omega_1c.array() * 0.001;
+    d.tail<3>() = t.a_1c.array() * 0.001;
+    return d;
+}
+
+/// The bench's case with fine pulses (0.1″, 1 mm/s) and an i0kf alignment on it after `ticks`
+/// of its increments `d`.
+struct I0KfFed {
+    Array6 d;
+    I0KfAlignment m;
+};
+I0KfFed fed_i0kf(int ticks) {
+    Scenario s = bench_scenario();
+    s.pulses.gyro_rad = arcsec_to_rad(0.1);
+    s.pulses.accel_mps = 1e-3;
+    I0KfFed f{static_increment(static_truth(s)), I0KfAlignment(s.config(), s.site())};
+    for (int i = 0; i < ticks; ++i) f.m.increment(f.d);
+    return f;
+}
+
 }  // namespace
 
 static void BM_KalmanStep(benchmark::State& state) {
     const Scenario s = bench_scenario();
     const Site site = s.site();
     const StaticTruth t = static_truth(s);
-    KalmanAlignment k(site, KalmanDesign{}, 0.05);
-    k.start(analytic_alignment(site, t.a_1c, t.omega_1c));
+    KalmanAlignment k = started_kalman(site, t);
     RateSample r = sample_of(t);
     for (auto _ : state) {
         ++r.step;
@@ -54,8 +83,7 @@ static void BM_KalmanEstimate(benchmark::State& state) {
     const Scenario s = bench_scenario();
     const Site site = s.site();
     const StaticTruth t = static_truth(s);
-    KalmanAlignment k(site, KalmanDesign{}, 0.05);
-    k.start(analytic_alignment(site, t.a_1c, t.omega_1c));
+    KalmanAlignment k = started_kalman(site, t);
     RateSample r = sample_of(t);
     for (int i = 0; i < 1000; ++i) k.step(r);
     for (auto _ : state) benchmark::DoNotOptimize(k.estimate());
@@ -66,9 +94,7 @@ static void BM_I0Increment(benchmark::State& state) {
     const Scenario s = bench_scenario();
     const StaticTruth t = static_truth(s);
     I0Alignment m(s.site(), 0.001);
-    Array6 d;
-    d.head<3>() = t.omega_1c.array() * 0.001;
-    d.tail<3>() = t.a_1c.array() * 0.001;
+    const Array6 d = static_increment(t);
     for (auto _ : state) {
         m.increment(d);
         benchmark::DoNotOptimize(m);
@@ -79,18 +105,10 @@ BENCHMARK(BM_I0Increment);
 // i0kf: one T1 increment, averaged over whole T steps (the strapdown and sums at every tick, the
 // two-stage filter and the vertical bank every 50th): the per-tick cost of the alignment part.
 static void BM_I0KfIncrement(benchmark::State& state) {
-    Scenario s = bench_scenario();
-    s.pulses.gyro_rad = arcsec_to_rad(0.1);
-    s.pulses.accel_mps = 1e-3;
-    const StaticTruth t = static_truth(s);
-    I0KfAlignment m(s.config(), s.site());
-    Array6 d;
-    d.head<3>() = t.omega_1c.array() * 0.001;
-    d.tail<3>() = t.a_1c.array() * 0.001;
-    for (int i = 0; i < 70000; ++i) m.increment(d);  // past the vertical channel's start (60 s)
+    I0KfFed f = fed_i0kf(70000);  // past the vertical channel's start (60 s)
     for (auto _ : state) {
-        m.increment(d);
-        benchmark::DoNotOptimize(m);
+        f.m.increment(f.d);
+        benchmark::DoNotOptimize(f.m);
     }
     state.SetItemsProcessed(state.iterations());
 }
@@ -98,15 +116,7 @@ BENCHMARK(BM_I0KfIncrement);
 
 // i0kf's estimate() at the end of a record: the Gauss–Newton solves of the bank.
 static void BM_I0KfEstimate(benchmark::State& state) {
-    Scenario s = bench_scenario();
-    s.pulses.gyro_rad = arcsec_to_rad(0.1);
-    s.pulses.accel_mps = 1e-3;
-    const StaticTruth t = static_truth(s);
-    I0KfAlignment m(s.config(), s.site());
-    Array6 d;
-    d.head<3>() = t.omega_1c.array() * 0.001;
-    d.tail<3>() = t.a_1c.array() * 0.001;
-    for (int i = 0; i < 120000; ++i) m.increment(d);
-    for (auto _ : state) benchmark::DoNotOptimize(m.estimate());
+    const I0KfFed f = fed_i0kf(120000);
+    for (auto _ : state) benchmark::DoNotOptimize(f.m.estimate());
 }
 BENCHMARK(BM_I0KfEstimate);
