@@ -18,7 +18,7 @@
 #include <memory>
 #include <string_view>
 
-#include "sinsalign/estimator/method.hpp"
+#include "sinsalign/estimator/methods/copyable.hpp"
 #include "sinsalign/estimator/noise_chain.hpp"
 
 namespace sinsalign {
@@ -49,7 +49,7 @@ Eigen::Matrix<double, 6, 6> i0_alpha_covariance(const Site& site, const Vec3& al
 /// Wahba's problem by SVD: the rotation R maximising tr(Rᵀ B) (B = Σ b iᵀ of vector pairs).
 Eigen::Matrix3d wahba_rotation(const Eigen::Matrix3d& b) noexcept;
 
-class I0Alignment final : public AlignmentMethod {
+class I0Alignment final : public CopyableMethod<I0Alignment> {
   public:
     /// t1_s: the sensor tick T1; the fit takes one sample of (V_ib0, V_i0) every fit_every ticks
     /// (50: every T).
@@ -68,9 +68,6 @@ class I0Alignment final : public AlignmentMethod {
     void step(const RateSample&) noexcept override {}
     /// The attitude at the last increment; ε̂_3 = 0; no covariance.
     MethodEstimate estimate() const noexcept override;
-    std::unique_ptr<AlignmentMethod> clone() const override {
-        return std::make_unique<I0Alignment>(*this);
-    }
 
     /// The attitude at the last increment as a coarse solution for the other methods: β and S_β
     /// of it, a_n = g + Δâ_y0, ε̂_3 = 0, Ω_9 = Ω_3 (the nominal Earth rate) and Ω_8 consistent

@@ -34,7 +34,7 @@
 #include <string_view>
 
 #include "sinsalign/estimator/config.hpp"
-#include "sinsalign/estimator/method.hpp"
+#include "sinsalign/estimator/methods/copyable.hpp"
 
 namespace sinsalign {
 
@@ -51,7 +51,7 @@ struct I0KfSolution {
     Vec3 eps_1() const { return eps_north_radps * c.col(0) + eps_up_radps * c.col(1); }
 };
 
-class I0KfAlignment final : public AlignmentMethod {
+class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
   public:
     static constexpr int kParams = 18;     ///< vec C (9), Δa_1 (3), ε_1 (3), r (3)
     static constexpr int kNoise = 18;      ///< δv (3), ψ (3), two DC-free pairs per axis (12)
@@ -73,9 +73,6 @@ class I0KfAlignment final : public AlignmentMethod {
     void start(const AnalyticSolution&) noexcept override {}
     void step(const RateSample&) noexcept override {}
     MethodEstimate estimate() const noexcept override;
-    std::unique_ptr<AlignmentMethod> clone() const override {
-        return std::make_unique<I0KfAlignment>(*this);
-    }
 
     /// The full solution (velocity and vertical channels, the most likely wind hypothesis).
     I0KfSolution solve() const noexcept;

@@ -32,7 +32,7 @@
 #include <string_view>
 
 #include "sinsalign/estimator/config.hpp"
-#include "sinsalign/estimator/method.hpp"
+#include "sinsalign/estimator/methods/copyable.hpp"
 
 namespace sinsalign {
 
@@ -53,7 +53,7 @@ KalmanTriadModel make_kalman_triad_model(double dt_s, double noise_density, doub
 
 /// The Kalman alignment as an AlignmentMethod. Per step (step(), estimate()): no allocation, no
 /// exception, fixed work, deterministic.
-class KalmanAlignment final : public AlignmentMethod {
+class KalmanAlignment final : public CopyableMethod<KalmanAlignment> {
   public:
     /// t_s: the step T of the 20 Hz stream.
     KalmanAlignment(const Site& site, const KalmanDesign& d, double t_s);
@@ -64,9 +64,6 @@ class KalmanAlignment final : public AlignmentMethod {
     void start(const AnalyticSolution& coarse) noexcept override;
     void step(const RateSample& s) noexcept override;
     MethodEstimate estimate() const noexcept override;
-    std::unique_ptr<AlignmentMethod> clone() const override {
-        return std::make_unique<KalmanAlignment>(*this);
-    }
 
     /// The estimated mean readings ĉ: Ω_1^c (rad/s) then a_1^c (m/s²).
     Array6 mean_readings() const noexcept;

@@ -5,12 +5,12 @@
 #pragma once
 
 #include "sinsalign/estimator/config.hpp"
-#include "sinsalign/estimator/method.hpp"
+#include "sinsalign/estimator/methods/copyable.hpp"
 #include "sinsalign/estimator/observers.hpp"
 
 namespace sinsalign {
 
-class LuenbergerAlignment final : public AlignmentMethod {
+class LuenbergerAlignment final : public CopyableMethod<LuenbergerAlignment> {
   public:
     LuenbergerAlignment(const AlignmentConfig& config, const Site& site);
 
@@ -20,9 +20,6 @@ class LuenbergerAlignment final : public AlignmentMethod {
     void step(const RateSample& s) noexcept override;
     /// χ of (39): α̂_x, α̂_z from P (33), α̂_y from Λ (37), ε̂_x5, ε̂_y5 (38), Δâ_y0 (34).
     MethodEstimate estimate() const noexcept override;
-    std::unique_ptr<AlignmentMethod> clone() const override {
-        return std::make_unique<LuenbergerAlignment>(*this);
-    }
 
     const LevelingObserver& leveling() const noexcept { return level_; }
     const AzimuthObserver& azimuth() const noexcept { return azimuth_; }
