@@ -89,18 +89,10 @@ Aligner::Aligner(const Aligner& o)
       compensator_(o.compensator_),
       raw_previous_(o.raw_previous_) {
     tracks_.reserve(o.tracks_.capacity());
-    for (const Track& t : o.tracks_) {
-        Track k;
-        k.method = t.method->clone();
-        k.averaged = t.averaged;
-        k.f_chi = t.f_chi;
-        k.mean = t.mean;
-        k.chi = t.chi;
-        k.last = t.last;
-        k.stale = t.stale;
-        k.history = t.history;
-        if (keep_history_) k.history.reserve(t.history.capacity());
-        tracks_.push_back(std::move(k));
+    for (const Track& t : o.tracks_) {  // every member of Track, the method cloned
+        tracks_.push_back(
+            {t.method->clone(), t.averaged, t.f_chi, t.mean, t.chi, t.last, t.stale, t.history});
+        if (keep_history_) tracks_.back().history.reserve(t.history.capacity());
     }
 }
 
