@@ -18,15 +18,10 @@ namespace sinsalign::cli {
 
 namespace {
 
-struct AlignOptions {
+struct AlignOptions : OutputChoice {
     std::string file;
-    std::string json;
-    std::string csv;
-    std::string plot;
     LogDataChoice log;  ///< --data: the raw sensor log to align on (docs/raw_log.md)
-    io::PlotStyle plot_style;
     bool static_only = false;
-    bool quiet = false;
     LogWindowChoice window;
     RunChoice run;
 };
@@ -117,9 +112,10 @@ void add_align_command(CLI::App& app, Action& action) {
     auto* align =
         app.add_subcommand("align", "align on a scenario: the seed's table, JSON, history");
     align->add_option("FILE", o->file, "scenario file (TOML)")->required();
-    align->add_option("--json", o->json, "write the results as JSON ('-' = standard output)");
-    align->add_option("--csv", o->csv, "write the 20 Hz history of every estimate as CSV");
-    align->add_option("--plot", o->plot, "draw convergence plots into this directory");
+    add_output_options(align, *o,
+                       {"write the results as JSON ('-' = standard output)",
+                        "write the 20 Hz history of every estimate as CSV",
+                        "draw convergence plots into this directory"});
     add_data_options(
         align, o->log,
         {"align on the sensor readings of this raw log instead of simulating them "
@@ -130,7 +126,6 @@ void add_align_command(CLI::App& app, Action& action) {
          "align --data LOG even when its metadata or its physics disagree with the "
          "configuration (not a static pad at the site): warnings instead of refusals"});
     add_window_options(align, o->window);
-    add_plot_format_option(align, o->plot_style);
     align->add_flag("--static", o->static_only, "only the static model and the analytic solution");
     align->add_flag("-q,--quiet", o->quiet, "do not print the table");
     add_run_options(align, o->run, true, true);

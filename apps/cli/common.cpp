@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "io/errors.hpp"
+#include "plot_options.hpp"
 #include "sinsalign/estimator/methods/registry.hpp"
 #include "sinsalign/sim/dispersion.hpp"
 #include "sinsalign/sim/montecarlo.hpp"
@@ -42,6 +43,13 @@ io::LogOptions log_options(const LogDataChoice& c) {
 
 void print_log_warnings(const io::LogReport& log) {
     for (const std::string& w : log.warnings) std::cerr << "sinsalign: warning: " << w << '\n';
+}
+
+void add_output_options(CLI::App* sub, OutputChoice& c, const OutputHelp& help) {
+    sub->add_option("--json", c.json, help.json);
+    sub->add_option("--csv", c.csv, help.csv);
+    sub->add_option("--plot", c.plot, help.plot);
+    add_plot_format_option(sub, c.plot_style);
 }
 
 void add_window_options(CLI::App* sub, LogWindowChoice& c) {

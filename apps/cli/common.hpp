@@ -7,6 +7,7 @@
 #include <functional>
 #include <string>
 
+#include "io/plot_style.hpp"
 #include "io/sensor_log.hpp"
 #include "sinsalign/sim/scenario.hpp"
 #include "sinsalign/sim/simulation.hpp"
@@ -19,6 +20,26 @@ struct RunChoice {
     std::string seed = "0";
     std::string run;  ///< --run K as given ("" = not given)
 };
+
+/// --json, --csv, --plot, --plot-format and -q of a command that writes its results, as given;
+/// a command's options derive from it.
+struct OutputChoice {
+    std::string json;
+    std::string csv;
+    std::string plot;
+    io::PlotStyle plot_style;
+    bool quiet = false;
+};
+
+/// The help lines of --json, --csv and --plot: each command words them for itself.
+struct OutputHelp {
+    std::string json;
+    std::string csv;
+    std::string plot;
+};
+
+/// Adds --json, --csv, --plot and --plot-format to a subcommand (-q words its help for itself).
+void add_output_options(CLI::App* sub, OutputChoice& c, const OutputHelp& help);
 
 /// --from, --to, --window of a command that reads a log, as given.
 struct LogWindowChoice {

@@ -27,19 +27,14 @@ namespace {
 
 using nlohmann::ordered_json;
 
-struct CompareOptions {
+struct CompareOptions : OutputChoice {
     std::string file;
-    std::string json;
-    std::string csv;
-    std::string plot;
-    bool quiet = false;
     RunChoice run;
     // paired Monte Carlo (issue 24): --runs N, and points of --set KEY=V1,... (grid or --zip)
     std::string runs;     ///< "" = a single run
     std::string threads;  ///< "" = 0: all cores
     std::vector<std::string> sets;
     bool zip = false;
-    io::PlotStyle plot_style;
     // a recorded log (issue 20): every method on its readings
     LogDataChoice log;
     LogWindowChoice window;
@@ -215,9 +210,10 @@ void add_compare_command(CLI::App& app, Action& action) {
         "every alignment method on the same pulses, with the analytic limit and the "
         "information bound");
     cmp->add_option("FILE", o->file, "scenario file (TOML)")->required();
-    cmp->add_option("--json", o->json, "write methods.<name>, the limit and the bound as JSON");
-    cmp->add_option("--csv", o->csv, "write every method's error against time (20 Hz) as CSV");
-    cmp->add_option("--plot", o->plot, "draw the errors against time into this directory");
+    add_output_options(cmp, *o,
+                       {"write methods.<name>, the limit and the bound as JSON",
+                        "write every method's error against time (20 Hz) as CSV",
+                        "draw the errors against time into this directory"});
     cmp->add_flag("-q,--quiet", o->quiet, "do not print the table");
     cmp->add_option("--runs", o->runs,
                     "paired Monte Carlo: every method on the same N runs (the [dispersion] "
@@ -236,7 +232,6 @@ void add_compare_command(CLI::App& app, Action& action) {
                       "with --data: align the log even when its metadata or physics disagree "
                       "with the configuration (warnings instead of refusals)"});
     add_window_options(cmp, o->window);
-    add_plot_format_option(cmp, o->plot_style);
     add_run_options(cmp, o->run, false, true);
     cmp->callback([o, &action] { action = [o] { return run_compare(*o); }; });
 }

@@ -24,14 +24,9 @@ namespace sinsalign::cli {
 
 namespace {
 
-struct FlyOptions {
+struct FlyOptions : OutputChoice {
     std::string file;
-    std::string json;
-    std::string csv;
-    std::string plot;
     LogDataChoice log;  ///< --data: the raw sensor log of the alignment (docs/raw_log.md)
-    io::PlotStyle plot_style;
-    bool quiet = false;
     RunChoice run;
 };
 
@@ -95,10 +90,10 @@ void add_fly_command(CLI::App& app, std::function<int()>& action) {
     auto* fly = app.add_subcommand(
         "fly", "align, then fly the scenario's [flight] with the result: navigation errors");
     fly->add_option("FILE", o->file, "scenario file (TOML) with a [flight] table")->required();
-    fly->add_option("--json", o->json,
-                    "write the alignment and flight results as JSON ('-' = standard output)");
-    fly->add_option("--csv", o->csv, "write the 10 Hz error history of the flight as CSV");
-    fly->add_option("--plot", o->plot, "draw the error growth into this directory");
+    add_output_options(fly, *o,
+                       {"write the alignment and flight results as JSON ('-' = standard output)",
+                        "write the 10 Hz error history of the flight as CSV",
+                        "draw the error growth into this directory"});
     add_data_options(
         fly, o->log,
         {"align on the sensor readings of this raw log (docs/raw_log.md); the flight is "
@@ -106,7 +101,6 @@ void add_fly_command(CLI::App& app, std::function<int()>& action) {
          "format of --data: counts, increments, auto (from the header), imu-text or psins",
          "fly from --data LOG even when its metadata or physics disagree with the scenario: "
          "warnings instead of refusals"});
-    add_plot_format_option(fly, o->plot_style);
     fly->add_flag("-q,--quiet", o->quiet, "do not print the summary");
     add_run_options(fly, o->run, true, true);
     fly->callback([o, &action] { action = [o] { return run_fly(*o); }; });

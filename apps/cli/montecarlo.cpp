@@ -28,17 +28,12 @@ namespace sinsalign::cli {
 
 namespace {
 
-struct MonteCarloOptions {
+struct MonteCarloOptions : OutputChoice {
     std::string file;
     std::string runs;  ///< the integer options as given (parse_integer)
     std::string seed;
     std::string threads = "0";
     std::string lanes = "0";
-    std::string json;
-    std::string csv;
-    std::string plot;
-    io::PlotStyle plot_style;
-    bool quiet = false;
     std::string method = "luenberger";
 };
 
@@ -165,10 +160,10 @@ void add_montecarlo_command(CLI::App& app, Action& action) {
     mc->add_option("--lanes", o->lanes,
                    "runs per lock-step SIMD batch (1 = the scalar path; default 0 = 8); the "
                    "numbers never depend on it");
-    mc->add_option("--json", o->json, "write the summary as JSON ('-' = standard output)");
-    mc->add_option("--csv", o->csv, "write one row per run as CSV");
-    mc->add_option("--plot", o->plot, "draw histograms and scatter plots into this directory");
-    add_plot_format_option(mc, o->plot_style);
+    add_output_options(
+        mc, *o,
+        {"write the summary as JSON ('-' = standard output)", "write one row per run as CSV",
+         "draw histograms and scatter plots into this directory"});
     mc->add_flag("-q,--quiet", o->quiet, "do not print the table nor the progress");
     mc->add_option("--method", o->method,
                    "alignment method of every run (docs/methods.md); default luenberger")

@@ -17,14 +17,12 @@ namespace sinsalign::cli {
 
 namespace {
 
-struct NoiseOptions {
-    std::string log, config, json, csv, plot;
+struct NoiseOptions : OutputChoice {
+    std::string log, config;
     std::string data_format = "auto";
     double from_s = 0.0;
     double to_s = std::numeric_limits<double>::infinity();
     std::string window;  ///< "auto" or empty
-    io::PlotStyle plot_style;
-    bool quiet = false;
 };
 
 int run_noise(const NoiseOptions& o) {
@@ -79,13 +77,12 @@ void add_noise_command(CLI::App& app, Action& action) {
                     "refused motion, as align --window auto finds it; needs --config), inside "
                     "--from/--to when given")
         ->check(CLI::IsMember({"auto"}));
-    cmd->add_option("--json", o->json,
-                    "write the fit, the curves and the [kalman] assumptions as JSON ('-' = "
-                    "standard output)");
-    cmd->add_option("--csv", o->csv, "write the Allan deviations and the fitted curves as CSV");
-    cmd->add_option("--plot", o->plot,
-                    "draw the log-log Allan deviation with the fitted terms into this directory");
-    add_plot_format_option(cmd, o->plot_style);
+    add_output_options(
+        cmd, *o,
+        {"write the fit, the curves and the [kalman] assumptions as JSON ('-' = "
+         "standard output)",
+         "write the Allan deviations and the fitted curves as CSV",
+         "draw the log-log Allan deviation with the fitted terms into this directory"});
     cmd->add_flag("-q,--quiet", o->quiet, "do not print the table");
     cmd->callback([o, &action] { action = [o] { return run_noise(*o); }; });
 }

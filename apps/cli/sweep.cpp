@@ -35,14 +35,11 @@ namespace {
 
 using nlohmann::ordered_json;
 
-struct SweepOptions {
+struct SweepOptions : OutputChoice {
     std::string file;
     std::vector<std::string> sets;
     std::string runs = "0";  ///< as given (parse_integer); 0: a single run per point
     std::string threads = "0";
-    std::string json, csv, plot;
-    io::PlotStyle plot_style;
-    bool quiet = false;
     bool zip = false;  ///< the i-th values of every --set together instead of the grid
     RunChoice run;
 };
@@ -180,11 +177,10 @@ void add_sweep_command(CLI::App& app, Action& action) {
     sw->add_option("--runs", o->runs,
                    "a Monte Carlo campaign of N runs per point (default: one run)");
     sw->add_option("--threads", o->threads, "worker threads per process (default 0 = all cores)");
-    sw->add_option("--json", o->json, "write the points as JSON ('-' = standard output)");
-    sw->add_option("--csv", o->csv, "write one row per point as CSV");
-    sw->add_option("--plot", o->plot,
-                   "draw the errors against the swept key(s) into this directory");
-    add_plot_format_option(sw, o->plot_style);
+    add_output_options(
+        sw, *o,
+        {"write the points as JSON ('-' = standard output)", "write one row per point as CSV",
+         "draw the errors against the swept key(s) into this directory"});
     sw->add_flag("--zip", o->zip,
                  "pair the i-th values of every --set (as many in each) instead of every "
                  "combination");
