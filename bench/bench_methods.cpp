@@ -31,10 +31,15 @@ RateSample sample_of(const StaticTruth& t) {
     return r;
 }
 
-/// A Kalman alignment on the bench's case, started from its analytic solution.
-KalmanAlignment started_kalman(const Site& site, const StaticTruth& t) {
+/// A Kalman alignment on the bench's case, started from its analytic solution; `r` becomes the
+/// case's true rates.
+KalmanAlignment started_kalman(RateSample& r) {
+    const Scenario s = bench_scenario();
+    const Site site = s.site();
+    const StaticTruth t = static_truth(s);
     KalmanAlignment k(site, KalmanDesign{}, 0.05);
     k.start(analytic_alignment(site, t.a_1c, t.omega_1c));
+    r = sample_of(t);
     return k;
 }
 
@@ -64,11 +69,8 @@ I0KfFed fed_i0kf(int ticks) {
 }  // namespace
 
 static void BM_KalmanStep(benchmark::State& state) {
-    const Scenario s = bench_scenario();
-    const Site site = s.site();
-    const StaticTruth t = static_truth(s);
-    KalmanAlignment k = started_kalman(site, t);
-    RateSample r = sample_of(t);
+    RateSample r;
+    KalmanAlignment k = started_kalman(r);
     for (auto _ : state) {
         ++r.step;
         r.rate_raw[4] += 1e-9;  // a changing input
@@ -80,11 +82,8 @@ static void BM_KalmanStep(benchmark::State& state) {
 BENCHMARK(BM_KalmanStep);
 
 static void BM_KalmanEstimate(benchmark::State& state) {
-    const Scenario s = bench_scenario();
-    const Site site = s.site();
-    const StaticTruth t = static_truth(s);
-    KalmanAlignment k = started_kalman(site, t);
-    RateSample r = sample_of(t);
+    RateSample r;
+    KalmanAlignment k = started_kalman(r);
     for (int i = 0; i < 1000; ++i) k.step(r);
     for (auto _ : state) benchmark::DoNotOptimize(k.estimate());
 }

@@ -108,9 +108,8 @@ int run_align(const AlignOptions& o) {
 }  // namespace
 
 void add_align_command(CLI::App& app, Action& action) {
-    auto o = std::make_shared<AlignOptions>();
-    auto* align =
-        app.add_subcommand("align", "align on a scenario: the seed's table, JSON, history");
+    const auto [align, o] = add_command<AlignOptions>(
+        app, action, "align", "align on a scenario: the seed's table, JSON, history", run_align);
     align->add_option("FILE", o->file, "scenario file (TOML)")->required();
     add_output_options(align, *o,
                        {"write the results as JSON ('-' = standard output)",
@@ -129,7 +128,6 @@ void add_align_command(CLI::App& app, Action& action) {
     align->add_flag("--static", o->static_only, "only the static model and the analytic solution");
     align->add_flag("-q,--quiet", o->quiet, "do not print the table");
     add_run_options(align, o->run, true, true);
-    align->callback([o, &action] { action = [o] { return run_align(*o); }; });
 }
 
 }  // namespace sinsalign::cli

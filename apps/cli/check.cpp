@@ -30,10 +30,9 @@ int run_check(const std::string& file) {
 }  // namespace
 
 void add_check_command(CLI::App& app, Action& action) {
-    auto file = std::make_shared<std::string>();
-    auto* check = app.add_subcommand("check", "validate a scenario file without running it");
+    const auto [check, file] = add_command<std::string>(
+        app, action, "check", "validate a scenario file without running it", run_check);
     check->add_option("FILE", *file, "scenario file (TOML)")->required();
-    check->callback([file, &action] { action = [file] { return run_check(*file); }; });
 }
 
 }  // namespace sinsalign::cli

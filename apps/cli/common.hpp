@@ -5,7 +5,9 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
+#include <utility>
 
 #include "io/plot_style.hpp"
 #include "io/sensor_log.hpp"
@@ -99,6 +101,21 @@ long parse_integer(const std::string& text, const std::string& what, long lo, lo
 RunOptions run_options(const RunChoice& c, Scenario& s, bool keep_history);
 
 using Action = std::function<int()>;
+
+/// Adds the subcommand `name` to `app` and a new Options its options parse into; when it is the
+/// parsed subcommand, `action` becomes run(options) (main calls it inside its error handling).
+/// Returns both, for the command's own options.
+template <class Options, class Run>
+std::pair<CLI::App*, std::shared_ptr<Options>> add_command(CLI::App& app, Action& action,
+                                                           const std::string& name,
+                                                           const std::string& description,
+                                                           Run run) {
+    auto o = std::make_shared<Options>();
+    CLI::App* sub = app.add_subcommand(name, description);
+    sub->callback([o, run, &action] { action = [o, run] { return run(*o); }; });
+    return {sub, o};
+}
+
 void add_align_command(CLI::App& app, Action& action);       // align.cpp
 void add_simulate_command(CLI::App& app, Action& action);    // simulate.cpp
 void add_filters_command(CLI::App& app, Action& action);     // filters.cpp

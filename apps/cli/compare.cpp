@@ -204,11 +204,11 @@ int run_compare(const CompareOptions& o) {
 }  // namespace
 
 void add_compare_command(CLI::App& app, Action& action) {
-    auto o = std::make_shared<CompareOptions>();
-    auto* cmp = app.add_subcommand(
-        "compare",
+    const auto [cmp, o] = add_command<CompareOptions>(
+        app, action, "compare",
         "every alignment method on the same pulses, with the analytic limit and the "
-        "information bound");
+        "information bound",
+        run_compare);
     cmp->add_option("FILE", o->file, "scenario file (TOML)")->required();
     add_output_options(cmp, *o,
                        {"write methods.<name>, the limit and the bound as JSON",
@@ -233,7 +233,6 @@ void add_compare_command(CLI::App& app, Action& action) {
                       "with the configuration (warnings instead of refusals)"});
     add_window_options(cmp, o->window);
     add_run_options(cmp, o->run, false, true);
-    cmp->callback([o, &action] { action = [o] { return run_compare(*o); }; });
 }
 
 }  // namespace sinsalign::cli

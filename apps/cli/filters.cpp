@@ -70,16 +70,14 @@ int run_filters(const FiltersOptions& o) {
 }  // namespace
 
 void add_filters_command(CLI::App& app, Action& action) {
-    auto o = std::make_shared<FiltersOptions>();
-    auto* filters =
-        app.add_subcommand("filters", "the designed filters: coefficients and responses");
+    const auto [filters, o] = add_command<FiltersOptions>(
+        app, action, "filters", "the designed filters: coefficients and responses", run_filters);
     filters->add_option("FILE", o->file, "scenario file (TOML); defaults when omitted");
     filters->add_option("--csv", o->csv_dir,
                         "write the frequency responses as CSV into this directory");
     filters->add_option("--plot", o->plot_dir,
                         "write CSV and draw the responses into this directory");
     add_plot_format_option(filters, o->plot_style);
-    filters->callback([o, &action] { action = [o] { return run_filters(*o); }; });
 }
 
 }  // namespace sinsalign::cli

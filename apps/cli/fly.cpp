@@ -86,9 +86,9 @@ int run_fly(const FlyOptions& o) {
 /// Adds the `fly` subcommand to `app`; when it is given on the command line, `action` is set to
 /// the function that runs it (main calls it inside its error handling).
 void add_fly_command(CLI::App& app, std::function<int()>& action) {
-    auto o = std::make_shared<FlyOptions>();
-    auto* fly = app.add_subcommand(
-        "fly", "align, then fly the scenario's [flight] with the result: navigation errors");
+    const auto [fly, o] = add_command<FlyOptions>(
+        app, action, "fly",
+        "align, then fly the scenario's [flight] with the result: navigation errors", run_fly);
     fly->add_option("FILE", o->file, "scenario file (TOML) with a [flight] table")->required();
     add_output_options(fly, *o,
                        {"write the alignment and flight results as JSON ('-' = standard output)",
@@ -103,7 +103,6 @@ void add_fly_command(CLI::App& app, std::function<int()>& action) {
          "warnings instead of refusals"});
     fly->add_flag("-q,--quiet", o->quiet, "do not print the summary");
     add_run_options(fly, o->run, true, true);
-    fly->callback([o, &action] { action = [o] { return run_fly(*o); }; });
 }
 
 }  // namespace sinsalign::cli

@@ -162,8 +162,8 @@ int run_init(const InitOptions& o) {
 }  // namespace
 
 void add_init_command(CLI::App& app, Action& action) {
-    auto o = std::make_shared<InitOptions>();
-    auto* init = app.add_subcommand("init", "write a commented scenario template");
+    const auto [init, o] = add_command<InitOptions>(
+        app, action, "init", "write a commented scenario template", run_init);
     init->add_flag("--seed-case", o->seed_case, "the seed's case (default): scenarios/seed.toml");
     init->add_flag(
         "--real-log", o->real_log,
@@ -190,7 +190,6 @@ void add_init_command(CLI::App& app, Action& action) {
                      "averaged)");
     init->add_flag("--force", o->force, "replace OUT if it exists");
     init->add_option("OUT", o->out, "file to write (default: standard output)");
-    init->callback([o, &action] { action = [o] { return run_init(*o); }; });
 }
 
 }  // namespace sinsalign::cli

@@ -148,10 +148,11 @@ int run_montecarlo(const MonteCarloOptions& o) {
 /// Registers `montecarlo` on `app`; when it is the parsed subcommand, `action` becomes the
 /// function that runs it (it throws io::InputError / std::invalid_argument on bad input).
 void add_montecarlo_command(CLI::App& app, Action& action) {
-    auto o = std::make_shared<MonteCarloOptions>();
-    auto* mc = app.add_subcommand(
-        "montecarlo",
-        "Monte Carlo campaign: dispersion and random sensor errors, error statistics");
+    // under MPI an interrupted rank ends once its outputs are written (mpi::end_interrupted)
+    const auto [mc, o] = add_command<MonteCarloOptions>(
+        app, action, "montecarlo",
+        "Monte Carlo campaign: dispersion and random sensor errors, error statistics",
+        [](const MonteCarloOptions& c) { return mpi::end_interrupted(run_montecarlo(c)); });
     mc->add_option("FILE", o->file, "scenario file (TOML) with a [dispersion] table")->required();
     mc->add_option("--runs", o->runs, "number of runs N (1 to 10^7)")->required();
     mc->add_option("--seed", o->seed, "campaign seed S (0 to 2^64-1); run k depends on (S, k) only")
@@ -168,9 +169,6 @@ void add_montecarlo_command(CLI::App& app, Action& action) {
     mc->add_option("--method", o->method,
                    "alignment method of every run (docs/methods.md); default luenberger")
         ->check(CLI::IsMember(method_names()));
-    // under MPI an interrupted rank ends once its outputs are written (mpi::end_interrupted)
-    mc->callback(
-        [o, &action] { action = [o] { return mpi::end_interrupted(run_montecarlo(*o)); }; });
 }
 
 }  // namespace sinsalign::cli

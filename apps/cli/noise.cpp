@@ -58,10 +58,10 @@ int run_noise(const NoiseOptions& o) {
 }  // namespace
 
 void add_noise_command(CLI::App& app, Action& action) {
-    auto o = std::make_shared<NoiseOptions>();
-    auto* cmd = app.add_subcommand(
-        "noise",
-        "Allan deviation of a static log and its noise: ARW, bias instability, VRW, random walks");
+    const auto [cmd, o] = add_command<NoiseOptions>(
+        app, action, "noise",
+        "Allan deviation of a static log and its noise: ARW, bias instability, VRW, random walks",
+        run_noise);
     cmd->add_option("LOG", o->log, "static sensor log ('-' = standard input)")->required();
     cmd->add_option("--config", o->config,
                     "scenario or configuration: the sampling period timing.t1_s, the pulse "
@@ -84,7 +84,6 @@ void add_noise_command(CLI::App& app, Action& action) {
          "write the Allan deviations and the fitted curves as CSV",
          "draw the log-log Allan deviation with the fitted terms into this directory"});
     cmd->add_flag("-q,--quiet", o->quiet, "do not print the table");
-    cmd->callback([o, &action] { action = [o] { return run_noise(*o); }; });
 }
 
 }  // namespace sinsalign::cli

@@ -51,9 +51,8 @@ int run_simulate(const SimulateOptions& o) {
 }  // namespace
 
 void add_simulate_command(CLI::App& app, Action& action) {
-    auto o = std::make_shared<SimulateOptions>();
-    auto* simulate =
-        app.add_subcommand("simulate", "simulate the sensor chain: 20 Hz outputs of (9)");
+    const auto [simulate, o] = add_command<SimulateOptions>(
+        app, action, "simulate", "simulate the sensor chain: 20 Hz outputs of (9)", run_simulate);
     simulate->add_option("FILE", o->file, "scenario file (TOML)")->required();
     simulate->add_option("--csv", o->csv, "CSV of the 20 Hz filtered outputs");
     simulate->add_option("--raw", o->raw,
@@ -64,7 +63,6 @@ void add_simulate_command(CLI::App& app, Action& action) {
                      "(rad, m/s per tick)")
         ->check(CLI::IsMember({"counts", "increments"}));
     add_run_options(simulate, o->run, false, true);
-    simulate->callback([o, &action] { action = [o] { return run_simulate(*o); }; });
 }
 
 }  // namespace sinsalign::cli

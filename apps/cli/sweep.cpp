@@ -166,9 +166,11 @@ int run_sweep(const SweepOptions& o) {
 }  // namespace
 
 void add_sweep_command(CLI::App& app, Action& action) {
-    auto o = std::make_shared<SweepOptions>();
-    auto* sw = app.add_subcommand(
-        "sweep", "parameter sweep: every combination of --set values, a run or a campaign each");
+    // under MPI an interrupted rank ends once its outputs are written (mpi::end_interrupted)
+    const auto [sw, o] = add_command<SweepOptions>(
+        app, action, "sweep",
+        "parameter sweep: every combination of --set values, a run or a campaign each",
+        [](const SweepOptions& c) { return mpi::end_interrupted(run_sweep(c)); });
     sw->add_option("FILE", o->file, "scenario file (TOML)")->required();
     sw->add_option("--set", o->sets,
                    "KEY=V1,V2,...: a scenario key as in the file (site.latitude_deg, "
@@ -186,8 +188,6 @@ void add_sweep_command(CLI::App& app, Action& action) {
                  "combination");
     sw->add_flag("-q,--quiet", o->quiet, "do not print the table nor the progress");
     add_run_options(sw, o->run, true, false);
-    // under MPI an interrupted rank ends once its outputs are written (mpi::end_interrupted)
-    sw->callback([o, &action] { action = [o] { return mpi::end_interrupted(run_sweep(*o)); }; });
 }
 
 }  // namespace sinsalign::cli
