@@ -5,8 +5,11 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
+#include <utility>
 
+#include "io/plot_style.hpp"
 #include "io/sensor_log.hpp"
 #include "sinsalign/sim/scenario.hpp"
 #include "sinsalign/sim/simulation.hpp"
@@ -19,6 +22,26 @@ struct RunChoice {
     std::string seed = "0";
     std::string run;  ///< --run K as given ("" = not given)
 };
+
+/// --json, --csv, --plot, --plot-format and -q of a command that writes its results, as given;
+/// a command's options derive from it.
+struct OutputChoice {
+    std::string json;
+    std::string csv;
+    std::string plot;
+    io::PlotStyle plot_style;
+    bool quiet = false;
+};
+
+/// The help lines of --json, --csv and --plot: each command words them for itself.
+struct OutputHelp {
+    std::string json;
+    std::string csv;
+    std::string plot;
+};
+
+/// Adds --json, --csv, --plot and --plot-format to a subcommand (-q words its help for itself).
+void add_output_options(CLI::App* sub, OutputChoice& c, const OutputHelp& help);
 
 /// --from, --to, --window of a command that reads a log, as given.
 struct LogWindowChoice {
@@ -78,6 +101,21 @@ long parse_integer(const std::string& text, const std::string& what, long lo, lo
 RunOptions run_options(const RunChoice& c, Scenario& s, bool keep_history);
 
 using Action = std::function<int()>;
+
+/// Adds the subcommand `name` to `app` and a new Options its options parse into; when it is the
+/// parsed subcommand, `action` becomes run(options) (main calls it inside its error handling).
+/// Returns both, for the command's own options.
+template <class Options, class Run>
+std::pair<CLI::App*, std::shared_ptr<Options>> add_command(CLI::App& app, Action& action,
+                                                           const std::string& name,
+                                                           const std::string& description,
+                                                           Run run) {
+    auto o = std::make_shared<Options>();
+    CLI::App* sub = app.add_subcommand(name, description);
+    sub->callback([o, run, &action] { action = [o, run] { return run(*o); }; });
+    return {sub, o};
+}
+
 void add_align_command(CLI::App& app, Action& action);       // align.cpp
 void add_simulate_command(CLI::App& app, Action& action);    // simulate.cpp
 void add_filters_command(CLI::App& app, Action& action);     // filters.cpp

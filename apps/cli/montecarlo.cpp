@@ -28,17 +28,12 @@ namespace sinsalign::cli {
 
 namespace {
 
-struct MonteCarloOptions {
+struct MonteCarloOptions : OutputChoice {
     std::string file;
     std::string runs;  ///< the integer options as given (parse_integer)
     std::string seed;
     std::string threads = "0";
     std::string lanes = "0";
-    std::string json;
-    std::string csv;
-    std::string plot;
-    io::PlotStyle plot_style;
-    bool quiet = false;
     std::string method = "luenberger";
 };
 
@@ -153,10 +148,11 @@ int run_montecarlo(const MonteCarloOptions& o) {
 /// Registers `montecarlo` on `app`; when it is the parsed subcommand, `action` becomes the
 /// function that runs it (it throws io::InputError / std::invalid_argument on bad input).
 void add_montecarlo_command(CLI::App& app, Action& action) {
-    auto o = std::make_shared<MonteCarloOptions>();
-    auto* mc = app.add_subcommand(
-        "montecarlo",
-        "Monte Carlo campaign: dispersion and random sensor errors, error statistics");
+    // under MPI an interrupted rank ends once its outputs are written (mpi::end_interrupted)
+    const auto [mc, o] = add_command<MonteCarloOptions>(
+        app, action, "montecarlo",
+        "Monte Carlo campaign: dispersion and random sensor errors, error statistics",
+        [](const MonteCarloOptions& c) { return mpi::end_interrupted(run_montecarlo(c)); });
     mc->add_option("FILE", o->file, "scenario file (TOML) with a [dispersion] table")->required();
     mc->add_option("--runs", o->runs, "number of runs N (1 to 10^7)")->required();
     mc->add_option("--seed", o->seed, "campaign seed S (0 to 2^64-1); run k depends on (S, k) only")
@@ -165,17 +161,14 @@ void add_montecarlo_command(CLI::App& app, Action& action) {
     mc->add_option("--lanes", o->lanes,
                    "runs per lock-step SIMD batch (1 = the scalar path; default 0 = 8); the "
                    "numbers never depend on it");
-    mc->add_option("--json", o->json, "write the summary as JSON ('-' = standard output)");
-    mc->add_option("--csv", o->csv, "write one row per run as CSV");
-    mc->add_option("--plot", o->plot, "draw histograms and scatter plots into this directory");
-    add_plot_format_option(mc, o->plot_style);
+    add_output_options(
+        mc, *o,
+        {"write the summary as JSON ('-' = standard output)", "write one row per run as CSV",
+         "draw histograms and scatter plots into this directory"});
     mc->add_flag("-q,--quiet", o->quiet, "do not print the table nor the progress");
     mc->add_option("--method", o->method,
                    "alignment method of every run (docs/methods.md); default luenberger")
         ->check(CLI::IsMember(method_names()));
-    // under MPI an interrupted rank ends once its outputs are written (mpi::end_interrupted)
-    mc->callback(
-        [o, &action] { action = [o] { return mpi::end_interrupted(run_montecarlo(*o)); }; });
 }
 
 }  // namespace sinsalign::cli

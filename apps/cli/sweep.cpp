@@ -35,14 +35,11 @@ namespace {
 
 using nlohmann::ordered_json;
 
-struct SweepOptions {
+struct SweepOptions : OutputChoice {
     std::string file;
     std::vector<std::string> sets;
     std::string runs = "0";  ///< as given (parse_integer); 0: a single run per point
     std::string threads = "0";
-    std::string json, csv, plot;
-    io::PlotStyle plot_style;
-    bool quiet = false;
     bool zip = false;  ///< the i-th values of every --set together instead of the grid
     RunChoice run;
 };
@@ -169,9 +166,11 @@ int run_sweep(const SweepOptions& o) {
 }  // namespace
 
 void add_sweep_command(CLI::App& app, Action& action) {
-    auto o = std::make_shared<SweepOptions>();
-    auto* sw = app.add_subcommand(
-        "sweep", "parameter sweep: every combination of --set values, a run or a campaign each");
+    // under MPI an interrupted rank ends once its outputs are written (mpi::end_interrupted)
+    const auto [sw, o] = add_command<SweepOptions>(
+        app, action, "sweep",
+        "parameter sweep: every combination of --set values, a run or a campaign each",
+        [](const SweepOptions& c) { return mpi::end_interrupted(run_sweep(c)); });
     sw->add_option("FILE", o->file, "scenario file (TOML)")->required();
     sw->add_option("--set", o->sets,
                    "KEY=V1,V2,...: a scenario key as in the file (site.latitude_deg, "
@@ -180,18 +179,15 @@ void add_sweep_command(CLI::App& app, Action& action) {
     sw->add_option("--runs", o->runs,
                    "a Monte Carlo campaign of N runs per point (default: one run)");
     sw->add_option("--threads", o->threads, "worker threads per process (default 0 = all cores)");
-    sw->add_option("--json", o->json, "write the points as JSON ('-' = standard output)");
-    sw->add_option("--csv", o->csv, "write one row per point as CSV");
-    sw->add_option("--plot", o->plot,
-                   "draw the errors against the swept key(s) into this directory");
-    add_plot_format_option(sw, o->plot_style);
+    add_output_options(
+        sw, *o,
+        {"write the points as JSON ('-' = standard output)", "write one row per point as CSV",
+         "draw the errors against the swept key(s) into this directory"});
     sw->add_flag("--zip", o->zip,
                  "pair the i-th values of every --set (as many in each) instead of every "
                  "combination");
     sw->add_flag("-q,--quiet", o->quiet, "do not print the table nor the progress");
     add_run_options(sw, o->run, true, false);
-    // under MPI an interrupted rank ends once its outputs are written (mpi::end_interrupted)
-    sw->callback([o, &action] { action = [o] { return mpi::end_interrupted(run_sweep(*o)); }; });
 }
 
 }  // namespace sinsalign::cli
