@@ -40,18 +40,16 @@ void AllanAccumulator::push(int level, double value) noexcept {
     Level& l = levels_[level];
     const std::int64_t i = l.samples++;
     if (i > 0 && ++l.newest == kRing) l.newest = 0;  // = i % kRing, kept without a division
-    l.ring[l.newest] = value;
+    // every reading twice, kRing apart, so that the readings r and 2r back (r <= 63) are at
+    // newest + kRing − r and − 2r without a wrap
+    l.ring[l.newest] = l.ring[l.newest + kRing] = value;
+    const double* back = l.ring.data() + l.newest + kRing;
     const int n = cluster_count(level);
     for (int c = 0; c < n; ++c) {
         const int r = cluster_ratio(level, c);
         if (i < 2 * r) break;
-        int back1 = l.newest - r;  // (i − r) % kRing
-        if (back1 < 0) back1 += kRing;
-        int back2 = back1 - r;  // (i − 2r) % kRing
-        if (back2 < 0) back2 += kRing;
-        const double d = value - 2.0 * l.ring[back1] + l.ring[back2];
+        const double d = value - 2.0 * back[-r] + back[-2 * r];
         l.sum[c] += d * d;
-        ++l.count[c];
     }
 }
 
@@ -77,13 +75,14 @@ AllanCurve AllanAccumulator::curve() const {
     for (int j = 0; j < kLevels; ++j) {
         const Level& l = levels_[j];
         for (int i = 0; i < cluster_count(j); ++i) {
-            if (l.count[i] == 0) continue;
             const int r = cluster_ratio(j, i);
+            const std::int64_t count = std::max<std::int64_t>(l.samples - 2 * r, 0);
+            if (count == 0) continue;
             const double tau = std::ldexp(static_cast<double>(r), j) * period_s_;
             c.tau_s.push_back(tau);
-            c.avar.push_back(l.sum[i] / (2.0 * tau * tau * static_cast<double>(l.count[i])));
+            c.avar.push_back(l.sum[i] / (2.0 * tau * tau * static_cast<double>(count)));
             c.edf.push_back(edf(static_cast<double>(l.samples - 1), r));
-            c.terms.push_back(l.count[i]);
+            c.terms.push_back(count);
         }
     }
     return c;

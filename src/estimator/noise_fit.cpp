@@ -16,6 +16,7 @@ enum Term { kQ = 0, kN = 1, kGM = 2, kK = 3 };
 constexpr int kTerms = 4;
 constexpr double kPeakOfGm = 1.893;  // T of the GM's ADEV peak over τc
 constexpr int kTauGrid = 41;
+constexpr std::size_t kNeighbourhood = 4;  ///< τc grid steps searched after a reweighting
 
 struct Points {
     Eigen::ArrayXd tau, avar, rel;  ///< rel: relative σ of AVAR, √(2/EDF)
@@ -192,7 +193,12 @@ TermFit fit_terms(const Design& d, const std::vector<int>& terms, const FitEffor
     for (int it = 0; it <= e.reweightings; ++it) {
         const Eigen::ArrayXd w = (ref * p.rel).square().inverse();
         double best = std::numeric_limits<double>::infinity();
+        // the whole grid first; after a reweighting, τc = 0 and the neighbourhood of the last
+        // optimum (the weights move it by a grid step or two)
+        const std::size_t prev = best_gi;
         for (std::size_t gi = 0; gi < grid_n; gi += e.grid_stride) {
+            if (it > 0 && gi != 0 && (gi + kNeighbourhood < prev || gi > prev + kNeighbourhood))
+                continue;
             Normal ne = normal_equations(d, terms, gi, w);
             SmallVec c;
             const double chi2 = nnls_small(ne, c);

@@ -47,11 +47,10 @@ class AllanAccumulator {
 
   private:
     struct Level {
-        std::array<double, kRing> ring{};
+        std::array<double, 2 * kRing> ring{};  ///< each reading at newest and newest + kRing
         std::int64_t samples = 0;
         int newest = 0;  ///< the ring's index of the last sample, (samples − 1) % kRing
         std::array<double, 16> sum{};
-        std::array<std::int64_t, 16> count{};
     };
     void push(int level, double value) noexcept;
 
