@@ -324,22 +324,13 @@ NoiseFit fit_noise(const AllanCurve& c, const NoiseFitOptions& o) {
     const FitEffort full{o.reweightings, 1};
     Points p = points_of(c, first, last);
     TermFit f = select_model(p, o, full);
-    // Unmodelled motion at short T (vibration, dither, rocking): move the start up. The start is
-    // searched with a one-pass fit on every fourth τc of the grid; the result is the full fit
-    // at the start found (or at the last one tried).
-    if (chi2_per_dof(f, p) > o.chi2_max) {
-        const FitEffort quick{0, 4};
-        const std::size_t first0 = first;
-        while (first + 1 < last && c.tau_s[first + 1] * std::pow(10.0, o.min_decades) <= end_s &&
-               last - first > 8) {
-            ++first;
-            const Points q = points_of(c, first, last);
-            if (chi2_per_dof(select_model(q, o, quick), q) <= o.chi2_max) break;
-        }
-        if (first != first0) {
-            p = points_of(c, first, last);
-            f = select_model(p, o, full);
-        }
+    // Unmodelled motion at short T (vibration, dither, rocking): move the start up.
+    while (chi2_per_dof(f, p) > o.chi2_max && first + 1 < last &&
+           c.tau_s[first + 1] * std::pow(10.0, o.min_decades) <= end_s && last - first > 8) {
+        ++first;
+        Points q = points_of(c, first, last);
+        f = select_model(q, o, full);
+        p = std::move(q);
     }
     NoiseFit r = to_noise_fit(f, p, record_s, o);
     r.allan_min = out.allan_min;
