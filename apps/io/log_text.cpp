@@ -23,7 +23,8 @@ bool is_digit(char c) noexcept { return static_cast<unsigned>(c - '0') < 10u; }
 // --- lines ------------------------------------------------------------------------------------
 
 LineReader::LineReader(const std::string& path)
-    : path_(path == "-" ? "standard input" : path), buf_(new char[kBlock + kPad]()) {
+    : path_(path == "-" ? "standard input" : path), buf_(new char[kBlock + kPad]) {  // not zeroed: fill() zeroes the pad behind what it read
+    std::memset(buf_.get(), 0, kPad);
     if (path == "-") {
         file_ = stdin;
     } else {
@@ -72,6 +73,7 @@ bool LineReader::fill() {
         return false;
     }
     end_ += got;
+    std::memset(base + end_, 0, kPad);  // the word scan's 8 bytes past a line end read zeros
     return true;
 }
 

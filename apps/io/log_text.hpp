@@ -30,7 +30,9 @@ class LineReader {
   public:
     static constexpr std::size_t kBlock = std::size_t{1} << 20;     ///< 1 MiB
     static constexpr std::size_t kMaxLine = std::size_t{64} << 10;  ///< 64 KiB, every format
-    /// Zero bytes behind the block: 8 bytes past any line's end are readable (the word scan).
+    /// Zero bytes behind what the block holds: 8 bytes past any line's end are readable (the word
+    /// scan). The block itself is not zeroed at construction (a 1 MiB memset per file opened
+    /// was 26 % of the log fuzzer's time).
     static constexpr std::size_t kPad = 16;
 
     explicit LineReader(const std::string& path);
