@@ -23,7 +23,8 @@ bool is_digit(char c) noexcept { return static_cast<unsigned>(c - '0') < 10u; }
 // --- lines ------------------------------------------------------------------------------------
 
 LineReader::LineReader(const std::string& path)
-    : path_(path == "-" ? "standard input" : path), buf_(new char[kBlock + kPad]) {  // not zeroed: fill() zeroes the pad behind what it read
+    : path_(path == "-" ? "standard input" : path),
+      buf_(new char[kBlock + kPad]) {  // not zeroed: fill() zeroes the pad
     std::memset(buf_.get(), 0, kPad);
     if (path == "-") {
         file_ = stdin;
