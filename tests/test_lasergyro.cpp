@@ -335,3 +335,95 @@ TEST(Lasergyro, ALogOfTheEnvelopesSteepestTiltsIsNotTakenForAWrongMounting) {
             << i;
     }
 }
+
+namespace {
+
+/// The real log in its own format with each data row passed through edit(row index, counts):
+/// the comment and header lines verbatim.
+template <class Edit>
+std::string psins_log_edited(Edit edit) {
+    std::ifstream in(source_file("tests/data/lasergyro.imu"));
+    std::ostringstream out;
+    std::string line;
+    int header = 0;
+    std::size_t k = 0;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '%' || header < 3) {
+            if (!line.empty() && line[0] != '%') ++header;
+            out << line << '\n';
+            continue;
+        }
+        std::istringstream ss(line);
+        std::array<long long, 6> r{};
+        for (auto& x : r) ss >> x;
+        edit(k++, r);
+        for (int i = 0; i < 6; ++i) out << (i ? " " : "") << r[static_cast<std::size_t>(i)];
+        out << '\n';
+    }
+    return out.str();
+}
+
+}  // namespace
+
+// Issue 21: a horizontal channel scaled by 2 or 10 (its counts doubled) moved the level by 25'
+// to 191' with exit 0: |f| changes by 1e-4 g, the Earth rate's direction by less than the gyro
+// noise resolves. Its readings are then all even (multiples of 10): the triad's other channels
+// read single pulses, so the scale is refused with the channel named.
+TEST(Lasergyro, AChannelScaledAgainstItsTriadIsRefusedByItsQuantization) {
+    TempDir tmp;
+    for (const auto& [column, k] :
+         {std::pair{3, 2LL}, std::pair{4, 2LL}, std::pair{3, 10LL}, std::pair{1, 2LL}}) {
+        std::ofstream(tmp / "scaled.imu")
+            << psins_log_edited([&](std::size_t, std::array<long long, 6>& r) {
+                   r[static_cast<std::size_t>(column)] *= k;
+               });
+        const CliRun r =
+            run_cli("align " + quoted(kConfig) + " --data " + quoted(tmp / "scaled.imu") +
+                        " --data-format psins --window auto -q --json " + quoted(tmp / "out.json"),
+                    tmp);
+        EXPECT_EQ(r.status, 2) << column << " x" << k << ": " << r.err;
+        EXPECT_NE(r.err.find("whole multiple of " + std::to_string(k) + " pulses"),
+                  std::string::npos)
+            << r.err;
+        EXPECT_NE(r.err.find(column < 3 ? "gyro" : "accelerometer"), std::string::npos) << r.err;
+        EXPECT_FALSE(std::filesystem::exists(tmp / "out.json"));
+    }
+    // all three accelerometers doubled: a coarser quantization than the pulse weight says, and
+    // |f| twice g: refused by gravity, not taken for one scaled channel
+    std::ofstream(tmp / "all.imu")
+        << psins_log_edited([](std::size_t, std::array<long long, 6>& r) {
+               for (int i = 3; i < 6; ++i) r[static_cast<std::size_t>(i)] *= 2;
+           });
+    const CliRun all = run_cli("align " + quoted(kConfig) + " --data " + quoted(tmp / "all.imu") +
+                                   " --data-format psins --window auto -q",
+                               tmp);
+    EXPECT_EQ(all.status, 2);
+    EXPECT_EQ(all.err.find("whole multiple"), std::string::npos) << all.err;
+    EXPECT_NE(all.err.find("mean specific force"), std::string::npos) << all.err;
+}
+
+// Issue 21: the record's last, open motion window (up to 10 s) was never compared with the one
+// before it: a spike row there (1.2 m/s in one 10 ms row of a horizontal accelerometer) moved
+// the roll by 0.035' (8 sigma of the record's noise) with exit 0. A tail of half a window or more
+// is judged now.
+TEST(Lasergyro, ASpikeInTheRecordsLastSecondsIsRefused) {
+    TempDir tmp;
+    const std::string window = " --from 1030.01 --to 1520";
+    const auto run = [&](const std::string& log) {
+        return run_cli("align " + quoted(kConfig) + " --data " + quoted(log) +
+                           " --data-format psins -q" + window,
+                       tmp);
+    };
+    const CliRun clean = run(source_file("tests/data/lasergyro.imu"));
+    ASSERT_EQ(clean.status, 0) << clean.err;
+    for (const std::size_t row : {151284u, 151784u}) {  // 7.2 s and 2.2 s before the end,
+        // in the open window of 999 rows
+        std::ofstream(tmp / "spike.imu")
+            << psins_log_edited([&](std::size_t k, std::array<long long, 6>& r) {
+                   if (k == row) r[4] = r[4] * 1000 + 1000;
+               });
+        const CliRun r = run(tmp / "spike.imu");
+        EXPECT_EQ(r.status, 2) << row << ": " << r.err;
+        EXPECT_NE(r.err.find("the specific force turns by"), std::string::npos) << r.err;
+    }
+}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 
 #include "sinsalign/core/text.hpp"
 #include "sinsalign/core/units.hpp"
@@ -184,6 +185,36 @@ LogChecker::LogChecker(const AlignmentConfig& config, LogCheckThresholds th,
                        std::optional<ExpectedMeans> expected)
     : config_(config), th_(th), expected_(expected) {
     per_window_ = std::max(1L, std::lround(th_.window_s / config_.timing.t1_s));
+    const double pulse[2] = {config_.pulses.gyro_rad, config_.pulses.accel_mps};
+    for (int c = 0; c < 6; ++c) {
+        const double q = pulse[c / 3];
+        whole_[static_cast<std::size_t>(c)] = q > 0.0 && std::isfinite(q);
+        per_pulse_[c] = whole_[static_cast<std::size_t>(c)] ? 1.0 / q : 0.0;
+        pulses_open_ = pulses_open_ || whole_[static_cast<std::size_t>(c)];
+    }
+}
+
+/// Each channel's increment in pulses: while whole (within 1e-3 of a pulse: the cumulative
+/// reading's rounding is below 1e-5 of a pulse up to 1e9 pulses), the divisor of all of them.
+/// A channel is done when it reads a fraction of a pulse or its divisor reaches 1.
+void LogChecker::track_pulses(const Array6& cumulative) noexcept {
+    bool open = false;
+    for (std::size_t c = 0; c < 6; ++c) {
+        if (!whole_[c] || divisor_[c] == 1) continue;
+        const int i = static_cast<int>(c);
+        const double n = (cumulative[i] - last_[i]) * per_pulse_[i];
+        const double k = std::nearbyint(n);
+        if (!(std::abs(n - k) <= 1e-3) || !(std::abs(k) < 4e15)) {
+            whole_[c] = false;
+            continue;
+        }
+        if (k != 0.0) {
+            ++nonzero_[c];
+            divisor_[c] = std::gcd(divisor_[c], static_cast<long long>(std::abs(k)));
+        }
+        open = open || divisor_[c] != 1;
+    }
+    pulses_open_ = open;
 }
 
 void LogChecker::add(const Array6& cumulative, double log_time_s) {
@@ -195,6 +226,7 @@ void LogChecker::add(const Array6& cumulative, double log_time_s) {
         sum_tick_ = 0.0;
         window_start_time_ = log_time_s;
     }
+    if (pulses_open_) track_pulses(cumulative);
     sum_ += cumulative - window_base_;
     sum_tick_ += static_cast<double>(n_);
     ++in_window_;
@@ -203,7 +235,7 @@ void LogChecker::add(const Array6& cumulative, double log_time_s) {
     if (in_window_ == per_window_) close_window();
 }
 
-void LogChecker::close_window() {
+LogChecker::Window LogChecker::open_window() const {
     Window w;
     const Array6 base = windows_.empty() ? Array6::Zero().eval() : windows_.back().end_cumulative;
     w.mean_cumulative = base + sum_ / static_cast<double>(in_window_);
@@ -212,7 +244,11 @@ void LogChecker::close_window() {
     w.start_log_time_s = window_start_time_;
     w.end_log_time_s = last_log_time_;
     w.ticks = in_window_;
-    windows_.push_back(w);
+    return w;
+}
+
+void LogChecker::close_window() {
+    windows_.push_back(open_window());
     in_window_ = 0;
     if (windows_.size() == kMaxWindows) merge_windows();
     window_base_ = windows_.back().end_cumulative;
@@ -342,6 +378,40 @@ void check_time_base(double first_s, double last_s, long n, double t1, const Log
                 num("%+.3f", 100.0 * rel) + " % (allowed " + num("%g", 100.0 * th.time_base_rel) +
                 " %); a wrong time base scales every mean (set timing.t1_s to the log's rate)",
             rel, th.time_base_rel);
+}
+
+/// A triad whose channels are quantized differently: every reading of one a whole multiple of
+/// k >= 2 pulses, another reading single pulses. The three channels of a triad share their pulse
+/// weight (gyro.quantum_arcsec, accel.quantum_mps): such a channel was scaled by k (a unit or
+/// scale error of its column), which a static record shows nowhere else when the channel carries
+/// little of g or Ω (a doubled horizontal accelerometer doubles a tilt of 0.4 deg; |f| moves by
+/// 1e-4 g). A triad quantized alike by k is only coarser than its pulse weight: not judged.
+void check_quantization(const LogCheckThresholds& th, const std::array<long, 6>& nonzero,
+                        LogCheckResult& r, Findings& out) {
+    const char* axes[3] = {"x1", "y1", "z1"};
+    for (int t = 0; t < 2; ++t) {
+        int single = -1;
+        for (int i = 0; i < 3; ++i)
+            if (r.whole_pulses[static_cast<std::size_t>(3 * t + i)] &&
+                r.pulse_divisor[static_cast<std::size_t>(3 * t + i)] == 1)
+                single = i;
+        if (single < 0) continue;
+        for (int i = 0; i < 3; ++i) {
+            const auto c = static_cast<std::size_t>(3 * t + i);
+            const long long k = r.pulse_divisor[c];
+            if (!r.whole_pulses[c] || k < 2 || nonzero[c] < th.quantization_readings) continue;
+            const std::string sensor = t == 0 ? "gyro" : "accelerometer";
+            out.add(Severity::refusal, "quantization",
+                    "every one of the " + std::to_string(nonzero[c]) + " non-zero readings of " +
+                        sensor + " " + axes[i] + " (body axes) is a whole multiple of " +
+                        std::to_string(k) + " pulses, while " + sensor + " " + axes[single] +
+                        " reads single pulses: the " + axes[i] + " channel is scaled by " +
+                        std::to_string(k) +
+                        " (a unit or scale error of its column); expected the same pulse weight "
+                        "on the three axes of a triad",
+                    static_cast<double>(k), 1.0);
+        }
+    }
 }
 
 void check_earth_rate(const LogCheckThresholds& th, LogCheckResult& r, Findings& out) {
@@ -601,6 +671,9 @@ LogCheckResult LogChecker::finish() const {
     Findings out(r);
     check_mounting(th_, r, out);
     check_time_base(first_log_time_, last_log_time_, n_, t1, th_, r, out);
+    r.pulse_divisor = divisor_;
+    r.whole_pulses = whole_;
+    check_quantization(th_, nonzero_, r, out);
     r.physics_checked = r.windows >= 2;
     if (!r.physics_checked) {
         out.add(
@@ -617,10 +690,21 @@ LogCheckResult LogChecker::finish() const {
     }
     std::size_t full = 0;  // the complete windows (all but a last, shorter one)
     while (full < windows_.size() && windows_[full].ticks == per_window_) ++full;
-    if (full >= 3) {
-        const Motion m = analyse_motion(windows_, 0, full, r.mean_rate_radps, th_, t1);
-        record_motion(m, windows_, r.window_s, r);
-        motion_findings(m, windows_, r.window_s, t1, th_, out);
+    // the record's open tail too when it is at least half a window: a step there (a spike row
+    // in the last seconds) moves the means as much as anywhere else
+    std::vector<Window> with_tail;
+    const bool tail = full == windows_.size() && 2 * in_window_ >= per_window_ && in_window_ > 0;
+    if (tail) {
+        with_tail.reserve(windows_.size() + 1);
+        with_tail = windows_;
+        with_tail.push_back(open_window());
+    }
+    const std::vector<Window>& w = tail ? with_tail : windows_;
+    const std::size_t judged = tail ? full + 1 : full;
+    if (judged >= 3) {
+        const Motion m = analyse_motion(w, 0, judged, r.mean_rate_radps, th_, t1);
+        record_motion(m, w, r.window_s, r);
+        motion_findings(m, w, r.window_s, t1, th_, out);
         check_consistency(m, th_, r, out);
     }
     out.sort();

@@ -18,6 +18,7 @@
 // gyros integrate: the change of the direction u of f̄ across a boundary is u × θ.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <limits>
 #include <optional>
@@ -54,6 +55,10 @@ struct LogCheckThresholds {
     double mounting_deg = 85.0;
     /// The mean step of the log's time stamps against T1: refused beyond this fraction.
     double time_base_rel = 1e-3;
+    /// A channel whose readings are all whole multiples of k >= 2 pulses while another of its
+    /// triad reads single pulses: judged from this many non-zero readings of it (a chance of
+    /// 2^-100 for a true single-pulse channel).
+    long quantization_readings = 100;
 };
 
 /// The mean readings the sensors should give (a simulation scenario's static model): the
@@ -67,7 +72,8 @@ enum class Severity { note, warning, refusal };
 const char* severity_name(Severity s);
 
 /// One finding: a code ("gravity", "earth_rate", "latitude", "scenario", "turn", "tilt",
-/// "force", "consistency", "short_record", "mounting", "time_base"), a one-line message with the
+/// "force", "consistency", "short_record", "mounting", "time_base", "quantization"), a one-line
+/// message with the
 /// numbers, and for motion where and how large.
 struct LogFinding {
     Severity severity = Severity::note;
@@ -115,9 +121,14 @@ struct LogCheckResult {
     double consistency_snr = 0.0;         ///< predicted tilts / residual
     double y1_from_up_deg = 0.0;          ///< angle of body y1 from the mean specific force (up)
     double mean_step_s = 0.0;  ///< mean step of the log's time stamps (0: fewer than 2 rows)
-    std::vector<MotionSample> samples;  ///< every window boundary
-    std::vector<LogFinding> findings;   ///< the worst kMaxFindings, refusals first
-    long findings_total = 0;            ///< how many there were
+    /// Per channel (gyros x, y, z, accelerometers x, y, z, body axes): the greatest common
+    /// divisor of its readings in pulses (1: single pulses; 0: none non-zero or not whole
+    /// pulses, see whole_pulses).
+    std::array<long long, 6> pulse_divisor{};
+    std::array<bool, 6> whole_pulses{};  ///< every reading of the channel a whole pulse count
+    std::vector<MotionSample> samples;   ///< every window boundary
+    std::vector<LogFinding> findings;    ///< the worst kMaxFindings, refusals first
+    long findings_total = 0;             ///< how many there were
 
     bool refused() const;
     /// The worst refusal (the largest value over its threshold), or nullptr.
@@ -157,8 +168,10 @@ class LogChecker {
     };
 
   private:
+    Window open_window() const;  ///< the window being summed, as it stands
     void close_window();
     void merge_windows();
+    void track_pulses(const Array6& cumulative) noexcept;
 
     AlignmentConfig config_;
     LogCheckThresholds th_;
@@ -174,6 +187,13 @@ class LogChecker {
     double last_log_time_ = 0.0;
     double first_log_time_ = 0.0;
     std::vector<Window> windows_;
+    // the quantization of each channel (track_pulses): open while some channel still reads
+    // whole multiples of k >= 2 pulses (a few rows on a true log, then one test per row)
+    Array6 per_pulse_ = Array6::Zero();  ///< 1 / pulse weight (0: no pulses configured)
+    std::array<long long, 6> divisor_{};
+    std::array<long, 6> nonzero_{};
+    std::array<bool, 6> whole_{};
+    bool pulses_open_ = false;
 };
 
 }  // namespace sinsalign
