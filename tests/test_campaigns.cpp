@@ -303,9 +303,13 @@ TEST(MpiCli, SweepOnTwoAndThreeRanksEqualsOneThread) {
 
 namespace {
 
-/// Starts `cmd` in its own process group, sends `sig` to the group after `after_s`, returns the
-/// exit status of the shell (the command's).
-int interrupt_after(const std::string& cmd, double after_s, int sig) {
+enum class SignalTo { group, leader };
+
+/// Starts `cmd` in its own process group, sends `sig` after `after_s` to the group or to its
+/// leader alone (as Ctrl-C reaches mpirun: each rank has a process group of its own); returns
+/// the exit status of the shell (the command's) and the seconds from the signal to the exit.
+std::pair<int, double> signal_after(const std::string& cmd, double after_s, int sig,
+                                    SignalTo to = SignalTo::group) {
     const pid_t pid = ::fork();
     if (pid == 0) {
         ::setpgid(0, 0);
@@ -314,11 +318,19 @@ int interrupt_after(const std::string& cmd, double after_s, int sig) {
     }
     ::setpgid(pid, pid);
     std::this_thread::sleep_for(std::chrono::duration<double>(after_s));
-    ::kill(-pid, sig);
+    const auto t0 = std::chrono::steady_clock::now();
+    ::kill(to == SignalTo::group ? -pid : pid, sig);
     int status = 0;
     ::waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status)
-                             : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return {WIFEXITED(status) ? WEXITSTATUS(status)
+                              : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0),
+            took};
+}
+
+int interrupt_after(const std::string& cmd, double after_s, int sig) {
+    return signal_after(cmd, after_s, sig).first;
 }
 
 void check_partial(const fs::path& json, const std::string& scen, int expected_status, int status,
@@ -397,29 +409,6 @@ fs::path slow_campaign_scenario(const fs::path& d) {
     return p;
 }
 
-/// Starts `cmd` in its own process group, sends `sig` to its leader alone (as Ctrl-C reaches
-/// mpirun: each rank has a process group of its own) after `after_s`; returns the status and
-/// the seconds from the signal to the exit.
-std::pair<int, double> signal_leader_after(const std::string& cmd, double after_s, int sig) {
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-        ::setpgid(0, 0);
-        ::execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
-        ::_exit(127);
-    }
-    ::setpgid(pid, pid);
-    std::this_thread::sleep_for(std::chrono::duration<double>(after_s));
-    const auto t0 = std::chrono::steady_clock::now();
-    ::kill(pid, sig);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    const double took =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return {WIFEXITED(status) ? WEXITSTATUS(status)
-                              : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0),
-            took};
-}
-
 }  // namespace
 
 TEST(InterruptCli, CtrlCOnMpirunWritesThePartialSummaryWithinTheGrace) {
@@ -440,7 +429,7 @@ TEST(InterruptCli, CtrlCOnMpirunWritesThePartialSummaryWithinTheGrace) {
         for (const double after_s : {6.0, 12.0}) {  // again, later, if no batch was done in time
             fs::remove(json);
             fs::remove(csv);
-            r = signal_leader_after(cmd, after_s, SIGINT);
+            r = signal_after(cmd, after_s, SIGINT, SignalTo::leader);
             if (fs::exists(json)) break;
         }
         // Open MPI's mpirun exits 1 after a signal whatever its ranks return (its handler sets
