@@ -64,10 +64,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         config.latitude_rad = 0.785398;
         config.timing.t1_s = spec.t1_s;
         sinsalign::LogChecker checker(config);
+        checker.find_glitches();
         for (long rows = 0; rows < 100000 && r.next(t); ++rows) checker.add(t.cumulative, t.time_s);
         const sinsalign::LogCheckResult c = checker.finish();
         for (const auto& f : c.findings)
             if (f.message.empty()) std::abort();
+        if (const auto g = checker.worst_glitch(); g && g->message.empty()) std::abort();
         (void)checker.longest_static_stretch(1.0);
         ++outcomes.accepted;
     } catch (const sinsalign::io::InputError& e) {

@@ -427,3 +427,33 @@ TEST(Lasergyro, ASpikeInTheRecordsLastSecondsIsRefused) {
         EXPECT_NE(r.err.find("the specific force turns by"), std::string::npos) << r.err;
     }
 }
+
+// Issue 21: a spike row in the log's longest static stretch (gyro x1 100″ in one 10 ms row)
+// broke it, and --window auto aligned another stretch, 3.6' off in pitch, with exit 0. A single
+// corrupt tick is refused with its time and channel; the clean log passes (its worst isolated
+// tick is 8.4 x the typical change, the threshold 50 x).
+TEST(Lasergyro, AGlitchRowIsRefusedByTheAutoWindowNotWalkedAround) {
+    TempDir tmp;
+    std::ofstream(tmp / "glitch.imu")
+        << psins_log_edited([](std::size_t k, std::array<long long, 6>& r) {
+               if (k == 140478) r[0] = r[0] * 1000 + 1000;
+           });
+    const CliRun r = align(tmp, kConfig, "--window auto");
+    ASSERT_EQ(r.status, 0) << r.err;  // the clean log
+    const CliRun g = run_cli("align " + quoted(kConfig) + " --data " + quoted(tmp / "glitch.imu") +
+                                 " --data-format psins --window auto -q",
+                             tmp);
+    EXPECT_EQ(g.status, 2);
+    EXPECT_NE(g.err.find("a glitch at log time 1404.790 s"), std::string::npos) << g.err;
+    EXPECT_NE(g.err.find("gyro x1"), std::string::npos) << g.err;
+    const CliRun noise = run_cli("noise " + quoted(tmp / "glitch.imu") + " --config " +
+                                     quoted(kConfig) + " --window auto -q",
+                                 tmp);
+    EXPECT_EQ(noise.status, 2) << noise.err;
+    EXPECT_NE(noise.err.find("a glitch at log time"), std::string::npos) << noise.err;
+    const CliRun forced =
+        run_cli("align " + quoted(kConfig) + " --data " + quoted(tmp / "glitch.imu") +
+                    " --data-format psins --window auto -q --force",
+                tmp);
+    EXPECT_EQ(forced.status, 0) << forced.err;
+}

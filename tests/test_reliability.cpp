@@ -15,6 +15,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -558,4 +560,51 @@ TEST(DocsScenario, AllowedColumnMatchesTheReader) {
         }
     }
     EXPECT_GE(probed, 60);  // every numeric key of the tables, most with two bounds
+}
+
+// --- single corrupt ticks (issue 21: --window auto sent a spiked log to another stretch) -------
+
+namespace {
+
+/// 600 s at 100 Hz of a static IMU with white noise on every channel (gyros 0.5″, accelerometers
+/// 1e-4 m/s per tick: Gaussian, so that the largest of 60,000 isolated deviations is about 6 σ),
+/// one tick of channel `spike_channel` replaced by `spike` when it is >= 0.
+std::optional<LogGlitch> glitch_of(int spike_channel, long spike_tick, double spike) {
+    Scenario s;
+    s.timing.t1_s = 0.01;
+    LogChecker checker(s.config());
+    checker.find_glitches();
+    std::mt19937_64 rng(21);
+    std::normal_distribution<double> unit(0.0, 1.0);
+    const double sigma[6] = {2.4e-6, 2.4e-6, 2.4e-6, 1e-4, 1e-4, 1e-4};
+    const Array6 mean = (Array6() << 5e-7, 2e-7, 3e-7, 0.01, 0.095, 0.02).finished();
+    Array6 cum = Array6::Zero();
+    for (long n = 1; n <= 60000; ++n) {
+        Array6 x = mean;
+        for (int c = 0; c < 6; ++c) x[c] += sigma[c] * unit(rng);
+        if (spike_channel >= 0 && n == spike_tick) x[spike_channel] = spike;
+        cum += x;
+        checker.add(cum, static_cast<double>(n) * 0.01);
+    }
+    return checker.worst_glitch();
+}
+
+}  // namespace
+
+TEST(LogGlitches, WhiteNoiseHasNoneAndOneSpikeIsFoundWithItsTick) {
+    EXPECT_FALSE(glitch_of(-1, 0, 0.0).has_value());
+    // 40 σ on a gyro: below 50 x its typical step (2σ/√π = 1.13 σ): none
+    EXPECT_FALSE(glitch_of(0, 30000, 5e-7 + 80.0 * 2.4e-6 * 0.5).has_value());
+    const auto g = glitch_of(4, 41234, 1.2);  // 1.2 m/s in one tick on accelerometer y1
+    ASSERT_TRUE(g.has_value());
+    EXPECT_EQ(g->channel, 4);
+    EXPECT_EQ(g->tick, 41234);
+    EXPECT_NEAR(g->log_time_s, 412.34, 1e-9);
+    EXPECT_NEAR(g->value, 1.2, 1e-9);  // from the cumulative readings
+    EXPECT_NE(g->message.find("accelerometer y1 reads 1.2 m/s in one tick"), std::string::npos)
+        << g->message;
+    const auto h = glitch_of(2, 777, -1e-3);  // -206″ on gyro z1
+    ASSERT_TRUE(h.has_value());
+    EXPECT_EQ(h->channel, 2);
+    EXPECT_EQ(h->tick, 777);
 }

@@ -176,6 +176,7 @@ NoiseInput auto_window(const NoiseInput& in, const Setup& st) {
     spec.rates = cfg.imu.rates;
     LogTicks r(in.log, spec);
     LogChecker pre(cfg.config(), LogCheckThresholds{});
+    pre.find_glitches();
     LogTick tick;
     long rows = 0;
     Array6 base = Array6::Zero();  // the readings at the window's start
@@ -189,6 +190,9 @@ NoiseInput auto_window(const NoiseInput& in, const Setup& st) {
         pre.add(tick.cumulative - base, t);
         ++rows;
     }
+    if (const auto g = pre.worst_glitch())
+        throw InputError(in.log + ": --window auto: " + g->message +
+                         "; repair the row, or give the static stretch with --from/--to");
     const auto stretch = pre.longest_static_stretch(kAutoWindowMin_s);
     if (!stretch) {
         const LogCheckResult c = pre.finish();

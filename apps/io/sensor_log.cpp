@@ -313,6 +313,7 @@ LogWindow plan_record(LogTicks& ticks, Scenario& s, const LogOptions& opt) {
             "standard input: --window auto, or a configuration without timing.duration_s, reads "
             "the log twice: give the log as a file");
     LogChecker pre(s.config(), opt.thresholds);
+    if (opt.auto_window) pre.find_glitches();
     LogTick t;
     long rows = 0;
     while (ticks.next(t)) {
@@ -325,6 +326,10 @@ LogWindow plan_record(LogTicks& ticks, Scenario& s, const LogOptions& opt) {
                                   : std::string("the log");
     if (rows == 0) throw InputError(ticks.path() + ": " + given + " holds no row of the log");
     if (opt.auto_window) {
+        if (const auto g = pre.worst_glitch(); g && !opt.force)
+            throw InputError(ticks.path() + ": --window auto: " + g->message +
+                             "; repair the row, or give the static stretch with --from/--to "
+                             "(--force to search anyway)");
         const auto st = pre.longest_static_stretch(kAutoWindowMin_s);
         if (!st) {
             const LogCheckResult c = pre.finish();

@@ -194,6 +194,35 @@ LogChecker::LogChecker(const AlignmentConfig& config, LogCheckThresholds th,
     }
 }
 
+/// The tick n_ - 2 against its neighbours: deviation |x − (x₋₁ + x₊₁)/2|, its neighbours' own
+/// steps |x₋₁ − x₋₂| and |x₊₂ − x₊₁|; an isolated deviation (10 times the larger step) is kept
+/// when it is the channel's largest so far.
+void LogChecker::track_glitches(const Array6& x, double log_time_s) noexcept {
+    const auto slot = [](long k) { return static_cast<std::size_t>(k % 5); };
+    if (n_ >= 2) abs_step_sum_ += (x - recent_[slot(n_ - 1)]).abs();
+    recent_[slot(n_)] = x;
+    recent_time_[slot(n_)] = log_time_s;
+    if (n_ < 5) return;
+    const Array6& a2 = recent_[slot(n_ - 4)];
+    const Array6& a1 = recent_[slot(n_ - 3)];
+    const Array6& m = recent_[slot(n_ - 2)];
+    const Array6& b1 = recent_[slot(n_ - 1)];
+    const Array6 dev = (m - 0.5 * (a1 + b1)).abs();
+    const Array6 quiet = (a1 - a2).abs().max((x - b1).abs());
+    for (std::size_t c = 0; c < 6; ++c) {
+        const int i = static_cast<int>(c);
+        if (!(dev[i] > 10.0 * quiet[i]) || !(dev[i] > isolated_dev_[c])) continue;
+        isolated_dev_[c] = dev[i];
+        LogGlitch& g = isolated_[c];
+        g.channel = i;
+        g.tick = n_ - 2;
+        g.log_time_s = recent_time_[slot(n_ - 2)];
+        g.value = m[i];
+        g.before = a1[i];
+        g.after = b1[i];
+    }
+}
+
 /// Each channel's increment in pulses: while whole (within 1e-3 of a pulse: the cumulative
 /// reading's rounding is below 1e-5 of a pulse up to 1e9 pulses), the divisor of all of them.
 /// A channel is done when it reads a fraction of a pulse or its divisor reaches 1.
@@ -227,6 +256,7 @@ void LogChecker::add(const Array6& cumulative, double log_time_s) {
         window_start_time_ = log_time_s;
     }
     if (pulses_open_) track_pulses(cumulative);
+    if (glitches_on_) track_glitches(cumulative - last_, log_time_s);
     sum_ += cumulative - window_base_;
     sum_tick_ += static_cast<double>(n_);
     ++in_window_;
@@ -249,6 +279,8 @@ LogChecker::Window LogChecker::open_window() const {
 
 void LogChecker::close_window() {
     windows_.push_back(open_window());
+    windows_.back().mean_abs_step = abs_step_sum_ / static_cast<double>(in_window_);
+    abs_step_sum_.setZero();
     in_window_ = 0;
     if (windows_.size() == kMaxWindows) merge_windows();
     window_base_ = windows_.back().end_cumulative;
@@ -263,6 +295,7 @@ void LogChecker::merge_windows() {  // neighbours in pairs: half as many windows
         Window m = b;
         m.mean_cumulative = (a.mean_cumulative * na + b.mean_cumulative * nb) / (na + nb);
         m.mean_tick = (a.mean_tick * na + b.mean_tick * nb) / (na + nb);
+        m.mean_abs_step = (a.mean_abs_step * na + b.mean_abs_step * nb) / (na + nb);
         m.start_log_time_s = a.start_log_time_s;
         m.ticks = a.ticks + b.ticks;
         windows_[j] = m;
@@ -765,6 +798,45 @@ std::optional<StaticStretch> LogChecker::longest_static_stretch(double min_s) co
     s.first_log_time_s = windows_[a].start_log_time_s;
     s.last_log_time_s = windows_[b - 1].end_log_time_s;
     return s;
+}
+
+std::optional<LogGlitch> LogChecker::worst_glitch() const {
+    if (!glitches_on_ || windows_.empty()) return std::nullopt;
+    std::optional<LogGlitch> worst;
+    double worst_ratio = 0.0;
+    std::vector<double> steps(windows_.size());
+    const double pulse[2] = {config_.pulses.gyro_rad, config_.pulses.accel_mps};
+    for (std::size_t c = 0; c < 6; ++c) {
+        for (std::size_t k = 0; k < windows_.size(); ++k)
+            steps[k] = windows_[k].mean_abs_step[static_cast<int>(c)];
+        const double typical = median(steps);
+        // a floor of 20 pulses: a channel still to within its quantization is not judged by it
+        const double floor = std::max(th_.glitch_factor * typical, 20.0 * pulse[c / 3]);
+        const double dev = isolated_dev_[c];
+        if (!(floor > 0.0) || !(dev > floor)) continue;
+        const double ratio = dev / floor;
+        if (ratio <= worst_ratio) continue;
+        worst_ratio = ratio;
+        worst = isolated_[c];
+        worst->typical = typical;
+    }
+    if (!worst) return worst;
+    LogGlitch& g = *worst;
+    const bool gyro = g.channel < 3;
+    const double unit = gyro ? rad_to_deg(1.0) * 3600.0 : 1.0;
+    const char* u = gyro ? " arcsec" : " m/s";
+    const char* axes[3] = {"x1", "y1", "z1"};
+    g.message =
+        "a glitch at log time " + num("%.3f", g.log_time_s) + " s (tick " + std::to_string(g.tick) +
+        " of the record): " + (gyro ? "gyro " : "accelerometer ") + axes[g.channel % 3] +
+        " reads " + num("%.4g", g.value * unit) + u + " in one tick, its neighbours " +
+        num("%.4g", g.before * unit) + " and " + num("%.4g", g.after * unit) + u + ", " +
+        num("%.0f",
+            isolated_dev_[static_cast<std::size_t>(g.channel)] / std::max(g.typical, 1e-300)) +
+        " x the channel's typical change from tick to tick (" + num("%.3g", g.typical * unit) + u +
+        "): a single corrupt row, not motion; the longest static stretch cannot be told "
+        "from one the glitch broke";
+    return worst;
 }
 
 }  // namespace sinsalign

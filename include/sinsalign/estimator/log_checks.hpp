@@ -55,6 +55,10 @@ struct LogCheckThresholds {
     double mounting_deg = 85.0;
     /// The mean step of the log's time stamps against T1: refused beyond this fraction.
     double time_base_rel = 1e-3;
+    /// A single tick's increment this many times the channel's typical change from tick to tick
+    /// away from its quiet neighbours: a glitch (find_glitches). The real log's worst isolated
+    /// tick is 8.4 times, its worst of any kind 28 times.
+    double glitch_factor = 50.0;
     /// A channel whose readings are all whole multiples of k >= 2 pulses while another of its
     /// triad reads single pulses: judged from this many non-zero readings of it (a chance of
     /// 2^-100 for a true single-pulse channel).
@@ -143,6 +147,18 @@ struct StaticStretch {
     double last_log_time_s = 0.0;
 };
 
+/// A single corrupt tick (find_glitches): one channel's increment far from both neighbours while
+/// they agree with theirs. SI: rad for gyros, m/s for accelerometers.
+struct LogGlitch {
+    int channel = 0;  ///< 0-2 gyros x1, y1, z1; 3-5 accelerometers (body axes)
+    long tick = 0;    ///< 1-based tick of the record
+    double log_time_s = 0.0;
+    double value = 0.0;                ///< the tick's increment
+    double before = 0.0, after = 0.0;  ///< its neighbours'
+    double typical = 0.0;              ///< the channel's typical change from tick to tick
+    std::string message;               ///< one line with the numbers
+};
+
 class LogChecker {
   public:
     static constexpr std::size_t kMaxWindows = std::size_t{1} << 15;
@@ -158,6 +174,14 @@ class LogChecker {
     /// with its own medians), or none.
     std::optional<StaticStretch> longest_static_stretch(double min_s) const;
     const LogCheckThresholds& thresholds() const noexcept { return th_; }
+    /// Also look for single corrupt ticks (before the first add()): --window auto's search, where
+    /// a spike row would break the longest stretch and send the alignment to another one without
+    /// a refusal. A few operations per tick more.
+    void find_glitches() noexcept { glitches_on_ = n_ == 0; }
+    /// The worst single-tick glitch: an increment more than glitch_factor times the channel's
+    /// typical tick-to-tick change (the median over the windows of its mean) from the mean of its
+    /// neighbours, which differ from their own neighbours by less than a tenth of that; or none.
+    std::optional<LogGlitch> worst_glitch() const;
 
     struct Window {
         Array6 mean_cumulative;  ///< mean over the window's ticks
@@ -165,6 +189,7 @@ class LogChecker {
         Array6 end_cumulative;   ///< at its last tick
         double start_log_time_s = 0.0, end_log_time_s = 0.0;
         long ticks = 0;
+        Array6 mean_abs_step = Array6::Zero();  ///< of the increments (find_glitches only)
     };
 
   private:
@@ -194,6 +219,15 @@ class LogChecker {
     std::array<long, 6> nonzero_{};
     std::array<bool, 6> whole_{};
     bool pulses_open_ = false;
+    // single corrupt ticks (find_glitches): the last five increments and the most isolated
+    // deviation of each channel so far
+    void track_glitches(const Array6& increment, double log_time_s) noexcept;
+    bool glitches_on_ = false;
+    std::array<Array6, 5> recent_{};
+    std::array<double, 5> recent_time_{};
+    Array6 abs_step_sum_ = Array6::Zero();  ///< of the open window
+    std::array<LogGlitch, 6> isolated_{};
+    std::array<double, 6> isolated_dev_{};
 };
 
 }  // namespace sinsalign
