@@ -500,3 +500,32 @@ TEST(ScenarioValidate, TimingCounts) {
 }
 
 }  // namespace
+
+// Issue 19: the i0kf design was not a key of the file: on a pad without the disturbance (3) its
+// σ could only be the seed's conservative bound. [i0kf] sets it; validate() bounds each key.
+TEST(ScenarioToml, I0KfDesignKeysSetTheMethodsAssumptions) {
+    const Scenario s = parse_scenario(seed_text() +
+                                          "[i0kf]\ndisturbance_accel_mps2 = 0.001\n"
+                                          "disturbance_min_frequency_hz = 0.5\n"
+                                          "disturbance_damping = 0.3\nsway_velocity_mps = 0.02\n"
+                                          "sway_frequency_hz = 1.5\nsway_angle_arcsec = 100\n"
+                                          "lever_arm_prior_m = 4\nlever_arm_known_m = 0.01\n"
+                                          "reference_s = 45\n",
+                                      "scen.toml");
+    EXPECT_EQ(s.i0kf.disturbance_accel_mps2, 0.001);
+    EXPECT_EQ(s.i0kf.disturbance_min_frequency_hz, 0.5);
+    EXPECT_EQ(s.i0kf.disturbance_damping, 0.3);
+    EXPECT_EQ(s.i0kf.sway_velocity_mps, 0.02);
+    EXPECT_EQ(s.i0kf.sway_frequency_hz, 1.5);
+    EXPECT_DOUBLE_EQ(s.i0kf.sway_angle_rad, units::arcsec_to_rad(100.0));
+    EXPECT_EQ(s.i0kf.lever_arm_prior_m, 4.0);
+    EXPECT_EQ(s.i0kf.lever_arm_known_m, 0.01);
+    EXPECT_EQ(s.i0kf.reference_s, 45.0);
+    const Scenario d = parse_scenario(seed_text(), "seed.toml");
+    EXPECT_EQ(d.i0kf.disturbance_accel_mps2, 2.934);  // the seed's A when not written
+    const std::string zero = error_of(seed_text() + "[i0kf]\ndisturbance_accel_mps2 = 0\n");
+    EXPECT_HAS(zero, "i0kf.disturbance_accel_mps2 = 0");
+    EXPECT_HAS(zero, "(0, 1000]");
+    const std::string far = error_of(seed_text() + "[i0kf]\nlever_arm_prior_m = -1\n");
+    EXPECT_HAS(far, "i0kf.lever_arm_prior_m = -1");
+}

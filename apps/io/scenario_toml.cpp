@@ -425,6 +425,33 @@ TableSpec kalman_table() {
         }};
 }
 
+TableSpec i0kf_table() {
+    return {
+        "i0kf",
+        false,
+        {
+            opt_num("disturbance_accel_mps2",
+                    "upper bound of the translational disturbance (3) assumed, m/s^2", "m/s^2",
+                    [](Scenario& s, double v) { s.i0kf.disturbance_accel_mps2 = v; }),
+            opt_num("disturbance_min_frequency_hz", "its lowest frequency, Hz", "Hz",
+                    [](Scenario& s, double v) { s.i0kf.disturbance_min_frequency_hz = v; }),
+            opt_num("disturbance_damping", "damping ratio of its DC-free model", "1",
+                    [](Scenario& s, double v) { s.i0kf.disturbance_damping = v; }),
+            opt_num("sway_velocity_mps", "bound of the velocity the sway leaves, m/s", "m/s",
+                    [](Scenario& s, double v) { s.i0kf.sway_velocity_mps = v; }),
+            opt_num("sway_frequency_hz", "centre of its DC-free model, Hz", "Hz",
+                    [](Scenario& s, double v) { s.i0kf.sway_frequency_hz = v; }),
+            opt_num("sway_angle_arcsec", "bound of the vertical sway angle, arcsec", "arcsec",
+                    [](Scenario& s, double v) { s.i0kf.sway_angle_rad = arcsec_to_rad(v); }),
+            opt_num("lever_arm_prior_m", "sigma of the lever arm's prior when not configured, m",
+                    "m", [](Scenario& s, double v) { s.i0kf.lever_arm_prior_m = v; }),
+            opt_num("lever_arm_known_m", "sigma about a configured imu.lever_arm_m, m", "m",
+                    [](Scenario& s, double v) { s.i0kf.lever_arm_known_m = v; }),
+            opt_num("reference_s", "t_r: the vertical channel's Earth frame is fixed by then, s",
+                    "s", [](Scenario& s, double v) { s.i0kf.reference_s = v; }),
+        }};
+}
+
 TableSpec flight_table() {
     return {
         "flight",
@@ -444,7 +471,7 @@ const std::vector<TableSpec>& schema() {
     static const std::vector<TableSpec> tables = {
         site_table(),       body_table(),   accel_table(),  gyro_table(),    disturbance_table(),
         imu_table(),        timing_table(), earth_table(),  filters_table(), observer_table(),
-        dispersion_table(), sway_table(),   kalman_table(), flight_table(),
+        dispersion_table(), sway_table(),   kalman_table(), i0kf_table(),    flight_table(),
     };
     return tables;
 }

@@ -380,6 +380,22 @@ void check_kalman(Checker& c, const KalmanDesign& k) {
             true, 1000.0, true);
 }
 
+// --- [i0kf] (docs/methods.md, "i0kf")
+void check_i0kf(Checker& c, const I0KfDesign& d) {
+    c.range("i0kf.disturbance_accel_mps2", d.disturbance_accel_mps2, 1.0, "m/s^2", 0.0, false,
+            1000.0, true);
+    c.range("i0kf.disturbance_min_frequency_hz", d.disturbance_min_frequency_hz, 1.0, "Hz", 0.001,
+            true, 1000.0, true);
+    c.range("i0kf.disturbance_damping", d.disturbance_damping, 1.0, "1", 0.0, false, 2.0, true);
+    c.range("i0kf.sway_velocity_mps", d.sway_velocity_mps, 1.0, "m/s", 0.0, false, 10.0, true);
+    c.range("i0kf.sway_frequency_hz", d.sway_frequency_hz, 1.0, "Hz", 0.01, true, 100.0, true);
+    c.range("i0kf.sway_angle_arcsec", d.sway_angle_rad, to_arcsec, "arcsec", 0.0, false,
+            arcsec_to_rad(36000.0), true);
+    c.range("i0kf.lever_arm_prior_m", d.lever_arm_prior_m, 1.0, "m", 0.0, false, 1000.0, true);
+    c.range("i0kf.lever_arm_known_m", d.lever_arm_known_m, 1.0, "m", 0.0, false, 10.0, true);
+    c.range("i0kf.reference_s", d.reference_s, 1.0, "s", 0.0, false, 1e6, true);
+}
+
 // --- [dispersion]
 /// A spread around a nominal value that must stay inside |value| < limit: at most
 /// (limit − |nominal|) / 5 (a 5-sigma draw stays inside; Monte Carlo validates every run's draw
@@ -479,6 +495,7 @@ std::vector<Violation> validate(const Scenario& s) {
     check_filters(c, s.filters, s.timing, t1_ok, t_ok);
     check_observer(c, s.observer, s.timing, t_ok, avg_ok);
     check_kalman(c, s.kalman);
+    check_i0kf(c, s.i0kf);
     if (s.has_truth) check_dispersion(c, s);
     check_earth(c, s.earth);
     check_flight(c, s.flight, s.timing, t1_ok);
