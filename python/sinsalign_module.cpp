@@ -611,7 +611,7 @@ AlignOut align_arrays(const Scenario& s, const std::string& name, const Incremen
     if (s.has_truth) r = static_run(s);
     ArraySource arrays(pt, x.dtheta_rad.data(), x.dv_mps.data(), x.rows, s.timing.t1_s, s.imu);
     Polled<ArraySource> polled(arrays, poll);
-    LogChecker checker(s.config(), LogCheckThresholds{});  // log_checks.hpp
+    LogChecker checker(s.config(), io::file_log_check_thresholds());  // log_checks.hpp
     long n = 0;
     io::CheckedSource source(polled, checker, [&n, pt] { return pt[n++]; });
     Aligner aligner(s.config(), method);

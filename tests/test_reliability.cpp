@@ -608,3 +608,31 @@ TEST(LogGlitches, WhiteNoiseHasNoneAndOneSpikeIsFoundWithItsTick) {
     EXPECT_EQ(h->channel, 2);
     EXPECT_EQ(h->tick, 777);
 }
+
+// Issue 22: the estimator knows no file. Its log-check messages name the configuration's entries
+// in plain words; the CLI and Python give them the scenario file's keys from the schema table.
+TEST(LogCheckNames, TheEstimatorSpeaksPlainWordsAndTheFileLayerItsKeys) {
+    Scenario s;
+    s.timing.t1_s = 0.01;
+    const auto gravity_message = [&](const LogCheckThresholds& th) {
+        LogChecker checker(s.config(), th);
+        Array6 cum = Array6::Zero();
+        for (long n = 1; n <= 6000; ++n) {  // |f| = 9.0 m/s^2 against g = 9.8
+            cum[4] += 0.09;
+            checker.add(cum, static_cast<double>(n) * 0.01);
+        }
+        const LogCheckResult r = checker.finish();
+        for (const LogFinding& f : r.findings)
+            if (f.code == "gravity") return f.message;
+        return std::string();
+    };
+    const std::string plain = gravity_message(LogCheckThresholds{});
+    EXPECT_NE(plain.find("the accelerometers' pulse weight"), std::string::npos) << plain;
+    EXPECT_NE(plain.find("the site's latitude (deg) = "), std::string::npos) << plain;
+    EXPECT_EQ(plain.find("accel.quantum_mps"), std::string::npos) << plain;
+    const std::string keys = gravity_message(io::file_log_check_thresholds());
+    EXPECT_NE(keys.find("(accel.quantum_mps)"), std::string::npos) << keys;
+    EXPECT_NE(keys.find("site.latitude_deg = "), std::string::npos) << keys;
+    EXPECT_EQ(io::scenario_key("timing", "t1_s"), "timing.t1_s");
+    EXPECT_THROW((void)io::scenario_key("timing", "t_1s"), std::logic_error);
+}

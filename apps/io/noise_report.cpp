@@ -175,7 +175,7 @@ NoiseInput auto_window(const NoiseInput& in, const Setup& st) {
     spec.pulses = {st.weights[0], st.weights[3]};
     spec.rates = cfg.imu.rates;
     LogTicks r(in.log, spec);
-    LogChecker pre(cfg.config(), LogCheckThresholds{});
+    LogChecker pre(cfg.config(), file_log_check_thresholds());
     pre.find_glitches();
     LogTick tick;
     long rows = 0;

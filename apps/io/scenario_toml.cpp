@@ -17,6 +17,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -1009,6 +1010,27 @@ void kalman_defaults_from_random_keys(Scenario& s, const std::map<std::string, l
 }
 
 }  // namespace
+
+std::string scenario_key(std::string_view table, std::string_view key) {
+    for (const TableSpec& t : schema())
+        if (t.name == table)
+            for (const Field& f : t.fields)
+                if (f.key == key) return std::string(table) + "." + std::string(key);
+    throw std::logic_error("no key " + std::string(table) + "." + std::string(key) +
+                           " in the scenario schema");
+}
+
+LogCheckThresholds file_log_check_thresholds() {
+    LogCheckThresholds th;
+    LogCheckNames& n = th.names;
+    n.latitude = scenario_key("site", "latitude_deg");
+    n.geodetic_latitude = scenario_key("site", "geodetic_latitude_deg");
+    n.height = scenario_key("site", "height_m").substr(5);  // "height_m", after the latitude
+    n.t1 = scenario_key("timing", "t1_s");
+    n.accel_pulse = scenario_key("accel", "quantum_mps");
+    n.gyro_pulse = scenario_key("gyro", "quantum_arcsec");
+    return th;
+}
 
 Scenario parse_scenario(std::string_view toml_text, const std::string& source_name) {
     toml::table root;

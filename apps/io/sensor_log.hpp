@@ -11,6 +11,7 @@
 
 #include "io/errors.hpp"
 #include "io/log_ticks.hpp"
+#include "io/scenario_toml.hpp"
 #include "sinsalign/estimator/log_checks.hpp"
 #include "sinsalign/sim/simulation.hpp"
 
@@ -81,7 +82,7 @@ struct LogOptions {
     /// Metadata that disagrees with the scenario and physics refusals (not a static pad at the
     /// site) become warnings instead of errors. Damage (a bad row, a gap) is never forced.
     bool force = false;
-    LogCheckThresholds thresholds;
+    LogCheckThresholds thresholds = file_log_check_thresholds();  ///< messages name the keys
     /// --from/--to: the record is the rows of this window of the log's own time (s).
     LogWindow window;
     /// --window auto: the record is the longest stretch of at least kAutoWindowMin_s free of

@@ -308,12 +308,12 @@ void LogChecker::merge_windows() {  // neighbours in pairs: half as many windows
 
 namespace {
 
-/// The site as the configuration gave it: "site.latitude_deg = 45" or
-/// "site.geodetic_latitude_deg = 34.246, height_m = 380: geocentric 34.068".
-std::string site_key(const AlignmentConfig& c) {
-    if (!c.geodetic_site) return "site.latitude_deg = " + num("%.6g", rad_to_deg(c.latitude_rad));
-    return "site.geodetic_latitude_deg = " + num("%.8g", rad_to_deg(c.geodetic_latitude_rad)) +
-           ", height_m = " + num("%.6g", c.height_m) + ": geocentric " +
+/// The site as the configuration gave it: "<latitude> = 45" or
+/// "<geodetic latitude> = 34.246, <height> = 380: geocentric 34.068 deg" (names: th.names).
+std::string site_key(const AlignmentConfig& c, const LogCheckNames& n) {
+    if (!c.geodetic_site) return n.latitude + " = " + num("%.6g", rad_to_deg(c.latitude_rad));
+    return n.geodetic_latitude + " = " + num("%.8g", rad_to_deg(c.geodetic_latitude_rad)) + ", " +
+           n.height + " = " + num("%.6g", c.height_m) + ": geocentric " +
            num("%.6g", rad_to_deg(c.latitude_rad)) + " deg";
 }
 
@@ -349,14 +349,15 @@ void check_gravity(const AlignmentConfig& c, const LogCheckThresholds& th, LogCh
     const double excess = std::abs(dg) - r.specific_force_uncertainty_mps2;
     const std::string what =
         "mean specific force |f| = " + num("%.6f", r.specific_force_norm_mps2) +
-        " m/s^2, the site's g = " + num("%.6f", r.site_g_mps2) + " m/s^2 (" + site_key(c) +
-        "): off by " + num("%+.4f", dg) + " m/s^2 (record uncertainty " +
+        " m/s^2, the site's g = " + num("%.6f", r.site_g_mps2) + " m/s^2 (" +
+        site_key(c, th.names) + "): off by " + num("%+.4f", dg) + " m/s^2 (record uncertainty " +
         num("%.2g", r.specific_force_uncertainty_mps2) + ")";
     if (excess > th.gravity_refuse_mps2)
         out.add(Severity::refusal, "gravity",
                 what + ", beyond " + num("%g", th.gravity_refuse_mps2) +
                     " m/s^2: not a static pad, accelerometers in other units or other pulse "
-                    "weights (accel.quantum_mps)",
+                    "weights (" +
+                    th.names.accel_pulse + ")",
                 dg, th.gravity_refuse_mps2);
     else if (excess > th.gravity_warn_mps2)
         out.add(Severity::warning, "gravity",
@@ -405,12 +406,13 @@ void check_time_base(double first_s, double last_s, long n, double t1, const Log
     const double rel = step / t1 - 1.0;
     r.mean_step_s = step;
     if (!(std::abs(rel) > th.time_base_rel)) return;
-    out.add(Severity::refusal, "time_base",
-            "the time stamps step by " + num("%.9g", step) + " s on average over " +
-                std::to_string(n) + " rows, timing.t1_s is " + num("%.9g", t1) + " s: off by " +
-                num("%+.3f", 100.0 * rel) + " % (allowed " + num("%g", 100.0 * th.time_base_rel) +
-                " %); a wrong time base scales every mean (set timing.t1_s to the log's rate)",
-            rel, th.time_base_rel);
+    out.add(
+        Severity::refusal, "time_base",
+        "the time stamps step by " + num("%.9g", step) + " s on average over " + std::to_string(n) +
+            " rows, " + th.names.t1 + " is " + num("%.9g", t1) + " s: off by " +
+            num("%+.3f", 100.0 * rel) + " % (allowed " + num("%g", 100.0 * th.time_base_rel) +
+            " %); a wrong time base scales every mean (set " + th.names.t1 + " to the log's rate)",
+        rel, th.time_base_rel);
 }
 
 /// A triad whose channels are quantized differently: every reading of one a whole multiple of
@@ -458,7 +460,8 @@ void check_earth_rate(const LogCheckThresholds& th, LogCheckResult& r, Findings&
                     " deg/h: off by " + num("%+.1f", 100.0 * rel) + " % (beyond " +
                     num("%g", 100.0 * th.earth_rate_rel) +
                     " %): not a static pad, gyros in other units (degrees logged as radians?) or "
-                    "other pulse weights (gyro.quantum_arcsec)",
+                    "other pulse weights (" +
+                    th.names.gyro_pulse + ")",
                 rel, th.earth_rate_rel);
 }
 
@@ -481,7 +484,7 @@ void check_latitude(const AlignmentConfig& c, const LogCheckThresholds& th, LogC
     const std::string lat =
         "the Earth rate the gyros measure gives latitude " + num("%.3f", rad_to_deg(phi)) +
         " deg (geocentric, from sin(lat) = (omega.f)/(|omega||f|)), the configuration's " +
-        site_key(c) + ": off by " + num("%+.3f", dl) + " deg";
+        site_key(c, th.names) + ": off by " + num("%+.3f", dl) + " deg";
     if (r.latitude_conclusive && excess > th.latitude_refuse_deg)
         out.add(Severity::refusal, "latitude",
                 lat + ", beyond " + num("%g", th.latitude_refuse_deg) +

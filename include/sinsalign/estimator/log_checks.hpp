@@ -30,6 +30,18 @@
 
 namespace sinsalign {
 
+/// How the messages name the configuration's entries. The estimator knows no file: these are
+/// plain words; the CLI and the Python module give the keys of their scenario file
+/// (io::file_log_check_thresholds), so that a message says which key to change.
+struct LogCheckNames {
+    std::string latitude = "the site's latitude (deg)";
+    std::string geodetic_latitude = "the site's geodetic latitude (deg)";
+    std::string height = "its height (m)";
+    std::string t1 = "the sampling period T1";
+    std::string accel_pulse = "the accelerometers' pulse weight";
+    std::string gyro_pulse = "the gyros' pulse weight";
+};
+
 /// Thresholds of the checks (docs/raw_log.md gives the reasons; chosen on the real log
 /// tests/data/lasergyro.imu: its static stretches pass, its turns between them are refused).
 struct LogCheckThresholds {
@@ -59,6 +71,7 @@ struct LogCheckThresholds {
     /// away from its quiet neighbours: a glitch (find_glitches). The real log's worst isolated
     /// tick is 8.4 times, its worst of any kind 28 times.
     double glitch_factor = 50.0;
+    LogCheckNames names;  ///< of the configuration's entries, in the messages
     /// A channel whose readings are all whole multiples of k >= 2 pulses while another of its
     /// triad reads single pulses: judged from this many non-zero readings of it (a chance of
     /// 2^-100 for a true single-pulse channel).
