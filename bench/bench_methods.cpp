@@ -37,7 +37,7 @@ KalmanAlignment started_kalman(RateSample& r) {
     const Scenario s = bench_scenario();
     const Site site = s.site();
     const StaticTruth t = static_truth(s);
-    KalmanAlignment k(site, KalmanDesign{}, 0.05);
+    KalmanAlignment k(site, KalmanDesign{}, s.pulses, 0.05);
     k.start(analytic_alignment(site, t.a_1c, t.omega_1c));
     r = sample_of(t);
     return k;

@@ -125,7 +125,7 @@ TEST(I0, KalmanStartedFromTheI0SolutionReachesTheAnalyticLimit) {
     const AnalyticSolution coarse = i0_coarse_solution(i0);
     EXPECT_NEAR(i0.time_s(), resolve_time_line(s.observer, s.timing).start_s, 1e-9);
     KalmanDesign d;
-    KalmanAlignment k(s.site(), d, s.timing.t_s);
+    KalmanAlignment k(s.site(), d, PulseWeights{4.8481368110953599e-7, 1e-3}, s.timing.t_s);
     const MethodRun r = run_method(s, k, nullptr, {}, &coarse);
     const Vec3 da = minus_analytic_arcmin(r);
     EXPECT_LT(std::abs(da.x()), 0.02);

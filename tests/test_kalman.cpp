@@ -38,7 +38,7 @@ Diff minus_analytic(const MethodRun& r) {
             std::abs(r.estimate.delta_ay0_mps2 - r.analytic.delta_ay0_mps2)};
 }
 
-/// The design an integrator would build from a scenario: its random-error keys and pulse weights.
+/// The design an integrator would build from a scenario: its random-error keys.
 KalmanDesign design_for(const Scenario& s) {
     KalmanDesign d;
     d.gyro_arw_radprs = s.random.gyro_arw_radprs;
@@ -47,13 +47,11 @@ KalmanDesign design_for(const Scenario& s) {
     d.gyro_bias_correlation_s = s.random.gyro_bias_correlation_s;
     d.accel_bias_instability_mps2 = s.random.accel_bias_instability_mps2;
     d.accel_bias_correlation_s = s.random.accel_bias_correlation_s;
-    d.gyro_quantum_rad = s.pulses.gyro_rad;
-    d.accel_quantum_mps = s.pulses.accel_mps;
     return d;
 }
 
 MethodRun run_kalman(const Scenario& s, const Rng* noise = nullptr) {
-    KalmanAlignment k(s.site(), design_for(s), s.timing.t_s);
+    KalmanAlignment k(s.site(), design_for(s), s.pulses, s.timing.t_s);
     return run_method(s, k, noise);
 }
 
@@ -279,7 +277,7 @@ TEST(Kalman, SameInputsSameBitsAndCloneContinues) {
     EXPECT_EQ(0, std::memcmp(a.estimate.covariance.data(), b.estimate.covariance.data(),
                              sizeof(double) * 36));
     // a clone taken mid-run and stepped with the same samples ends on the same bits
-    KalmanAlignment k(s.site(), design_for(s), s.timing.t_s);
+    KalmanAlignment k(s.site(), design_for(s), s.pulses, s.timing.t_s);
     std::unique_ptr<AlignmentMethod> copy;
     std::vector<RateSample> later;
     later.reserve(static_cast<size_t>(s.timing.ticks_t()));

@@ -62,9 +62,6 @@ struct KalmanDesign {
     double disturbance_accel_mps2 = 2.934;       ///< A: the seed's
     double disturbance_min_frequency_hz = 0.25;  ///< ω0 = 2π f_lo of the disturbance model
     double disturbance_damping = 0.5;            ///< ζ of the disturbance model
-    // quantization of the cumulative readings (the nominal pulse weights)
-    double gyro_quantum_rad = 4.8481368110953599e-7;  ///< Δφ_H1 (0.1″)
-    double accel_quantum_mps = 1e-3;                  ///< ΔW_H1
     // prior spread of the mean readings around the coarse solution's
     double prior_gyro_radps = 1e-5;  ///< ≈ 2 °/h
     double prior_accel_mps2 = 0.2;

@@ -22,10 +22,7 @@ std::unique_ptr<AlignmentMethod> make(const AlignmentConfig& c, const Site& s) {
 }
 
 std::unique_ptr<AlignmentMethod> make_kalman(const AlignmentConfig& c, const Site& s) {
-    KalmanDesign d = c.kalman;
-    d.gyro_quantum_rad = c.pulses.gyro_rad;  // the quantization the readings carry
-    d.accel_quantum_mps = c.pulses.accel_mps;
-    return std::make_unique<KalmanAlignment>(s, d, c.timing.t_s);
+    return std::make_unique<KalmanAlignment>(s, c.kalman, c.pulses, c.timing.t_s);
 }
 
 std::unique_ptr<AlignmentMethod> make_i0(const AlignmentConfig& c, const Site& s) {

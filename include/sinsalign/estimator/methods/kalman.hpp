@@ -55,8 +55,10 @@ KalmanTriadModel make_kalman_triad_model(double dt_s, double noise_density, doub
 /// exception, fixed work, deterministic.
 class KalmanAlignment final : public CopyableMethod<KalmanAlignment> {
   public:
-    /// t_s: the step T of the 20 Hz stream.
-    KalmanAlignment(const Site& site, const KalmanDesign& d, double t_s);
+    /// pulses: the quantization of the cumulative readings (the nominal pulse weights, kept once
+    /// in AlignmentConfig::pulses); t_s: the step T of the 20 Hz stream.
+    KalmanAlignment(const Site& site, const KalmanDesign& d, const PulseWeights& pulses,
+                    double t_s);
 
     std::string_view name() const noexcept override { return "kalman"; }
     TimeLine time_line() const noexcept override { return TimeLine::last_estimate; }
