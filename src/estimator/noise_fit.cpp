@@ -57,110 +57,269 @@ std::vector<double> tau_c_grid(const Points& p) {
 }
 
 /// The columns of every term on the points, computed once per set of points: Q, N, K, and the
-/// Gauss-Markov column at every τc of the grid (index 0: τc = 0, a zero column).
+/// Gauss-Markov column at every τc of the grid (column 0: τc = 0, a zero column).
 struct Design {
     const Points& p;
     std::vector<double> grid;
     std::array<Eigen::ArrayXd, kTerms> fixed;  ///< kGM unused
-    std::vector<Eigen::ArrayXd> gm;
+    Eigen::ArrayXXd gm;                        ///< column gi: the GM column at τc = grid[gi]
     explicit Design(const Points& pts) : p(pts), grid(tau_c_grid(pts)) {
         for (int t : {kQ, kN, kK}) fixed[t] = column(t, p.tau, 0.0);
-        for (double tc : grid) gm.push_back(column(kGM, p.tau, tc));
+        gm.resize(p.tau.size(), static_cast<Eigen::Index>(grid.size()));
+        for (std::size_t gi = 0; gi < grid.size(); ++gi)
+            gm.col(static_cast<Eigen::Index>(gi)) = column(kGM, p.tau, grid[gi]);
     }
-    const Eigen::ArrayXd& col(int term, std::size_t grid_index) const {
-        return term == kGM ? gm[grid_index] : fixed[term];
+    Eigen::Ref<const Eigen::ArrayXd> col(int term, std::size_t grid_index) const {
+        if (term == kGM) return gm.col(static_cast<Eigen::Index>(grid_index));
+        return fixed[term];
     }
 };
 
 using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kTerms, kTerms>;
-using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kTerms, 1>;
+using Coef = std::array<double, kTerms>;  ///< one value per Term, 0 for a term not in the model
+constexpr int kGmBit = 1 << kGM;
+constexpr int kMaxGrid = kTauGrid + 1;
 
-/// The weighted normal equations of a model, its columns scaled to unit norm: G = DᵀAᵀWAD,
-/// h = DᵀAᵀWb, bb = bᵀWb (W = 1/σ², D = the columns' inverse norms).
-struct Normal {
-    Small g;
-    SmallVec h, scale;
-    double bb = 0.0;
+// Cholesky factorization and solve of the m × m system a x = b (the lower triangle of a read,
+// the factor left there), with the operations of Eigen::LLT (llt_inplace::unblocked and its two
+// triangular solves) in their order, so that x has the same bits as LLT::solve gives; false when
+// a is not positive definite. m a template argument: the loops unrolled.
+template <int m>
+bool llt_solve(double (&a)[kTerms][kTerms], double (&b)[kTerms]) {
+    for (int k = 0; k < m; ++k) {
+        double x = a[k][k];
+        if (k > 0) {
+            double s = a[k][0] * a[k][0];
+            for (int j = 1; j < k; ++j) s = s + a[k][j] * a[k][j];
+            x -= s;
+        }
+        if (x <= 0.0) return false;
+        a[k][k] = x = std::sqrt(x);
+        for (int i = k + 1; i < m; ++i) {
+            if (k > 0) {
+                double s = a[i][0] * a[k][0];
+                for (int j = 1; j < k; ++j) s = s + a[i][j] * a[k][j];
+                a[i][k] -= s;
+            }
+            a[i][k] /= x;
+        }
+    }
+    for (int i = 0; i < m; ++i)  // L y = b, column by column
+        if (b[i] != 0.0) {
+            b[i] /= a[i][i];
+            for (int s = i + 1; s < m; ++s) b[s] -= b[i] * a[s][i];
+        }
+    for (int i = m - 1; i >= 0; --i) {  // Lᵀ x = y, row by row
+        if (i + 1 < m) {
+            double t = a[i + 1][i] * b[i + 1];
+            for (int j = i + 2; j < m; ++j) t = t + a[j][i] * b[j];
+            b[i] -= t;
+        }
+        if (b[i] != 0.0) b[i] /= a[i][i];
+    }
+    return true;
+}
+
+// hᵀx with the bits of Eigen's dot of two short dynamic vectors (two SSE2 packets for m = 4).
+template <int m>
+double short_dot(const double (&h)[kTerms], const double (&x)[kTerms]) {
+    if constexpr (m == 4) return (h[0] * x[0] + h[2] * x[2]) + (h[1] * x[1] + h[3] * x[3]);
+    double s = h[0] * x[0];
+    for (int j = 1; j < m; ++j) s = s + h[j] * x[j];
+    return s;
+}
+
+// The solution x (and the dot hᵀx) of the m × m system: false when not positive definite.
+template <int m>
+bool solve_and_dot(double (&a)[kTerms][kTerms], double (&x)[kTerms], const double (&h)[kTerms],
+                   double& dot) {
+    if (!llt_solve<m>(a, x)) return false;
+    dot = short_dot<m>(h, x);
+    return true;
+}
+
+/// The least-squares solution on one subset of the terms.
+struct SubsetSolution {
+    bool positive;  ///< solved, finite, every coefficient > 0
+    double r;       ///< its residual bᵀWb − hᵀx, at least 0
+    Coef x;         ///< unscaled, 0 outside the subset
 };
 
-Normal normal_equations(const Design& d, const std::vector<int>& terms, std::size_t gi,
-                        const Eigen::ArrayXd& w) {
-    const auto k = static_cast<Eigen::Index>(terms.size());
-    Normal ne;
-    ne.g.resize(k, k);
-    ne.h.resize(k);
-    ne.scale.resize(k);
-    const Eigen::ArrayXd wb = w * d.p.avar;
-    ne.bb = (wb * d.p.avar).sum();
-    for (Eigen::Index j = 0; j < k; ++j) {
-        const Eigen::ArrayXd wc = w * d.col(terms[static_cast<std::size_t>(j)], gi);
-        for (Eigen::Index l = j; l < k; ++l)
-            ne.g(j, l) = ne.g(l, j) = (wc * d.col(terms[static_cast<std::size_t>(l)], gi)).sum();
-        ne.h[j] = (wc * d.p.avar).sum();
-    }
-    for (Eigen::Index j = 0; j < k; ++j) ne.scale[j] = ne.g(j, j) > 0 ? std::sqrt(ne.g(j, j)) : 1.0;
-    for (Eigen::Index j = 0; j < k; ++j) {
-        ne.h[j] /= ne.scale[j];
-        for (Eigen::Index l = 0; l < k; ++l) ne.g(j, l) /= ne.scale[j] * ne.scale[l];
-    }
-    return ne;
-}
+/// The weighted normal equations of the four terms under one weighting, their columns scaled to
+/// unit norm: G = DᵀAᵀWAD, h = DᵀAᵀWb, bb = bᵀWb (W = 1/σ², D = the columns' inverse norms).
+/// A model's are the principal submatrix of its terms, a subset's that of the subset. Each entry
+/// is computed when first needed, those of Q, N and K once, those of the GM column once per τc of
+/// the grid; the subsets' least-squares solutions likewise, once each.
+class WeightedNormal {
+  public:
+    explicit WeightedNormal(const Design& d) : d_(d) {}
 
-// The least-squares solution on the columns of `mask`; kept in x (unscaled) when all its
-// coefficients are positive and its residual bᵀWb − hᵀx is below best_r.
-void try_subset(const Normal& ne, int mask, SmallVec& x, double& best_r) {
-    const int n = static_cast<int>(ne.h.size());
-    int cols[kTerms], m = 0;
-    for (int j = 0; j < n; ++j)
-        if (mask & (1 << j)) cols[m++] = j;
-    Small gs(m, m);
-    SmallVec hs(m);
-    for (int a = 0; a < m; ++a) {
-        hs[a] = ne.h[cols[a]];
-        for (int b = 0; b < m; ++b) gs(a, b) = ne.g(cols[a], cols[b]);
+    /// Under the weights w (kept by reference): nothing computed yet.
+    void reset(const Eigen::ArrayXd& w) {
+        w_ = &w;
+        bb_ = ((w * d_.p.avar) * d_.p.avar).sum();
+        fixed_have_ = 0;
+        fixed_sol_have_ = 0;
+        for (std::size_t gi = 0; gi < d_.grid.size(); ++gi) cells_[gi].have = 0;
     }
-    const Eigen::LLT<Small> llt(gs);
-    if (llt.info() != Eigen::Success) return;  // a zero or dependent column
-    const SmallVec xs = llt.solve(hs);
-    if (!xs.allFinite() || (xs.array() <= 0.0).any()) return;
-    const double r = std::max(ne.bb - hs.dot(xs), 0.0);
-    if (r >= best_r) return;
-    best_r = r;
-    x.setZero();
-    for (int a = 0; a < m; ++a) x[cols[a]] = xs[a] / ne.scale[cols[a]];
-}
 
-// Non-negative least squares min |A x − b|, x ≥ 0, for at most four columns, from the normal
-// equations: the least-squares solution of every subset of columns; the best one whose
-// coefficients are all positive is the NNLS optimum (its support's unconstrained solution). The
-// full set first: when its solution is positive it is the optimum. Returns the residual.
-double nnls_small(const Normal& ne, SmallVec& x) {
-    const int n = static_cast<int>(ne.h.size());
+    double bb() const { return bb_; }
+
+    /// The entries among the terms of `mask` at τc = grid[gi] computed.
+    void prepare(int mask, std::size_t gi) {
+        const int fixed_new = mask & ~kGmBit & ~fixed_have_;
+        for (int a = 0; a < kTerms; ++a)
+            if (fixed_new & (1 << a)) {
+                const double raw = pair_sum(a, a, 0);
+                fixed_scale_[a] = raw > 0 ? std::sqrt(raw) : 1.0;
+                fixed_g_[a][a] = raw / (fixed_scale_[a] * fixed_scale_[a]);
+                fixed_h_[a] = h_sum(a, 0) / fixed_scale_[a];
+            }
+        const int fixed_all = fixed_have_ | fixed_new;
+        for (int a = 0; a < kTerms; ++a)
+            for (int b = a + 1; b < kTerms; ++b)
+                if ((fixed_new & ((1 << a) | (1 << b))) && (fixed_all & (1 << a)) &&
+                    (fixed_all & (1 << b)))
+                    fixed_g_[a][b] = fixed_g_[b][a] =
+                        pair_sum(a, b, 0) / (fixed_scale_[a] * fixed_scale_[b]);
+        fixed_have_ = fixed_all;
+        if (!(mask & kGmBit)) return;
+        GmCell& c = cells_[gi];
+        if (!(c.have & kGmBit)) {
+            const double raw = pair_sum(kGM, kGM, gi);
+            c.scale = raw > 0 ? std::sqrt(raw) : 1.0;
+            c.g[kGM] = raw / (c.scale * c.scale);
+            c.h = h_sum(kGM, gi) / c.scale;
+            c.sol_have = 0;
+            c.have = kGmBit;
+        }
+        for (int a = 0; a < kTerms; ++a)
+            if (a != kGM && (mask & ~c.have & (1 << a))) {
+                const double raw = a < kGM ? pair_sum(a, kGM, gi) : pair_sum(kGM, a, gi);
+                c.g[a] = raw / (a < kGM ? fixed_scale_[a] * c.scale : c.scale * fixed_scale_[a]);
+                c.have |= 1 << a;
+            }
+    }
+
+    /// The unconstrained least squares on the terms of `mask` (prepared at gi).
+    const SubsetSolution& solution(int mask, std::size_t gi) {
+        SubsetSolution* s;
+        if (mask & kGmBit) {
+            GmCell& c = cells_[gi];
+            const int slot = (mask & 3) | ((mask >> 1) & 4);
+            s = &c.sol[slot];
+            if (c.sol_have & (1 << slot)) return *s;
+            c.sol_have |= 1 << slot;
+        } else {
+            s = &fixed_sol_[mask];
+            if (fixed_sol_have_ & (1 << mask)) return *s;
+            fixed_sol_have_ |= 1 << mask;
+        }
+        int cols[kTerms], m = 0;
+        for (int j = 0; j < kTerms; ++j)
+            if (mask & (1 << j)) cols[m++] = j;
+        double a[kTerms][kTerms], x[kTerms], h[kTerms];
+        for (int i = 0; i < m; ++i) {
+            x[i] = h[i] = rhs(cols[i], gi);
+            for (int j = 0; j <= i; ++j) a[i][j] = entry(cols[i], cols[j], gi);
+        }
+        s->positive = false;
+        double dot = 0.0;
+        const bool solved = m == 1   ? solve_and_dot<1>(a, x, h, dot)
+                            : m == 2 ? solve_and_dot<2>(a, x, h, dot)
+                            : m == 3 ? solve_and_dot<3>(a, x, h, dot)
+                                     : solve_and_dot<4>(a, x, h, dot);
+        if (!solved) return *s;  // a zero or dependent column
+        for (int i = 0; i < m; ++i)
+            if (!std::isfinite(x[i]) || x[i] <= 0.0) return *s;
+        s->positive = true;
+        s->r = std::max(bb_ - dot, 0.0);
+        s->x = Coef{};
+        for (int i = 0; i < m; ++i) s->x[cols[i]] = x[i] / scale(cols[i], gi);
+        return *s;
+    }
+
+    /// The scaled normal matrix of the terms `cols` (prepared at gi) and their scales.
+    double entry(int a, int b, std::size_t gi) const {
+        if (a == kGM) return cells_[gi].g[b];
+        if (b == kGM) return cells_[gi].g[a];
+        return fixed_g_[a][b];
+    }
+    double scale(int a, std::size_t gi) const {
+        return a == kGM ? cells_[gi].scale : fixed_scale_[a];
+    }
+
+  private:
+    double rhs(int a, std::size_t gi) const { return a == kGM ? cells_[gi].h : fixed_h_[a]; }
+    // Σ w·col_a·col_b and Σ w·col_a·b, as the products (w·col_a)·col_b summed by Eigen
+    double pair_sum(int a, int b, std::size_t gi) const {
+        return ((*w_ * d_.col(a, gi)) * d_.col(b, gi)).sum();
+    }
+    double h_sum(int a, std::size_t gi) const { return ((*w_ * d_.col(a, gi)) * d_.p.avar).sum(); }
+
+    struct GmCell {
+        int have;      ///< terms whose entry with the GM column is computed
+        int sol_have;  ///< solved subsets: slot = the mask's Q, N, K bits
+        double g[kTerms], h, scale;
+        SubsetSolution sol[8];
+    };
+    const Design& d_;
+    const Eigen::ArrayXd* w_ = nullptr;
+    double bb_ = 0.0;
+    int fixed_have_ = 0;
+    std::uint32_t fixed_sol_have_ = 0;
+    double fixed_g_[kTerms][kTerms], fixed_h_[kTerms], fixed_scale_[kTerms];
+    SubsetSolution fixed_sol_[16];
+    std::array<GmCell, kMaxGrid> cells_;
+};
+
+// Non-negative least squares min |A x − b|, x ≥ 0, on the terms of a model (at most four), from
+// the normal equations: the least-squares solution of every subset of the terms; the best one
+// whose coefficients are all positive is the NNLS optimum (its support's unconstrained
+// solution). The full set first: when its solution is positive it is the optimum. The subsets
+// tried in the order of their mask over the model's terms, a later one kept only when its
+// residual is smaller. Returns the residual.
+double nnls_small(WeightedNormal& ne, const std::vector<int>& terms, std::size_t gi, Coef& x) {
+    const int n = static_cast<int>(terms.size());
+    int model = 0;
+    for (int t : terms) model |= 1 << t;
+    ne.prepare(model, gi);
+    x = Coef{};
+    double best_r = ne.bb();
+    const auto consider = [&](int mask) {
+        const SubsetSolution& s = ne.solution(mask, gi);
+        if (s.positive && s.r < best_r) best_r = s.r, x = s.x;
+    };
+    consider(model);
+    bool all_positive = true;
+    for (int t : terms) all_positive = all_positive && x[t] > 0.0;
+    if (all_positive) return best_r;
     const int full = (1 << n) - 1;
-    x = SmallVec::Zero(n);
-    double best_r = ne.bb;
-    try_subset(ne, full, x, best_r);
-    if ((x.array() > 0.0).all()) return best_r;
-    for (int mask = 1; mask < full; ++mask) try_subset(ne, mask, x, best_r);
+    for (int local = 1; local < full; ++local) {
+        int mask = 0;
+        for (int j = 0; j < n; ++j)
+            if (local & (1 << j)) mask |= 1 << terms[static_cast<std::size_t>(j)];
+        consider(mask);
+    }
     return best_r;
 }
 
-void finish_term_fit(const Design& d, const std::vector<int>& terms, const SmallVec& coef,
-                     const Normal& ne, TermFit& f) {
+void finish_term_fit(const Design& d, const std::vector<int>& terms, const Coef& coef,
+                     const WeightedNormal& ne, std::size_t gi, TermFit& f) {
     int active[kTerms], m = 0;
-    for (std::size_t j = 0; j < terms.size(); ++j) {
-        f.coef[terms[j]] = coef[static_cast<Eigen::Index>(j)];
-        if (coef[static_cast<Eigen::Index>(j)] > 0) active[m++] = static_cast<int>(j);
+    for (int t : terms) {
+        f.coef[t] = coef[t];
+        if (coef[t] > 0) active[m++] = t;
     }
     if (f.coef[kGM] == 0.0) f.tau_c = 0.0;
     if (m > 0) {  // the formal covariance (AᵀWA)⁻¹ of the active coefficients
         Small gs(m, m);
         for (int a = 0; a < m; ++a)
-            for (int b = 0; b < m; ++b) gs(a, b) = ne.g(active[a], active[b]);
+            for (int b = 0; b < m; ++b) gs(a, b) = ne.entry(active[a], active[b], gi);
         const Small inv = gs.inverse();
         for (int a = 0; a < m; ++a) {
-            const double s = ne.scale[active[a]];
-            f.var[terms[static_cast<std::size_t>(active[a])]] = inv(a, a) / (s * s);
+            const double s = ne.scale(active[a], gi);
+            f.var[active[a]] = inv(a, a) / (s * s);
         }
     }
     Eigen::ArrayXd total = Eigen::ArrayXd::Zero(d.p.tau.size());
@@ -179,19 +338,28 @@ struct FitEffort {
     std::size_t grid_stride = 1;
 };
 
-// The model `terms` fitted: τc on the grid, weights first from the measured AVAR, then from
-// the model (reweightings).
-TermFit fit_terms(const Design& d, const std::vector<int>& terms, const FitEffort& e) {
+// The model `terms` fitted: τc on the grid, weights first from the measured AVAR (the normal
+// equations `first`, shared by the models), then from the model (reweightings).
+TermFit fit_terms(const Design& d, WeightedNormal& first, const std::vector<int>& terms,
+                  const FitEffort& e) {
     const Points& p = d.p;
     const bool with_gm = std::find(terms.begin(), terms.end(), kGM) != terms.end();
     const std::size_t grid_n = with_gm ? d.grid.size() : 1;
-    Eigen::ArrayXd ref = p.avar;
     TermFit f;
-    SmallVec coef;
-    Normal best_ne;
+    Coef coef{};
     std::size_t best_gi = 0;
+    Eigen::ArrayXd w;
+    WeightedNormal later(d);
+    WeightedNormal* ne = &first;
     for (int it = 0; it <= e.reweightings; ++it) {
-        const Eigen::ArrayXd w = (ref * p.rel).square().inverse();
+        if (it > 0) {
+            Eigen::ArrayXd ref = Eigen::ArrayXd::Zero(p.tau.size());
+            for (int t : terms) ref += coef[t] * d.col(t, best_gi);
+            ref = ref.max(1e-300);
+            w = (ref * p.rel).square().inverse();
+            later.reset(w);
+            ne = &later;
+        }
         double best = std::numeric_limits<double>::infinity();
         // the whole grid first; after a reweighting, τc = 0 and the neighbourhood of the last
         // optimum (the weights move it by a grid step or two)
@@ -199,20 +367,15 @@ TermFit fit_terms(const Design& d, const std::vector<int>& terms, const FitEffor
         for (std::size_t gi = 0; gi < grid_n; gi += e.grid_stride) {
             if (it > 0 && gi != 0 && (gi + kNeighbourhood < prev || gi > prev + kNeighbourhood))
                 continue;
-            Normal ne = normal_equations(d, terms, gi, w);
-            SmallVec c;
-            const double chi2 = nnls_small(ne, c);
-            if (chi2 < best) best = chi2, coef = c, best_ne = std::move(ne), best_gi = gi;
+            Coef c;
+            const double chi2 = nnls_small(*ne, terms, gi, c);
+            if (chi2 < best) best = chi2, coef = c, best_gi = gi;
         }
         f.chi2 = best;
         f.tau_c = d.grid[best_gi];
-        ref = Eigen::ArrayXd::Zero(p.tau.size());
-        for (std::size_t j = 0; j < terms.size(); ++j)
-            ref += coef[static_cast<Eigen::Index>(j)] * d.col(terms[j], best_gi);
-        ref = ref.max(1e-300);
     }
     f.params = static_cast<int>(terms.size()) + (with_gm ? 1 : 0);
-    finish_term_fit(d, terms, coef, best_ne, f);
+    finish_term_fit(d, terms, coef, *ne, best_gi, f);
     return f;
 }
 
@@ -222,8 +385,11 @@ TermFit select_model(const Points& p, const NoiseFitOptions& o, const FitEffort&
         std::vector<int>{kQ, kN}, std::vector<int>{kQ, kN, kK}, std::vector<int>{kQ, kN, kGM},
         std::vector<int>{kQ, kN, kGM, kK}};
     const Design d(p);
+    const Eigen::ArrayXd w = (p.avar * p.rel).square().inverse();
+    WeightedNormal first(d);
+    first.reset(w);
     std::array<TermFit, 4> fits;
-    for (std::size_t i = 0; i < models.size(); ++i) fits[i] = fit_terms(d, models[i], e);
+    for (std::size_t i = 0; i < models.size(); ++i) fits[i] = fit_terms(d, first, models[i], e);
     const TermFit& full = fits[3];
     const double n = static_cast<double>(p.tau.size());
     const double s2 = std::max(full.chi2 / std::max(n - full.params, 1.0), 1e-300);
