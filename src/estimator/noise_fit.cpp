@@ -3,6 +3,7 @@
 // Gauss-Markov correlation time, reweighted from the model, the model chosen by Mallows' Cp.
 #include <Eigen/Dense>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -140,16 +141,64 @@ bool solve_and_dot(double (&a)[kTerms][kTerms], double (&x)[kTerms], const doubl
 
 /// The least-squares solution on one subset of the terms.
 struct SubsetSolution {
-    bool positive;  ///< solved, finite, every coefficient > 0
-    double r;       ///< its residual bᵀWb − hᵀx, at least 0
+    bool solved;    ///< positive definite, finite: r is its residual
+    bool positive;  ///< and every coefficient > 0: x is the solution
+    double r;       ///< bᵀWb − hᵀx, at least 0
     Coef x;         ///< unscaled, 0 outside the subset
 };
+
+/// Scaled normal equations of some of the terms and the solutions of subsets of them.
+struct Cell {
+    int have;      ///< the terms whose entries (with each other) are set
+    int sol_have;  ///< bit `mask`: the solution of subset `mask` is in sol[mask]
+    double g[kTerms][kTerms], h[kTerms], scale[kTerms];
+    SubsetSolution sol[16];
+};
+
+// The least-squares solution of subset `mask` of the cell's terms; m and the columns known at
+// compile time.
+template <int mask>
+void solve_subset(const Cell& c, double bb, SubsetSolution& s) {
+    constexpr int m = std::popcount(static_cast<unsigned>(mask));
+    constexpr std::array<int, kTerms> cols = [] {
+        std::array<int, kTerms> k{};
+        int n = 0;
+        for (int j = 0; j < kTerms; ++j)
+            if (mask & (1 << j)) k[static_cast<std::size_t>(n++)] = j;
+        return k;
+    }();
+    double a[kTerms][kTerms], x[kTerms], h[kTerms];
+    for (int i = 0; i < m; ++i) {
+        x[i] = h[i] = c.h[cols[i]];
+        for (int j = 0; j <= i; ++j) a[i][j] = c.g[cols[i]][cols[j]];
+    }
+    s.solved = s.positive = false;
+    if (!llt_solve<m>(a, x)) return;  // a zero or dependent column
+    bool positive = true;
+    for (int i = 0; i < m; ++i) {
+        if (!std::isfinite(x[i])) return;
+        positive = positive && x[i] > 0.0;
+    }
+    s.solved = true;
+    s.r = std::max(bb - short_dot<m>(h, x), 0.0);
+    if (!positive) return;
+    s.positive = true;
+    s.x = Coef{};
+    for (int i = 0; i < m; ++i) s.x[cols[i]] = x[i] / c.scale[cols[i]];
+}
+
+using SolveSubset = void (*)(const Cell&, double, SubsetSolution&);
+constexpr std::array<SolveSubset, 16> kSolveSubset = {
+    nullptr,          solve_subset<1>,  solve_subset<2>,  solve_subset<3>,
+    solve_subset<4>,  solve_subset<5>,  solve_subset<6>,  solve_subset<7>,
+    solve_subset<8>,  solve_subset<9>,  solve_subset<10>, solve_subset<11>,
+    solve_subset<12>, solve_subset<13>, solve_subset<14>, solve_subset<15>};
 
 /// The weighted normal equations of the four terms under one weighting, their columns scaled to
 /// unit norm: G = DᵀAᵀWAD, h = DᵀAᵀWb, bb = bᵀWb (W = 1/σ², D = the columns' inverse norms).
 /// A model's are the principal submatrix of its terms, a subset's that of the subset. Each entry
-/// is computed when first needed, those of Q, N and K once, those of the GM column once per τc of
-/// the grid; the subsets' least-squares solutions likewise, once each.
+/// is computed when first needed, those of Q, N and K once, those with the GM column once per τc
+/// of the grid; the subsets' least-squares solutions likewise, once each.
 class WeightedNormal {
   public:
     explicit WeightedNormal(const Design& d) : d_(d) {}
@@ -158,8 +207,7 @@ class WeightedNormal {
     void reset(const Eigen::ArrayXd& w) {
         w_ = &w;
         bb_ = ((w * d_.p.avar) * d_.p.avar).sum();
-        fixed_have_ = 0;
-        fixed_sol_have_ = 0;
+        fixed_.have = fixed_.sol_have = 0;
         for (std::size_t gi = 0; gi < d_.grid.size(); ++gi) cells_[gi].have = 0;
     }
 
@@ -167,158 +215,135 @@ class WeightedNormal {
 
     /// The entries among the terms of `mask` at τc = grid[gi] computed.
     void prepare(int mask, std::size_t gi) {
-        const int fixed_new = mask & ~kGmBit & ~fixed_have_;
-        for (int a = 0; a < kTerms; ++a)
-            if (fixed_new & (1 << a)) {
-                const double raw = pair_sum(a, a, 0);
-                fixed_scale_[a] = raw > 0 ? std::sqrt(raw) : 1.0;
-                fixed_g_[a][a] = raw / (fixed_scale_[a] * fixed_scale_[a]);
-                fixed_h_[a] = h_sum(a, 0) / fixed_scale_[a];
-            }
-        const int fixed_all = fixed_have_ | fixed_new;
-        for (int a = 0; a < kTerms; ++a)
-            for (int b = a + 1; b < kTerms; ++b)
-                if ((fixed_new & ((1 << a) | (1 << b))) && (fixed_all & (1 << a)) &&
-                    (fixed_all & (1 << b)))
-                    fixed_g_[a][b] = fixed_g_[b][a] =
-                        pair_sum(a, b, 0) / (fixed_scale_[a] * fixed_scale_[b]);
-        fixed_have_ = fixed_all;
+        const int fixed = mask & ~kGmBit, fixed_new = fixed & ~fixed_.have;
+        if (fixed_new) {
+            for (int a = 0; a < kTerms; ++a)
+                if (fixed_new & (1 << a)) {
+                    const double raw = pair_sum(a, a, 0);
+                    fixed_.scale[a] = raw > 0 ? std::sqrt(raw) : 1.0;
+                    fixed_.g[a][a] = raw / (fixed_.scale[a] * fixed_.scale[a]);
+                    fixed_.h[a] = h_sum(a, 0) / fixed_.scale[a];
+                }
+            const int all = fixed_.have | fixed_new;
+            for (int a = 0; a < kTerms; ++a)
+                for (int b = a + 1; b < kTerms; ++b)
+                    if ((fixed_new & ((1 << a) | (1 << b))) && (all & (1 << a)) && (all & (1 << b)))
+                        fixed_.g[a][b] = fixed_.g[b][a] =
+                            pair_sum(a, b, 0) / (fixed_.scale[a] * fixed_.scale[b]);
+            fixed_.have = all;
+        }
         if (!(mask & kGmBit)) return;
-        GmCell& c = cells_[gi];
+        Cell& c = cells_[gi];
         if (!(c.have & kGmBit)) {
             const double raw = pair_sum(kGM, kGM, gi);
-            c.scale = raw > 0 ? std::sqrt(raw) : 1.0;
-            c.g[kGM] = raw / (c.scale * c.scale);
-            c.h = h_sum(kGM, gi) / c.scale;
-            c.sol_have = 0;
+            c.scale[kGM] = raw > 0 ? std::sqrt(raw) : 1.0;
+            c.g[kGM][kGM] = raw / (c.scale[kGM] * c.scale[kGM]);
+            c.h[kGM] = h_sum(kGM, gi) / c.scale[kGM];
             c.have = kGmBit;
+            c.sol_have = 0;
         }
+        const int gm_new = fixed & ~c.have, all = (c.have & ~kGmBit) | gm_new;
         for (int a = 0; a < kTerms; ++a)
-            if (a != kGM && (mask & ~c.have & (1 << a))) {
+            if (gm_new & (1 << a)) {
                 const double raw = a < kGM ? pair_sum(a, kGM, gi) : pair_sum(kGM, a, gi);
-                c.g[a] = raw / (a < kGM ? fixed_scale_[a] * c.scale : c.scale * fixed_scale_[a]);
-                c.have |= 1 << a;
+                c.g[a][kGM] = c.g[kGM][a] = raw / (a < kGM ? fixed_.scale[a] * c.scale[kGM]
+                                                           : c.scale[kGM] * fixed_.scale[a]);
+                c.h[a] = fixed_.h[a];
+                c.scale[a] = fixed_.scale[a];
+                for (int b = 0; b < kTerms; ++b)
+                    if (all & (1 << b)) c.g[a][b] = c.g[b][a] = fixed_.g[a][b];
             }
+        c.have |= gm_new;
     }
 
     /// The unconstrained least squares on the terms of `mask` (prepared at gi).
     const SubsetSolution& solution(int mask, std::size_t gi) {
-        SubsetSolution* s;
-        if (mask & kGmBit) {
-            GmCell& c = cells_[gi];
-            const int slot = (mask & 3) | ((mask >> 1) & 4);
-            s = &c.sol[slot];
-            if (c.sol_have & (1 << slot)) return *s;
-            c.sol_have |= 1 << slot;
-        } else {
-            s = &fixed_sol_[mask];
-            if (fixed_sol_have_ & (1 << mask)) return *s;
-            fixed_sol_have_ |= 1 << mask;
+        Cell& c = (mask & kGmBit) ? cells_[gi] : fixed_;
+        if (!(c.sol_have & (1 << mask))) {
+            kSolveSubset[static_cast<std::size_t>(mask)](c, bb_, c.sol[mask]);
+            c.sol_have |= 1 << mask;
         }
-        int cols[kTerms], m = 0;
-        for (int j = 0; j < kTerms; ++j)
-            if (mask & (1 << j)) cols[m++] = j;
-        double a[kTerms][kTerms], x[kTerms], h[kTerms];
-        for (int i = 0; i < m; ++i) {
-            x[i] = h[i] = rhs(cols[i], gi);
-            for (int j = 0; j <= i; ++j) a[i][j] = entry(cols[i], cols[j], gi);
-        }
-        s->positive = false;
-        double dot = 0.0;
-        const bool solved = m == 1   ? solve_and_dot<1>(a, x, h, dot)
-                            : m == 2 ? solve_and_dot<2>(a, x, h, dot)
-                            : m == 3 ? solve_and_dot<3>(a, x, h, dot)
-                                     : solve_and_dot<4>(a, x, h, dot);
-        if (!solved) return *s;  // a zero or dependent column
-        for (int i = 0; i < m; ++i)
-            if (!std::isfinite(x[i]) || x[i] <= 0.0) return *s;
-        s->positive = true;
-        s->r = std::max(bb_ - dot, 0.0);
-        s->x = Coef{};
-        for (int i = 0; i < m; ++i) s->x[cols[i]] = x[i] / scale(cols[i], gi);
-        return *s;
+        return c.sol[mask];
     }
 
-    /// The scaled normal matrix of the terms `cols` (prepared at gi) and their scales.
-    double entry(int a, int b, std::size_t gi) const {
-        if (a == kGM) return cells_[gi].g[b];
-        if (b == kGM) return cells_[gi].g[a];
-        return fixed_g_[a][b];
-    }
-    double scale(int a, std::size_t gi) const {
-        return a == kGM ? cells_[gi].scale : fixed_scale_[a];
+    /// The scaled normal equations of the terms of `mask` (prepared at gi).
+    const Cell& cell(int mask, std::size_t gi) const {
+        return (mask & kGmBit) ? cells_[gi] : fixed_;
     }
 
   private:
-    double rhs(int a, std::size_t gi) const { return a == kGM ? cells_[gi].h : fixed_h_[a]; }
     // Σ w·col_a·col_b and Σ w·col_a·b, as the products (w·col_a)·col_b summed by Eigen
     double pair_sum(int a, int b, std::size_t gi) const {
         return ((*w_ * d_.col(a, gi)) * d_.col(b, gi)).sum();
     }
     double h_sum(int a, std::size_t gi) const { return ((*w_ * d_.col(a, gi)) * d_.p.avar).sum(); }
 
-    struct GmCell {
-        int have;      ///< terms whose entry with the GM column is computed
-        int sol_have;  ///< solved subsets: slot = the mask's Q, N, K bits
-        double g[kTerms], h, scale;
-        SubsetSolution sol[8];
-    };
     const Design& d_;
     const Eigen::ArrayXd* w_ = nullptr;
     double bb_ = 0.0;
-    int fixed_have_ = 0;
-    std::uint32_t fixed_sol_have_ = 0;
-    double fixed_g_[kTerms][kTerms], fixed_h_[kTerms], fixed_scale_[kTerms];
-    SubsetSolution fixed_sol_[16];
-    std::array<GmCell, kMaxGrid> cells_;
+    Cell fixed_;                        ///< Q, N and K
+    std::array<Cell, kMaxGrid> cells_;  ///< per τc: the GM column with the others
+};
+
+/// A model: its terms, and its subsets after the full set in the order of their mask over the
+/// terms (the order the NNLS tries them in).
+struct Model {
+    std::vector<int> terms;
+    int mask = 0;
+    std::vector<int> subsets;
+    explicit Model(std::vector<int> t) : terms(std::move(t)) {
+        const int n = static_cast<int>(terms.size());
+        for (int t : terms) mask |= 1 << t;
+        for (int local = 1; local < (1 << n) - 1; ++local) {
+            int s = 0;
+            for (int j = 0; j < n; ++j)
+                if (local & (1 << j)) s |= 1 << terms[static_cast<std::size_t>(j)];
+            subsets.push_back(s);
+        }
+    }
 };
 
 // Non-negative least squares min |A x − b|, x ≥ 0, on the terms of a model (at most four), from
 // the normal equations: the least-squares solution of every subset of the terms; the best one
 // whose coefficients are all positive is the NNLS optimum (its support's unconstrained
-// solution). The full set first: when its solution is positive it is the optimum. The subsets
-// tried in the order of their mask over the model's terms, a later one kept only when its
-// residual is smaller. Returns the residual.
-double nnls_small(WeightedNormal& ne, const std::vector<int>& terms, std::size_t gi, Coef& x) {
-    const int n = static_cast<int>(terms.size());
-    int model = 0;
-    for (int t : terms) model |= 1 << t;
-    ne.prepare(model, gi);
+// solution). The full set first: when its solution is positive it is the optimum; else the
+// others, a later one kept only when its residual is smaller. Returns the residual; infinity
+// when it cannot be below `bound`: no subset's residual is below the full set's unconstrained
+// one, and that one exceeds the bound by more than the rounding of either.
+double nnls_small(WeightedNormal& ne, const Model& model, std::size_t gi, double bound, Coef& x) {
+    ne.prepare(model.mask, gi);
     x = Coef{};
     double best_r = ne.bb();
-    const auto consider = [&](int mask) {
+    const SubsetSolution& full = ne.solution(model.mask, gi);
+    if (full.positive && full.r < best_r) best_r = full.r, x = full.x;
+    bool all_positive = true;
+    for (int t : model.terms) all_positive = all_positive && x[t] > 0.0;
+    if (all_positive) return best_r;
+    if (full.solved && full.r > bound + 1e-6 * ne.bb())
+        return std::numeric_limits<double>::infinity();
+    for (int mask : model.subsets) {
         const SubsetSolution& s = ne.solution(mask, gi);
         if (s.positive && s.r < best_r) best_r = s.r, x = s.x;
-    };
-    consider(model);
-    bool all_positive = true;
-    for (int t : terms) all_positive = all_positive && x[t] > 0.0;
-    if (all_positive) return best_r;
-    const int full = (1 << n) - 1;
-    for (int local = 1; local < full; ++local) {
-        int mask = 0;
-        for (int j = 0; j < n; ++j)
-            if (local & (1 << j)) mask |= 1 << terms[static_cast<std::size_t>(j)];
-        consider(mask);
     }
     return best_r;
 }
 
-void finish_term_fit(const Design& d, const std::vector<int>& terms, const Coef& coef,
+void finish_term_fit(const Design& d, const Model& model, const Coef& coef,
                      const WeightedNormal& ne, std::size_t gi, TermFit& f) {
     int active[kTerms], m = 0;
-    for (int t : terms) {
+    for (int t : model.terms) {
         f.coef[t] = coef[t];
         if (coef[t] > 0) active[m++] = t;
     }
     if (f.coef[kGM] == 0.0) f.tau_c = 0.0;
     if (m > 0) {  // the formal covariance (AᵀWA)⁻¹ of the active coefficients
+        const Cell& c = ne.cell(model.mask, gi);
         Small gs(m, m);
         for (int a = 0; a < m; ++a)
-            for (int b = 0; b < m; ++b) gs(a, b) = ne.entry(active[a], active[b], gi);
+            for (int b = 0; b < m; ++b) gs(a, b) = c.g[active[a]][active[b]];
         const Small inv = gs.inverse();
         for (int a = 0; a < m; ++a) {
-            const double s = ne.scale(active[a], gi);
+            const double s = c.scale[active[a]];
             f.var[active[a]] = inv(a, a) / (s * s);
         }
     }
@@ -338,12 +363,11 @@ struct FitEffort {
     std::size_t grid_stride = 1;
 };
 
-// The model `terms` fitted: τc on the grid, weights first from the measured AVAR (the normal
-// equations `first`, shared by the models), then from the model (reweightings).
-TermFit fit_terms(const Design& d, WeightedNormal& first, const std::vector<int>& terms,
-                  const FitEffort& e) {
+// The model fitted: τc on the grid, weights first from the measured AVAR (the normal equations
+// `first`, shared by the models), then from the model (reweightings).
+TermFit fit_terms(const Design& d, WeightedNormal& first, const Model& model, const FitEffort& e) {
     const Points& p = d.p;
-    const bool with_gm = std::find(terms.begin(), terms.end(), kGM) != terms.end();
+    const bool with_gm = (model.mask & kGmBit) != 0;
     const std::size_t grid_n = with_gm ? d.grid.size() : 1;
     TermFit f;
     Coef coef{};
@@ -354,7 +378,7 @@ TermFit fit_terms(const Design& d, WeightedNormal& first, const std::vector<int>
     for (int it = 0; it <= e.reweightings; ++it) {
         if (it > 0) {
             Eigen::ArrayXd ref = Eigen::ArrayXd::Zero(p.tau.size());
-            for (int t : terms) ref += coef[t] * d.col(t, best_gi);
+            for (int t : model.terms) ref += coef[t] * d.col(t, best_gi);
             ref = ref.max(1e-300);
             w = (ref * p.rel).square().inverse();
             later.reset(w);
@@ -368,22 +392,21 @@ TermFit fit_terms(const Design& d, WeightedNormal& first, const std::vector<int>
             if (it > 0 && gi != 0 && (gi + kNeighbourhood < prev || gi > prev + kNeighbourhood))
                 continue;
             Coef c;
-            const double chi2 = nnls_small(*ne, terms, gi, c);
+            const double chi2 = nnls_small(*ne, model, gi, best, c);
             if (chi2 < best) best = chi2, coef = c, best_gi = gi;
         }
         f.chi2 = best;
         f.tau_c = d.grid[best_gi];
     }
-    f.params = static_cast<int>(terms.size()) + (with_gm ? 1 : 0);
-    finish_term_fit(d, terms, coef, *ne, best_gi, f);
+    f.params = static_cast<int>(model.terms.size()) + (with_gm ? 1 : 0);
+    finish_term_fit(d, model, coef, *ne, best_gi, f);
     return f;
 }
 
 // The model of least Mallows Cp among those whose GM and K terms are visible.
 TermFit select_model(const Points& p, const NoiseFitOptions& o, const FitEffort& e) {
-    static const std::array<std::vector<int>, 4> models = {
-        std::vector<int>{kQ, kN}, std::vector<int>{kQ, kN, kK}, std::vector<int>{kQ, kN, kGM},
-        std::vector<int>{kQ, kN, kGM, kK}};
+    static const std::array<Model, 4> models = {Model({kQ, kN}), Model({kQ, kN, kK}),
+                                                Model({kQ, kN, kGM}), Model({kQ, kN, kGM, kK})};
     const Design d(p);
     const Eigen::ArrayXd w = (p.avar * p.rel).square().inverse();
     WeightedNormal first(d);
@@ -397,7 +420,7 @@ TermFit select_model(const Points& p, const NoiseFitOptions& o, const FitEffort&
     double best_cp = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < models.size(); ++i) {
         bool visible = true;
-        for (int t : models[i])
+        for (int t : models[i].terms)
             if ((t == kGM || t == kK) && fits[i].max_share[t] <= o.min_share) visible = false;
         const double cp = fits[i].chi2 / s2 + 2.0 * fits[i].params;
         if ((visible || i == 0) && cp < best_cp) best_cp = cp, best = static_cast<int>(i);
