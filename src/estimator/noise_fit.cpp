@@ -57,18 +57,50 @@ std::vector<double> tau_c_grid(const Points& p) {
     return grid;
 }
 
-/// The columns of every term on the points, computed once per set of points: Q, N, K, and the
-/// Gauss-Markov column at every τc of the grid (column 0: τc = 0, a zero column).
+/// The τc grid of a set of points and the Gauss-Markov column at each τc of it (column 0: τc = 0,
+/// a zero column).
+struct GmTable {
+    std::vector<double> grid;
+    Eigen::ArrayXXd gm;  ///< column gi: the GM column at τc = grid[gi]
+    bool ready = false;
+};
+
+// The GmTable of points first ... last − 1 of a curve, kept for the curve last fitted on this
+// thread: the six channels of a record have the same T and their start searches (rule 5) go
+// through the same sets of points, so each set's exponentials are computed once, not per channel.
+// Bounded: one curve's starts. The same values as computed afresh.
+const GmTable& gm_table(const AllanCurve& c, std::size_t first, std::size_t last, const Points& p) {
+    struct Cache {
+        std::vector<double> tau;
+        std::size_t last = 0;
+        std::vector<GmTable> by_first;
+    };
+    thread_local Cache cache;
+    if (cache.last != last || cache.tau != c.tau_s) {
+        cache.tau = c.tau_s;
+        cache.last = last;
+        cache.by_first.assign(last, GmTable{});
+    }
+    GmTable& t = cache.by_first[first];
+    if (!t.ready) {
+        t.grid = tau_c_grid(p);
+        t.gm.resize(p.tau.size(), static_cast<Eigen::Index>(t.grid.size()));
+        for (std::size_t gi = 0; gi < t.grid.size(); ++gi)
+            t.gm.col(static_cast<Eigen::Index>(gi)) = column(kGM, p.tau, t.grid[gi]);
+        t.ready = true;
+    }
+    return t;
+}
+
+/// The columns of every term on the points: Q, N, K, and the Gauss-Markov column at every τc of
+/// the grid (GmTable).
 struct Design {
     const Points& p;
-    std::vector<double> grid;
+    const std::vector<double>& grid;
     std::array<Eigen::ArrayXd, kTerms> fixed;  ///< kGM unused
-    Eigen::ArrayXXd gm;                        ///< column gi: the GM column at τc = grid[gi]
-    explicit Design(const Points& pts) : p(pts), grid(tau_c_grid(pts)) {
+    const Eigen::ArrayXXd& gm;
+    Design(const Points& pts, const GmTable& t) : p(pts), grid(t.grid), gm(t.gm) {
         for (int t : {kQ, kN, kK}) fixed[t] = column(t, p.tau, 0.0);
-        gm.resize(p.tau.size(), static_cast<Eigen::Index>(grid.size()));
-        for (std::size_t gi = 0; gi < grid.size(); ++gi)
-            gm.col(static_cast<Eigen::Index>(gi)) = column(kGM, p.tau, grid[gi]);
     }
     Eigen::Ref<const Eigen::ArrayXd> col(int term, std::size_t grid_index) const {
         if (term == kGM) return gm.col(static_cast<Eigen::Index>(grid_index));
@@ -404,10 +436,11 @@ TermFit fit_terms(const Design& d, WeightedNormal& first, const Model& model, co
 }
 
 // The model of least Mallows Cp among those whose GM and K terms are visible.
-TermFit select_model(const Points& p, const NoiseFitOptions& o, const FitEffort& e) {
+TermFit select_model(const Points& p, const GmTable& table, const NoiseFitOptions& o,
+                     const FitEffort& e) {
     static const std::array<Model, 4> models = {Model({kQ, kN}), Model({kQ, kN, kK}),
                                                 Model({kQ, kN, kGM}), Model({kQ, kN, kGM, kK})};
-    const Design d(p);
+    const Design d(p, table);
     const Eigen::ArrayXd w = (p.avar * p.rel).square().inverse();
     WeightedNormal first(d);
     first.reset(w);
@@ -512,13 +545,13 @@ NoiseFit fit_noise(const AllanCurve& c, const NoiseFitOptions& o) {
     if (first >= last || last - first < 8 || c.tau_s[last - 1] < 10.0 * c.tau_s[first]) return out;
     const FitEffort full{o.reweightings, 1};
     Points p = points_of(c, first, last);
-    TermFit f = select_model(p, o, full);
+    TermFit f = select_model(p, gm_table(c, first, last, p), o, full);
     // Unmodelled motion at short T (vibration, dither, rocking): move the start up.
     while (chi2_per_dof(f, p) > o.chi2_max && first + 1 < last &&
            c.tau_s[first + 1] * std::pow(10.0, o.min_decades) <= end_s && last - first > 8) {
         ++first;
         Points q = points_of(c, first, last);
-        f = select_model(q, o, full);
+        f = select_model(q, gm_table(c, first, last, q), o, full);
         p = std::move(q);
     }
     NoiseFit r = to_noise_fit(f, p, record_s, o);
