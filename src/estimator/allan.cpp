@@ -4,8 +4,12 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "sinsalign/core/numerics.hpp"
 
@@ -36,6 +40,33 @@ AllanAccumulator::AllanAccumulator(double period_s) : period_s_(period_s) {
     for (int j = 0; j < kLevels; ++j) push(j, 0.0);  // θ(0) = 0 is every level's first sample
 }
 
+namespace {
+
+// sum[c] += (θ − 2θ_{−r_c} + θ_{−2r_c})² for every cluster c of a level, all of them past their
+// first 2r_c readings: the offsets known at compile time, two clusters per SSE2 step (the same
+// operations lane by lane, so the same bits as one cluster at a time).
+template <const auto& kRatio>
+inline void add_second_differences(const double* back, double value, double* sum) noexcept {
+    constexpr std::size_t n = kRatio.size();
+    std::size_t c = 0;
+#if defined(__SSE2__)
+    const __m128d v = _mm_set1_pd(value), two = _mm_set1_pd(2.0);
+    for (; c + 1 < n; c += 2) {
+        const __m128d b1 = _mm_loadh_pd(_mm_load_sd(back - kRatio[c]), back - kRatio[c + 1]);
+        const __m128d b2 =
+            _mm_loadh_pd(_mm_load_sd(back - 2 * kRatio[c]), back - 2 * kRatio[c + 1]);
+        const __m128d d = _mm_add_pd(_mm_sub_pd(v, _mm_mul_pd(two, b1)), b2);
+        _mm_storeu_pd(sum + c, _mm_add_pd(_mm_loadu_pd(sum + c), _mm_mul_pd(d, d)));
+    }
+#endif
+    for (; c < n; ++c) {
+        const double d = value - 2.0 * back[-kRatio[c]] + back[-2 * kRatio[c]];
+        sum[c] += d * d;
+    }
+}
+
+}  // namespace
+
 void AllanAccumulator::push(int level, double value) noexcept {
     Level& l = levels_[level];
     const std::int64_t i = l.samples++;
@@ -44,6 +75,13 @@ void AllanAccumulator::push(int level, double value) noexcept {
     // newest + kRing − r and − 2r without a wrap
     l.ring[l.newest] = l.ring[l.newest + kRing] = value;
     const double* back = l.ring.data() + l.newest + kRing;
+    if (i >= 2 * 63) {  // every cluster has its second differences
+        if (level == 0)
+            add_second_differences<kLevel0>(back, value, l.sum.data());
+        else
+            add_second_differences<kUpper>(back, value, l.sum.data());
+        return;
+    }
     const int n = cluster_count(level);
     for (int c = 0; c < n; ++c) {
         const int r = cluster_ratio(level, c);
@@ -62,10 +100,9 @@ void AllanAccumulator::add(double increment) noexcept {
     neumaier_add(sum_, comp_, increment - reference_);
     const double theta = sum_ + comp_;
     const std::int64_t k = ++ticks_;
-    for (int j = 0; j < kLevels; ++j) {
-        if ((k & ((std::int64_t{1} << j) - 1)) != 0) break;
-        push(j, theta);
-    }
+    // level j takes every 2^j-th reading: levels 0 ... (trailing zeros of k)
+    const int top = std::min(std::countr_zero(static_cast<std::uint64_t>(k)), kLevels - 1);
+    for (int j = 0; j <= top; ++j) push(j, theta);
 }
 
 AllanCurve AllanAccumulator::curve() const {
