@@ -6,6 +6,9 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "sinsalign/estimator/allan.hpp"
 
@@ -184,6 +187,7 @@ struct Cell {
     int have;      ///< the terms whose entries (with each other) are set
     int sol_have;  ///< bit `mask`: the solution of subset `mask` is in sol[mask]
     double g[kTerms][kTerms], h[kTerms], scale[kTerms];
+    double raw_gm[kTerms];  ///< a GM cell's unscaled products of the GM column with Q, N, K
     SubsetSolution sol[16];
 };
 
@@ -226,6 +230,49 @@ constexpr std::array<SolveSubset, 16> kSolveSubset = {
     solve_subset<8>,  solve_subset<9>,  solve_subset<10>, solve_subset<11>,
     solve_subset<12>, solve_subset<13>, solve_subset<14>, solve_subset<15>};
 
+// k sums Σ_i x_i at once, x_i given two at a time by packet(i) (indices i, i + 1) and one at a
+// time by scalar(i), each added up as Eigen's sum() adds up a dynamic-size expression (SSE2
+// packets, the alignment start 0 of an expression): two packet accumulators over blocks of four,
+// added together, then the last pair, the two lanes, the odd last one. The same bits as k calls
+// of (…).sum(), one pass.
+#if defined(__SSE2__)
+template <std::size_t k>
+struct Packets {
+    __m128d v[k];
+};
+
+template <std::size_t k, class Packet, class Scalar>
+std::array<double, k> fused_sums(Eigen::Index n, Packet packet, Scalar scalar) {
+    std::array<double, k> res{};
+    if (n == 0) return res;
+    if (n == 1) return scalar(0);
+    const Eigen::Index n2 = n / 2 * 2, n4 = n / 4 * 4;
+    Packets<k> p0 = packet(0);
+    if (n2 > 2) {
+        Packets<k> p1 = packet(2);
+        for (Eigen::Index i = 4; i < n4; i += 4) {
+            const Packets<k> a = packet(i), b = packet(i + 2);
+            for (std::size_t j = 0; j < k; ++j) {
+                p0.v[j] = _mm_add_pd(p0.v[j], a.v[j]);
+                p1.v[j] = _mm_add_pd(p1.v[j], b.v[j]);
+            }
+        }
+        for (std::size_t j = 0; j < k; ++j) p0.v[j] = _mm_add_pd(p0.v[j], p1.v[j]);
+        if (n2 > n4) {
+            const Packets<k> a = packet(n4);
+            for (std::size_t j = 0; j < k; ++j) p0.v[j] = _mm_add_pd(p0.v[j], a.v[j]);
+        }
+    }
+    for (std::size_t j = 0; j < k; ++j)
+        res[j] = _mm_cvtsd_f64(_mm_add_sd(p0.v[j], _mm_unpackhi_pd(p0.v[j], p0.v[j])));
+    if (n2 < n) {
+        const std::array<double, k> x = scalar(n - 1);
+        for (std::size_t j = 0; j < k; ++j) res[j] = res[j] + x[j];
+    }
+    return res;
+}
+#endif
+
 /// The weighted normal equations of the four terms under one weighting, their columns scaled to
 /// unit norm: G = DᵀAᵀWAD, h = DᵀAᵀWb, bb = bᵀWb (W = 1/σ², D = the columns' inverse norms).
 /// A model's are the principal submatrix of its terms, a subset's that of the subset. Each entry
@@ -247,37 +294,15 @@ class WeightedNormal {
 
     /// The entries among the terms of `mask` at τc = grid[gi] computed.
     void prepare(int mask, std::size_t gi) {
-        const int fixed = mask & ~kGmBit, fixed_new = fixed & ~fixed_.have;
-        if (fixed_new) {
-            for (int a = 0; a < kTerms; ++a)
-                if (fixed_new & (1 << a)) {
-                    const double raw = pair_sum(a, a, 0);
-                    fixed_.scale[a] = raw > 0 ? std::sqrt(raw) : 1.0;
-                    fixed_.g[a][a] = raw / (fixed_.scale[a] * fixed_.scale[a]);
-                    fixed_.h[a] = h_sum(a, 0) / fixed_.scale[a];
-                }
-            const int all = fixed_.have | fixed_new;
-            for (int a = 0; a < kTerms; ++a)
-                for (int b = a + 1; b < kTerms; ++b)
-                    if ((fixed_new & ((1 << a) | (1 << b))) && (all & (1 << a)) && (all & (1 << b)))
-                        fixed_.g[a][b] = fixed_.g[b][a] =
-                            pair_sum(a, b, 0) / (fixed_.scale[a] * fixed_.scale[b]);
-            fixed_.have = all;
-        }
+        const int fixed = mask & ~kGmBit;
+        if (fixed & ~fixed_.have) prepare_fixed();
         if (!(mask & kGmBit)) return;
         Cell& c = cells_[gi];
-        if (!(c.have & kGmBit)) {
-            const double raw = pair_sum(kGM, kGM, gi);
-            c.scale[kGM] = raw > 0 ? std::sqrt(raw) : 1.0;
-            c.g[kGM][kGM] = raw / (c.scale[kGM] * c.scale[kGM]);
-            c.h[kGM] = h_sum(kGM, gi) / c.scale[kGM];
-            c.have = kGmBit;
-            c.sol_have = 0;
-        }
+        if (!(c.have & kGmBit)) prepare_gm(c, gi);
         const int gm_new = fixed & ~c.have, all = (c.have & ~kGmBit) | gm_new;
         for (int a = 0; a < kTerms; ++a)
             if (gm_new & (1 << a)) {
-                const double raw = a < kGM ? pair_sum(a, kGM, gi) : pair_sum(kGM, a, gi);
+                const double raw = c.raw_gm[a];
                 c.g[a][kGM] = c.g[kGM][a] = raw / (a < kGM ? fixed_.scale[a] * c.scale[kGM]
                                                            : c.scale[kGM] * fixed_.scale[a]);
                 c.h[a] = fixed_.h[a];
@@ -304,6 +329,89 @@ class WeightedNormal {
     }
 
   private:
+    // Q, N and K: every entry (the products (w·col_a)·col_b for a before b, and (w·col_a)·b)
+    void prepare_fixed() {
+        double raw[kTerms][kTerms], rh[kTerms];
+#if defined(__SSE2__)
+        const double *w = w_->data(), *q = d_.fixed[kQ].data(), *nn = d_.fixed[kN].data(),
+                     *kk = d_.fixed[kK].data(), *b = d_.p.avar.data();
+        const auto sums = fused_sums<9>(
+            d_.p.tau.size(),
+            [&](Eigen::Index i) {
+                const __m128d wi = _mm_loadu_pd(w + i), qi = _mm_loadu_pd(q + i),
+                              ni = _mm_loadu_pd(nn + i), ki = _mm_loadu_pd(kk + i),
+                              bi = _mm_loadu_pd(b + i);
+                const __m128d wq = _mm_mul_pd(wi, qi), wn = _mm_mul_pd(wi, ni),
+                              wk = _mm_mul_pd(wi, ki);
+                return Packets<9>{_mm_mul_pd(wq, qi), _mm_mul_pd(wq, ni), _mm_mul_pd(wq, ki),
+                                  _mm_mul_pd(wn, ni), _mm_mul_pd(wn, ki), _mm_mul_pd(wk, ki),
+                                  _mm_mul_pd(wq, bi), _mm_mul_pd(wn, bi), _mm_mul_pd(wk, bi)};
+            },
+            [&](Eigen::Index i) {
+                const double wq = w[i] * q[i], wn = w[i] * nn[i], wk = w[i] * kk[i];
+                return std::array<double, 9>{wq * q[i],  wq * nn[i], wq * kk[i],
+                                             wn * nn[i], wn * kk[i], wk * kk[i],
+                                             wq * b[i],  wn * b[i],  wk * b[i]};
+            });
+        raw[kQ][kQ] = sums[0], raw[kQ][kN] = sums[1], raw[kQ][kK] = sums[2];
+        raw[kN][kN] = sums[3], raw[kN][kK] = sums[4], raw[kK][kK] = sums[5];
+        rh[kQ] = sums[6], rh[kN] = sums[7], rh[kK] = sums[8];
+#else
+        for (int a : {kQ, kN, kK}) {
+            rh[a] = h_sum(a, 0);
+            for (int b : {kQ, kN, kK})
+                if (b >= a) raw[a][b] = pair_sum(a, b, 0);
+        }
+#endif
+        for (int a : {kQ, kN, kK}) {
+            fixed_.scale[a] = raw[a][a] > 0 ? std::sqrt(raw[a][a]) : 1.0;
+            fixed_.g[a][a] = raw[a][a] / (fixed_.scale[a] * fixed_.scale[a]);
+            fixed_.h[a] = rh[a] / fixed_.scale[a];
+        }
+        for (int a : {kQ, kN, kK})
+            for (int b : {kQ, kN, kK})
+                if (b > a)
+                    fixed_.g[a][b] = fixed_.g[b][a] =
+                        raw[a][b] / (fixed_.scale[a] * fixed_.scale[b]);
+        fixed_.have = (1 << kQ) | (1 << kN) | (1 << kK);
+    }
+
+    // The GM column's entries at gi: its own, its h, and its raw products with Q, N, K.
+    void prepare_gm(Cell& c, std::size_t gi) {
+        double gg, hg;
+#if defined(__SSE2__)
+        const double *w = w_->data(), *q = d_.fixed[kQ].data(), *nn = d_.fixed[kN].data(),
+                     *kk = d_.fixed[kK].data(), *b = d_.p.avar.data(),
+                     *g = d_.gm.col(static_cast<Eigen::Index>(gi)).data();
+        const auto sums = fused_sums<5>(
+            d_.p.tau.size(),
+            [&](Eigen::Index i) {
+                const __m128d wi = _mm_loadu_pd(w + i), gi2 = _mm_loadu_pd(g + i);
+                const __m128d wg = _mm_mul_pd(wi, gi2);
+                return Packets<5>{_mm_mul_pd(_mm_mul_pd(wi, _mm_loadu_pd(q + i)), gi2),
+                                  _mm_mul_pd(_mm_mul_pd(wi, _mm_loadu_pd(nn + i)), gi2),
+                                  _mm_mul_pd(wg, gi2), _mm_mul_pd(wg, _mm_loadu_pd(kk + i)),
+                                  _mm_mul_pd(wg, _mm_loadu_pd(b + i))};
+            },
+            [&](Eigen::Index i) {
+                const double wg = w[i] * g[i];
+                return std::array<double, 5>{(w[i] * q[i]) * g[i], (w[i] * nn[i]) * g[i], wg * g[i],
+                                             wg * kk[i], wg * b[i]};
+            });
+        c.raw_gm[kQ] = sums[0], c.raw_gm[kN] = sums[1], gg = sums[2], c.raw_gm[kK] = sums[3];
+        hg = sums[4];
+#else
+        c.raw_gm[kQ] = pair_sum(kQ, kGM, gi), c.raw_gm[kN] = pair_sum(kN, kGM, gi);
+        c.raw_gm[kK] = pair_sum(kGM, kK, gi);
+        gg = pair_sum(kGM, kGM, gi), hg = h_sum(kGM, gi);
+#endif
+        c.scale[kGM] = gg > 0 ? std::sqrt(gg) : 1.0;
+        c.g[kGM][kGM] = gg / (c.scale[kGM] * c.scale[kGM]);
+        c.h[kGM] = hg / c.scale[kGM];
+        c.have = kGmBit;
+        c.sol_have = 0;
+    }
+
     // Σ w·col_a·col_b and Σ w·col_a·b, as the products (w·col_a)·col_b summed by Eigen
     double pair_sum(int a, int b, std::size_t gi) const {
         return ((*w_ * d_.col(a, gi)) * d_.col(b, gi)).sum();
@@ -379,10 +487,11 @@ void finish_term_fit(const Design& d, const Model& model, const Coef& coef,
             f.var[active[a]] = inv(a, a) / (s * s);
         }
     }
+    // the terms' columns at the chosen τc (the GM one is 0 when its coefficient is: τc = 0)
     Eigen::ArrayXd total = Eigen::ArrayXd::Zero(d.p.tau.size());
     std::array<Eigen::ArrayXd, kTerms> part;
     for (int t = 0; t < kTerms; ++t) {
-        part[t] = f.coef[t] * column(t, d.p.tau, f.tau_c);
+        part[t] = f.coef[t] * d.col(t, gi);
         total += part[t];
     }
     for (int t = 0; t < kTerms; ++t)
