@@ -487,15 +487,24 @@ void finish_term_fit(const Design& d, const Model& model, const Coef& coef,
             f.var[active[a]] = inv(a, a) / (s * s);
         }
     }
-    // the terms' columns at the chosen τc (the GM one is 0 when its coefficient is: τc = 0)
-    Eigen::ArrayXd total = Eigen::ArrayXd::Zero(d.p.tau.size());
-    std::array<Eigen::ArrayXd, kTerms> part;
-    for (int t = 0; t < kTerms; ++t) {
-        part[t] = f.coef[t] * d.col(t, gi);
-        total += part[t];
+    // each term's largest share of the model AVAR over the points (the columns at the chosen τc;
+    // a term not in the model has a coefficient 0), as Eigen's array operations had it
+    std::array<const double*, kTerms> col;
+    for (int t = 0; t < kTerms; ++t) col[t] = d.col(t, gi).data();
+    double total_max = -std::numeric_limits<double>::infinity();
+    std::array<double, kTerms> share;
+    share.fill(-std::numeric_limits<double>::infinity());
+    for (Eigen::Index i = 0; i < d.p.tau.size(); ++i) {
+        double part[kTerms], total = 0.0;
+        for (int t = 0; t < kTerms; ++t) {
+            part[t] = f.coef[t] * col[t][i];
+            total += part[t];
+        }
+        total_max = std::max(total_max, total);
+        const double den = std::max(total, 1e-300);
+        for (int t = 0; t < kTerms; ++t) share[t] = std::max(share[t], part[t] / den);
     }
-    for (int t = 0; t < kTerms; ++t)
-        f.max_share[t] = total.maxCoeff() > 0 ? (part[t] / total.max(1e-300)).maxCoeff() : 0.0;
+    for (int t = 0; t < kTerms; ++t) f.max_share[t] = total_max > 0 ? share[t] : 0.0;
 }
 
 /// How thoroughly a model is fitted: every `grid_stride`-th τc of the grid, `reweightings`.
