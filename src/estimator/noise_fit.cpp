@@ -184,8 +184,8 @@ struct SubsetSolution {
 
 /// Scaled normal equations of some of the terms and the solutions of subsets of them.
 struct Cell {
-    int have;      ///< the terms whose entries (with each other) are set
-    int sol_have;  ///< bit `mask`: the solution of subset `mask` is in sol[mask]
+    int have = 0;      ///< set: the fixed cell's computed; a GM cell's the weights' generation
+    int sol_have = 0;  ///< bit `mask`: the solution of subset `mask` is in sol[mask]
     double g[kTerms][kTerms], h[kTerms], scale[kTerms];
     double raw_gm[kTerms];  ///< a GM cell's unscaled products of the GM column with Q, N, K
     SubsetSolution sol[16];
@@ -287,30 +287,16 @@ class WeightedNormal {
         w_ = &w;
         bb_ = ((w * d_.p.avar) * d_.p.avar).sum();
         fixed_.have = fixed_.sol_have = 0;
-        for (std::size_t gi = 0; gi < d_.grid.size(); ++gi) cells_[gi].have = 0;
+        ++generation_;  // every GM cell stale
     }
 
     double bb() const { return bb_; }
 
     /// The entries among the terms of `mask` at τc = grid[gi] computed.
+    /// (Every model has Q and N: all of Q, N, K at once; with the GM column, all four.)
     void prepare(int mask, std::size_t gi) {
-        const int fixed = mask & ~kGmBit;
-        if (fixed & ~fixed_.have) prepare_fixed();
-        if (!(mask & kGmBit)) return;
-        Cell& c = cells_[gi];
-        if (!(c.have & kGmBit)) prepare_gm(c, gi);
-        const int gm_new = fixed & ~c.have, all = (c.have & ~kGmBit) | gm_new;
-        for (int a = 0; a < kTerms; ++a)
-            if (gm_new & (1 << a)) {
-                const double raw = c.raw_gm[a];
-                c.g[a][kGM] = c.g[kGM][a] = raw / (a < kGM ? fixed_.scale[a] * c.scale[kGM]
-                                                           : c.scale[kGM] * fixed_.scale[a]);
-                c.h[a] = fixed_.h[a];
-                c.scale[a] = fixed_.scale[a];
-                for (int b = 0; b < kTerms; ++b)
-                    if (all & (1 << b)) c.g[a][b] = c.g[b][a] = fixed_.g[a][b];
-            }
-        c.have |= gm_new;
+        if (!fixed_.have) prepare_fixed();
+        if ((mask & kGmBit) && cells_[gi].have != generation_) prepare_gm(cells_[gi], gi);
     }
 
     /// The unconstrained least squares on the terms of `mask` (prepared at gi).
@@ -408,7 +394,14 @@ class WeightedNormal {
         c.scale[kGM] = gg > 0 ? std::sqrt(gg) : 1.0;
         c.g[kGM][kGM] = gg / (c.scale[kGM] * c.scale[kGM]);
         c.h[kGM] = hg / c.scale[kGM];
-        c.have = kGmBit;
+        for (int a : {kQ, kN, kK}) {
+            c.g[a][kGM] = c.g[kGM][a] = c.raw_gm[a] / (a < kGM ? fixed_.scale[a] * c.scale[kGM]
+                                                               : c.scale[kGM] * fixed_.scale[a]);
+            c.h[a] = fixed_.h[a];
+            c.scale[a] = fixed_.scale[a];
+            for (int b : {kQ, kN, kK}) c.g[a][b] = fixed_.g[a][b];
+        }
+        c.have = generation_;
         c.sol_have = 0;
     }
 
@@ -421,7 +414,8 @@ class WeightedNormal {
     const Design& d_;
     const Eigen::ArrayXd* w_ = nullptr;
     double bb_ = 0.0;
-    Cell fixed_;                        ///< Q, N and K
+    int generation_ = 0;                ///< a GM cell with `have` equal to it is of these weights
+    Cell fixed_;                        ///< Q, N and K (`have`: computed)
     std::array<Cell, kMaxGrid> cells_;  ///< per τc: the GM column with the others
 };
 
@@ -452,19 +446,25 @@ struct Model {
 // one, and that one exceeds the bound by more than the rounding of either.
 double nnls_small(WeightedNormal& ne, const Model& model, std::size_t gi, double bound, Coef& x) {
     ne.prepare(model.mask, gi);
-    x = Coef{};
     double best_r = ne.bb();
     const SubsetSolution& full = ne.solution(model.mask, gi);
-    if (full.positive && full.r < best_r) best_r = full.r, x = full.x;
-    bool all_positive = true;
-    for (int t : model.terms) all_positive = all_positive && x[t] > 0.0;
-    if (all_positive) return best_r;
+    const SubsetSolution* best = nullptr;
+    if (full.positive && full.r < best_r) {
+        best_r = full.r, best = &full;
+        bool all_positive = true;
+        for (int t : model.terms) all_positive = all_positive && full.x[t] > 0.0;
+        if (all_positive) {
+            x = full.x;
+            return best_r;
+        }
+    }
     if (full.solved && full.r > bound + 1e-6 * ne.bb())
         return std::numeric_limits<double>::infinity();
     for (int mask : model.subsets) {
         const SubsetSolution& s = ne.solution(mask, gi);
-        if (s.positive && s.r < best_r) best_r = s.r, x = s.x;
+        if (s.positive && s.r < best_r) best_r = s.r, best = &s;
     }
+    x = best != nullptr ? best->x : Coef{};
     return best_r;
 }
 
@@ -539,8 +539,11 @@ TermFit fit_terms(const Design& d, WeightedNormal& first, const Model& model, co
         // optimum (the weights move it by a grid step or two)
         const std::size_t prev = best_gi;
         for (std::size_t gi = 0; gi < grid_n; gi += e.grid_stride) {
-            if (it > 0 && gi != 0 && (gi + kNeighbourhood < prev || gi > prev + kNeighbourhood))
+            if (it > 0 && gi != 0 && gi + kNeighbourhood < prev) {  // on to the neighbourhood
+                gi += (prev - kNeighbourhood - gi - 1) / e.grid_stride * e.grid_stride;
                 continue;
+            }
+            if (it > 0 && gi > prev + kNeighbourhood) break;
             Coef c;
             const double chi2 = nnls_small(*ne, model, gi, best, c);
             if (chi2 < best) best = chi2, coef = c, best_gi = gi;
