@@ -64,7 +64,8 @@ std::vector<double> tau_c_grid(const Points& p) {
 /// a zero column).
 struct GmTable {
     std::vector<double> grid;
-    Eigen::ArrayXXd gm;  ///< column gi: the GM column at τc = grid[gi]
+    Eigen::ArrayXXd gm;                        ///< column gi: the GM column at τc = grid[gi]
+    std::array<Eigen::ArrayXd, kTerms> fixed;  ///< the columns of Q, N, K (kGM unused)
     bool ready = false;
 };
 
@@ -90,6 +91,7 @@ const GmTable& gm_table(const AllanCurve& c, std::size_t first, std::size_t last
         t.gm.resize(p.tau.size(), static_cast<Eigen::Index>(t.grid.size()));
         for (std::size_t gi = 0; gi < t.grid.size(); ++gi)
             t.gm.col(static_cast<Eigen::Index>(gi)) = column(kGM, p.tau, t.grid[gi]);
+        for (int k : {kQ, kN, kK}) t.fixed[k] = column(k, p.tau, 0.0);
         t.ready = true;
     }
     return t;
@@ -100,11 +102,9 @@ const GmTable& gm_table(const AllanCurve& c, std::size_t first, std::size_t last
 struct Design {
     const Points& p;
     const std::vector<double>& grid;
-    std::array<Eigen::ArrayXd, kTerms> fixed;  ///< kGM unused
+    const std::array<Eigen::ArrayXd, kTerms>& fixed;  ///< kGM unused
     const Eigen::ArrayXXd& gm;
-    Design(const Points& pts, const GmTable& t) : p(pts), grid(t.grid), gm(t.gm) {
-        for (int t : {kQ, kN, kK}) fixed[t] = column(t, p.tau, 0.0);
-    }
+    Design(const Points& pts, const GmTable& t) : p(pts), grid(t.grid), fixed(t.fixed), gm(t.gm) {}
     Eigen::Ref<const Eigen::ArrayXd> col(int term, std::size_t grid_index) const {
         if (term == kGM) return gm.col(static_cast<Eigen::Index>(grid_index));
         return fixed[term];
@@ -527,10 +527,16 @@ TermFit fit_terms(const Design& d, WeightedNormal& first, const Model& model, co
     WeightedNormal* ne = &first;
     for (int it = 0; it <= e.reweightings; ++it) {
         if (it > 0) {
-            Eigen::ArrayXd ref = Eigen::ArrayXd::Zero(p.tau.size());
-            for (int t : model.terms) ref += coef[t] * d.col(t, best_gi);
-            ref = ref.max(1e-300);
-            w = (ref * p.rel).square().inverse();
+            // w = 1/(ref·rel)² of the model's AVAR ref (at least 1e-300), point by point
+            std::array<const double*, kTerms> col;
+            for (int t : model.terms) col[t] = d.col(t, best_gi).data();
+            w.resize(p.tau.size());
+            for (Eigen::Index i = 0; i < p.tau.size(); ++i) {
+                double ref = 0.0;
+                for (int t : model.terms) ref += coef[t] * col[t][i];
+                const double v = std::max(ref, 1e-300) * p.rel[i];
+                w[i] = 1.0 / (v * v);
+            }
             later.reset(w);
             ne = &later;
         }
