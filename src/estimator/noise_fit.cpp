@@ -527,13 +527,14 @@ TermFit fit_terms(const Design& d, WeightedNormal& first, const Model& model, co
     WeightedNormal* ne = &first;
     for (int it = 0; it <= e.reweightings; ++it) {
         if (it > 0) {
-            // w = 1/(ref·rel)² of the model's AVAR ref (at least 1e-300), point by point
+            // w = 1/(ref·rel)² of the model's AVAR ref (at least 1e-300), point by point; the
+            // terms in their order, one not in the model adding 0·(its column) = +0: no bit
             std::array<const double*, kTerms> col;
-            for (int t : model.terms) col[t] = d.col(t, best_gi).data();
+            for (int t = 0; t < kTerms; ++t) col[t] = d.col(t, best_gi).data();
             w.resize(p.tau.size());
             for (Eigen::Index i = 0; i < p.tau.size(); ++i) {
                 double ref = 0.0;
-                for (int t : model.terms) ref += coef[t] * col[t][i];
+                for (int t = 0; t < kTerms; ++t) ref += coef[t] * col[t][i];
                 const double v = std::max(ref, 1e-300) * p.rel[i];
                 w[i] = 1.0 / (v * v);
             }
