@@ -226,3 +226,32 @@ TEST(NoiseFit, TooShortARecordIsNotFitted) {
     EXPECT_FALSE(f.fitted);
     EXPECT_EQ(f.white, 0.0);
 }
+
+TEST(NoiseFit, AFitDoesNotDependOnTheFitsBeforeIt) {
+    // The fit keeps the τc grid and Gauss-Markov columns of a set of points for the next channel
+    // of the same curve (noise_fit.cpp): each fit must be the same, bit for bit, whatever was
+    // fitted before it on the thread (another record's curve between, the channels reversed).
+    const Record a = simulate_record(tactical(10.0), 1200.0, 7, 0.0, 1e-3);
+    const Record b = simulate_record(tactical(10.0), 900.0, 8);
+    std::vector<NoiseFit> alone;
+    for (int c = 0; c < 6; ++c) alone.push_back(fit_channel(a, c));
+    for (int c = 5; c >= 0; --c) {
+        (void)fit_channel(b, (c + 1) % 6);
+        const NoiseFit f = fit_channel(a, c), &g = alone[static_cast<std::size_t>(c)];
+        ASSERT_TRUE(g.fitted) << c;
+        EXPECT_EQ(f.fitted, g.fitted) << c;
+        EXPECT_EQ(f.model, g.model) << c;
+        EXPECT_EQ(f.quantization, g.quantization) << c;
+        EXPECT_EQ(f.quantization_sigma, g.quantization_sigma) << c;
+        EXPECT_EQ(f.white, g.white) << c;
+        EXPECT_EQ(f.white_sigma, g.white_sigma) << c;
+        EXPECT_EQ(f.gm_sigma, g.gm_sigma) << c;
+        EXPECT_EQ(f.gm_sigma_sigma, g.gm_sigma_sigma) << c;
+        EXPECT_EQ(f.gm_correlation_s, g.gm_correlation_s) << c;
+        EXPECT_EQ(f.random_walk, g.random_walk) << c;
+        EXPECT_EQ(f.random_walk_sigma, g.random_walk_sigma) << c;
+        EXPECT_EQ(f.from_s, g.from_s) << c;
+        EXPECT_EQ(f.points, g.points) << c;
+        EXPECT_EQ(f.chi2_per_dof, g.chi2_per_dof) << c;
+    }
+}
