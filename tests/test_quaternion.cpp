@@ -2,6 +2,7 @@
 // identity, near-identity, random and 180° turns.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -104,6 +105,33 @@ TEST(Quaternion, RotationVectorRoundTrip) {
     const Vec3 tiny(1e-10, -3e-10, 2e-10);
     EXPECT_EIGEN_NEAR(rotation_vector(from_rotation_vector(tiny)), tiny, 1e-24);
     EXPECT_NEAR(turn_angle_between(Quat::Identity(), turn_x(0.5)), 0.5, 1e-15);
+}
+
+TEST(Quaternion, SmallRotationSeriesMatchesTrigonometricPath) {
+    // from_rotation_vector's inline series below 1e-4 rad against the sin/cos path it replaces:
+    // within an ulp (the same bits in practice: glibc's cos is correctly rounded there), the
+    // threshold's two sides and the zero vector included
+    std::mt19937_64 rng(23);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), decade(-20.0, -4.0);
+    long same = 0, n = 0;
+    const auto check = [&](const Vec3& v) {
+        const Quat a = from_rotation_vector(v), b = from_rotation_vector_trig(v);
+        for (int i = 0; i < 4; ++i) {
+            EXPECT_LE(std::abs(a.coeffs()[i] - b.coeffs()[i]), 2.3e-16 * std::abs(b.coeffs()[i]));
+        }
+        same += a.coeffs() == b.coeffs() ? 1 : 0;
+        ++n;
+    };
+    check(Vec3::Zero());
+    check(Vec3(1e-4, 0.0, 0.0));
+    check(Vec3(std::nextafter(1e-4, 0.0), 0.0, 0.0));
+    check(Vec3(0.0, -0.99e-4, 1e-6));
+    for (int i = 0; i < 200000; ++i) {
+        Vec3 v(u(rng), u(rng), u(rng));
+        if (v.norm() == 0.0) continue;
+        check(v.normalized() * std::pow(10.0, decade(rng)));
+    }
+    EXPECT_GE(same, n - n / 1000);  // bit for bit nearly always
 }
 
 TEST(Quaternion, TiltFromVerticalInvertsBodyTurn) {

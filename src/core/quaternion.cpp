@@ -14,7 +14,7 @@ Vec3 rotation_vector(const Quat& q_in) {
     return v * (angle / s);
 }
 
-Quat from_rotation_vector(const Vec3& theta_rad) {
+Quat from_rotation_vector_trig(const Vec3& theta_rad) {
     const double a = theta_rad.norm();
     const double h = 0.5 * a;
     double k;  // sin(a/2) / a
