@@ -164,7 +164,7 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
         q6.block<3, 3>(3, 0) = q6.block<3, 3>(0, 3).transpose();
         q6.block<3, 3>(3, 3) = g2 * t * Eigen::Matrix3d::Identity();
         const Mat6 a = phi6 * p_.block<6, 6>(0, 0) * phi6.transpose() + q6;
-        const Eigen::Matrix<double, 6, 12> b = phi6 * p_.block<6, 12>(0, 6);
+        const Eigen::Matrix<double, 6, 12> b = phi6.lazyProduct(p_.block<6, 12>(0, 6));
         p_.block<6, 6>(0, 0) = a;
         for (int k = 0; k < 6; ++k) {
             const Eigen::Matrix2d& pk = phi_d_[k / 3];
@@ -175,7 +175,7 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
             p_.block<2, 2>(6 + 2 * k, 6 + 2 * k) += q_d_[k / 3];
         }
         p_.block<12, 6>(6, 0) = p_.block<6, 12>(0, 6).transpose();
-        s_.topRows<6>() = (phi6 * s_.topRows<6>()).eval();
+        s_.topRows<6>() = phi6.lazyProduct(s_.topRows<6>()).eval();
         for (int k = 0; k < 6; ++k)
             s_.middleRows<2>(6 + 2 * k) = (phi_d_[k / 3] * s_.middleRows<2>(6 + 2 * k)).eval();
     }
@@ -190,13 +190,14 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
     for (int i = 0; i < 3; ++i) sk.row(i) = ph.row(i) + ph.row(7 + 2 * i) + ph.row(13 + 2 * i);
     sk += (quantum_a_ * quantum_a_ / 12.0) * Eigen::Matrix3d::Identity();
     const Eigen::Matrix3d sk_inv = sk.inverse();
-    const Eigen::Matrix<double, kNoise, 3> gain = ph * sk_inv;
-    s_.noalias() += gain * nu;
-    p_.noalias() -= gain * ph.transpose();
-    p_ = (0.5 * (p_ + p_.transpose())).eval();
-    const Eigen::Matrix<double, 3, kParams + 1> w = sk_inv * nu;
-    n_.noalias() += nu.rightCols<kParams>().transpose() * w.rightCols<kParams>();
-    r_.noalias() += nu.rightCols<kParams>().transpose() * w.col(0);
+    const Eigen::Matrix<double, kNoise, 3> gain = ph.lazyProduct(sk_inv);
+    s_.noalias() += gain.lazyProduct(nu);
+    p_.noalias() -= gain.lazyProduct(ph.transpose());
+    for (int j = 1; j < kNoise; ++j)  // symmetric: (a + b)/2 once per pair
+        for (int i = 0; i < j; ++i) p_(i, j) = p_(j, i) = 0.5 * (p_(i, j) + p_(j, i));
+    const Eigen::Matrix<double, 3, kParams + 1> w = sk_inv.lazyProduct(nu);
+    n_.noalias() += nu.rightCols<kParams>().transpose().lazyProduct(w.rightCols<kParams>());
+    r_.noalias() += nu.rightCols<kParams>().transpose().lazyProduct(w.col(0));
     c_ += nu.col(0).dot(w.col(0));
 }
 
