@@ -57,10 +57,15 @@ void Aligner::add_track(std::unique_ptr<AlignmentMethod> method) {
         throw std::invalid_argument("Aligner: at most 8 methods side by side");
     Track k;
     k.averaged = method->time_line() == TimeLine::smooth_and_average;
-    increments_ = increments_ || method->wants_increments();
+    k.increments = method->wants_increments();
+    increments_ = increments_ || k.increments;
     k.method = std::move(method);
     k.f_chi = IirFilter<6>(filters_.chi);
     tracks_.push_back(std::move(k));
+    int readers = 0;
+    for (const Track& t : tracks_) readers += t.increments && t.method->wants_ib0_track() ? 1 : 0;
+    shared_ib0_ = readers >= 2;
+    for (Track& t : tracks_) t.ib0 = shared_ib0_ && t.increments && t.method->wants_ib0_track();
 }
 
 Aligner::Aligner(const Aligner& o)
@@ -70,6 +75,8 @@ Aligner::Aligner(const Aligner& o)
       filters_(o.filters_),
       pre_(o.pre_),
       increments_(o.increments_),
+      shared_ib0_(o.shared_ib0_),
+      ib0_(o.ib0_),
       coarse_mean_(o.coarse_mean_),
       weights_(o.weights_),
       previous_(o.previous_),
@@ -90,8 +97,8 @@ Aligner::Aligner(const Aligner& o)
       raw_previous_(o.raw_previous_) {
     tracks_.reserve(o.tracks_.capacity());
     for (const Track& t : o.tracks_) {  // every member of Track, the method cloned
-        tracks_.push_back(
-            {t.method->clone(), t.averaged, t.f_chi, t.mean, t.chi, t.last, t.stale, t.history});
+        tracks_.push_back({t.method->clone(), t.averaged, t.increments, t.ib0, t.f_chi, t.mean,
+                           t.chi, t.last, t.stale, t.history});
         if (keep_history_) tracks_.back().history.reserve(t.history.capacity());
     }
 }
@@ -138,8 +145,13 @@ bool Aligner::tick_with_extras(const Array6& reading) noexcept {
     if (increments_) {
         const Array6 delta = cumulative - previous_;
         previous_ = cumulative;
-        for (Track& k : tracks_)
-            if (k.method->wants_increments()) k.method->increment(delta);
+        if (shared_ib0_) ib0_.advance(delta.head<3>().matrix(), delta.tail<3>().matrix());
+        for (Track& k : tracks_) {
+            if (k.ib0)
+                k.method->increment_with_ib0(delta, ib0_);
+            else if (k.increments)
+                k.method->increment(delta);
+        }
     }
     if (!pre_.tick(cumulative)) return false;
     phi_ = reading.head<3>().matrix();  // the raw readings, before any compensation

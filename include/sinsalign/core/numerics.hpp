@@ -70,4 +70,24 @@ inline StrapdownIncrement strapdown_increment(const Vec3& dtheta, const Vec3& dv
     return r;
 }
 
+/// The body attitude relative to its own axes frozen at t = 0 (ib0) and the body's velocity
+/// increments summed in ib0, integrated tick by tick from the increments (i0, i0kf):
+///   V_k = V_{k−1} + L_{k−1} Δv'_k,   L_k = normalised(L_{k−1} ∘ exp(φ_k))   (strapdown_increment).
+/// One concept for every method that reads it: an Aligner with several such methods advances one
+/// and hands it to each (AlignmentMethod::increment_with_ib0); a method alone advances its own,
+/// the same operations in the same order, so each keeps its bits either way.
+struct Ib0Track {
+    Quat q_ib0_1 = Quat::Identity();  ///< the turn ib0 → body at the last tick
+    Vec3 v_ib0 = Vec3::Zero();        ///< Σ L_{k−1} Δv'_k, m/s, ib0 axes
+    Vec3 dtheta_prev = Vec3::Zero(), dv_prev = Vec3::Zero();
+
+    void advance(const Vec3& dtheta, const Vec3& dv) noexcept {
+        const StrapdownIncrement inc = strapdown_increment(dtheta, dv, dtheta_prev, dv_prev);
+        v_ib0 += q_ib0_1 * inc.dv_mps;  // rotated with the turn at the tick's start
+        q_ib0_1 = (q_ib0_1 * from_rotation_vector(inc.phi_rad)).normalized();
+        dtheta_prev = dtheta;
+        dv_prev = dv;
+    }
+};
+
 }  // namespace sinsalign

@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "sinsalign/core/earth.hpp"
+#include "sinsalign/core/numerics.hpp"
 #include "sinsalign/estimator/analytic.hpp"
 #include "sinsalign/estimator/readings.hpp"
 
@@ -71,6 +72,14 @@ class AlignmentMethod {
     /// One T1 tick's angle and velocity increments (rad, m/s, body), as read (count × nominal
     /// weight), called from the first tick on when wants_increments().
     virtual void increment(const Array6& /*delta*/) noexcept {}
+    /// True if the method integrates the ib0 track (numerics.hpp) from the increments: then an
+    /// Aligner advances one track per tick for all such methods and calls increment_with_ib0().
+    virtual bool wants_ib0_track() const noexcept { return false; }
+    /// increment() with the ib0 track already advanced by this tick's `delta` (the method's own
+    /// track would be the same numbers).
+    virtual void increment_with_ib0(const Array6& delta, const Ib0Track& /*track*/) noexcept {
+        increment(delta);
+    }
     /// Started at the design's start time from the coarse solution (the analytic solution of the
     /// mean rates (8) since coarse_from_s, or another coarse method's).
     virtual void start(const AnalyticSolution& coarse) noexcept = 0;

@@ -145,6 +145,8 @@ class Aligner {
     struct Track {
         std::unique_ptr<AlignmentMethod> method;
         bool averaged = true;
+        bool increments = false;  ///< method->wants_increments()
+        bool ib0 = false;         ///< fed from the shared ib0 track (increment_with_ib0)
         IirFilter<6> f_chi;
         RunningMean<6> mean;
         Chi chi = Chi::Zero();
@@ -185,6 +187,9 @@ class Aligner {
     Prefilter pre_;
     std::vector<Track> tracks_;  ///< fixed after construction
     bool increments_ = false;    ///< some method wants the 1 kHz increments
+    /// Two or more methods read the ib0 track: it is integrated once here for all of them.
+    bool shared_ib0_ = false;
+    Ib0Track ib0_;
     RunningMean<6> coarse_mean_;
     Array6 weights_;
     Array6 previous_ = Array6::Zero();

@@ -63,6 +63,8 @@ class I0Alignment final : public CopyableMethod<I0Alignment> {
     }
 
     void increment(const Array6& delta) noexcept override;
+    bool wants_ib0_track() const noexcept override { return true; }
+    void increment_with_ib0(const Array6& delta, const Ib0Track& track) noexcept override;
     /// Ignores the coarse solution (the method needs none).
     void start(const AnalyticSolution&) noexcept override {}
     void step(const RateSample&) noexcept override {}
@@ -89,9 +91,9 @@ class I0Alignment final : public CopyableMethod<I0Alignment> {
     double t1_s_;
     int fit_every_;
     Vec3 axis_i0_;  ///< e
-    Quat q_ib0_1_ = Quat::Identity();
-    Vec3 dtheta_prev_ = Vec3::Zero(), dv_prev_ = Vec3::Zero();
-    Vec3 v_ib0_ = Vec3::Zero();
+    void after_tick() noexcept;
+
+    Ib0Track track_;  ///< the attitude q_ib0_1 and the velocity V_ib0 at the last increment
     long ticks_ = 0;
     // Welford's running means and co-moment of the fit samples
     long n_ = 0;

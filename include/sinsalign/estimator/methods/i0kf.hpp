@@ -69,6 +69,8 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
     }
     bool wants_increments() const noexcept override { return true; }
     void increment(const Array6& delta) noexcept override;
+    bool wants_ib0_track() const noexcept override { return true; }
+    void increment_with_ib0(const Array6& delta, const Ib0Track& track) noexcept override;
     /// Needs no coarse solution; the T steps run inside increment().
     void start(const AnalyticSolution&) noexcept override {}
     void step(const RateSample&) noexcept override {}
@@ -103,6 +105,7 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
         double c = 0.0, logdet = 0.0, r_white = 0.0;
     };
 
+    void after_tick(const Array6& delta) noexcept;
     void t_step() noexcept;
     void step_integrals() noexcept;
     void velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept;
@@ -132,9 +135,8 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
     double noise_g_, noise_a_, quantum_a_, quantum_g_;
     Eigen::Matrix2d phi_v_[2], q_v_[2], p0_v_[2];  ///< the vertical channel's DC-free pairs
     // T1 strapdown and sums
-    Quat q_ib0_1_ = Quat::Identity();
-    Vec3 dtheta_prev_ = Vec3::Zero(), dv_prev_ = Vec3::Zero();
-    Vec3 v_ib0_ = Vec3::Zero(), f_sum_1_ = Vec3::Zero();
+    Ib0Track track_;  ///< q_ib0_1 and V_ib0 at the last increment
+    Vec3 f_sum_1_ = Vec3::Zero();
     Eigen::Matrix3d m_ = Eigen::Matrix3d::Zero(), k_ = Eigen::Matrix3d::Zero();
     Vec3 box_v_ = Vec3::Zero();
     Eigen::Matrix3d box_m_ = Eigen::Matrix3d::Zero(), box_k_ = Eigen::Matrix3d::Zero(),
