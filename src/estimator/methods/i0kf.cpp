@@ -155,8 +155,6 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
     f = f.norm() > 0.0 ? Vec3(f * (site_.g_mps2 / f.norm())) : Vec3(0.0, site_.g_mps2, 0.0);
     const double t = t1_s_ * ratio_;
     const Eigen::Matrix3d fx = skew(f);
-    Mat6 phi6 = Mat6::Identity();
-    phi6.block<3, 3>(0, 3) = -t * fx;
     if (steps_ > 1) {
         const double g2 = noise_g_ * noise_g_;
         Mat6 q6 = Mat6::Zero();  // Van Loan in closed form for δv' = −[f×]ψ + w_a, ψ' = w_g
@@ -165,19 +163,40 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
         q6.block<3, 3>(0, 3) = -g2 * t * t / 2.0 * fx;
         q6.block<3, 3>(3, 0) = q6.block<3, 3>(0, 3).transpose();
         q6.block<3, 3>(3, 3) = g2 * t * Eigen::Matrix3d::Identity();
-        const Mat6 a = phi6 * p_.block<6, 6>(0, 0) * phi6.transpose() + q6;
-        const Eigen::Matrix<double, 6, 12> b = phi6.lazyProduct(p_.block<6, 12>(0, 6));
-        p_.block<6, 6>(0, 0) = a;
+        // phi6 = [I −t[f×]; 0 I]: its products as the left-to-right sums of their non-zero
+        // terms, the numbers of the dense products (whose zero terms add nothing)
+        const Eigen::Matrix3d nt = -t * fx;
+        const auto phi_rows = [&nt](auto&& x) {  // x ← phi6 x, a block of six rows
+            for (Eigen::Index j = 0; j < x.cols(); ++j) {
+                const double x3 = x(3, j), x4 = x(4, j), x5 = x(5, j);
+                x(0, j) = (x(0, j) + nt(0, 1) * x4) + nt(0, 2) * x5;
+                x(1, j) = (x(1, j) + nt(1, 0) * x3) + nt(1, 2) * x5;
+                x(2, j) = (x(2, j) + nt(2, 0) * x3) + nt(2, 1) * x4;
+            }
+        };
+        Mat6 a = p_.block<6, 6>(0, 0);
+        phi_rows(a);
+        // a ← a phi6ᵀ + q6: this dense product (in a sum) adds its terms as a pairwise tree,
+        // (t0 + (t1 + t2)) + (t3 + (t4 + t5)), the zero terms again adding nothing
+        for (int i = 0; i < 6; ++i) {
+            const double x3 = a(i, 3), x4 = a(i, 4), x5 = a(i, 5);
+            a(i, 0) = a(i, 0) + (x4 * nt(0, 1) + x5 * nt(0, 2));
+            a(i, 1) = a(i, 1) + (x3 * nt(1, 0) + x5 * nt(1, 2));
+            a(i, 2) = a(i, 2) + (x3 * nt(2, 0) + x4 * nt(2, 1));
+        }
+        p_.block<6, 6>(0, 0) = a + q6;
+        phi_rows(p_.block<6, 12>(0, 6));
         for (int k = 0; k < 6; ++k) {
             const Eigen::Matrix2d& pk = phi_d_[k / 3];
-            p_.block<6, 2>(0, 6 + 2 * k) = b.block<6, 2>(0, 2 * k) * pk.transpose();
+            const Eigen::Matrix<double, 6, 2> bk = p_.block<6, 2>(0, 6 + 2 * k);
+            p_.block<6, 2>(0, 6 + 2 * k) = bk * pk.transpose();
             for (int l = 0; l < 6; ++l)
                 p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) =
                     pk * p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) * phi_d_[l / 3].transpose();
             p_.block<2, 2>(6 + 2 * k, 6 + 2 * k) += q_d_[k / 3];
         }
         p_.block<12, 6>(6, 0) = p_.block<6, 12>(0, 6).transpose();
-        s_.topRows<6>() = phi6.lazyProduct(s_.topRows<6>()).eval();
+        phi_rows(s_.topRows<6>());
         for (int k = 0; k < 6; ++k)
             s_.middleRows<2>(6 + 2 * k) = (phi_d_[k / 3] * s_.middleRows<2>(6 + 2 * k)).eval();
     }
@@ -261,19 +280,35 @@ void I0KfAlignment::vertical_update() noexcept {
     y[0] = 2.0 * qz.y();
     y.segment<3>(1) = gm.row(1) - Eigen::RowVector3d(0.0, 1.0, 0.0);
     y.segment<3>(4) = gm.row(1) * c_r_ * (box_m_ - m_r_);
-    Mat5 phi = Mat5::Zero();
-    phi(0, 0) = 1.0;
-    phi.block<2, 2>(1, 1) = phi_v_[0];
-    phi.block<2, 2>(3, 3) = phi_v_[1];
-    Mat5 q = Mat5::Zero();
-    q(0, 0) = noise_g_ * noise_g_ * t;
-    q.block<2, 2>(1, 1) = q_v_[0];
-    q.block<2, 2>(3, 3) = q_v_[1];
+    // phi = diag(1, Φ_0.2Hz, Φ_2Hz) and q: their products as the sums of their non-zero terms
+    // in the dense products' order, the same numbers (the zero terms add nothing)
+    const Eigen::Matrix2d& fa = phi_v_[0];
+    const Eigen::Matrix2d& fb = phi_v_[1];
+    const double q0 = noise_g_ * noise_g_ * t;
+    const auto phi_rows = [&fa, &fb](auto& x) {  // x ← phi x
+        for (Eigen::Index j = 0; j < x.cols(); ++j) {
+            const double x1 = x(1, j), x2 = x(2, j), x3 = x(3, j), x4 = x(4, j);
+            x(1, j) = fa(0, 0) * x1 + fa(0, 1) * x2;
+            x(2, j) = fa(1, 0) * x1 + fa(1, 1) * x2;
+            x(3, j) = fb(0, 0) * x3 + fb(0, 1) * x4;
+            x(4, j) = fb(1, 0) * x3 + fb(1, 1) * x4;
+        }
+    };
     const bool first = steps_ == start_step_ + 1;
     for (Vertical& v : vert_) {
         if (!first) {
-            v.p = phi * v.p * phi.transpose() + q;
-            v.s = (phi * v.s).eval();
+            phi_rows(v.p);
+            for (int i = 0; i < 5; ++i) {  // p ← p phiᵀ + q
+                const double x1 = v.p(i, 1), x2 = v.p(i, 2), x3 = v.p(i, 3), x4 = v.p(i, 4);
+                v.p(i, 1) = x1 * fa(0, 0) + x2 * fa(0, 1);
+                v.p(i, 2) = x1 * fa(1, 0) + x2 * fa(1, 1);
+                v.p(i, 3) = x3 * fb(0, 0) + x4 * fb(0, 1);
+                v.p(i, 4) = x3 * fb(1, 0) + x4 * fb(1, 1);
+            }
+            v.p(0, 0) += q0;
+            v.p.block<2, 2>(1, 1) += q_v_[0];
+            v.p.block<2, 2>(3, 3) += q_v_[1];
+            phi_rows(v.s);
         }
         const Eigen::Matrix<double, 5, 1> ph = v.p.col(0) + v.p.col(2) + v.p.col(4);
         const double sk = ph[0] + ph[2] + ph[4] + v.r_white;
