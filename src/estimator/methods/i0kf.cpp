@@ -213,9 +213,16 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
     const Eigen::Matrix3d sk_inv = sk.inverse();
     const Eigen::Matrix<double, kNoise, 3> gain = ph.lazyProduct(sk_inv);
     s_.noalias() += gain.lazyProduct(nu);
-    p_.noalias() -= gain.lazyProduct(ph.transpose());
-    for (int j = 1; j < kNoise; ++j)  // symmetric: (a + b)/2 once per pair
-        for (int i = 0; i < j; ++i) p_(i, j) = p_(j, i) = 0.5 * (p_(i, j) + p_(j, i));
+    // P − K (P Hᵀ)ᵀ made symmetric, (a + b)/2 per pair, in one pass (the sums of the product's
+    // terms in its order)
+    const auto gain_ph = [&gain, &ph](int i, int j) {
+        return (gain(i, 0) * ph(j, 0) + gain(i, 1) * ph(j, 1)) + gain(i, 2) * ph(j, 2);
+    };
+    for (int j = 0; j < kNoise; ++j) {
+        for (int i = 0; i < j; ++i)
+            p_(i, j) = p_(j, i) = 0.5 * ((p_(i, j) - gain_ph(i, j)) + (p_(j, i) - gain_ph(j, i)));
+        p_(j, j) -= gain_ph(j, j);
+    }
     const Eigen::Matrix<double, 3, kParams + 1> w = sk_inv.lazyProduct(nu);
     n_.noalias() += nu.rightCols<kParams>().transpose().lazyProduct(w.rightCols<kParams>());
     r_.noalias() += nu.rightCols<kParams>().transpose().lazyProduct(w.col(0));
