@@ -212,7 +212,9 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
     sk += (quantum_a_ * quantum_a_ / 12.0) * Eigen::Matrix3d::Identity();
     const Eigen::Matrix3d sk_inv = sk.inverse();
     const Eigen::Matrix<double, kNoise, 3> gain = ph.lazyProduct(sk_inv);
-    s_.noalias() += gain.lazyProduct(nu);
+    for (int j = 0; j <= kParams; ++j)  // S + K ν, the product's sums in its order
+        for (int i = 0; i < kNoise; ++i)
+            s_(i, j) += (gain(i, 0) * nu(0, j) + gain(i, 1) * nu(1, j)) + gain(i, 2) * nu(2, j);
     // P − K (P Hᵀ)ᵀ made symmetric, (a + b)/2 per pair, in one pass (the sums of the product's
     // terms in its order)
     const auto gain_ph = [&gain, &ph](int i, int j) {
@@ -224,7 +226,10 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
         p_(j, j) -= gain_ph(j, j);
     }
     const Eigen::Matrix<double, 3, kParams + 1> w = sk_inv.lazyProduct(nu);
-    n_.noalias() += nu.rightCols<kParams>().transpose().lazyProduct(w.rightCols<kParams>());
+    for (int j = 0; j < kParams; ++j)  // N + νᵀ S⁻¹ ν, the product's sums in its order
+        for (int i = 0; i < kParams; ++i)
+            n_(i, j) += (nu(0, 1 + i) * w(0, 1 + j) + nu(1, 1 + i) * w(1, 1 + j)) +
+                        nu(2, 1 + i) * w(2, 1 + j);
     r_.noalias() += nu.rightCols<kParams>().transpose().lazyProduct(w.col(0));
     c_ += nu.col(0).dot(w.col(0));
 }
