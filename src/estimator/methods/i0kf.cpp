@@ -86,19 +86,21 @@ I0KfAlignment::I0KfAlignment(const AlignmentConfig& c, const Site& site)
 }
 
 void I0KfAlignment::increment(const Array6& delta) noexcept {
-    const Vec3 dth = delta.head<3>().matrix();
-    const Vec3 dv = delta.tail<3>().matrix();
     // coning and sculling as i0 (core/numerics.hpp)
-    const StrapdownIncrement inc = strapdown_increment(dth, dv, dtheta_prev_, dv_prev_);
-    const Vec3& phi = inc.phi_rad;
-    v_ib0_ += q_ib0_1_ * inc.dv_mps;  // rotated with the turn at the tick's start
+    track_.advance(delta.head<3>().matrix(), delta.tail<3>().matrix());
+    after_tick(delta);
+}
+
+void I0KfAlignment::increment_with_ib0(const Array6& delta, const Ib0Track& track) noexcept {
+    track_ = track;
+    after_tick(delta);
+}
+
+void I0KfAlignment::after_tick(const Array6& delta) noexcept {
     ++ticks_;
-    f_sum_1_ += dv;
-    q_ib0_1_ = (q_ib0_1_ * from_rotation_vector(phi)).normalized();
-    dtheta_prev_ = dth;
-    dv_prev_ = dv;
-    box_v_ += v_ib0_;
-    box_q_ += q_ib0_1_.coeffs();
+    f_sum_1_ += delta.tail<3>().matrix();
+    box_v_ += track_.v_ib0;
+    box_q_ += track_.q_ib0_1.coeffs();
     if (ticks_ % ratio_ == 0) t_step();
 }
 
@@ -107,7 +109,7 @@ void I0KfAlignment::step_integrals() noexcept {
     // by at most the sway's 1e-4 rad in a step: the rest is below 1e-9 of them), and the step's
     // mean of Q [ω×]: Σ Q [Δθ×] telescopes to Q(end) − Q(start) to second order in Δθ.
     const double t = t1_s_ * ratio_;
-    const Eigen::Matrix3d q_end = q_ib0_1_.toRotationMatrix();
+    const Eigen::Matrix3d q_end = track_.q_ib0_1.toRotationMatrix();
     const Eigen::Matrix3d m_start = m_, k_start = k_;
     m_ += (0.5 * t) * (q_start_ + q_end);
     const Vec3 f_bar =
@@ -149,12 +151,10 @@ void I0KfAlignment::t_step() noexcept {
 void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept {
     using Mat6 = Eigen::Matrix<double, 6, 6>;
     // the tilt-to-velocity coupling: gravity's direction in ib0 now, magnitude g
-    Vec3 f = q_ib0_1_ * f_sum_1_;
+    Vec3 f = track_.q_ib0_1 * f_sum_1_;
     f = f.norm() > 0.0 ? Vec3(f * (site_.g_mps2 / f.norm())) : Vec3(0.0, site_.g_mps2, 0.0);
     const double t = t1_s_ * ratio_;
     const Eigen::Matrix3d fx = skew(f);
-    Mat6 phi6 = Mat6::Identity();
-    phi6.block<3, 3>(0, 3) = -t * fx;
     if (steps_ > 1) {
         const double g2 = noise_g_ * noise_g_;
         Mat6 q6 = Mat6::Zero();  // Van Loan in closed form for δv' = −[f×]ψ + w_a, ψ' = w_g
@@ -163,19 +163,40 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
         q6.block<3, 3>(0, 3) = -g2 * t * t / 2.0 * fx;
         q6.block<3, 3>(3, 0) = q6.block<3, 3>(0, 3).transpose();
         q6.block<3, 3>(3, 3) = g2 * t * Eigen::Matrix3d::Identity();
-        const Mat6 a = phi6 * p_.block<6, 6>(0, 0) * phi6.transpose() + q6;
-        const Eigen::Matrix<double, 6, 12> b = phi6 * p_.block<6, 12>(0, 6);
-        p_.block<6, 6>(0, 0) = a;
+        // phi6 = [I −t[f×]; 0 I]: its products as the left-to-right sums of their non-zero
+        // terms, the numbers of the dense products (whose zero terms add nothing)
+        const Eigen::Matrix3d nt = -t * fx;
+        const auto phi_rows = [&nt](auto&& x) {  // x ← phi6 x, a block of six rows
+            for (Eigen::Index j = 0; j < x.cols(); ++j) {
+                const double x3 = x(3, j), x4 = x(4, j), x5 = x(5, j);
+                x(0, j) = (x(0, j) + nt(0, 1) * x4) + nt(0, 2) * x5;
+                x(1, j) = (x(1, j) + nt(1, 0) * x3) + nt(1, 2) * x5;
+                x(2, j) = (x(2, j) + nt(2, 0) * x3) + nt(2, 1) * x4;
+            }
+        };
+        Mat6 a = p_.block<6, 6>(0, 0);
+        phi_rows(a);
+        // a ← a phi6ᵀ + q6: this dense product (in a sum) adds its terms as a pairwise tree,
+        // (t0 + (t1 + t2)) + (t3 + (t4 + t5)), the zero terms again adding nothing
+        for (int i = 0; i < 6; ++i) {
+            const double x3 = a(i, 3), x4 = a(i, 4), x5 = a(i, 5);
+            a(i, 0) = a(i, 0) + (x4 * nt(0, 1) + x5 * nt(0, 2));
+            a(i, 1) = a(i, 1) + (x3 * nt(1, 0) + x5 * nt(1, 2));
+            a(i, 2) = a(i, 2) + (x3 * nt(2, 0) + x4 * nt(2, 1));
+        }
+        p_.block<6, 6>(0, 0) = a + q6;
+        phi_rows(p_.block<6, 12>(0, 6));
         for (int k = 0; k < 6; ++k) {
             const Eigen::Matrix2d& pk = phi_d_[k / 3];
-            p_.block<6, 2>(0, 6 + 2 * k) = b.block<6, 2>(0, 2 * k) * pk.transpose();
+            const Eigen::Matrix<double, 6, 2> bk = p_.block<6, 2>(0, 6 + 2 * k);
+            p_.block<6, 2>(0, 6 + 2 * k) = bk * pk.transpose();
             for (int l = 0; l < 6; ++l)
                 p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) =
                     pk * p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) * phi_d_[l / 3].transpose();
             p_.block<2, 2>(6 + 2 * k, 6 + 2 * k) += q_d_[k / 3];
         }
         p_.block<12, 6>(6, 0) = p_.block<6, 12>(0, 6).transpose();
-        s_.topRows<6>() = (phi6 * s_.topRows<6>()).eval();
+        phi_rows(s_.topRows<6>());
         for (int k = 0; k < 6; ++k)
             s_.middleRows<2>(6 + 2 * k) = (phi_d_[k / 3] * s_.middleRows<2>(6 + 2 * k)).eval();
     }
@@ -190,13 +211,26 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
     for (int i = 0; i < 3; ++i) sk.row(i) = ph.row(i) + ph.row(7 + 2 * i) + ph.row(13 + 2 * i);
     sk += (quantum_a_ * quantum_a_ / 12.0) * Eigen::Matrix3d::Identity();
     const Eigen::Matrix3d sk_inv = sk.inverse();
-    const Eigen::Matrix<double, kNoise, 3> gain = ph * sk_inv;
-    s_.noalias() += gain * nu;
-    p_.noalias() -= gain * ph.transpose();
-    p_ = (0.5 * (p_ + p_.transpose())).eval();
-    const Eigen::Matrix<double, 3, kParams + 1> w = sk_inv * nu;
-    n_.noalias() += nu.rightCols<kParams>().transpose() * w.rightCols<kParams>();
-    r_.noalias() += nu.rightCols<kParams>().transpose() * w.col(0);
+    const Eigen::Matrix<double, kNoise, 3> gain = ph.lazyProduct(sk_inv);
+    for (int j = 0; j <= kParams; ++j)  // S + K ν, the product's sums in its order
+        for (int i = 0; i < kNoise; ++i)
+            s_(i, j) += (gain(i, 0) * nu(0, j) + gain(i, 1) * nu(1, j)) + gain(i, 2) * nu(2, j);
+    // P − K (P Hᵀ)ᵀ made symmetric, (a + b)/2 per pair, in one pass (the sums of the product's
+    // terms in its order)
+    const auto gain_ph = [&gain, &ph](int i, int j) {
+        return (gain(i, 0) * ph(j, 0) + gain(i, 1) * ph(j, 1)) + gain(i, 2) * ph(j, 2);
+    };
+    for (int j = 0; j < kNoise; ++j) {
+        for (int i = 0; i < j; ++i)
+            p_(i, j) = p_(j, i) = 0.5 * ((p_(i, j) - gain_ph(i, j)) + (p_(j, i) - gain_ph(j, i)));
+        p_(j, j) -= gain_ph(j, j);
+    }
+    const Eigen::Matrix<double, 3, kParams + 1> w = sk_inv.lazyProduct(nu);
+    for (int j = 0; j < kParams; ++j)  // N + νᵀ S⁻¹ ν, the product's sums in its order
+        for (int i = 0; i < kParams; ++i)
+            n_(i, j) += (nu(0, 1 + i) * w(0, 1 + j) + nu(1, 1 + i) * w(1, 1 + j)) +
+                        nu(2, 1 + i) * w(2, 1 + j);
+    r_.noalias() += nu.rightCols<kParams>().transpose().lazyProduct(w.col(0));
     c_ += nu.col(0).dot(w.col(0));
 }
 
@@ -229,7 +263,7 @@ void I0KfAlignment::try_start_vertical() noexcept {
 void I0KfAlignment::start_vertical(const I0KfSolution& s) noexcept {
     start_step_ = steps_;
     t_r_ = time_s();
-    q_r_ = q_ib0_1_;
+    q_r_ = track_.q_ib0_1;
     m_r_ = m_;
     q_e_r_ = attitude_at(s, q_r_, m_r_, t_r_);
     const Quat q_i0_3r = from_rotation_vector(site_.omega_3 * t_r_);
@@ -258,19 +292,35 @@ void I0KfAlignment::vertical_update() noexcept {
     y[0] = 2.0 * qz.y();
     y.segment<3>(1) = gm.row(1) - Eigen::RowVector3d(0.0, 1.0, 0.0);
     y.segment<3>(4) = gm.row(1) * c_r_ * (box_m_ - m_r_);
-    Mat5 phi = Mat5::Zero();
-    phi(0, 0) = 1.0;
-    phi.block<2, 2>(1, 1) = phi_v_[0];
-    phi.block<2, 2>(3, 3) = phi_v_[1];
-    Mat5 q = Mat5::Zero();
-    q(0, 0) = noise_g_ * noise_g_ * t;
-    q.block<2, 2>(1, 1) = q_v_[0];
-    q.block<2, 2>(3, 3) = q_v_[1];
+    // phi = diag(1, Φ_0.2Hz, Φ_2Hz) and q: their products as the sums of their non-zero terms
+    // in the dense products' order, the same numbers (the zero terms add nothing)
+    const Eigen::Matrix2d& fa = phi_v_[0];
+    const Eigen::Matrix2d& fb = phi_v_[1];
+    const double q0 = noise_g_ * noise_g_ * t;
+    const auto phi_rows = [&fa, &fb](auto& x) {  // x ← phi x
+        for (Eigen::Index j = 0; j < x.cols(); ++j) {
+            const double x1 = x(1, j), x2 = x(2, j), x3 = x(3, j), x4 = x(4, j);
+            x(1, j) = fa(0, 0) * x1 + fa(0, 1) * x2;
+            x(2, j) = fa(1, 0) * x1 + fa(1, 1) * x2;
+            x(3, j) = fb(0, 0) * x3 + fb(0, 1) * x4;
+            x(4, j) = fb(1, 0) * x3 + fb(1, 1) * x4;
+        }
+    };
     const bool first = steps_ == start_step_ + 1;
     for (Vertical& v : vert_) {
         if (!first) {
-            v.p = phi * v.p * phi.transpose() + q;
-            v.s = (phi * v.s).eval();
+            phi_rows(v.p);
+            for (int i = 0; i < 5; ++i) {  // p ← p phiᵀ + q
+                const double x1 = v.p(i, 1), x2 = v.p(i, 2), x3 = v.p(i, 3), x4 = v.p(i, 4);
+                v.p(i, 1) = x1 * fa(0, 0) + x2 * fa(0, 1);
+                v.p(i, 2) = x1 * fa(1, 0) + x2 * fa(1, 1);
+                v.p(i, 3) = x3 * fb(0, 0) + x4 * fb(0, 1);
+                v.p(i, 4) = x3 * fb(1, 0) + x4 * fb(1, 1);
+            }
+            v.p(0, 0) += q0;
+            v.p.block<2, 2>(1, 1) += q_v_[0];
+            v.p.block<2, 2>(3, 3) += q_v_[1];
+            phi_rows(v.s);
         }
         const Eigen::Matrix<double, 5, 1> ph = v.p.col(0) + v.p.col(2) + v.p.col(4);
         const double sk = ph[0] + ph[2] + ph[4] + v.r_white;
@@ -413,7 +463,7 @@ Quat I0KfAlignment::hand_over_attitude(const I0KfSolution& s) const noexcept {
 }
 
 Quat I0KfAlignment::hand_over_attitude(const I0KfSolution& s, const Vec3& tilt) const noexcept {
-    const Quat q_3_1 = attitude_at(s, q_ib0_1_, m_, time_s(), tilt);
+    const Quat q_3_1 = attitude_at(s, track_.q_ib0_1, m_, time_s(), tilt);
     return (site_.q_3_0.conjugate() * q_3_1).normalized();
 }
 
