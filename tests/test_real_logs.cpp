@@ -585,3 +585,64 @@ TEST(ImuText, TheExampleLogAligns) {
     EXPECT_EQ(j["log_checks"]["format"], "imu-text");
     EXPECT_GT(j["log_checks"]["first_time_s"].get<double>(), 345600.0);
 }
+
+// Issue 21: the scenario's expected means (ExpectedMeans, a check written for simulation
+// scenarios) were never given to the checks of `align --data`: the seed's log with its gyro x and
+// y columns swapped aligned 7,193' off in heading with exit 0 (no other check sees a swap that
+// keeps |omega|, |f| and their angle). A simulation scenario now says what its sensors read.
+TEST(LogChecks, ALogOfOtherSensorsIsRefusedAgainstTheScenariosMeans) {
+    TempDir tmp;
+    const Scenario seed = seed_of(120.0);
+    const std::string log = tmp.path("seed.csv");
+    io::write_raw_log(seed, "seed", log, LogFormat::increments);
+    io::align_from_log(seed, log, LogFormat::automatic);  // the clean log passes
+    std::istringstream in(read_text(log));
+    std::ostringstream out;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (!line.empty() && line[0] != '#' && line[0] != 't') {  // t_s,gx,gy,...: swap gx, gy
+            const auto a = line.find(','), b = line.find(',', a + 1), c = line.find(',', b + 1);
+            line = line.substr(0, a + 1) + line.substr(b + 1, c - b - 1) + "," +
+                   line.substr(a + 1, b - a - 1) + line.substr(c);
+        }
+        out << line << '\n';
+    }
+    write_text(tmp.path("swapped.csv"), out.str());
+    try {
+        io::align_from_log(seed, tmp.path("swapped.csv"), LogFormat::automatic);
+        ADD_FAILURE() << "aligned a log with its gyro x and y swapped";
+    } catch (const io::InputError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("the scenario's sensors give Omega_1^c"), std::string::npos) << m;
+    }
+}
+
+// The expected means of a swaying scenario carry the sway's second-order means (coning, the
+// lever arm's centripetal force): a legitimate log of 120" at 5 Hz with coning phases and a lever
+// arm of 4.7 m (coning 1.55 deg/h) is not taken for other sensors, nor, with its lever arm, for
+// an inconsistent IMU.
+TEST(LogChecks, ASwayingScenariosOwnLogPasses) {
+    TempDir tmp;
+    Scenario s = seed_of(180.0);
+    s.accel.disturbance = Vec3::Zero();
+    s.gyro.disturbance = Vec3::Zero();
+    s.sway.amplitude_rad = Vec3::Constant(units::arcsec_to_rad(120.0));
+    s.sway.frequency_hz = 5.0;
+    s.sway.phase_rad = Vec3(0.0, 1.5708, 3.7699);
+    s.sway.lever_arm_m = Vec3(3.0, 3.0, 2.0);
+    const std::string log = tmp.path("sway.csv");
+    io::write_raw_log(s, "sway", log, LogFormat::increments);
+    io::LogReport rep;
+    EXPECT_NO_THROW(io::align_from_log(s, log, io::LogOptions{}, {}, &rep));
+    // the same log against the static scenario (no sway): the coning is not in its means
+    Scenario still = s;
+    still.sway = SwayParams{};
+    EXPECT_THROW(io::align_from_log(still, log, LogFormat::automatic), io::InputError);
+    // a low, slow sway at a long lever arm: the sensors' translation turns the specific force
+    s.sway.amplitude_rad = Vec3::Constant(units::arcsec_to_rad(78.0));
+    s.sway.frequency_hz = 0.42;
+    s.sway.lever_arm_m = Vec3(2.0, 3.0, 1.5);
+    write_text(log, "");
+    io::write_raw_log(s, "sway", log, LogFormat::increments);
+    EXPECT_NO_THROW(io::align_from_log(s, log, io::LogOptions{}, {}, &rep));
+}

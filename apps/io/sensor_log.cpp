@@ -7,9 +7,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 
 #include "io/output.hpp"
 #include "sinsalign/core/units.hpp"
+#include "sinsalign/sim/sensor.hpp"
+#include "sinsalign/sim/sway.hpp"
 
 namespace sinsalign::io {
 
@@ -303,6 +306,24 @@ void timing_from_rows(Scenario& s, long rows, const std::string& path, const std
     throw InputError(msg);
 }
 
+/// The means a simulation scenario's sensors give: the static model's a_1^c and Ω_1^c plus the
+/// harmonic sway's second-order means (sim/sway.hpp: coning, the Earth rate in the tilted axes,
+/// the lever arm's centripetal force). The random sway's are zero-mean to first order; its
+/// second-order share is bounded: ½ ω_n |θ_rms|² in rate, 2 (ω_n |θ_rms|)² |r| in force.
+ExpectedMeans expected_means(const Scenario& s) {
+    const StaticTruth t = static_truth(s);
+    ExpectedMeans x{t.a_1c, t.omega_1c};
+    if (!s.sway.any()) return x;
+    x.rate_radps += sway_mean_rate(s.sway, t.omega_1n);
+    x.specific_force_mps2 += lever_arm_mean_force(s.sway, t.a_1n, t.omega_1n);
+    const double w_n = 2.0 * 3.14159265358979323846 * s.sway.random_frequency_hz;
+    const double th2 = s.sway.random_rms_rad.squaredNorm();
+    x.rate_allowance_radps = 0.5 * w_n * th2;
+    x.specific_force_allowance_mps2 = 2.0 * w_n * w_n * th2 * s.sway.lever_arm_m.norm();
+    x.sensors_translate = s.sway.lever_arm_m.norm() > 0.0;
+    return x;
+}
+
 /// The rows of the record (two passes when the window is chosen from the readings or the
 /// record's length is the log's): sets `s`'s timing and rewinds `ticks` to the window.
 LogWindow plan_record(LogTicks& ticks, Scenario& s, const LogOptions& opt) {
@@ -487,7 +508,11 @@ AlignmentRun align_from_log(const Scenario& scenario, const std::string& path,
     rep.window.chosen = opt.auto_window ? "auto" : given ? "given" : "whole";
     AlignmentRun run;
     if (s.has_truth) run = static_run(s);
-    LogChecker checker(s.config(), opt.thresholds);
+    // a simulation scenario says what the sensors read on average: a log that is not of its
+    // sensors and attitude (an axis swapped, negated or scaled) is refused against it ("scenario")
+    std::optional<ExpectedMeans> expected;
+    if (s.has_truth) expected = expected_means(s);
+    LogChecker checker(s.config(), opt.thresholds, expected);
     Aligner aligner(s.config(), o.method);
     if (o.keep_history) aligner.keep_history();
     if (o.measure_noise) aligner.measure_noise();

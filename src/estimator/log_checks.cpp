@@ -503,8 +503,10 @@ void check_latitude(const AlignmentConfig& c, const LogCheckThresholds& th, LogC
 void check_expected(const ExpectedMeans& x, const AlignmentConfig& c, LogCheckResult& r,
                     Findings& out) {
     const double d = r.duration_s;
-    const double tol_f = 3.0 * r.specific_force_uncertainty_mps2 + 2.0 * c.pulses.accel_mps / d;
-    const double tol_w = 3.0 * r.rate_uncertainty_radps + 2.0 * c.pulses.gyro_rad / d;
+    const double tol_f = 3.0 * r.specific_force_uncertainty_mps2 + 2.0 * c.pulses.accel_mps / d +
+                         x.specific_force_allowance_mps2;
+    const double tol_w =
+        3.0 * r.rate_uncertainty_radps + 2.0 * c.pulses.gyro_rad / d + x.rate_allowance_radps;
     const double df = (r.mean_specific_force_mps2 - x.specific_force_mps2).norm();
     const double dw = (r.mean_rate_radps - x.rate_radps).norm();
     const auto v3 = [](const Vec3& v, double s, const char* f) {
@@ -631,8 +633,8 @@ void motion_findings(const Motion& m, const std::vector<Window>& w, double L, do
 /// IMU with its triads in the same axes; a swapped, negated or scaled gyro or accelerometer axis
 /// gives another slope when the record tilts enough to tell (the predicted tilts this many times
 /// the residual).
-void check_consistency(const Motion& m, const LogCheckThresholds& th, LogCheckResult& r,
-                       Findings& out) {
+void check_consistency(const Motion& m, const LogCheckThresholds& th, bool translate,
+                       LogCheckResult& r, Findings& out) {
     double pp = 0.0, pm = 0.0, mm = 0.0;
     const std::size_t nb = m.boundaries();
     for (std::size_t k = 0; k < nb; ++k) {
@@ -650,14 +652,17 @@ void check_consistency(const Motion& m, const LogCheckThresholds& th, LogCheckRe
     r.consistency_snr = residual > 0.0 ? std::sqrt(pp) / residual : 0.0;
     r.consistency_conclusive = std::sqrt(pp) > th.consistency_snr * residual;
     if (r.consistency_conclusive && std::abs(slope - 1.0) > th.consistency_slope)
-        out.add(Severity::refusal, "consistency",
+        out.add(translate ? Severity::warning : Severity::refusal, "consistency",
                 "the accelerometers do not see the tilts the gyros measure: the direction of the "
                 "specific force changes by " +
                     num("%.2f", slope) +
                     " x the turns' u x theta across the windows (1 for a rigid IMU; " +
-                    num("%.1f", r.consistency_snr) +
-                    " x the residual): a gyro or accelerometer axis swapped, negated or scaled, "
-                    "or the two triads logged in different axes",
+                    num("%.1f", r.consistency_snr) + " x the residual): " +
+                    (translate ? std::string("the sensors sit at a lever arm from the pivot, so "
+                                             "their accelerations turn the specific force too "
+                                             "(not refused)")
+                               : std::string("a gyro or accelerometer axis swapped, negated or "
+                                             "scaled, or the two triads logged in different axes")),
                 slope - 1.0, th.consistency_slope);
 }
 
@@ -722,7 +727,9 @@ LogCheckResult LogChecker::finish() const {
         check_gravity(config_, th_, r, out);
         check_earth_rate(th_, r, out);
         check_latitude(config_, th_, r, out);
-        if (expected_) check_expected(*expected_, config_, r, out);
+        // the scenario's means follow from its site: judged when the site's checks pass (a
+        // wrong latitude is named as such, not as a log of other sensors)
+        if (expected_ && !r.refused()) check_expected(*expected_, config_, r, out);
     }
     std::size_t full = 0;  // the complete windows (all but a last, shorter one)
     while (full < windows_.size() && windows_[full].ticks == per_window_) ++full;
@@ -741,7 +748,10 @@ LogCheckResult LogChecker::finish() const {
         const Motion m = analyse_motion(w, 0, judged, r.mean_rate_radps, th_, t1);
         record_motion(m, w, r.window_s, r);
         motion_findings(m, w, r.window_s, t1, th_, out);
-        check_consistency(m, th_, r, out);
+        // a lever arm (configured, or the scenario's sway about a pivot) moves the sensors
+        const bool translate = (expected_ && expected_->sensors_translate) ||
+                               (config_.lever_arm_known && config_.lever_arm_m.norm() > 0.0);
+        check_consistency(m, th_, translate, r, out);
     }
     out.sort();
     return r;

@@ -83,6 +83,14 @@ struct LogCheckThresholds {
 struct ExpectedMeans {
     Vec3 specific_force_mps2 = Vec3::Zero();  ///< a_1^c, body
     Vec3 rate_radps = Vec3::Zero();           ///< Ω_1^c, body
+    /// What the caller cannot put into the means exactly (a random sway's rectification, a
+    /// bound), added to the record's own tolerance.
+    double specific_force_allowance_mps2 = 0.0;
+    double rate_allowance_radps = 0.0;
+    /// The scenario's motion moves the sensors (a sway about a pivot at a lever arm): their
+    /// accelerations are part of the specific force's turns, so the consistency check of a rigid
+    /// IMU at the pivot warns instead of refusing.
+    bool sensors_translate = false;
 };
 
 enum class Severity { note, warning, refusal };
