@@ -646,3 +646,36 @@ TEST(LogChecks, ASwayingScenariosOwnLogPasses) {
     io::write_raw_log(s, "sway", log, LogFormat::increments);
     EXPECT_NO_THROW(io::align_from_log(s, log, io::LogOptions{}, {}, &rep));
 }
+
+// Issue 21: one row's velocity step inside a fixed window, under the seed's disturbance (3)
+// whose window-to-window force changes raise the motion thresholds to about 3 m/s^2: 12.6 m/s
+// in one tick moved the pitch by 24' with exit 0, and 0.63 m/s by 1'. Refused now by the
+// accelerometers' largest tick-to-tick jump per window against the record's typical one.
+TEST(LogChecks, ASpikeRowInAFixedWindowIsRefused) {
+    TempDir tmp;
+    const Scenario seed = seed_of(120.0);
+    const std::string log = tmp.path("seed.csv");
+    io::write_raw_log(seed, "seed", log, LogFormat::increments);
+    for (const double jump : {12.6, 0.63}) {
+        std::istringstream in(read_text(log));
+        std::ostringstream out;
+        std::string line;
+        long row = 0;
+        while (std::getline(in, line)) {
+            if (!line.empty() && line[0] != '#' && line[0] != 't' && ++row == 85000) {
+                const auto b = line.rfind(',');  // dv_z, the last column
+                line = line.substr(0, b + 1) + shortest(std::stod(line.substr(b + 1)) + jump);
+            }
+            out << line << '\n';
+        }
+        write_text(tmp.path("spike.csv"), out.str());
+        try {
+            io::align_from_log(seed, tmp.path("spike.csv"), LogFormat::automatic);
+            ADD_FAILURE() << "aligned a log with a " << jump << " m/s spike";
+        } catch (const io::InputError& e) {
+            const std::string m = e.what();
+            EXPECT_NE(m.find("a spike: the accelerometers' increment"), std::string::npos) << m;
+            EXPECT_NE(m.find("log time 80.001-90.000 s"), std::string::npos) << m;
+        }
+    }
+}

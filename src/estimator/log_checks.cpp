@@ -256,6 +256,14 @@ void LogChecker::add(const Array6& cumulative, double log_time_s) {
         window_start_time_ = log_time_s;
     }
     if (pulses_open_) track_pulses(cumulative);
+    {  // the accelerometers' largest jump from tick to tick (a spike row: one velocity step),
+        // of the sum of the three increments: one channel's step shows whole in it
+        const double dv =
+            (cumulative[3] - last_[3]) + (cumulative[4] - last_[4]) + (cumulative[5] - last_[5]);
+        const double jump = n_ > 1 ? std::abs(dv - accel_prev_) : 0.0;
+        accel_jump_ = std::max(accel_jump_, jump);
+        accel_prev_ = dv;
+    }
     if (glitches_on_) track_glitches(cumulative - last_, log_time_s);
     sum_ += cumulative - window_base_;
     sum_tick_ += static_cast<double>(n_);
@@ -267,6 +275,7 @@ void LogChecker::add(const Array6& cumulative, double log_time_s) {
 
 LogChecker::Window LogChecker::open_window() const {
     Window w;
+    w.max_accel_jump = accel_jump_;
     const Array6 base = windows_.empty() ? Array6::Zero().eval() : windows_.back().end_cumulative;
     w.mean_cumulative = base + sum_ / static_cast<double>(in_window_);
     w.mean_tick = sum_tick_ / static_cast<double>(in_window_);
@@ -281,6 +290,7 @@ void LogChecker::close_window() {
     windows_.push_back(open_window());
     windows_.back().mean_abs_step = abs_step_sum_ / static_cast<double>(in_window_);
     abs_step_sum_.setZero();
+    accel_jump_ = 0.0;
     in_window_ = 0;
     if (windows_.size() == kMaxWindows) merge_windows();
     window_base_ = windows_.back().end_cumulative;
@@ -296,6 +306,7 @@ void LogChecker::merge_windows() {  // neighbours in pairs: half as many windows
         m.mean_cumulative = (a.mean_cumulative * na + b.mean_cumulative * nb) / (na + nb);
         m.mean_tick = (a.mean_tick * na + b.mean_tick * nb) / (na + nb);
         m.mean_abs_step = (a.mean_abs_step * na + b.mean_abs_step * nb) / (na + nb);
+        m.max_accel_jump = std::max(a.max_accel_jump, b.max_accel_jump);
         m.start_log_time_s = a.start_log_time_s;
         m.ticks = a.ticks + b.ticks;
         windows_[j] = m;
@@ -447,6 +458,34 @@ void check_quantization(const LogCheckThresholds& th, const std::array<long, 6>&
                     static_cast<double>(k), 1.0);
         }
     }
+}
+
+/// A spike row: one tick whose accelerometer increment jumps far beyond what every other window
+/// of the record shows (a pad's vibration and sway change the increments smoothly, and a
+/// disturbance such as (3) by 5e-6 m/s per tick). The motion checks compare window means, whose
+/// thresholds a strong disturbance raises: a 12.6 m/s step in one tick of the seed's record moved
+/// its pitch by 24' below them (issue 21).
+void check_accel_jumps(const std::vector<Window>& w, std::size_t n, double pulse_mps,
+                       const LogCheckThresholds& th, Findings& out) {
+    if (n < 3) return;
+    std::vector<double> v(n);
+    for (std::size_t k = 0; k < n; ++k) v[k] = w[k].max_accel_jump;
+    const double typical = median(v);
+    const double limit = std::max(th.jump_factor * typical, 20.0 * pulse_mps);
+    std::size_t worst = 0;
+    for (std::size_t k = 1; k < n; ++k)
+        if (w[k].max_accel_jump > w[worst].max_accel_jump) worst = k;
+    const double jump = w[worst].max_accel_jump;
+    if (!(limit > 0.0) || !(jump > limit)) return;
+    out.add(Severity::refusal, "spike",
+            "a spike: the accelerometers' increment (x1 + y1 + z1) jumps by " + num("%.4g", jump) +
+                " m/s from one tick to the next in the window at log time " +
+                num("%.3f", w[worst].start_log_time_s) + "-" +
+                num("%.3f", w[worst].end_log_time_s) + " s, " +
+                num("%.0f", jump / std::max(typical, 1e-300)) +
+                " x the record's typical largest jump per window (" + num("%.3g", typical) +
+                " m/s): a corrupt row or a shock, not a static pad",
+            jump, limit);
 }
 
 void check_earth_rate(const LogCheckThresholds& th, LogCheckResult& r, Findings& out) {
@@ -744,6 +783,7 @@ LogCheckResult LogChecker::finish() const {
     }
     const std::vector<Window>& w = tail ? with_tail : windows_;
     const std::size_t judged = tail ? full + 1 : full;
+    check_accel_jumps(w, judged, config_.pulses.accel_mps, th_, out);
     if (judged >= 3) {
         const Motion m = analyse_motion(w, 0, judged, r.mean_rate_radps, th_, t1);
         record_motion(m, w, r.window_s, r);

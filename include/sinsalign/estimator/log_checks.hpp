@@ -71,6 +71,11 @@ struct LogCheckThresholds {
     /// away from its quiet neighbours: a glitch (find_glitches). The real log's worst isolated
     /// tick is 8.4 times, its worst of any kind 28 times.
     double glitch_factor = 50.0;
+    /// A window whose largest tick-to-tick change of the accelerometers' summed increment is this
+    /// many times the record's typical largest one (the median over the windows), at least 20
+    /// pulses: a spike (one row's velocity jump), refused in any record. The real log's worst
+    /// window is 1.75 times its median.
+    double jump_factor = 50.0;
     LogCheckNames names;  ///< of the configuration's entries, in the messages
     /// A channel whose readings are all whole multiples of k >= 2 pulses while another of its
     /// triad reads single pulses: judged from this many non-zero readings of it (a chance of
@@ -97,7 +102,8 @@ enum class Severity { note, warning, refusal };
 const char* severity_name(Severity s);
 
 /// One finding: a code ("gravity", "earth_rate", "latitude", "scenario", "turn", "tilt",
-/// "force", "consistency", "short_record", "mounting", "time_base", "quantization"), a one-line
+/// "force", "consistency", "short_record", "mounting", "time_base", "quantization", "spike"), a
+/// one-line
 /// message with the
 /// numbers, and for motion where and how large.
 struct LogFinding {
@@ -211,6 +217,8 @@ class LogChecker {
         double start_log_time_s = 0.0, end_log_time_s = 0.0;
         long ticks = 0;
         Array6 mean_abs_step = Array6::Zero();  ///< of the increments (find_glitches only)
+        /// The largest change of the accelerometers' summed increment from one tick to the next.
+        double max_accel_jump = 0.0;
     };
 
   private:
@@ -240,6 +248,8 @@ class LogChecker {
     std::array<long, 6> nonzero_{};
     std::array<bool, 6> whole_{};
     bool pulses_open_ = false;
+    double accel_prev_ = 0.0;  ///< the last tick's sum of the accelerometer increments
+    double accel_jump_ = 0.0;  ///< the open window's largest change of it
     // single corrupt ticks (find_glitches): the last five increments and the most isolated
     // deviation of each channel so far
     void track_glitches(const Array6& increment, double log_time_s) noexcept;
