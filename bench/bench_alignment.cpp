@@ -18,7 +18,8 @@ static void BM_SensorAndFilterTick(benchmark::State& state) {
     const Scenario s = seed();
     const StaticTruth truth = static_truth(s);
     SensorSimulator sim(s, s, truth);
-    const SeedFilters f = design_seed_filters(s.filters, s.timing.t1_s, s.timing.t_s);
+    const SeedFilters f =
+        design_seed_filters(s.filters, s.timing.sample_period_s, s.timing.step_period_s);
     Prefilter pre(f, s.timing, resolve_time_line(s.observer, s.timing).filter_start_s);
     const Array6& w = sim.nominal_weights();
     for (auto _ : state) {
@@ -41,8 +42,8 @@ static void BM_ObserverStep(benchmark::State& state) {
     AzimuthObserver az;
     az.start(turn_y(s.alpha0_rad.y()), Eigen::Vector2d::Zero());
     for (auto _ : state) {
-        lv.step(site, t.a_1c, k, s.timing.t_s);
-        az.step(site, t.omega_1c, lv.p(), k, s.timing.t_s);
+        lv.step(site, t.a_1c, k, s.timing.step_period_s);
+        az.step(site, t.omega_1c, lv.p(), k, s.timing.step_period_s);
         benchmark::DoNotOptimize(az.lambda());
     }
 }

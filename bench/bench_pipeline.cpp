@@ -84,7 +84,8 @@ void BM_SeedSwayCompensated(benchmark::State& state) {
 // The motion model alone, one T1 tick.
 void BM_SwayMotionTick(benchmark::State& state) {
     const Scenario s = seed();
-    SwayMotion m(sway_d(state.range(0) != 0), s.site(), body_turn(s.alpha0_rad), s.timing.t1_s, 7);
+    SwayMotion m(sway_d(state.range(0) != 0), s.site(), body_turn(s.alpha0_rad),
+                 s.timing.sample_period_s, 7);
     for (auto _ : state) benchmark::DoNotOptimize(m.next());
     state.SetItemsProcessed(state.iterations());
 }

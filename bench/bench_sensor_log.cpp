@@ -59,7 +59,7 @@ void read_all(benchmark::State& state, LogFormat f) {
     for (auto _ : state) {
         io::LogSpec spec;
         spec.format = f;
-        spec.t1_s = seed().timing.t1_s;
+        spec.t1_s = seed().timing.sample_period_s;
         spec.pulses = seed().pulses;
         io::LogTicks r(file.path(), spec);
         io::LogTick t;

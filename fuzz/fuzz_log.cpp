@@ -62,7 +62,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         // time base, the auto window's search)
         sinsalign::AlignmentConfig config;
         config.latitude_rad = 0.785398;
-        config.timing.t1_s = spec.t1_s;
+        config.timing.sample_period_s = spec.t1_s;
         sinsalign::LogChecker checker(config);
         checker.find_glitches();
         for (long rows = 0; rows < 100000 && r.next(t); ++rows) checker.add(t.cumulative, t.time_s);

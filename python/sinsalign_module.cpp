@@ -550,7 +550,7 @@ py::dict simulate(py::handle scenario, py::handle seed, py::handle run) {
         for (long i = 0; i < n; ++i) {
             if (((i + 1) & 4095) == 0) poll.check();
             const PulseCounts& c = sim.next();
-            pt[i] = tick_time(i + 1, s.timing.t1_s);
+            pt[i] = tick_time(i + 1, s.timing.sample_period_s);
             for (std::size_t j = 0; j < 3; ++j) {
                 pa[3 * i + static_cast<long>(j)] =
                     static_cast<double>(c[j] - prev[j]) * w[static_cast<int>(j)];
@@ -596,7 +596,7 @@ IncrementArrays increment_arrays(const Scenario& s, py::handle t_obj, py::handle
         throw io::InputError("align_increments: the arrays hold " + std::to_string(rows) +
                              " rows: expected " + std::to_string(ticks) +
                              " rows, up to t_s = timing.duration_s = " + num(s.timing.duration_s) +
-                             " s of t1_s = " + num(s.timing.t1_s) + " s");
+                             " s of t1_s = " + num(s.timing.sample_period_s) + " s");
     return {std::vector<double>(t.data(), t.data() + t.size()),
             std::vector<double>(dth.data(), dth.data() + dth.size()),
             std::vector<double>(dv.data(), dv.data() + dv.size()), rows};
@@ -609,7 +609,8 @@ AlignOut align_arrays(const Scenario& s, const std::string& name, const Incremen
     const double* pt = x.t_s.data();
     AlignmentRun r;
     if (s.has_truth) r = static_run(s);
-    ArraySource arrays(pt, x.dtheta_rad.data(), x.dv_mps.data(), x.rows, s.timing.t1_s, s.imu);
+    ArraySource arrays(pt, x.dtheta_rad.data(), x.dv_mps.data(), x.rows, s.timing.sample_period_s,
+                       s.imu);
     Polled<ArraySource> polled(arrays, poll);
     LogChecker checker(s.config(), io::file_log_check_thresholds());  // log_checks.hpp
     long n = 0;

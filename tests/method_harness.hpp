@@ -42,11 +42,12 @@ inline MethodRun run_method(
     SensorSimulator sim(s, s, run.truth);
     if (noise != nullptr) sim.add_random_errors(s.random, *noise);
     const ResolvedTimeLine tl = resolve_time_line(s.observer, s.timing);
-    const SeedFilters filters = design_seed_filters(s.filters, s.timing.t1_s, s.timing.t_s);
+    const SeedFilters filters =
+        design_seed_filters(s.filters, s.timing.sample_period_s, s.timing.step_period_s);
     Prefilter pre(filters, s.timing, tl.filter_start_s);
     const Array6 w = sim.nominal_weights();
-    const long coarse_from = harness_step_at(tl.coarse_from_s, s.timing.t_s);
-    const long start = harness_step_at(tl.start_s, s.timing.t_s);
+    const long coarse_from = harness_step_at(tl.coarse_from_s, s.timing.step_period_s);
+    const long start = harness_step_at(tl.start_s, s.timing.step_period_s);
     RunningMean<6> coarse_mean;
     bool started = false;
     Array6 prev = Array6::Zero();
@@ -76,8 +77,8 @@ inline MethodRun run_method(
         if (started) {
             RateSample r;
             r.step = n;
-            r.t_s = static_cast<double>(n) * s.timing.t_s;
-            r.dt_s = s.timing.t_s;
+            r.t_s = static_cast<double>(n) * s.timing.step_period_s;
+            r.dt_s = s.timing.step_period_s;
             r.rate = pre.rate();
             r.rate_raw = pre.rate_raw();
             m.step(r);

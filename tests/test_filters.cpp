@@ -238,7 +238,8 @@ TEST(FilterDesign, DefaultsAreTheSeedStructures) {
     EXPECT_EQ(f.chi.order, 4);
     // The frozen sets 0..2 are the defaults; if a default changes, refreeze.
     const ChebyshevParams defaults[] = {f.t1, f.t, f.chi};
-    const double periods[] = {Timing{}.t1_s, Timing{}.t_s, Timing{}.t_s};
+    const double periods[] = {Timing{}.sample_period_s, Timing{}.step_period_s,
+                              Timing{}.step_period_s};
     for (int i = 0; i < 3; ++i) {
         SCOPED_TRACE(kFrozen[static_cast<std::size_t>(i)].name);
         const FrozenDesign& z = kFrozen[static_cast<std::size_t>(i)];
@@ -248,7 +249,7 @@ TEST(FilterDesign, DefaultsAreTheSeedStructures) {
         EXPECT_EQ(periods[i], z.period_s);
         EXPECT_EQ(kSeedFilterZeros, z.zeros);
     }
-    const SeedFilters s = design_seed_filters(f, Timing{}.t1_s, Timing{}.t_s);
+    const SeedFilters s = design_seed_filters(f, Timing{}.sample_period_s, Timing{}.step_period_s);
     EXPECT_EQ(s.t1.b, design_of(kFrozen[0]).b);
     EXPECT_EQ(s.t.b, design_of(kFrozen[1]).b);
     EXPECT_EQ(s.chi.b, design_of(kFrozen[2]).b);

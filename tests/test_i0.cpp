@@ -26,7 +26,7 @@ Scenario seed_file() {
 }
 
 MethodRun run_i0(const Scenario& s) {
-    I0Alignment m(s.site(), s.timing.t1_s);
+    I0Alignment m(s.site(), s.timing.sample_period_s);
     return run_method(s, m);
 }
 
@@ -120,12 +120,13 @@ TEST(I0, KalmanStartedFromTheI0SolutionReachesTheAnalyticLimit) {
     const Scenario s = seed_file();
     Scenario first = s;
     first.timing.duration_s = resolve_time_line(s.observer, s.timing).start_s;
-    I0Alignment i0(s.site(), s.timing.t1_s);
+    I0Alignment i0(s.site(), s.timing.sample_period_s);
     run_method(first, i0);
     const AnalyticSolution coarse = i0_coarse_solution(i0);
     EXPECT_NEAR(i0.time_s(), resolve_time_line(s.observer, s.timing).start_s, 1e-9);
     KalmanDesign d;
-    KalmanAlignment k(s.site(), d, PulseWeights{4.8481368110953599e-7, 1e-3}, s.timing.t_s);
+    KalmanAlignment k(s.site(), d, PulseWeights{4.8481368110953599e-7, 1e-3},
+                      s.timing.step_period_s);
     const MethodRun r = run_method(s, k, nullptr, {}, &coarse);
     const Vec3 da = minus_analytic_arcmin(r);
     EXPECT_LT(std::abs(da.x()), 0.02);

@@ -51,7 +51,7 @@ KalmanDesign design_for(const Scenario& s) {
 }
 
 MethodRun run_kalman(const Scenario& s, const Rng* noise = nullptr) {
-    KalmanAlignment k(s.site(), design_for(s), s.pulses, s.timing.t_s);
+    KalmanAlignment k(s.site(), design_for(s), s.pulses, s.timing.step_period_s);
     return run_method(s, k, noise);
 }
 
@@ -277,7 +277,7 @@ TEST(Kalman, SameInputsSameBitsAndCloneContinues) {
     EXPECT_EQ(0, std::memcmp(a.estimate.covariance.data(), b.estimate.covariance.data(),
                              sizeof(double) * 36));
     // a clone taken mid-run and stepped with the same samples ends on the same bits
-    KalmanAlignment k(s.site(), design_for(s), s.pulses, s.timing.t_s);
+    KalmanAlignment k(s.site(), design_for(s), s.pulses, s.timing.step_period_s);
     std::unique_ptr<AlignmentMethod> copy;
     std::vector<RateSample> later;
     later.reserve(static_cast<size_t>(s.timing.ticks_t()));

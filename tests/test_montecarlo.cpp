@@ -217,7 +217,7 @@ TEST(MonteCarlo, AzimuthAndDriftLoopResponsesAreTheImplementedOnes) {
     const Site site = s.site();
     const ObserverGains k = design_observer_gains(s.observer, site.g_mps2);
     const NoiseChainModel model(s);
-    const double f = 0.005, t = s.timing.t_s, w = 2.0 * std::numbers::pi * f;
+    const double f = 0.005, t = s.timing.step_period_s, w = 2.0 * std::numbers::pi * f;
     const double amp = 1e-8;  // rad/s: 0.002 °/h, a linear-range azimuth swing of 0.3′
     const double alpha_y = s.alpha0_rad.y();
     for (int channel : {2, 0}) {  // 2: east (azimuth), 0: north (drift estimate)

@@ -107,12 +107,12 @@ TEST(Compensation, CountsBecomeIncrementsMinusTheDriftEstimate) {
 TEST(FlightSensors, PulsesOfTheTrueCumulativePlusBias) {
     const Scenario s = seed_flight_scenario();
     const GravityModel g(s.site());
-    const FlightTruth truth(g, s.flight, Quat::Identity(), Vec3::Zero(), s.timing.t1_s);
+    const FlightTruth truth(g, s.flight, Quat::Identity(), Vec3::Zero(), s.timing.sample_period_s);
     SensorSimulator sim = make_flight_sensors(s, truth);
     for (long n = 1; n <= 20000; ++n) {
         const PulseCounts& c = sim.next();
         if (n % 997 != 0) continue;
-        const double t = static_cast<double>(n) * s.timing.t1_s;
+        const double t = static_cast<double>(n) * s.timing.sample_period_s;
         const Array6 x = truth.true_cumulative_at(t);
         for (int i = 0; i < 3; ++i) {
             const double gyro =
@@ -222,7 +222,7 @@ TEST(Strapdown, StationaryNavigatorStaysAtTheLaunchPoint) {
     NavState x0;
     x0.q_i_1 = q01;
     x0.v_i = site.velocity_0;
-    const double t1 = s.timing.t1_s;
+    const double t1 = s.timing.sample_period_s;
     Strapdown nav(g, x0, t1);
     const Vec3 r0 = g.launch_point_i();
     double worst_p = 0.0, worst_v = 0.0, worst_a = 0.0;

@@ -117,13 +117,13 @@ TEST(NoAllocation, FlightPerTickPathAllocatesNothing) {
     const Site site = s.site();
     const GravityModel g(site);
     const Quat q0 = body_turn(s.alpha0_rad);
-    FlightTruth truth(g, s.flight, q0, site.velocity_0, s.timing.t1_s);
+    FlightTruth truth(g, s.flight, q0, site.velocity_0, s.timing.sample_period_s);
     SensorSimulator sensors = make_flight_sensors(s, truth);
-    ReadingCompensator comp(sensors.nominal_weights(), Vec3::Zero(), s.timing.t1_s);
+    ReadingCompensator comp(sensors.nominal_weights(), Vec3::Zero(), s.timing.sample_period_s);
     NavState x0;
     x0.q_i_1 = q0;
     x0.v_i = site.velocity_0;
-    Strapdown nav(g, x0, s.timing.t1_s);
+    Strapdown nav(g, x0, s.timing.sample_period_s);
     Vec3 dth, dv;
     const long before = g_allocations.load();
     for (long i = 0; i < 60000; ++i) {

@@ -80,7 +80,7 @@ struct Row {
 std::vector<Row> read_increments(const std::string& path, const Scenario& s) {
     io::LogSpec spec;
     spec.format = LogFormat::increments;
-    spec.t1_s = s.timing.t1_s;
+    spec.t1_s = s.timing.sample_period_s;
     io::LogTicks r(path, spec);
     std::vector<Row> rows;
     rows.reserve(static_cast<std::size_t>(s.timing.ticks_t1()));
@@ -383,7 +383,8 @@ TEST(LogChecks, BumpedLogIsFlaggedWithItsTime) {
     io::write_raw_log(s, "x", log, LogFormat::increments);
     std::vector<Row> rows = read_increments(log, s);
     const Vec3 axis = Vec3(1.0, -2.0, 0.5).normalized();
-    const double turn = arcsec_to_rad(30.0), t_bump = 300.0, ramp = 0.5, t1 = s.timing.t1_s;
+    const double turn = arcsec_to_rad(30.0), t_bump = 300.0, ramp = 0.5,
+                 t1 = s.timing.sample_period_s;
     for (std::size_t n = 0; n < rows.size(); ++n) {
         const double t = static_cast<double>(n + 1) * t1;  // end of the tick
         if (t <= t_bump) continue;
@@ -440,14 +441,14 @@ Pair native_and_imu_text(Scenario s, const TempDir& tmp, bool rates, const char*
     const std::string txt = tmp.path("imu.txt");
     s.imu = foreign_axes();
     s.imu.rates = rates;
-    write_imu_text(txt, rows, s.imu, s.timing.t1_s, t0, 0.004, rates, sep);
+    write_imu_text(txt, rows, s.imu, s.timing.sample_period_s, t0, 0.004, rates, sep);
     Pair p;
     p.native = io::align_from_log(s, log, LogFormat::automatic);
     io::LogOptions o;
     o.format = LogFormat::imu_text;
     io::LogReport rep;
     p.foreign = io::align_from_log(s, txt, o, {}, &rep);
-    EXPECT_NEAR(rep.first_time_s, t0 + s.timing.t1_s, 0.01 * s.timing.t1_s);
+    EXPECT_NEAR(rep.first_time_s, t0 + s.timing.sample_period_s, 0.01 * s.timing.sample_period_s);
     for (const std::string& w : rep.warnings) ADD_FAILURE() << w;
     return p;
 }
@@ -477,7 +478,7 @@ TEST(ImuText, ForeignAxesAndGpsTimeGiveTheNativeEstimate) {
 TEST(ImuText, TwoHundredHertz) {
     TempDir tmp;
     Scenario s = seed_of(120.0);
-    s.timing.t1_s = 0.005;  // T = 0.05: 10 ticks per step
+    s.timing.sample_period_s = 0.005;  // T = 0.05: 10 ticks per step
     ASSERT_EQ(s.timing.ratio(), 10);
     const AlignmentRun sim = simulate_alignment(s);
     const Pair p = native_and_imu_text(s, tmp, false, "\t");
@@ -494,7 +495,7 @@ TEST(ImuText, GapsStepsBackAndJitterAreJudgedWithTheLine) {
     io::write_raw_log(s, "x", log, LogFormat::increments);
     const std::vector<Row> rows = read_increments(log, s);
     const std::string txt = tmp.path("imu.txt");
-    write_imu_text(txt, rows, s.imu, s.timing.t1_s, 345600.0, 0.0, false);
+    write_imu_text(txt, rows, s.imu, s.timing.sample_period_s, 345600.0, 0.0, false);
     std::vector<std::string> lines;
     {
         std::istringstream in(read_text(txt));

@@ -261,7 +261,7 @@ TEST(Format, HugeNumbersAreNeverCut) {
     Array6 cum = Array6::Zero();
     for (long n = 1; n <= 200000; ++n) {
         cum[4] += 1e62;  // dv_y of 1e62 m/s per tick: |f| = 1e65 m/s^2
-        checker.add(cum, static_cast<double>(n) * s.timing.t1_s);
+        checker.add(cum, static_cast<double>(n) * s.timing.sample_period_s);
     }
     const LogCheckResult res = checker.finish();
     ASSERT_FALSE(res.findings.empty());
@@ -571,7 +571,7 @@ namespace {
 /// one tick of channel `spike_channel` replaced by `spike` when it is >= 0.
 std::optional<LogGlitch> glitch_of(int spike_channel, long spike_tick, double spike) {
     Scenario s;
-    s.timing.t1_s = 0.01;
+    s.timing.sample_period_s = 0.01;
     LogChecker checker(s.config());
     checker.find_glitches();
     std::mt19937_64 rng(21);
@@ -613,7 +613,7 @@ TEST(LogGlitches, WhiteNoiseHasNoneAndOneSpikeIsFoundWithItsTick) {
 // in plain words; the CLI and Python give them the scenario file's keys from the schema table.
 TEST(LogCheckNames, TheEstimatorSpeaksPlainWordsAndTheFileLayerItsKeys) {
     Scenario s;
-    s.timing.t1_s = 0.01;
+    s.timing.sample_period_s = 0.01;
     const auto gravity_message = [&](const LogCheckThresholds& th) {
         LogChecker checker(s.config(), th);
         Array6 cum = Array6::Zero();

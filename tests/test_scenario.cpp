@@ -119,8 +119,8 @@ TEST(ScenarioToml, SeedLoadsToSiValues) {
     EXPECT_DOUBLE_EQ(s.pulses.accel_mps, 1e-3);
     EXPECT_DOUBLE_EQ(s.pulses.gyro_rad, 0.1 * pi / 180 / 3600);  // 0.1″ -> rad
     EXPECT_DOUBLE_EQ(s.disturbance_frequency_hz, 0.25);
-    EXPECT_DOUBLE_EQ(s.timing.t1_s, 0.001);
-    EXPECT_DOUBLE_EQ(s.timing.t_s, 0.05);
+    EXPECT_DOUBLE_EQ(s.timing.sample_period_s, 0.001);
+    EXPECT_DOUBLE_EQ(s.timing.step_period_s, 0.05);
     EXPECT_DOUBLE_EQ(s.timing.duration_s, 600.0);
     EXPECT_DOUBLE_EQ(s.timing.average_from_s, 450.0);
     EXPECT_EQ(s.timing.ratio(), 50);
@@ -487,14 +487,14 @@ TEST(ScenarioValidate, ReportsEveryViolationInFileUnits) {
 
 TEST(ScenarioValidate, TimingCounts) {
     sinsalign::Timing t;
-    t.t1_s = 0.001;
-    t.t_s = 0.05;
+    t.sample_period_s = 0.001;
+    t.step_period_s = 0.05;
     t.duration_s = 600.0;
     EXPECT_EQ(t.ratio(), 50);
     EXPECT_EQ(t.ticks_t1(), 600000);
     EXPECT_EQ(t.ticks_t(), 12000);
-    t.t1_s = 0.0001;
-    t.t_s = 0.003;
+    t.sample_period_s = 0.0001;
+    t.step_period_s = 0.003;
     EXPECT_EQ(t.ratio(), 30);  // 0.003 / 0.0001 = 29.999999999999996
     EXPECT_EQ(t.ticks_t(), 200000);
 }

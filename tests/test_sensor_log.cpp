@@ -287,7 +287,7 @@ TEST(RawLog, FormatComesFromTheHeaderOrMustMatchIt) {
     write_lines(p, counts.lines);
     {
         io::LogSpec spec;
-        spec.t1_s = s.timing.t1_s;
+        spec.t1_s = s.timing.sample_period_s;
         spec.pulses = s.pulses;
         io::LogTicks r(p, spec);
         EXPECT_EQ(r.format(), LogFormat::counts);
@@ -296,7 +296,7 @@ TEST(RawLog, FormatComesFromTheHeaderOrMustMatchIt) {
         EXPECT_EQ(t.row, 1);
         EXPECT_EQ(t.index, 1);
         EXPECT_EQ(r.line(), counts.first_row_line);
-        EXPECT_EQ(t.time_s, s.timing.t1_s);
+        EXPECT_EQ(t.time_s, s.timing.sample_period_s);
     }
     EXPECT_NO_THROW(io::align_from_log(s, p, LogFormat::counts));
     expect_refused(s, p, counts.first_row_line - 1,

@@ -29,7 +29,8 @@ int run_filters(const FiltersOptions& o) {
     const std::vector<std::string> names = {"filter_t1.csv", "filter_t.csv", "filter_chi.csv",
                                             "running_mean.csv"};
     io::check_output_directory(!o.csv_dir.empty() ? o.csv_dir : o.plot_dir, names, {o.file});
-    const SeedFilters f = design_seed_filters(s.filters, s.timing.t1_s, s.timing.t_s);
+    const SeedFilters f =
+        design_seed_filters(s.filters, s.timing.sample_period_s, s.timing.step_period_s);
     const auto print = [](const char* name, const DigitalFilterDesign& d) {
         std::printf("%s: order %d, ripple %.3g dB, edge %.6g Hz, T = %.6g s, %d zeros at z = -1\n",
                     name, d.params.order, d.params.ripple_db, d.params.edge_hz, d.sample_period_s,
@@ -41,21 +42,23 @@ int run_filters(const FiltersOptions& o) {
     print("(10) filter at T", f.t);
     print("(41) filter of chi at T", f.chi);
     const int n_mean = static_cast<int>(
-        std::lround((s.timing.duration_s - s.timing.average_from_s) / s.timing.t_s));
-    std::printf("(43) running mean: n = %d samples of T = %.6g s\n", n_mean, s.timing.t_s);
+        std::lround((s.timing.duration_s - s.timing.average_from_s) / s.timing.step_period_s));
+    std::printf("(43) running mean: n = %d samples of T = %.6g s\n", n_mean,
+                s.timing.step_period_s);
     std::string dir = !o.csv_dir.empty() ? o.csv_dir : o.plot_dir;
     if (dir.empty()) return 0;
     io::OutputTransaction out;  // every file of the command, or none
     out.forbid_inputs({o.file});
     out.add_directory(dir);
-    const double nyq1 = 0.5 / s.timing.t1_s, nyq = 0.5 / s.timing.t_s;
+    const double nyq1 = 0.5 / s.timing.sample_period_s, nyq = 0.5 / s.timing.step_period_s;
     const auto write = [&](const std::string& name, const std::vector<ResponsePoint>& t) {
         out.add(dir + "/" + name, [csv = response_csv(t)](std::ostream& os) { os << csv; });
     };
     write("filter_t1.csv", tabulate_response(f.t1, 1e-3, nyq1 * 0.999, 800));
     write("filter_t.csv", tabulate_response(f.t, 1e-4, nyq * 0.999, 800));
     write("filter_chi.csv", tabulate_response(f.chi, 1e-4, nyq * 0.999, 800));
-    write("running_mean.csv", tabulate_running_mean(n_mean, s.timing.t_s, 1e-4, nyq * 0.999, 4000));
+    write("running_mean.csv",
+          tabulate_running_mean(n_mean, s.timing.step_period_s, 1e-4, nyq * 0.999, 4000));
     if (!o.plot_dir.empty()) {
         io::PlotStyle style = o.plot_style;
         style.title = o.file.empty() ? "default design" : io::scenario_title(o.file);

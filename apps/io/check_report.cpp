@@ -81,7 +81,7 @@ std::string check_summary(const Scenario& s) {
                   "latitude %.6g deg, azimuth %.6g deg; %.6g s at T = %.6g s, T1 = %.6g s, "
                   "averaging from %.6g s",
                   rad_to_deg(s.latitude_rad), rad_to_deg(s.azimuth_rad), s.timing.duration_s,
-                  s.timing.t_s, s.timing.t1_s, s.timing.average_from_s);
+                  s.timing.step_period_s, s.timing.sample_period_s, s.timing.average_from_s);
     std::string out = buf;
     if (s.has_truth) {
         std::snprintf(buf, sizeof buf, "; simulated truth, alpha(0) (%.6g, %.6g, %.6g) arcmin",

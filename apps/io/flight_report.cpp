@@ -38,7 +38,7 @@ ordered_json flight_only_json(const Scenario& s, const FlightResult& f) {
     j["thrust_mps2"] = f.flight.thrust_mps2;
     j["pitch_rate_degps"] = rad_to_deg(f.flight.pitch_rate_radps);
     j["duration_s"] = f.flight.duration_s;
-    j["t1_s"] = s.timing.t1_s;
+    j["t1_s"] = s.timing.sample_period_s;
     j["ticks"] = f.ticks;
     j["frame"] =
         "i: the launch frame 0 fixed at the end of the alignment; velocities inertial, positions "

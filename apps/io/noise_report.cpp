@@ -84,7 +84,7 @@ Setup setup_of(const NoiseInput& in) {
     }
     const LogMeta* t1 = find_meta(meta, "t1_s");
     if (cfg) {
-        st.t1_s = cfg->timing.t1_s;
+        st.t1_s = cfg->timing.sample_period_s;
         st.axes.rates = cfg->imu.rates;  // the log's own axes: the noise is per sensor axis
         if (t1 != nullptr && std::abs(meta_number(in.log, *t1) / st.t1_s - 1.0) > 1e-9)
             throw InputError(in.log + ":" + std::to_string(t1->line) + ": t1_s = " + t1->value +

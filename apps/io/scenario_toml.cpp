@@ -267,9 +267,10 @@ TableSpec timing_table() {
         "timing",
         true,
         {
-            req_num("t1_s", "T1, s, > 0", "s", [](Scenario& s, double v) { s.timing.t1_s = v; }),
+            req_num("t1_s", "T1, s, > 0", "s",
+                    [](Scenario& s, double v) { s.timing.sample_period_s = v; }),
             req_num("t_s", "T, s, > 0, a whole multiple of t1_s", "s",
-                    [](Scenario& s, double v) { s.timing.t_s = v; }),
+                    [](Scenario& s, double v) { s.timing.step_period_s = v; }),
             opt_num("duration_s",
                     "whole alignment, s, a whole multiple of t_s (a configuration without truth: "
                     "optional, the log's window)",
@@ -665,7 +666,7 @@ class Reader {
 
     /// The whole steps T in `t` seconds, as seconds (t itself when T is not yet valid).
     double steps_of(double t) const {
-        const double step = scenario.timing.t_s;
+        const double step = scenario.timing.step_period_s;
         return step > 0.0 ? std::floor(t / step + 1e-9) * step : t;
     }
 

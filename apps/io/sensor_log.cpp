@@ -46,7 +46,7 @@ bool parse_double(const std::string& text, double& v) {
 
 LogWriter::LogWriter(std::ostream& os, LogFormat format, const Scenario& s,
                      const std::string& scenario_name)
-    : os_(os), format_(format), t1_s_(s.timing.t1_s), buf_(kWriteBuffer) {
+    : os_(os), format_(format), t1_s_(s.timing.sample_period_s), buf_(kWriteBuffer) {
     if (format != LogFormat::counts && format != LogFormat::increments)
         throw InputError("raw log format: expected counts or increments");
     for (int i = 0; i < 3; ++i) {
@@ -61,7 +61,7 @@ LogWriter::LogWriter(std::ostream& os, LogFormat format, const Scenario& s,
         << "# format = " << log_format_name(format) << '\n'
         << "# latitude_deg = " << degrees(s.latitude_rad) << '\n'
         << "# azimuth_deg = " << degrees(s.azimuth_rad) << '\n'
-        << "# t1_s = " << num(s.timing.t1_s) << '\n'
+        << "# t1_s = " << num(s.timing.sample_period_s) << '\n'
         << "# gyro_pulse_rad = " << num(s.pulses.gyro_rad) << '\n'
         << "# accel_pulse_mps = " << num(s.pulses.accel_mps) << '\n'
         << "# ticks = " << s.timing.ticks_t1() << '\n'
@@ -204,7 +204,7 @@ void check_log_metadata(const std::string& path, const std::vector<LogMeta>& met
     const MetaCheck c{path, force, warnings};
     for (const LogMeta& m : meta) {
         if (m.key == "t1_s") {
-            c.sensor(m, s.timing.t1_s, "timing.t1_s", "s");
+            c.sensor(m, s.timing.sample_period_s, "timing.t1_s", "s");
         } else if (m.key == "gyro_pulse_rad") {
             c.sensor(m, s.pulses.gyro_rad, "gyro.quantum_arcsec", "rad");
         } else if (m.key == "accel_pulse_mps") {
@@ -219,7 +219,7 @@ void check_log_metadata(const std::string& path, const std::vector<LogMeta>& met
                 throw InputError(c.where(m.line) + "ticks = " + m.value + ": expected " +
                                  std::to_string(want) +
                                  " (timing.duration_s = " + num(s.timing.duration_s) +
-                                 " s of t1_s = " + num(s.timing.t1_s) + " s)");
+                                 " s of t1_s = " + num(s.timing.sample_period_s) + " s)");
         } else if (m.key == "format") {
             if (m.value != log_format_name(format))
                 throw InputError(c.where(m.line) + "format = " + m.value +
@@ -265,14 +265,16 @@ class LogRecordSource final : public ReadingSource {
     }
     [[noreturn]] void ended_early() const {
         const std::string n = std::to_string(tick_.index);
-        ticks_.fail(ticks_.line() + 1,
-                    native() ? "the log ends after " + n + " rows (t_s = " +
-                                   num(tick_time(tick_.index, timing_.t1_s)) + "): expected " +
-                                   std::to_string(n_) + " rows, up to t_s = timing.duration_s = " +
-                                   num(timing_.duration_s) + " s"
-                             : "the log ends after " + n + " rows: expected " + std::to_string(n_) +
-                                   " rows = timing.duration_s = " + num(timing_.duration_s) +
-                                   " s of t1_s = " + num(timing_.t1_s) + " s");
+        ticks_.fail(
+            ticks_.line() + 1,
+            native()
+                ? "the log ends after " + n +
+                      " rows (t_s = " + num(tick_time(tick_.index, timing_.sample_period_s)) +
+                      "): expected " + std::to_string(n_) +
+                      " rows, up to t_s = timing.duration_s = " + num(timing_.duration_s) + " s"
+                : "the log ends after " + n + " rows: expected " + std::to_string(n_) +
+                      " rows = timing.duration_s = " + num(timing_.duration_s) +
+                      " s of t1_s = " + num(timing_.sample_period_s) + " s");
     }
     bool native() const {
         return ticks_.format() == LogFormat::counts || ticks_.format() == LogFormat::increments;
@@ -290,14 +292,15 @@ class LogRecordSource final : public ReadingSource {
 /// average_from_s 0.75 of it unless written; the envelope checked again.
 void timing_from_rows(Scenario& s, long rows, const std::string& path, const std::string& what) {
     const Timing& t = s.timing;
-    const double steps = std::floor(static_cast<double>(rows) * t.t1_s / t.t_s + 1e-9);
-    if (s.duration_from_log) s.timing.duration_s = steps * t.t_s;
+    const double steps =
+        std::floor(static_cast<double>(rows) * t.sample_period_s / t.step_period_s + 1e-9);
+    if (s.duration_from_log) s.timing.duration_s = steps * t.step_period_s;
     if (s.average_from_log)
-        s.timing.average_from_s = std::floor(0.75 * steps + 1e-9) * s.timing.t_s;
+        s.timing.average_from_s = std::floor(0.75 * steps + 1e-9) * s.timing.step_period_s;
     const std::vector<Violation> v = validate(s);
     if (v.empty()) return;
     std::string msg = path + ": " + what + " holds " + std::to_string(rows) + " rows (" +
-                      num(static_cast<double>(rows) * t.t1_s) +
+                      num(static_cast<double>(rows) * t.sample_period_s) +
                       " s): timing.duration_s = " + num(s.timing.duration_s) +
                       " s, average_from_s = " + num(s.timing.average_from_s) +
                       " s do not make a record:";
@@ -361,7 +364,8 @@ LogWindow plan_record(LogTicks& ticks, Scenario& s, const LogOptions& opt) {
                              (worst != nullptr ? " (worst: " + worst->message + ")" : "") +
                              "; give the static stretch with --from/--to");
         }
-        const double t1 = s.timing.t1_s;  // a tick's middle is half a T1 before its stamp
+        const double t1 =
+            s.timing.sample_period_s;  // a tick's middle is half a T1 before its stamp
         w.from_s = st->first_log_time_s - 0.75 * t1;
         w.to_s = st->last_log_time_s - 0.25 * t1;
         rows = st->last_tick - st->first_tick + 1;
@@ -375,7 +379,7 @@ LogWindow plan_record(LogTicks& ticks, Scenario& s, const LogOptions& opt) {
 LogSpec spec_of(const Scenario& s, LogFormat format) {
     LogSpec spec;
     spec.format = format;
-    spec.t1_s = s.timing.t1_s;
+    spec.t1_s = s.timing.sample_period_s;
     spec.pulses = s.pulses;
     spec.axis = s.imu.axis;  // the foreign formats' axes (the native ones are the body's)
     spec.sign = s.imu.sign;
@@ -445,9 +449,10 @@ void check_psins_header(const std::string& path, const PsinsHeader& h, const Sce
     const auto off = [](double v, double want) {
         return std::abs(v - want) > kMetaTol * std::max(1.0, std::abs(want));
     };
-    if (off(1e-3 * h.interval_ms, s.timing.t1_s))
+    if (off(1e-3 * h.interval_ms, s.timing.sample_period_s))
         mismatch(h.lines[1], "interval_ms = " + num(h.interval_ms) +
-                                 ": the scenario's timing.t1_s gives " + num(1e3 * s.timing.t1_s) +
+                                 ": the scenario's timing.t1_s gives " +
+                                 num(1e3 * s.timing.sample_period_s) +
                                  " ms; expected a log of this scenario's sensors");
     const Site site = s.site();
     const double geodetic = units::rad_to_deg(s.latitude_rad + site.mu_rad);

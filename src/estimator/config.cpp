@@ -5,9 +5,9 @@
 
 namespace sinsalign {
 
-int Timing::ratio() const { return static_cast<int>(std::lround(t_s / t1_s)); }
-long Timing::ticks_t1() const { return std::lround(duration_s / t1_s); }
-long Timing::ticks_t() const { return std::lround(duration_s / t_s); }
+int Timing::ratio() const { return static_cast<int>(std::lround(step_period_s / sample_period_s)); }
+long Timing::ticks_t1() const { return std::lround(duration_s / sample_period_s); }
+long Timing::ticks_t() const { return std::lround(duration_s / step_period_s); }
 
 ResolvedTimeLine resolve_time_line(const ObserverDesign& o, const Timing& t) {
     ResolvedTimeLine r;
@@ -20,7 +20,9 @@ ResolvedTimeLine resolve_time_line(const ObserverDesign& o, const Timing& t) {
     return r;
 }
 
-long step_at(double t_s, double step_s) { return std::lround(std::ceil(t_s / step_s - 1e-9)); }
+long step_at(double t_s, double step_period_s) {
+    return std::lround(std::ceil(t_s / step_period_s - 1e-9));
+}
 
 int ImuAxes::determinant() const {
     int m[3][3] = {};

@@ -95,10 +95,11 @@ DigitalFilterDesign design_chebyshev(const ChebyshevParams& p, int zeros, double
     return d;
 }
 
-SeedFilters design_seed_filters(const FilterDesign& f, double t1_s, double t_s) {
-    return {design_chebyshev(f.t1, kSeedFilterZeros, t1_s),
-            design_chebyshev(f.t, kSeedFilterZeros, t_s),
-            design_chebyshev(f.chi, kSeedFilterZeros, t_s)};
+SeedFilters design_seed_filters(const FilterDesign& f, double sample_period_s,
+                                double step_period_s) {
+    return {design_chebyshev(f.t1, kSeedFilterZeros, sample_period_s),
+            design_chebyshev(f.t, kSeedFilterZeros, step_period_s),
+            design_chebyshev(f.chi, kSeedFilterZeros, step_period_s)};
 }
 
 std::complex<double> frequency_response(const DigitalFilterDesign& d, double f_hz) {

@@ -184,7 +184,7 @@ const LogFinding* LogCheckResult::worst_refusal() const {
 LogChecker::LogChecker(const AlignmentConfig& config, LogCheckThresholds th,
                        std::optional<ExpectedMeans> expected)
     : config_(config), th_(th), expected_(expected) {
-    per_window_ = std::max(1L, std::lround(th_.window_s / config_.timing.t1_s));
+    per_window_ = std::max(1L, std::lround(th_.window_s / config_.timing.sample_period_s));
     const double pulse[2] = {config_.pulses.gyro_rad, config_.pulses.accel_mps};
     for (int c = 0; c < 6; ++c) {
         const double q = pulse[c / 3];
@@ -734,7 +734,7 @@ void record_motion(const Motion& m, const std::vector<Window>& w, double L, LogC
 
 LogCheckResult LogChecker::finish() const {
     LogCheckResult r;
-    const double t1 = config_.timing.t1_s;
+    const double t1 = config_.timing.sample_period_s;
     r.ticks = n_;
     r.duration_s = static_cast<double>(n_) * t1;
     r.windows = static_cast<long>(windows_.size());
@@ -838,7 +838,7 @@ std::pair<std::size_t, std::size_t> static_run(const std::vector<Window>& w, std
 }  // namespace
 
 std::optional<StaticStretch> LogChecker::longest_static_stretch(double min_s) const {
-    const double t1 = config_.timing.t1_s;
+    const double t1 = config_.timing.sample_period_s;
     std::size_t full = 0;
     while (full < windows_.size() && windows_[full].ticks == per_window_) ++full;
     const auto min_windows = static_cast<std::size_t>(

@@ -28,19 +28,19 @@ const char* noise_path_name(NoisePath p) noexcept {
 }
 
 NoiseChainModel::NoiseChainModel(const AlignmentConfig& s)
-    : filters_(design_seed_filters(s.filters, s.timing.t1_s, s.timing.t_s)),
+    : filters_(design_seed_filters(s.filters, s.timing.sample_period_s, s.timing.step_period_s)),
       gains_(design_observer_gains(s.observer, s.site().g_mps2)),
       g_(s.site().g_mps2),
       ratio_(s.timing.ratio()),
-      t1_s_(s.timing.t1_s),
-      t_s_(s.timing.t_s) {
-    const long avg_from = std::lround(std::ceil(s.timing.average_from_s / t_s_ - 1e-9));
+      sample_period_s_(s.timing.sample_period_s),
+      step_period_s_(s.timing.step_period_s) {
+    const long avg_from = std::lround(std::ceil(s.timing.average_from_s / step_period_s_ - 1e-9));
     n_mean_ = static_cast<int>(std::max(1L, s.timing.ticks_t() - avg_from));
     // Beyond 20 times the higher filter edge |H|² is below 1e-20 (the T filter and the χ filter
     // fall as f^-2 and f^-4 in amplitude); the step resolves each lobe of the running mean (42)
     // with 64 intervals and each loop's resonance with hundreds.
     const double edge = std::max(s.filters.t.edge_hz, s.filters.chi.edge_hz);
-    f_max_hz_ = std::min(0.5 / t_s_, 20.0 * edge);
+    f_max_hz_ = std::min(0.5 / step_period_s_, 20.0 * edge);
     const double df = 1.0 / (64.0 * window_s());
     intervals_ = std::clamp(static_cast<long>(std::ceil(f_max_hz_ / df)), 2000L, 4000000L);
     if (intervals_ % 2 != 0) ++intervals_;
@@ -77,10 +77,10 @@ std::complex<double> NoiseChainModel::loop_response(NoisePath p, double f) const
 
 double NoiseChainModel::gain_sq(NoisePath p, double f) const {
     const double common = std::norm(frequency_response(filters_.t1, f)) *
-                          std::norm(running_mean_response(ratio_, f, t1_s_)) *  // (8)
+                          std::norm(running_mean_response(ratio_, f, sample_period_s_)) *  // (8)
                           std::norm(frequency_response(filters_.t, f)) *
                           std::norm(frequency_response(filters_.chi, f)) *
-                          std::norm(running_mean_response(n_mean_, f, t_s_));
+                          std::norm(running_mean_response(n_mean_, f, step_period_s_));
     return common * std::norm(loop_response(p, f));
 }
 

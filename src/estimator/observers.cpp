@@ -38,13 +38,13 @@ Eigen::Vector2d LevelingObserver::tilt() const noexcept {
 }
 
 void LevelingObserver::step(const Site& s, const Vec3& a_1, const ObserverGains& k,
-                            double t_s) noexcept {
+                            double step_period_s) noexcept {
     // (31): absolute acceleration from the accelerometers, in frame 2 (read: a_2 = P ∘ a_1 ∘ P̃).
     const Vec3 a_2 = to_base(p_, a_1) - Vec3(0.0, delta_ay0_, 0.0);
     const Vec3 vdot_abs = a_2 + s.gravitation_0;
     // velocity with the rotating Earth: V̇_0 = V̇_0^a − Ω_0 × V_0, V_0 = V_0^H + ΔV_0
     vdot_ = vdot_abs - s.omega_0.cross(s.velocity_0 + dv_);
-    dv_ += vdot_ * t_s;
+    dv_ += vdot_ * step_period_s;
     // (32): the horizontal channels. A tilt error θ (about frame-2 axes, P ← exp(θ)∘P) gives
     // V̇_x = −g θ_z, V̇_z = g θ_x, so q̈ = (V̇_z, ·, −V̇_x) is +g θ and η = −(L_q̈ q̈ + L_q̇ q̇ + L_q q)
     // closes s³ + g L_q̈ s² + g L_q̇ s + g L_q. The y channel (the seed's d_31) keeps P free of a
@@ -53,13 +53,13 @@ void LevelingObserver::step(const Site& s, const Vec3& a_1, const ObserverGains&
     const double yaw = 2.0 * (p0 * p2 - p1 * p3);
     const Vec3 qdd(vdot_.z(), 0.0, -vdot_.x());
     const Vec3 qd(dv_.z(), 0.0, -dv_.x());
-    q_ += qd * t_s;
+    q_ += qd * step_period_s;
     Vec3 eta = -(k.l_qdd * qdd + k.l_qd * qd + k.l_q * q_);
     eta.y() = -k.yaw_rate * yaw;
     // (34): vertical accelerometer error
-    delta_ay0_ += (k.k_vdot * vdot_.y() + k.k_v * dv_.y()) * t_s;
+    delta_ay0_ += (k.k_vdot * vdot_.y() + k.k_v * dv_.y()) * step_period_s;
     // (30): P turned by η about frame-2 axes over the step
-    p_ = from_rotation_vector(eta * t_s) * p_;
+    p_ = from_rotation_vector(eta * step_period_s) * p_;
     p_.normalize();
 }
 
@@ -80,7 +80,7 @@ double AzimuthObserver::azimuth() const noexcept {
 }
 
 void AzimuthObserver::step(const Site& s, const Vec3& omega_1, const Quat& p_2_1,
-                           const ObserverGains& k, double t_s) noexcept {
+                           const ObserverGains& k, double step_period_s) noexcept {
     // (36): Ω_2 = P ∘ Ω_1 ∘ P̃, Ω_4 = S_N ∘ Ω_2 ∘ S̃_N, Ω_5 = Λ ∘ Ω_4 ∘ Λ̃ − ε̂_5 (frame 3)
     const Vec3 omega_2 = to_base(p_2_1, omega_1);
     const Vec3 omega_4 = to_base(s.q_3_0, omega_2);
@@ -92,14 +92,14 @@ void AzimuthObserver::step(const Site& s, const Vec3& omega_1, const Quat& p_2_1
     const double r23 = 2.0 * (l2 * l3 - l0 * l1);
     const double r21 = 2.0 * (l1 * l2 + l0 * l3);
     const Vec3 sigma_dot(-r23, -omega5_.z() / s.omega_north(), r21);
-    sigma_ += sigma_dot * t_s;
+    sigma_ += sigma_dot * step_period_s;
     // (35)
     const Vec3 omega = -(k.k_alpha_rate * sigma_dot + k.k_alpha * sigma_);
     // (38): the drift projections on the meridian plane
     const Eigen::Vector2d d_omega(omega5_.x() - s.omega_north(), omega5_.y() - s.omega_up());
-    theta_ += d_omega * t_s;
-    eps5_ += (k.k_omega * d_omega + k.k_theta * theta_) * t_s;
-    lambda_ = lambda_ * from_rotation_vector(omega * t_s);
+    theta_ += d_omega * step_period_s;
+    eps5_ += (k.k_omega * d_omega + k.k_theta * theta_) * step_period_s;
+    lambda_ = lambda_ * from_rotation_vector(omega * step_period_s);
     lambda_.normalize();
 }
 

@@ -33,7 +33,7 @@ Aligner::Aligner(const AlignmentConfig& s, std::unique_ptr<AlignmentMethod> meth
     : config_(s),
       site_(s.site()),
       time_line_(resolve_time_line(s.observer, s.timing)),
-      filters_(design_seed_filters(s.filters, s.timing.t1_s, s.timing.t_s)),
+      filters_(design_seed_filters(s.filters, s.timing.sample_period_s, s.timing.step_period_s)),
       pre_(filters_, s.timing, time_line_.filter_start_s) {
     tracks_.reserve(8);
     add_track(checked(std::move(method)));
@@ -41,14 +41,14 @@ Aligner::Aligner(const AlignmentConfig& s, std::unique_ptr<AlignmentMethod> meth
         weights_[i] = s.pulses.gyro_rad;
         weights_[3 + i] = s.pulses.accel_mps;
     }
-    const double t = s.timing.t_s;
+    const double t = s.timing.step_period_s;
     coarse_from_step_ = step_at(time_line_.coarse_from_s, t);
     start_step_ = step_at(time_line_.start_s, t);
     average_from_step_ = step_at(s.timing.average_from_s, t);
     if (s.compensate_sway) {
         SwayCompensatorParams p;
         p.mean_from_s = s.timing.average_from_s;
-        compensator_.emplace(p, s.timing.t1_s);
+        compensator_.emplace(p, s.timing.sample_period_s);
     }
 }
 
@@ -175,7 +175,7 @@ void Aligner::t_step() noexcept {
     for (int w = 0; w < 2; ++w) {
         if (n < from[w]) continue;
         LineSums& l = line_[w];
-        const double t = static_cast<double>(n - from[w]) * config_.timing.t_s;
+        const double t = static_cast<double>(n - from[w]) * config_.timing.step_period_s;
         l.n += 1.0;
         l.t += t;
         l.tt += t * t;
@@ -200,8 +200,8 @@ void Aligner::t_step() noexcept {
     if (observing_) {
         RateSample sample;
         sample.step = n;
-        sample.t_s = static_cast<double>(n) * config_.timing.t_s;
-        sample.dt_s = config_.timing.t_s;
+        sample.t_s = static_cast<double>(n) * config_.timing.step_period_s;
+        sample.dt_s = config_.timing.step_period_s;
         sample.rate = r;
         sample.rate_raw = pre_.rate_raw();
         for (Track& k : tracks_) step_track(k, sample);
@@ -241,7 +241,7 @@ void Aligner::refresh_chi(Track& k, long n) noexcept {
 void Aligner::record(Track& k, const Array6& rate) noexcept {
     if (k.history.size() >= k.history.capacity()) return;  // never reallocates per tick
     HistoryRow row;
-    row.t_s = static_cast<double>(pre_.steps()) * config_.timing.t_s;
+    row.t_s = static_cast<double>(pre_.steps()) * config_.timing.step_period_s;
     row.rate = rate;
     row.chi = k.chi;
     row.chi_f = k.averaged ? k.f_chi.output() : k.chi;
@@ -258,7 +258,7 @@ Vec3 Aligner::turn_from_mean(int window) const noexcept {
     if (l.n < 3.0 || !(det > 0.0)) return Vec3::Zero();
     const Vec3 slope = (l.n * l.t_phi - l.t * l.phi) / det;
     const Vec3 offset = (l.phi - slope * l.t) / l.n;
-    const double t_end = static_cast<double>(pre_.steps() - from) * config_.timing.t_s;
+    const double t_end = static_cast<double>(pre_.steps() - from) * config_.timing.step_period_s;
     return phi_ - (offset + slope * t_end);
 }
 
@@ -291,7 +291,7 @@ AlignmentEstimate Aligner::result(std::size_t i) const {
     f.has_covariance = last.has_covariance;
     f.covariance = last.covariance;
     HandOver& h = f.hand_over;
-    h.t_s = static_cast<double>(ticks_) * config_.timing.t1_s;
+    h.t_s = static_cast<double>(ticks_) * config_.timing.sample_period_s;
     h.estimate_instant = k.method->attitude_instant();
     h.q_0_1 = f.q_0_1;
     if (h.estimate_instant == AttitudeInstant::record_mean && !compensator_) {
@@ -303,7 +303,7 @@ AlignmentEstimate Aligner::result(std::size_t i) const {
 }
 
 void Aligner::measure_noise() {
-    const double t = config_.timing.t_s;
+    const double t = config_.timing.step_period_s;
     noise_.emplace(std::array<AllanAccumulator, 6>{AllanAccumulator(t), AllanAccumulator(t),
                                                    AllanAccumulator(t), AllanAccumulator(t),
                                                    AllanAccumulator(t), AllanAccumulator(t)});
@@ -327,7 +327,8 @@ void Aligner::check_design_noise(AlignmentEstimate& f) const {
     // The method's covariance assumes less noise than the record holds: raise each variance to
     // at least the information bound of the measured white noise over the record (no unbiased
     // estimator does better), adding a diagonal so the matrix stays a covariance.
-    const double record_s = static_cast<double>((*noise_)[0].ticks()) * config_.timing.t_s;
+    const double record_s =
+        static_cast<double>((*noise_)[0].ticks()) * config_.timing.step_period_s;
     Array6 var;
     for (int j = 0; j < 6; ++j) {
         const double n = f.noise[static_cast<std::size_t>(j)].white;

@@ -247,7 +247,7 @@ FlightResult simulate_flight(const Scenario& s, const AlignmentRun& run,
     r.flight = s.flight;
     const Site site = s.site();
     const GravityModel gravity(site);
-    const double t1 = s.timing.t1_s;
+    const double t1 = s.timing.sample_period_s;
     r.ticks = std::lround(s.flight.duration_s / t1);
 
     // Frame i = frame 0 at the end of the alignment: the launcher's inertial velocity is V_0^H.

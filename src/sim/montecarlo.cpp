@@ -245,7 +245,7 @@ ReadingNoise reading_noise(const RandomErrors& r) {
 /// at α(0), with the scenario's densities (docs/methods.md, "σ of every method").
 McErrors i0_random_std(const Scenario& s) {
     const Site site = s.site();
-    const double dt = kI0FitEvery * s.timing.t1_s;
+    const double dt = kI0FitEvery * s.timing.sample_period_s;
     const long samples = std::lround(std::floor(s.timing.duration_s / dt + 1e-9));
     const Eigen::Matrix4d c = i0_noise_covariance(site, site.q_3_0 * body_turn(s.alpha0_rad), dt,
                                                   samples, reading_noise(s.random));

@@ -223,7 +223,7 @@ void check_sway(Checker& c, const SwayParams& w, const Timing& t) {
         c.range(idx("sway.random_rms_arcsec", i), w.random_rms_rad[i], to_arcsec, "arcsec", 0.0,
                 true, arcsec_to_rad(3600.0), true, "a small rotation, at most 1 deg");
     }
-    const double nyquist = t.t1_s > 0.0 ? 0.5 / t.t1_s : 1e6;
+    const double nyquist = t.sample_period_s > 0.0 ? 0.5 / t.sample_period_s : 1e6;
     if ((w.amplitude_rad.array() != 0.0).any()) {
         c.range("sway.frequency_hz", w.frequency_hz, 1.0, "Hz", 0.0, false, 0.1 * nyquist, true,
                 "the sway must be slow against T1 for its pulses");
@@ -242,26 +242,28 @@ void check_sway(Checker& c, const SwayParams& w, const Timing& t) {
 
 // --- [timing]; returns whether the averaging window is usable
 bool check_timing(Checker& c, const Timing& t, bool& t1_ok, bool& t_ok) {
-    c.positive("timing.t1_s", t.t1_s, 1.0, "s");
-    c.positive("timing.t_s", t.t_s, 1.0, "s");
+    c.positive("timing.t1_s", t.sample_period_s, 1.0, "s");
+    c.positive("timing.t_s", t.step_period_s, 1.0, "s");
     c.positive("timing.duration_s", t.duration_s, 1.0, "s");
-    t1_ok = std::isfinite(t.t1_s) && t.t1_s > 0.0;
-    t_ok = std::isfinite(t.t_s) && t.t_s > 0.0;
+    t1_ok = std::isfinite(t.sample_period_s) && t.sample_period_s > 0.0;
+    t_ok = std::isfinite(t.step_period_s) && t.step_period_s > 0.0;
     const bool dur_ok = std::isfinite(t.duration_s) && t.duration_s > 0.0;
-    if (t1_ok && t_ok && !whole_multiple(t.t_s, t.t1_s)) {
-        c.fail("timing.t_s", t.t_s,
-               "must be a whole multiple (>= 1) of timing.t1_s = " + num(t.t1_s) + " (s)");
+    if (t1_ok && t_ok && !whole_multiple(t.step_period_s, t.sample_period_s)) {
+        c.fail(
+            "timing.t_s", t.step_period_s,
+            "must be a whole multiple (>= 1) of timing.t1_s = " + num(t.sample_period_s) + " (s)");
         t_ok = false;  // the checks below against T would only repeat this one
     }
     bool steps_ok = t_ok && dur_ok;  // duration_s is a whole number of T steps
-    if (t1_ok && dur_ok && t.duration_s / t.t1_s > kMaxTicks) {
+    if (t1_ok && dur_ok && t.duration_s / t.sample_period_s > kMaxTicks) {
         c.fail("timing.duration_s", t.duration_s,
-               "must be at most " + num(kMaxTicks) + " ticks of timing.t1_s = " + num(t.t1_s));
+               "must be at most " + num(kMaxTicks) +
+                   " ticks of timing.t1_s = " + num(t.sample_period_s));
         steps_ok = false;
     }
-    if (steps_ok && !whole_multiple(t.duration_s, t.t_s)) {
+    if (steps_ok && !whole_multiple(t.duration_s, t.step_period_s)) {
         c.fail("timing.duration_s", t.duration_s,
-               "must be a whole multiple of timing.t_s = " + num(t.t_s) + " (s)");
+               "must be a whole multiple of timing.t_s = " + num(t.step_period_s) + " (s)");
         steps_ok = false;
     }
     if (!c.finite("timing.average_from_s", t.average_from_s, 1.0, "s")) return false;
@@ -271,10 +273,11 @@ bool check_timing(Checker& c, const Timing& t, bool& t1_ok, bool& t_ok) {
         return false;
     }
     if (!steps_ok) return false;
-    if (!whole_multiple(t.duration_s - t.average_from_s, t.t_s)) {
+    if (!whole_multiple(t.duration_s - t.average_from_s, t.step_period_s)) {
         c.fail("timing.average_from_s", t.average_from_s,
                "the averaging window [average_from_s, duration_s = " + num(t.duration_s) +
-                   ") must be a whole number (>= 1) of T = " + num(t.t_s) + " s steps (42)");
+                   ") must be a whole number (>= 1) of T = " + num(t.step_period_s) +
+                   " s steps (42)");
         return false;
     }
     return true;
@@ -294,14 +297,14 @@ void check_filters(Checker& c, const FilterDesign& f, const Timing& t, bool t1_o
         }
         c.range("filters." + name + "_ripple_db", p.ripple_db, 1.0, "dB", 0.001, true, 3.0, true);
     };
-    filter("t1", f.t1, t.t1_s, "timing.t1_s", t1_ok);
-    filter("t", f.t, t.t_s, "timing.t_s", t_ok);
-    filter("chi", f.chi, t.t_s, "timing.t_s", t_ok);
+    filter("t1", f.t1, t.sample_period_s, "timing.t1_s", t1_ok);
+    filter("t", f.t, t.step_period_s, "timing.t_s", t_ok);
+    filter("chi", f.chi, t.step_period_s, "timing.t_s", t_ok);
 }
 
 // --- [observer] (30)-(38). Bandwidths at most 1/(10 T): the loops are stepped by Euler at T.
 void check_observer(Checker& c, const ObserverDesign& o, const Timing& t, bool t_ok, bool avg_ok) {
-    const double w_max = t_ok ? 0.1 / t.t_s : kInf;
+    const double w_max = t_ok ? 0.1 / t.step_period_s : kInf;
     const std::string why =
         t_ok ? "at most 0.1/T = " + num(w_max) + " rad/s: the loops are stepped once per T (Euler)"
              : "";
@@ -452,9 +455,9 @@ void check_flight(Checker& c, const Flight& f, const Timing& t, bool t1_ok) {
     if (c.finite("flight.duration_s", f.duration_s, 1.0, "s")) {
         if (!(f.duration_s > 0.0) || f.duration_s > 3600.0) {
             c.fail("flight.duration_s", f.duration_s, "must be in (0, 3600] (s)");
-        } else if (t1_ok && !whole_multiple(f.duration_s, t.t1_s)) {
+        } else if (t1_ok && !whole_multiple(f.duration_s, t.sample_period_s)) {
             c.fail("flight.duration_s", f.duration_s,
-                   "must be a whole multiple of timing.t1_s = " + num(t.t1_s) + " (s)");
+                   "must be a whole multiple of timing.t1_s = " + num(t.sample_period_s) + " (s)");
         }
     }
 }

@@ -25,7 +25,7 @@ void cos_sin_cycles(double cycles, double& c, double& s) {
 
 SensorSimulator::SensorSimulator(const AlignmentConfig& cfg, const SimulationTruth& sc,
                                  const StaticTruth& truth)
-    : q_0_1_(truth.q_0_1), t1_s_(cfg.timing.t1_s) {
+    : q_0_1_(truth.q_0_1), t1_s_(cfg.timing.sample_period_s) {
     const double f = sc.disturbance_frequency_hz;
     const double w = kTwoPi * f;
     for (int i = 0; i < 3; ++i) {

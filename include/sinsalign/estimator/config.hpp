@@ -84,10 +84,10 @@ struct I0KfDesign {
 };
 
 struct Timing {
-    double t1_s = 0.001;            ///< T1, sensor sampling
-    double t_s = 0.05;              ///< T, alignment step
-    double duration_s = 600.0;      ///< whole alignment
-    double average_from_s = 450.0;  ///< start of the averaging window (42)
+    double sample_period_s = 0.001;  ///< T1, the sensors' sampling period
+    double step_period_s = 0.05;     ///< T, the alignment step's period
+    double duration_s = 600.0;       ///< whole alignment
+    double average_from_s = 450.0;   ///< start of the averaging window (42)
     /// T / T1 as an integer (validate() checks it is whole).
     int ratio() const;
     long ticks_t1() const;  ///< number of T1 ticks in the run
@@ -157,6 +157,6 @@ struct ResolvedTimeLine {
 ResolvedTimeLine resolve_time_line(const ObserverDesign& o, const Timing& t);
 
 /// The T step at or after time t_s (the first step n with n T >= t_s).
-long step_at(double t_s, double step_s);
+long step_at(double t_s, double step_period_s);
 
 }  // namespace sinsalign

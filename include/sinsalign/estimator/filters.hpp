@@ -60,7 +60,8 @@ struct SeedFilters {
     DigitalFilterDesign t;    ///< (9)-(10) at T
     DigitalFilterDesign chi;  ///< (40)-(41) at T
 };
-SeedFilters design_seed_filters(const FilterDesign& f, double t1_s, double t_s);
+SeedFilters design_seed_filters(const FilterDesign& f, double sample_period_s,
+                                double step_period_s);
 
 /// Number of zeros at z = −1 of the seed's structures: "two zeros" in (7), (10) and (41).
 inline constexpr int kSeedFilterZeros = 2;

@@ -50,7 +50,7 @@ class NoiseChainModel {
     /// (a constant bias), → 2τ/T_eff for τ → 0 (white noise of PSD 2σ²τ).
     double gauss_markov_fraction(NoisePath p, double tau_s) const;
     /// The averaging window T_w = n·T of (42).
-    double window_s() const noexcept { return n_mean_ * t_s_; }
+    double window_s() const noexcept { return n_mean_ * step_period_s_; }
     /// Closed-form T_eff of the loop and the mean alone (no prefilters, no χ filter):
     /// T_w² / (T_w + 2 ∫_0^∞ (1 − h_step(t))² dt), with ∫(1 − h_step)² = 1/(2·2ζω) for the
     /// second-order loops and 1/(3ω) for the third-order leveling loop (docs/montecarlo.md).
@@ -62,7 +62,7 @@ class NoiseChainModel {
     ObserverGains gains_;
     double g_ = 9.8;
     int ratio_ = 50;
-    double t1_s_ = 0.001, t_s_ = 0.05;
+    double sample_period_s_ = 0.001, step_period_s_ = 0.05;
     int n_mean_ = 3000;
     double f_max_hz_ = 1.0;
     long intervals_ = 2;

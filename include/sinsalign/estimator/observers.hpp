@@ -39,7 +39,8 @@ class LevelingObserver {
     /// vertical error estimate.
     void start(const Quat& p_2_1, double delta_ay0_mps2) noexcept;
     /// One step of length T with the filtered specific force a_1^Φ (body, m/s²).
-    void step(const Site& site, const Vec3& a_1, const ObserverGains& k, double t_s) noexcept;
+    void step(const Site& site, const Vec3& a_1, const ObserverGains& k,
+              double step_period_s) noexcept;
 
     const Quat& p() const noexcept { return p_; }
     /// (33): α̂_x, α̂_z from P's vertical, exact for the turn order of body_turn().
@@ -62,7 +63,7 @@ class AzimuthObserver {
     void start(const Quat& lambda_3_4, const Eigen::Vector2d& eps5_radps) noexcept;
     /// One step with the filtered rate Ω_1^Φ (body, rad/s) and the current tilt P.
     void step(const Site& site, const Vec3& omega_1, const Quat& p_2_1, const ObserverGains& k,
-              double t_s) noexcept;
+              double step_period_s) noexcept;
 
     const Quat& lambda() const noexcept { return lambda_; }
     double azimuth() const noexcept;                                ///< α̂_y (37)

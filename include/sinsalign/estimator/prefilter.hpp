@@ -42,7 +42,7 @@ class Prefilter {
     IirFilter<6> f_t1_;
     IirFilter<6> f_t_;
     int ratio_ = 50;
-    double t_s_ = 0.05;
+    double step_period_s_ = 0.05;
     long start_step_ = 0;
     int k_ = 0;
     long n_t_ = 0;

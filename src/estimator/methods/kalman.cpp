@@ -72,20 +72,20 @@ KalmanTriadModel make_kalman_triad_model(double dt_s, double noise_density, doub
 }
 
 KalmanAlignment::KalmanAlignment(const Site& site, const KalmanDesign& d,
-                                 const PulseWeights& pulses, double t_s)
+                                 const PulseWeights& pulses, double step_period_s)
     : site_(site) {
     const auto rw_psd = [](double sigma, double tau) {
         return sigma > 0.0 && tau > 0.0 ? 2.0 * sigma * sigma / tau : 0.0;
     };
     model_[0] = make_kalman_triad_model(
-        t_s, std::max(d.gyro_arw_radprs, d.gyro_arw_floor_radprs),
+        step_period_s, std::max(d.gyro_arw_radprs, d.gyro_arw_floor_radprs),
         rw_psd(d.gyro_bias_instability_radps, d.gyro_bias_correlation_s), d.disturbance_gyro_radps,
         d.disturbance_min_frequency_hz, d.disturbance_damping, pulses.gyro_rad, d.prior_gyro_radps);
-    model_[1] =
-        make_kalman_triad_model(t_s, std::max(d.accel_vrw_mpsprs, d.accel_vrw_floor_mpsprs),
-                                rw_psd(d.accel_bias_instability_mps2, d.accel_bias_correlation_s),
-                                d.disturbance_accel_mps2, d.disturbance_min_frequency_hz,
-                                d.disturbance_damping, pulses.accel_mps, d.prior_accel_mps2);
+    model_[1] = make_kalman_triad_model(
+        step_period_s, std::max(d.accel_vrw_mpsprs, d.accel_vrw_floor_mpsprs),
+        rw_psd(d.accel_bias_instability_mps2, d.accel_bias_correlation_s), d.disturbance_accel_mps2,
+        d.disturbance_min_frequency_hz, d.disturbance_damping, pulses.accel_mps,
+        d.prior_accel_mps2);
     for (auto& x : x_) x.setZero();
     p_[0] = model_[0].p0;
     p_[1] = model_[1].p0;

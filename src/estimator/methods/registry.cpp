@@ -22,11 +22,11 @@ std::unique_ptr<AlignmentMethod> make(const AlignmentConfig& c, const Site& s) {
 }
 
 std::unique_ptr<AlignmentMethod> make_kalman(const AlignmentConfig& c, const Site& s) {
-    return std::make_unique<KalmanAlignment>(s, c.kalman, c.pulses, c.timing.t_s);
+    return std::make_unique<KalmanAlignment>(s, c.kalman, c.pulses, c.timing.step_period_s);
 }
 
 std::unique_ptr<AlignmentMethod> make_i0(const AlignmentConfig& c, const Site& s) {
-    return std::make_unique<I0Alignment>(s, c.timing.t1_s);
+    return std::make_unique<I0Alignment>(s, c.timing.sample_period_s);
 }
 
 // One line per method; the first is the default.

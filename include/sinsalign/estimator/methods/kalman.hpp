@@ -56,9 +56,9 @@ KalmanTriadModel make_kalman_triad_model(double dt_s, double noise_density, doub
 class KalmanAlignment final : public CopyableMethod<KalmanAlignment> {
   public:
     /// pulses: the quantization of the cumulative readings (the nominal pulse weights, kept once
-    /// in AlignmentConfig::pulses); t_s: the step T of the 20 Hz stream.
+    /// in AlignmentConfig::pulses); step_period_s: the step T of the 20 Hz stream.
     KalmanAlignment(const Site& site, const KalmanDesign& d, const PulseWeights& pulses,
-                    double t_s);
+                    double step_period_s);
 
     std::string_view name() const noexcept override { return "kalman"; }
     TimeLine time_line() const noexcept override { return TimeLine::last_estimate; }
