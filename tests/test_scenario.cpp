@@ -503,6 +503,34 @@ TEST(ScenarioValidate, TimingCounts) {
 
 // Issue 19: the i0kf design was not a key of the file: on a pad without the disturbance (3) its
 // σ could only be the seed's conservative bound. [i0kf] sets it; validate() bounds each key.
+// The estimator's noise assumptions are configuration; the one rule that fills an unwritten one
+// from the data sheet (the random keys the simulation draws from) is the simulation side's
+// assume_data_sheet_noise, applied by the reader.
+TEST(ScenarioToml, KalmanNoiseLeftOutIsTheDataSheetsWrittenIsKept) {
+    std::string text = seed_text();
+    text.replace(text.find("[gyro]\n"), 7, "[gyro]\narw_deg_rth = 0.01\n");
+    text.replace(text.find("[accel]\n"), 8, "[accel]\nvrw_mps_rth = 0.03\n");
+    const Scenario matched = parse_scenario(text, "scen.toml");
+    EXPECT_DOUBLE_EQ(matched.random.gyro_arw_radprs, units::deg_to_rad(0.01) / 60.0);
+    EXPECT_EQ(matched.kalman.gyro_arw_radprs, matched.random.gyro_arw_radprs);
+    EXPECT_EQ(matched.kalman.accel_vrw_mpsprs, matched.random.accel_vrw_mpsprs);
+    const Scenario own = parse_scenario(text + "[kalman]\ngyro_arw_deg_rth = 0.002\n", "scen.toml");
+    EXPECT_DOUBLE_EQ(own.kalman.gyro_arw_radprs, units::deg_to_rad(0.002) / 60.0);
+    EXPECT_EQ(own.kalman.accel_vrw_mpsprs, own.random.accel_vrw_mpsprs);    // not written
+    EXPECT_EQ(own.random.gyro_arw_radprs, matched.random.gyro_arw_radprs);  // truth untouched
+
+    Scenario s;  // the rule itself, on the library's struct
+    s.random.gyro_bias_instability_radps = 1e-7;
+    s.random.gyro_bias_correlation_s = 300.0;
+    s.kalman.gyro_bias_correlation_s = 50.0;
+    sinsalign::KalmanNoiseWritten w;
+    w.gyro_bias_correlation = true;
+    sinsalign::assume_data_sheet_noise(s, w);
+    EXPECT_EQ(s.kalman.gyro_bias_instability_radps, 1e-7);
+    EXPECT_EQ(s.kalman.gyro_bias_correlation_s, 50.0);
+    EXPECT_EQ(s.kalman.accel_vrw_mpsprs, 0.0);  // no data sheet: the floors apply
+}
+
 TEST(ScenarioToml, I0KfDesignKeysSetTheMethodsAssumptions) {
     const Scenario s = parse_scenario(seed_text() +
                                           "[i0kf]\ndisturbance_accel_mps2 = 0.001\n"

@@ -992,22 +992,17 @@ long violation_line(const std::map<std::string, long>& key_lines, const std::str
     return 0;
 }
 
-/// The Kalman filter's assumed noise densities: a [kalman] key as written, otherwise the sensors'
-/// random-error key (the data sheet the simulation draws from).
-void kalman_defaults_from_random_keys(Scenario& s, const std::map<std::string, long>& key_lines) {
+/// Which [kalman] noise keys the file wrote (the rest follow assume_data_sheet_noise).
+KalmanNoiseWritten kalman_noise_written(const std::map<std::string, long>& key_lines) {
     const auto written = [&](const char* k) { return key_lines.count(k) > 0; };
-    KalmanDesign& k = s.kalman;
-    const RandomErrors& r = s.random;
-    if (!written("kalman.gyro_arw_deg_rth")) k.gyro_arw_radprs = r.gyro_arw_radprs;
-    if (!written("kalman.accel_vrw_mps_rth")) k.accel_vrw_mpsprs = r.accel_vrw_mpsprs;
-    if (!written("kalman.gyro_bias_instability_degph"))
-        k.gyro_bias_instability_radps = r.gyro_bias_instability_radps;
-    if (!written("kalman.gyro_bias_correlation_s"))
-        k.gyro_bias_correlation_s = r.gyro_bias_correlation_s;
-    if (!written("kalman.accel_bias_instability_mps2"))
-        k.accel_bias_instability_mps2 = r.accel_bias_instability_mps2;
-    if (!written("kalman.accel_bias_correlation_s"))
-        k.accel_bias_correlation_s = r.accel_bias_correlation_s;
+    KalmanNoiseWritten w;
+    w.gyro_arw = written("kalman.gyro_arw_deg_rth");
+    w.accel_vrw = written("kalman.accel_vrw_mps_rth");
+    w.gyro_bias_instability = written("kalman.gyro_bias_instability_degph");
+    w.gyro_bias_correlation = written("kalman.gyro_bias_correlation_s");
+    w.accel_bias_instability = written("kalman.accel_bias_instability_mps2");
+    w.accel_bias_correlation = written("kalman.accel_bias_correlation_s");
+    return w;
 }
 
 }  // namespace
@@ -1048,7 +1043,7 @@ Scenario parse_scenario(std::string_view toml_text, const std::string& source_na
     Reader reader;
     reader.read(root);
     if (!reader.problems.empty()) throw_problems(source_name, std::move(reader.problems));
-    kalman_defaults_from_random_keys(reader.scenario, reader.key_lines);
+    assume_data_sheet_noise(reader.scenario, kalman_noise_written(reader.key_lines));
 
     const std::vector<Violation> violations =
         attribute_defaults(validate(reader.scenario), reader.key_lines, reader.scenario);

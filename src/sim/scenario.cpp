@@ -464,6 +464,19 @@ void check_flight(Checker& c, const Flight& f, const Timing& t, bool t1_ok) {
 
 }  // namespace
 
+void assume_data_sheet_noise(Scenario& s, const KalmanNoiseWritten& written) noexcept {
+    KalmanDesign& k = s.kalman;
+    const RandomErrors& r = s.random;
+    if (!written.gyro_arw) k.gyro_arw_radprs = r.gyro_arw_radprs;
+    if (!written.accel_vrw) k.accel_vrw_mpsprs = r.accel_vrw_mpsprs;
+    if (!written.gyro_bias_instability)
+        k.gyro_bias_instability_radps = r.gyro_bias_instability_radps;
+    if (!written.gyro_bias_correlation) k.gyro_bias_correlation_s = r.gyro_bias_correlation_s;
+    if (!written.accel_bias_instability)
+        k.accel_bias_instability_mps2 = r.accel_bias_instability_mps2;
+    if (!written.accel_bias_correlation) k.accel_bias_correlation_s = r.accel_bias_correlation_s;
+}
+
 std::vector<Violation> validate(const Scenario& s) {
     Checker c;
     check_site(c, s);

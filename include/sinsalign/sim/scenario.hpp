@@ -52,6 +52,20 @@ struct Scenario : AlignmentConfig, SimulationTruth {
     SimulationTruth& truth() noexcept { return *this; }
 };
 
+/// Which of the Kalman design's noise densities a scenario wrote ([kalman] in a file).
+struct KalmanNoiseWritten {
+    bool gyro_arw = false, accel_vrw = false;
+    bool gyro_bias_instability = false, gyro_bias_correlation = false;
+    bool accel_bias_instability = false, accel_bias_correlation = false;
+};
+
+/// The simulation side's one rule for what the estimator assumes about noise it was not told:
+/// each density of the Kalman design left unwritten is the data sheet's value, the random errors
+/// the sensors are drawn from (RandomErrors, the [gyro]/[accel] random keys: the filter matched
+/// to its sensors, as a designer holding the data sheet would set it); with no data sheet given
+/// it is 0, and the filter uses the floors of KalmanDesign. docs/scenario.md, [kalman].
+void assume_data_sheet_noise(Scenario& s, const KalmanNoiseWritten& written) noexcept;
+
 /// One violation of the envelope: the key as in the scenario file, the offending value as text
 /// (in the file's units) and what is allowed.
 struct Violation {
