@@ -209,6 +209,10 @@ struct Consistency {
     long runs = 0;
     Vec3 mean, sample_sigma, reported_sigma;  ///< heading, pitch, roll (rad): minus static limit
     double nees = 0.0;                        ///< mean over the runs of eᵀ P⁻¹ e (3 angles)
+    /// The other outputs: drift north, drift up (ε̂₃, rad/s), bias Δâ_y0 (m/s²), each alone:
+    /// sample σ and reported σ about the static limit, and the NEES of all six together.
+    Vec3 rest_mean, rest_sample_sigma, rest_reported_sigma;
+    double nees6 = 0.0;
 };
 
 /// Errors are the hand-over's minus the static limit's (the deterministic part: the seed's
@@ -224,17 +228,24 @@ Consistency consistency(const Scenario& s, long runs, std::uint64_t seed) {
     const Eigen::Matrix3d j = euler_ned_jacobian(s.site(), s.alpha0_rad);
     Consistency r;
     r.runs = static_cast<long>(c.results.size());
-    std::vector<Vec3> e;
-    Vec3 var = Vec3::Zero(), sum = Vec3::Zero();
+    std::vector<Vec3> e, rest;
+    Vec3 var = Vec3::Zero(), sum = Vec3::Zero(), rest_var = Vec3::Zero(), rest_sum = Vec3::Zero();
+    Eigen::Matrix<double, 6, 6> t = Eigen::Matrix<double, 6, 6>::Identity();
+    t.topLeftCorner<3, 3>() = j;
     for (const McRun& run : c.results) {
         EXPECT_TRUE(run.has_covariance);
-        const Vec3 ea = (run.filter - run.analytic).head<3>().matrix();
-        const Vec3 en = j * ea;
-        const Eigen::Matrix3d p = j * run.covariance.topLeftCorner<3, 3>() * j.transpose();
+        const Eigen::Matrix<double, 6, 1> e6 = t * (run.filter - run.analytic).matrix();
+        const Eigen::Matrix<double, 6, 6> p6 = t * run.covariance * t.transpose();
+        const Vec3 en = e6.head<3>();
+        const Eigen::Matrix3d p = p6.topLeftCorner<3, 3>();
         r.nees += en.dot(p.ldlt().solve(en));
+        r.nees6 += e6.dot(p6.ldlt().solve(e6));
         var += p.diagonal();
         sum += en;
         e.push_back(en);
+        rest_var += p6.diagonal().tail<3>();
+        rest_sum += e6.tail<3>();
+        rest.push_back(e6.tail<3>());
     }
     const double n = static_cast<double>(r.runs);
     r.nees /= n;
@@ -243,6 +254,12 @@ Consistency consistency(const Scenario& s, long runs, std::uint64_t seed) {
     for (const Vec3& x : e) ss += (x - r.mean).cwiseAbs2();
     r.sample_sigma = (ss / (n - 1.0)).cwiseSqrt();
     r.reported_sigma = (var / n).cwiseSqrt();
+    r.nees6 /= n;
+    r.rest_mean = rest_sum / n;
+    Vec3 rs = Vec3::Zero();
+    for (const Vec3& x : rest) rs += (x - r.rest_mean).cwiseAbs2();
+    r.rest_sample_sigma = (rs / (n - 1.0)).cwiseSqrt();
+    r.rest_reported_sigma = (rest_var / n).cwiseSqrt();
     return r;
 }
 
@@ -267,6 +284,23 @@ void expect_consistent(const Consistency& c, const char* what) {
         EXPECT_LT(ratio, band) << what << " " << axis[i];
         EXPECT_LT(std::abs(c.mean[i]), 3.0 * c.reported_sigma[i] / std::sqrt(n))
             << what << " " << axis[i];
+    }
+    const char* rest[3] = {"drift north", "drift up", "bias y0"};
+    std::printf("  all six: NEES %.3f (99 %%: %.3f-%.3f)\n", c.nees6,
+                chi2_quantile(6.0 * n, -2.576) / n, chi2_quantile(6.0 * n, 2.576) / n);
+    for (int i = 0; i < 3; ++i) {
+        const double ratio = c.rest_sample_sigma[i] / c.rest_reported_sigma[i];
+        std::printf("  %s: sample %.4g, reported %.4g (ratio %.3f), mean %.2f σ/√N\n", rest[i],
+                    c.rest_sample_sigma[i], c.rest_reported_sigma[i], ratio,
+                    c.rest_mean[i] / (c.rest_reported_sigma[i] / std::sqrt(n)));
+        // never overconfident; the north drift matched, the up drift and the bias conservative
+        // as measured (100 runs: 0.71-0.80 and 0.185: the bias's σ is 5.4 x its spread, open in
+        // issue 19)
+        EXPECT_LT(ratio, band) << what << " " << rest[i];
+        EXPECT_GT(ratio, i == 0 ? 1.0 / band : (i == 1 ? 0.6 : 0.1)) << what << " " << rest[i];
+        if (i == 2) EXPECT_LT(ratio, 0.3) << what << " bias y0: its σ was tightened; assert more";
+        EXPECT_LT(std::abs(c.rest_mean[i]), 3.0 * c.rest_reported_sigma[i] / std::sqrt(n))
+            << what << " " << rest[i];
     }
 }
 
