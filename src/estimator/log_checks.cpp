@@ -226,12 +226,12 @@ void LogChecker::track_glitches(const Array6& x, double log_time_s) noexcept {
 /// Each channel's increment in pulses: while whole (within 1e-3 of a pulse: the cumulative
 /// reading's rounding is below 1e-5 of a pulse up to 1e9 pulses), the divisor of all of them.
 /// A channel is done when it reads a fraction of a pulse or its divisor reaches 1.
-void LogChecker::track_pulses(const Array6& cumulative) noexcept {
+void LogChecker::track_pulses(const Array6& increment) noexcept {
     bool open = false;
     for (std::size_t c = 0; c < 6; ++c) {
         if (!whole_[c] || divisor_[c] == 1) continue;
         const int i = static_cast<int>(c);
-        const double n = (cumulative[i] - last_[i]) * per_pulse_[i];
+        const double n = increment[i] * per_pulse_[i];
         const double k = std::nearbyint(n);
         if (!(std::abs(n - k) <= 1e-3) || !(std::abs(k) < 4e15)) {
             whole_[c] = false;
@@ -255,16 +255,16 @@ void LogChecker::add(const Array6& cumulative, double log_time_s) {
         sum_tick_ = 0.0;
         window_start_time_ = log_time_s;
     }
-    if (pulses_open_) track_pulses(cumulative);
+    const Array6 increment = cumulative - last_;  // the row's readings
+    if (pulses_open_) track_pulses(increment);
     {  // the accelerometers' largest jump from tick to tick (a spike row: one velocity step),
         // of the sum of the three increments: one channel's step shows whole in it
-        const double dv =
-            (cumulative[3] - last_[3]) + (cumulative[4] - last_[4]) + (cumulative[5] - last_[5]);
+        const double dv = increment[3] + increment[4] + increment[5];
         const double jump = n_ > 1 ? std::abs(dv - accel_prev_) : 0.0;
         accel_jump_ = std::max(accel_jump_, jump);
         accel_prev_ = dv;
     }
-    if (glitches_on_) track_glitches(cumulative - last_, log_time_s);
+    if (glitches_on_) track_glitches(increment, log_time_s);
     sum_ += cumulative - window_base_;
     sum_tick_ += static_cast<double>(n_);
     ++in_window_;

@@ -225,7 +225,7 @@ class LogChecker {
     Window open_window() const;  ///< the window being summed, as it stands
     void close_window();
     void merge_windows();
-    void track_pulses(const Array6& cumulative) noexcept;
+    void track_pulses(const Array6& increment) noexcept;  ///< the row's, cumulative - last_
 
     AlignmentConfig config_;
     LogCheckThresholds th_;
