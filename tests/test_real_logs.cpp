@@ -679,3 +679,63 @@ TEST(LogChecks, ASpikeRowInAFixedWindowIsRefused) {
         }
     }
 }
+
+// Issue 21: a gyro spike row in a fixed-window record was seen only by the turn check, whose
+// warning (10") is below its refusal (40"): 1e-4 rad (20.6") in one 1 ms row of gyro x1 at 100 s
+// of the seed's 120 s record gave exit 0 and moved the heading by 14.4' (by 19.7' at 520 s of
+// the 600 s record). Each channel's tick-to-tick jump is judged now, as the accelerometers'
+// were: 206 x the channel's typical largest jump per window (1 pulse, 0.1").
+TEST(LogChecks, AGyroSpikeRowInAFixedWindowIsRefused) {
+    TempDir tmp;
+    const Scenario seed = seed_of(120.0);
+    const std::string log = tmp.path("seed.csv");
+    io::write_raw_log(seed, "seed", log, LogFormat::increments);
+    std::istringstream in(read_text(log));
+    std::ostringstream out;
+    std::string line;
+    long row = 0;
+    while (std::getline(in, line)) {
+        if (!line.empty() && line[0] != '#' && line[0] != 't' && ++row == 100000) {
+            const auto a = line.find(','), b = line.find(',', a + 1);  // dtheta_x, the second
+            line = line.substr(0, a + 1) +
+                   shortest(std::stod(line.substr(a + 1, b - a - 1)) + 1e-4) + line.substr(b);
+        }
+        out << line << '\n';
+    }
+    const std::string spiked = tmp.path("spike.csv");
+    write_text(spiked, out.str());
+    const auto refusal = [&](const io::LogOptions& opt, const Scenario& config) {
+        try {
+            io::align_from_log(config, spiked, opt, {}, nullptr);
+        } catch (const io::InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("aligned");
+    };
+    io::LogOptions whole;
+    const std::string m = refusal(whole, seed);
+    EXPECT_NE(m.find("a spike: the gyros' increment on x1 jumps by 20.6"), std::string::npos) << m;
+    EXPECT_NE(m.find("row 100000 of the record (log time 100.000 s"), std::string::npos) << m;
+    EXPECT_NE(m.find(" reads 20.6"), std::string::npos) << m;
+    const auto x = m.find(" x the channel's typical largest jump per window (0.1 arcsec)");
+    ASSERT_NE(x, std::string::npos) << m;
+    const double factor = std::stod(m.substr(m.rfind(' ', x - 1) + 1));
+    EXPECT_GE(factor, 205.0) << m;
+    EXPECT_LE(factor, 208.0) << m;
+    io::LogOptions window;  // --from 20 --to 110, a 90 s record: its row 80000
+    window.window.from_s = 20.0;
+    window.window.to_s = 110.0;
+    const std::string w = refusal(window, seed_of(90.0));
+    EXPECT_NE(w.find("a spike: the gyros' increment on x1"), std::string::npos) << w;
+    EXPECT_NE(w.find("row 80000 of the record (log time 100.000 s"), std::string::npos) << w;
+    // forced, it aligns: the heading it moves against the clean log
+    io::LogOptions forced;
+    forced.force = true;
+    const AlignmentRun clean = io::align_from_log(seed, log, forced, {}, nullptr);
+    const AlignmentRun bad = io::align_from_log(seed, spiked, forced, {}, nullptr);
+    const double moved_arcmin =
+        rad_to_arcmin((bad.filter.alpha_rad - clean.filter.alpha_rad).norm());
+    RecordProperty("heading_moved_arcmin", shortest(moved_arcmin));
+    EXPECT_GT(moved_arcmin, 10.0);  // 14.4'
+    EXPECT_LT(moved_arcmin, 20.0);
+}

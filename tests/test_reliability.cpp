@@ -609,6 +609,69 @@ TEST(LogGlitches, WhiteNoiseHasNoneAndOneSpikeIsFoundWithItsTick) {
     EXPECT_EQ(h->tick, 777);
 }
 
+// --- spike rows in any record (issue 21: a gyro spike row in a fixed window was not refused) --
+
+namespace {
+
+/// The same static white-noise record as glitch_of (without the glitch search), `spike` added to
+/// one tick of `spike_channel` when it is >= 0; the checks' findings with code "spike".
+std::vector<LogFinding> spikes_of(int spike_channel, long spike_tick, double spike) {
+    Scenario s;
+    s.timing.t1_s = 0.01;
+    LogChecker checker(s.config());
+    std::mt19937_64 rng(21);
+    std::normal_distribution<double> unit(0.0, 1.0);
+    const double sigma[6] = {2.4e-6, 2.4e-6, 2.4e-6, 1e-4, 1e-4, 1e-4};
+    const Array6 mean = (Array6() << 5e-7, 2e-7, 3e-7, 0.01, 0.095, 0.02).finished();
+    Array6 cum = Array6::Zero();
+    for (long n = 1; n <= 60000; ++n) {
+        Array6 x = mean;
+        for (int c = 0; c < 6; ++c) x[c] += sigma[c] * unit(rng);
+        if (spike_channel >= 0 && n == spike_tick) x[spike_channel] += spike;
+        cum += x;
+        checker.add(cum, static_cast<double>(n) * 0.01);
+    }
+    std::vector<LogFinding> out;
+    for (const LogFinding& f : checker.finish().findings)
+        if (f.code == "spike") out.push_back(f);
+    return out;
+}
+
+}  // namespace
+
+// Every channel's spike row is refused with its channel, row, log time and factor; the record's
+// own largest jump (about 8 sigma of 60,000 ticks against a typical largest per window of about
+// 4.6 sigma) is far below 50 x typical, and a spike of 100 sigma (22 x typical) is not refused.
+TEST(LogSpikes, ASpikeRowOnAnyChannelIsRefusedWithItsRowAndFactor) {
+    EXPECT_TRUE(spikes_of(-1, 0, 0.0).empty());
+    const double sigma[6] = {2.4e-6, 2.4e-6, 2.4e-6, 1e-4, 1e-4, 1e-4};
+    const char* names[6] = {"gyros' increment on x1",          "gyros' increment on y1",
+                            "gyros' increment on z1",          "accelerometers' increment on x1",
+                            "accelerometers' increment on y1", "accelerometers' increment on z1"};
+    for (int c = 0; c < 6; ++c) {
+        EXPECT_TRUE(spikes_of(c, 41234, 100.0 * sigma[c]).empty()) << c;
+        const std::vector<LogFinding> f = spikes_of(c, 41234, 2000.0 * sigma[c]);
+        ASSERT_EQ(f.size(), 1u) << c;
+        const std::string& m = f[0].message;
+        EXPECT_EQ(f[0].severity, Severity::refusal);
+        EXPECT_NE(m.find(std::string("a spike: the ") + names[c]), std::string::npos) << m;
+        EXPECT_NE(m.find("row 41234 of the record (log time 412.340 s, in the window at log time "
+                         "410.010-420.000 s)"),
+                  std::string::npos)
+            << m;
+        EXPECT_NEAR(f[0].log_time_s, 412.34, 1e-9);
+        EXPECT_NEAR(f[0].value, 2000.0 * sigma[c], 10.0 * sigma[c]);  // the jump
+        // the limit: 50 x the typical largest jump per window, ~4.6 sigma
+        EXPECT_GT(f[0].threshold, 50.0 * 3.5 * sigma[c]) << m;
+        EXPECT_LT(f[0].threshold, 50.0 * 6.0 * sigma[c]) << m;
+        const auto x = m.find(" x the channel's typical");
+        ASSERT_NE(x, std::string::npos) << m;
+        const double factor = std::stod(m.substr(m.rfind(' ', x - 1) + 1));
+        EXPECT_GT(factor, 2000.0 / 6.0) << m;
+        EXPECT_LT(factor, 2000.0 / 3.5) << m;
+    }
+}
+
 // Issue 22: the estimator knows no file. Its log-check messages name the configuration's entries
 // in plain words; the CLI and Python give them the scenario file's keys from the schema table.
 TEST(LogCheckNames, TheEstimatorSpeaksPlainWordsAndTheFileLayerItsKeys) {

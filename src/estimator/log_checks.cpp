@@ -246,39 +246,80 @@ void LogChecker::track_pulses(const Array6& increment) noexcept {
     pulses_open_ = open;
 }
 
-void LogChecker::add(const Array6& cumulative, double log_time_s) {
-    if (n_ == 0) first_log_time_ = log_time_s;
+/// Each channel whose jump passes the open window's largest: the window's largest, and the
+/// record's with its tick, times and increments when it passes that too.
+void LogChecker::note_jump(const Array6& increment, double log_time_s) noexcept {
+    const Array6 jump = (increment - last_increment_).abs();
+    for (std::size_t c = 0; c < 6; ++c) {
+        const int i = static_cast<int>(c);
+        if (!(jump[i] > window_jump_[i])) continue;
+        window_jump_[i] = jump[i];
+        Jump& w = worst_jump_[c];
+        if (!(jump[i] > w.size)) continue;
+        w.tick = n_ + 1;  // the row being added
+        w.log_time_s = log_time_s;
+        w.before_log_time_s = last_log_time_;
+        w.before = last_increment_[i];
+        w.value = increment[i];
+        w.size = jump[i];
+    }
+}
+
+// inlined in both paths of add(): the common row's stay in registers
+[[gnu::always_inline]] inline void LogChecker::advance(const Array6& cumulative,
+                                                       const Array6& increment,
+                                                       double log_time_s) noexcept {
+    sum_ += cumulative - window_base_;  // relative to the reading before the window: small
+    last_ = cumulative;                 // numbers, no loss of digits
+    last_increment_ = increment;
     ++n_;
-    // sums relative to the reading before the window: small numbers, no loss of digits
+    ++in_window_;
+    last_log_time_ = log_time_s;
+}
+
+void LogChecker::add(const Array6& cumulative, double log_time_s) {
+    // the common row (no pulses to track, no glitch search, inside a window, no channel jumping
+    // beyond the window's largest so far) without a call, in registers
+    if (!(pulses_open_ || glitches_on_) && in_window_ > 0 && in_window_ + 1 < per_window_)
+        [[likely]] {
+        const Array6 cum = cumulative;  // read once: the stores cannot change it
+        const Array6 increment = cum - last_;
+        if (!(((increment - last_increment_).abs() - window_jump_).maxCoeff() > 0.0)) [[likely]] {
+            advance(cum, increment, log_time_s);
+            return;
+        }
+    }
+    add_row(cumulative, log_time_s);
+}
+
+void LogChecker::add_row(const Array6& cumulative, double log_time_s) {
+    const Array6 increment = cumulative - last_;  // the row's readings
     if (in_window_ == 0) {
         sum_.setZero();
-        sum_tick_ = 0.0;
         window_start_time_ = log_time_s;
+        if (n_ == 0) {
+            first_log_time_ = log_time_s;
+            last_increment_ = increment;  // no jump into the first tick
+        }
     }
-    const Array6 increment = cumulative - last_;  // the row's readings
-    if (pulses_open_) track_pulses(increment);
-    {  // the accelerometers' largest jump from tick to tick (a spike row: one velocity step),
-        // of the sum of the three increments: one channel's step shows whole in it
-        const double dv = increment[3] + increment[4] + increment[5];
-        const double jump = n_ > 1 ? std::abs(dv - accel_prev_) : 0.0;
-        accel_jump_ = std::max(accel_jump_, jump);
-        accel_prev_ = dv;
-    }
-    if (glitches_on_) track_glitches(increment, log_time_s);
-    sum_ += cumulative - window_base_;
-    sum_tick_ += static_cast<double>(n_);
-    ++in_window_;
-    last_ = cumulative;
-    last_log_time_ = log_time_s;
+    // a spike row (one corrupt tick, or a shock): each channel's change of its increment from
+    // the last tick; a new largest of the window comes a few times per window
+    if (((increment - last_increment_).abs() - window_jump_).maxCoeff() > 0.0)
+        note_jump(increment, log_time_s);
+    advance(cumulative, increment, log_time_s);
+    if (pulses_open_) track_pulses(last_increment_);
+    if (glitches_on_) track_glitches(last_increment_, log_time_s);
     if (in_window_ == per_window_) close_window();
 }
 
 LogChecker::Window LogChecker::open_window() const {
     Window w;
-    w.max_accel_jump = accel_jump_;
+    w.max_jump = window_jump_;
     const Array6 base = windows_.empty() ? Array6::Zero().eval() : windows_.back().end_cumulative;
     w.mean_cumulative = base + sum_ / static_cast<double>(in_window_);
-    w.mean_tick = sum_tick_ / static_cast<double>(in_window_);
+    // the window's ticks n_ - in_window_ + 1 ... n_: their sum exactly, as a per-row sum gave it
+    const long long tick_sum = (2LL * n_ - in_window_ + 1) * in_window_ / 2;
+    w.mean_tick = static_cast<double>(tick_sum) / static_cast<double>(in_window_);
     w.end_cumulative = last_;
     w.start_log_time_s = window_start_time_;
     w.end_log_time_s = last_log_time_;
@@ -290,7 +331,7 @@ void LogChecker::close_window() {
     windows_.push_back(open_window());
     windows_.back().mean_abs_step = abs_step_sum_ / static_cast<double>(in_window_);
     abs_step_sum_.setZero();
-    accel_jump_ = 0.0;
+    window_jump_.setZero();
     in_window_ = 0;
     if (windows_.size() == kMaxWindows) merge_windows();
     window_base_ = windows_.back().end_cumulative;
@@ -306,7 +347,7 @@ void LogChecker::merge_windows() {  // neighbours in pairs: half as many windows
         m.mean_cumulative = (a.mean_cumulative * na + b.mean_cumulative * nb) / (na + nb);
         m.mean_tick = (a.mean_tick * na + b.mean_tick * nb) / (na + nb);
         m.mean_abs_step = (a.mean_abs_step * na + b.mean_abs_step * nb) / (na + nb);
-        m.max_accel_jump = std::max(a.max_accel_jump, b.max_accel_jump);
+        m.max_jump = a.max_jump.max(b.max_jump);
         m.start_log_time_s = a.start_log_time_s;
         m.ticks = a.ticks + b.ticks;
         windows_[j] = m;
@@ -460,32 +501,82 @@ void check_quantization(const LogCheckThresholds& th, const std::array<long, 6>&
     }
 }
 
-/// A spike row: one tick whose accelerometer increment jumps far beyond what every other window
-/// of the record shows (a pad's vibration and sway change the increments smoothly, and a
-/// disturbance such as (3) by 5e-6 m/s per tick). The motion checks compare window means, whose
-/// thresholds a strong disturbance raises: a 12.6 m/s step in one tick of the seed's record moved
-/// its pitch by 24' below them (issue 21).
-void check_accel_jumps(const std::vector<Window>& w, std::size_t n, double pulse_mps,
-                       const LogCheckThresholds& th, Findings& out) {
-    if (n < 3) return;
-    std::vector<double> v(n);
-    for (std::size_t k = 0; k < n; ++k) v[k] = w[k].max_accel_jump;
-    const double typical = median(v);
-    const double limit = std::max(th.jump_factor * typical, 20.0 * pulse_mps);
-    std::size_t worst = 0;
-    for (std::size_t k = 1; k < n; ++k)
-        if (w[k].max_accel_jump > w[worst].max_accel_jump) worst = k;
-    const double jump = w[worst].max_accel_jump;
-    if (!(limit > 0.0) || !(jump > limit)) return;
-    out.add(Severity::refusal, "spike",
-            "a spike: the accelerometers' increment (x1 + y1 + z1) jumps by " + num("%.4g", jump) +
-                " m/s from one tick to the next in the window at log time " +
-                num("%.3f", w[worst].start_log_time_s) + "-" +
-                num("%.3f", w[worst].end_log_time_s) + " s, " +
-                num("%.0f", jump / std::max(typical, 1e-300)) +
-                " x the record's typical largest jump per window (" + num("%.3g", typical) +
-                " m/s): a corrupt row or a shock, not a static pad",
-            jump, limit);
+/// Which tick of a jump is the odd one: the one farther from the channel's mean increment (a
+/// spike row's jump in and its jump out are alike; a step's two ticks are both right).
+struct SpikeRow {
+    long tick = 0;
+    double log_time_s = 0.0, reading = 0.0, neighbour = 0.0;
+    bool before_is_odd = false;  ///< the row before the jump's tick is the spike
+};
+
+SpikeRow spike_row(const LogChecker::Jump& j, double mean_increment) {
+    SpikeRow r;
+    r.before_is_odd = std::abs(j.before - mean_increment) > std::abs(j.value - mean_increment);
+    r.tick = r.before_is_odd ? j.tick - 1 : j.tick;
+    r.log_time_s = r.before_is_odd ? j.before_log_time_s : j.log_time_s;
+    r.reading = r.before_is_odd ? j.before : j.value;
+    r.neighbour = r.before_is_odd ? j.value : j.before;
+    return r;
+}
+
+/// How far a channel's jump is allowed: `factor` x `typical` (the channel's typical largest per
+/// window), at least 20 pulses: `limit`.
+struct SpikeLimit {
+    double typical = 0.0, factor = 0.0, limit = 0.0;
+};
+
+/// The refusal of channel `c`'s largest jump `j` at its odd row, in the window of the log's time.
+void add_spike(Findings& out, int c, const LogChecker::Jump& j, const SpikeRow& row,
+               const SpikeLimit& lim, std::pair<double, double> window, double t1) {
+    const double typical = lim.typical;
+    const bool gyro = c < 3;
+    const double unit = gyro ? rad_to_deg(1.0) * 3600.0 : 1.0;
+    const char* u = gyro ? " arcsec" : " m/s";
+    const char* axes[3] = {"x1", "y1", "z1"};
+    LogFinding* x = out.add(
+        Severity::refusal, "spike",
+        std::string("a spike: the ") + (gyro ? "gyros'" : "accelerometers'") + " increment on " +
+            axes[c % 3] + " jumps by " + num("%.4g", j.size * unit) + u +
+            " from one tick to the next, " + num("%.0f", j.size / std::max(typical, 1e-300)) +
+            " x the channel's typical largest jump per window (" + num("%.3g", typical * unit) + u +
+            "), above " + num("%.3g", lim.limit * unit) + u + " (max of " + num("%g", lim.factor) +
+            " x typical and 20 pulses): row " + std::to_string(row.tick) +
+            " of the record (log time " + num("%.3f", row.log_time_s) +
+            " s, in the window at log time " + num("%.3f", window.first) + "-" +
+            num("%.3f", window.second) + " s) reads " + num("%.4g", row.reading * unit) + u +
+            ", the row " + (row.before_is_odd ? "after " : "before ") +
+            num("%.4g", row.neighbour * unit) + u + ": a corrupt row or a shock, not a static pad",
+        j.size, lim.limit);
+    x->t_s = static_cast<double>(row.tick) * t1;
+    x->log_time_s = row.log_time_s;
+}
+
+/// Spike rows, on each of the six channels: the record's largest change of a channel's increment
+/// from one tick to the next against the channel's typical largest per window (the median over
+/// the judged windows), at least 20 pulses. A pad's vibration, sway and disturbance change the
+/// increments smoothly (the seed's (3) by 5e-6 m/s and 2e-8 rad per tick, below a pulse); a
+/// corrupt row steps them. The motion checks compare window means, whose thresholds a strong
+/// disturbance raises: in the seed's record 12.6 m/s in one accelerometer tick moved the pitch by
+/// 24', and 1e-4 rad in one gyro x1 tick the heading by 20' (a turn of 20.6", warned), with exit 0
+/// (issue 21). `window_of(tick)`: the log's times of the window holding the tick.
+template <class WindowOf>
+void check_spikes(const std::vector<Window>& w, std::size_t judged,
+                  const std::array<LogChecker::Jump, 6>& worst, const Array6& mean_increment,
+                  const AlignmentConfig& config, const LogCheckThresholds& th, WindowOf&& window_of,
+                  Findings& out) {
+    if (judged < 3) return;
+    std::vector<double> v(judged);
+    for (int c = 0; c < 6; ++c) {
+        for (std::size_t k = 0; k < judged; ++k) v[k] = w[k].max_jump[c];
+        const double typical = median(v);
+        const double pulse = c < 3 ? config.pulses.gyro_rad : config.pulses.accel_mps;
+        const double limit = std::max(th.jump_factor * typical, 20.0 * pulse);
+        const LogChecker::Jump& j = worst[static_cast<std::size_t>(c)];
+        if (!(limit > 0.0) || !(j.size > limit)) continue;
+        const SpikeRow row = spike_row(j, mean_increment[c]);
+        add_spike(out, c, j, row, {typical, th.jump_factor, limit}, window_of(row.tick),
+                  config.timing.t1_s);
+    }
 }
 
 void check_earth_rate(const LogCheckThresholds& th, LogCheckResult& r, Findings& out) {
@@ -783,7 +874,14 @@ LogCheckResult LogChecker::finish() const {
     }
     const std::vector<Window>& w = tail ? with_tail : windows_;
     const std::size_t judged = tail ? full + 1 : full;
-    check_accel_jumps(w, judged, config_.pulses.accel_mps, th_, out);
+    const auto window_of = [&](long tick) {
+        const auto k = static_cast<std::size_t>((tick - 1) / per_window_);
+        if (k < windows_.size())
+            return std::pair{windows_[k].start_log_time_s, windows_[k].end_log_time_s};
+        return std::pair{window_start_time_, last_log_time_};
+    };
+    check_spikes(w, judged, worst_jump_, last_ / static_cast<double>(n_), config_, th_, window_of,
+                 out);
     if (judged >= 3) {
         const Motion m = analyse_motion(w, 0, judged, r.mean_rate_radps, th_, t1);
         record_motion(m, w, r.window_s, r);

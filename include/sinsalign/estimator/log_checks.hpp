@@ -71,10 +71,11 @@ struct LogCheckThresholds {
     /// away from its quiet neighbours: a glitch (find_glitches). The real log's worst isolated
     /// tick is 8.4 times, its worst of any kind 28 times.
     double glitch_factor = 50.0;
-    /// A window whose largest tick-to-tick change of the accelerometers' summed increment is this
-    /// many times the record's typical largest one (the median over the windows), at least 20
-    /// pulses: a spike (one row's velocity jump), refused in any record. The real log's worst
-    /// window is 1.75 times its median.
+    /// A channel's increment changing from one tick to the next by more than this many times the
+    /// channel's typical largest change per window (the median over the windows), and by at least
+    /// 20 pulses: a spike (one corrupt row, or a shock), refused in any record, on each of the six
+    /// channels. The real log's worst window is 1.75 (accelerometers) and 2.2 (gyros) times its
+    /// median in its static stretch, 8.5 over the whole log with its turns.
     double jump_factor = 50.0;
     LogCheckNames names;  ///< of the configuration's entries, in the messages
     /// A channel whose readings are all whole multiples of k >= 2 pulses while another of its
@@ -217,8 +218,16 @@ class LogChecker {
         double start_log_time_s = 0.0, end_log_time_s = 0.0;
         long ticks = 0;
         Array6 mean_abs_step = Array6::Zero();  ///< of the increments (find_glitches only)
-        /// The largest change of the accelerometers' summed increment from one tick to the next.
-        double max_accel_jump = 0.0;
+        /// Per channel, the largest |change of its increment| from one tick to the next.
+        Array6 max_jump = Array6::Zero();
+    };
+
+    /// The record's largest change of one channel's increment from one tick to the next.
+    struct Jump {
+        long tick = 0;  ///< 1-based tick of the record: the change from tick - 1 to tick
+        double log_time_s = 0.0, before_log_time_s = 0.0;  ///< the log's time of the two ticks
+        double before = 0.0, value = 0.0;                  ///< the two increments (rad, m/s)
+        double size = 0.0;                                 ///< |value - before|
     };
 
   private:
@@ -226,6 +235,15 @@ class LogChecker {
     void close_window();
     void merge_windows();
     void track_pulses(const Array6& increment) noexcept;  ///< the row's, cumulative - last_
+    /// The row's increment changed on some channel by more than the open window's largest so far
+    /// (rare: the per-row test is one comparison of six): the window's and the record's largest.
+    /// Before advance() takes the row.
+    void note_jump(const Array6& increment, double log_time_s) noexcept;
+    /// Every row not taken by add()'s common case: a window's first or last row, a new largest
+    /// jump, the pulses still tracked or the glitch search on.
+    void add_row(const Array6& cumulative, double log_time_s);
+    /// The row's sums and last readings (both paths of add()).
+    void advance(const Array6& cumulative, const Array6& increment, double log_time_s) noexcept;
 
     AlignmentConfig config_;
     LogCheckThresholds th_;
@@ -233,7 +251,6 @@ class LogChecker {
     long per_window_ = 1;
     long n_ = 0;
     Array6 sum_ = Array6::Zero();
-    double sum_tick_ = 0.0;
     long in_window_ = 0;
     double window_start_time_ = 0.0;
     Array6 last_ = Array6::Zero();
@@ -248,8 +265,10 @@ class LogChecker {
     std::array<long, 6> nonzero_{};
     std::array<bool, 6> whole_{};
     bool pulses_open_ = false;
-    double accel_prev_ = 0.0;  ///< the last tick's sum of the accelerometer increments
-    double accel_jump_ = 0.0;  ///< the open window's largest change of it
+    // spike rows: each channel's change of its increment from one tick to the next
+    Array6 last_increment_ = Array6::Zero();  ///< the last tick's increments
+    Array6 window_jump_ = Array6::Zero();     ///< the open window's largest change per channel
+    std::array<Jump, 6> worst_jump_{};        ///< the record's largest per channel
     // single corrupt ticks (find_glitches): the last five increments and the most isolated
     // deviation of each channel so far
     void track_glitches(const Array6& increment, double log_time_s) noexcept;
