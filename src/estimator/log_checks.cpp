@@ -142,6 +142,13 @@ Motion analyse_motion(const std::vector<Window>& w, std::size_t k0, std::size_t 
     return m;
 }
 
+/// How many windows from the first are complete (all but a last, shorter one).
+std::size_t complete_windows(const std::vector<Window>& w, long per_window) {
+    std::size_t full = 0;
+    while (full < w.size() && w[full].ticks == per_window) ++full;
+    return full;
+}
+
 /// The full windows' mean rate: (end - start of the range) / its length.
 Vec3 range_rate(const std::vector<Window>& w, std::size_t k0, std::size_t k1, double t1) {
     const Array6 start = k0 == 0 ? Array6::Zero().eval() : w[k0 - 1].end_cumulative;
@@ -821,6 +828,44 @@ void record_motion(const Motion& m, const std::vector<Window>& w, double L, LogC
     }
 }
 
+/// The record's means against the site (gravity, Earth rate, latitude) and, when the site's
+/// checks pass, against the scenario's; a record shorter than 2 windows only gets a note.
+void check_physics(const AlignmentConfig& c, const LogCheckThresholds& th,
+                   const std::optional<ExpectedMeans>& expected, LogCheckResult& r, Findings& out) {
+    r.physics_checked = r.windows >= 2;
+    if (!r.physics_checked) {
+        out.add(
+            Severity::note, "short_record",
+            "the record is " + num("%.6g", r.duration_s) + " s long, shorter than 2 windows of " +
+                num("%.6g", th.window_s) +
+                " s: its means cannot be told from the sensors' oscillations, no physics checks",
+            r.duration_s, 2.0 * th.window_s);
+        return;
+    }
+    check_gravity(c, th, r, out);
+    check_earth_rate(th, r, out);
+    check_latitude(c, th, r, out);
+    // the scenario's means follow from its site: judged when the site's checks pass (a wrong
+    // latitude is named as such, not as a log of other sensors)
+    if (expected && !r.refused()) check_expected(*expected, c, r, out);
+}
+
+/// The motion across the boundaries of the first `judged` windows of `w` (at least 3), and the
+/// gyros against the accelerometers over them.
+void judge_motion(const std::vector<Window>& w, std::size_t judged, const AlignmentConfig& c,
+                  const LogCheckThresholds& th, const std::optional<ExpectedMeans>& expected,
+                  LogCheckResult& r, Findings& out) {
+    if (judged < 3) return;
+    const double t1 = c.timing.t1_s;
+    const Motion m = analyse_motion(w, 0, judged, r.mean_rate_radps, th, t1);
+    record_motion(m, w, r.window_s, r);
+    motion_findings(m, w, r.window_s, t1, th, out);
+    // a lever arm (configured, or the scenario's sway about a pivot) moves the sensors
+    const bool translate = (expected && expected->sensors_translate) ||
+                           (c.lever_arm_known && c.lever_arm_m.norm() > 0.0);
+    check_consistency(m, th, translate, r, out);
+}
+
 }  // namespace
 
 LogCheckResult LogChecker::finish() const {
@@ -845,24 +890,8 @@ LogCheckResult LogChecker::finish() const {
     r.pulse_divisor = divisor_;
     r.whole_pulses = whole_;
     check_quantization(th_, nonzero_, r, out);
-    r.physics_checked = r.windows >= 2;
-    if (!r.physics_checked) {
-        out.add(
-            Severity::note, "short_record",
-            "the record is " + num("%.6g", r.duration_s) + " s long, shorter than 2 windows of " +
-                num("%.6g", th_.window_s) +
-                " s: its means cannot be told from the sensors' oscillations, no physics checks",
-            r.duration_s, 2.0 * th_.window_s);
-    } else {
-        check_gravity(config_, th_, r, out);
-        check_earth_rate(th_, r, out);
-        check_latitude(config_, th_, r, out);
-        // the scenario's means follow from its site: judged when the site's checks pass (a
-        // wrong latitude is named as such, not as a log of other sensors)
-        if (expected_ && !r.refused()) check_expected(*expected_, config_, r, out);
-    }
-    std::size_t full = 0;  // the complete windows (all but a last, shorter one)
-    while (full < windows_.size() && windows_[full].ticks == per_window_) ++full;
+    check_physics(config_, th_, expected_, r, out);
+    const std::size_t full = complete_windows(windows_, per_window_);
     // the record's open tail too when it is at least half a window: a step there (a spike row
     // in the last seconds) moves the means as much as anywhere else
     std::vector<Window> with_tail;
@@ -882,15 +911,7 @@ LogCheckResult LogChecker::finish() const {
     };
     check_spikes(w, judged, worst_jump_, last_ / static_cast<double>(n_), config_, th_, window_of,
                  out);
-    if (judged >= 3) {
-        const Motion m = analyse_motion(w, 0, judged, r.mean_rate_radps, th_, t1);
-        record_motion(m, w, r.window_s, r);
-        motion_findings(m, w, r.window_s, t1, th_, out);
-        // a lever arm (configured, or the scenario's sway about a pivot) moves the sensors
-        const bool translate = (expected_ && expected_->sensors_translate) ||
-                               (config_.lever_arm_known && config_.lever_arm_m.norm() > 0.0);
-        check_consistency(m, th_, translate, r, out);
-    }
+    judge_motion(w, judged, config_, th_, expected_, r, out);
     out.sort();
     return r;
 }
@@ -937,8 +958,7 @@ std::pair<std::size_t, std::size_t> static_run(const std::vector<Window>& w, std
 
 std::optional<StaticStretch> LogChecker::longest_static_stretch(double min_s) const {
     const double t1 = config_.timing.t1_s;
-    std::size_t full = 0;
-    while (full < windows_.size() && windows_[full].ticks == per_window_) ++full;
+    const std::size_t full = complete_windows(windows_, per_window_);
     const auto min_windows = static_cast<std::size_t>(
         std::max(3.0, std::ceil(min_s / (static_cast<double>(per_window_) * t1))));
     const auto [a, b] = static_run(windows_, 0, full, min_windows, th_, t1, 0);
