@@ -2,7 +2,8 @@
 // pad at the configured site, did it move, do its gyros and accelerometers agree? Streaming:
 // LogChecker takes the cumulative readings of each T1 tick (the same φ_1*, W_1* the pipeline
 // gets) and keeps only per-window sums, at most kMaxWindows of them (longer records merge
-// neighbours: the windows grow), so a log of any length costs a few hundred kilobytes at most.
+// neighbours: the windows grow), so a log of any length costs 8 MB at most (240 bytes a window;
+// a 10-minute record at 10 s windows, 14 kB).
 // No I/O: finish() returns the numbers and the findings (at most kMaxFindings, the worst ones,
 // and how many there were); the caller decides what to print and whether a refusal stands.
 //
