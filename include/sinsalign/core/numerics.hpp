@@ -71,22 +71,90 @@ inline StrapdownIncrement strapdown_increment(const Vec3& dtheta, const Vec3& dv
 }
 
 /// The body attitude relative to its own axes frozen at t = 0 (ib0) and the body's velocity
-/// increments summed in ib0, integrated tick by tick from the increments (i0, i0kf):
-///   V_k = V_{k−1} + L_{k−1} Δv'_k,   L_k = normalised(L_{k−1} ∘ exp(φ_k))   (strapdown_increment).
-/// One concept for every method that reads it: an Aligner with several such methods advances one
-/// and hands it to each (AlignmentMethod::increment_with_ib0); a method alone advances its own,
-/// the same operations in the same order, so each keeps its bits either way.
+/// increments summed in ib0, integrated from the increments (i0, i0kf):
+///   V_k = V_{k−1} + L_{k−1} Δv'_k,   L_k = L_{k−1} ∘ exp(φ_k)   (strapdown_increment).
+/// Two rates (issue 23): over a segment of kFlushEvery ticks from the attitude L_b and the
+/// velocity V_b at its start the ticks are summed in the segment's axes, the turn L_k = L_b ∘
+/// exp(σ_k) as the rotation vector σ = α + β (α = Σ Δθ, β the coning sum) and the velocity V_k =
+/// V_b + L_b u_k (p, q the previous tick's Δθ, Δv):
+///   β += (½ α + p/12) × Δθ,   α += Δθ,   u += Δv + (β's factor + ½ α) × Δv + (q/12) × Δθ,
+/// which is φ_k and Δv'_k of strapdown_increment composed tick by tick (σ += φ + ½ σ × φ, u +=
+/// Δv' + σ × Δv') to second order in the segment's turn: what is left out is below |σ|²|φ| and
+/// |σ|²|u| per segment, 1e-12 rad and 1e-8 m/s under 60″ of 2-Hz sway. At the segment's end V_b +=
+/// L_b u and L_b = normalised(L_b ∘ exp(σ)). attitude() and velocity() are the values at the last
+/// tick, at any tick. The sums over the ticks of each flushed segment of V_k and of L_k's
+/// coefficients (last_sum; open_sums() those of the open one; L_k's to first order in σ, for a
+/// mean that is normalised) give a reader its boxcar means. One concept for every method that
+/// reads it: an Aligner with several such methods advances one and hands it to each
+/// (AlignmentMethod::increment_with_ib0); a method alone advances its own, the same operations in
+/// the same order, so each keeps its bits either way.
 struct Ib0Track {
-    Quat q_ib0_1 = Quat::Identity();  ///< the turn ib0 → body at the last tick
-    Vec3 v_ib0 = Vec3::Zero();        ///< Σ L_{k−1} Δv'_k, m/s, ib0 axes
+    static constexpr int kFlushEvery = 50;  ///< ticks per segment
+
+    /// The turn at the last tick as the base and σ: cheap to copy at every tick.
+    struct Pose {
+        Quat q_base = Quat::Identity();  ///< L_b, ib0 → body at the segment's start
+        Vec3 sigma = Vec3::Zero();       ///< σ, the turn since then, body axes at that start
+        /// L at the last tick (ib0 → body).
+        Quat attitude() const noexcept {
+            return (q_base * from_rotation_vector(sigma)).normalized();
+        }
+    };
+    /// Sums over ticks of V_k (ib0 axes) and of L_k's coefficients (x, y, z, w).
+    struct Sums {
+        Vec3 v = Vec3::Zero();
+        Eigen::Vector4d q = Eigen::Vector4d::Zero();
+    };
+
+    Pose pose;
+    Vec3 v_base = Vec3::Zero();  ///< V at the segment's start, m/s, ib0 axes
+    // the open segment: α, β, u and the sums over its ticks of u_k and σ_k
+    Vec3 alpha = Vec3::Zero(), beta = Vec3::Zero(), u = Vec3::Zero();
+    Vec3 sum_u = Vec3::Zero(), sum_sigma = Vec3::Zero();
     Vec3 dtheta_prev = Vec3::Zero(), dv_prev = Vec3::Zero();
+    int open = 0;      ///< ticks in the open segment
+    long flushes = 0;  ///< segments flushed so far
+    Sums last_sum;     ///< the sums over the last flushed segment
+
+    Quat attitude() const noexcept { return pose.attitude(); }
+    Vec3 velocity() const noexcept { return v_base + pose.q_base * u; }
+    /// The sums over the ticks of the open segment (none at a flush).
+    Sums open_sums() const noexcept {
+        Sums s;
+        if (open == 0) return s;
+        s.v = static_cast<double>(open) * v_base + pose.q_base * sum_u;
+        const Vec3 e = 0.5 * sum_sigma;
+        s.q = (pose.q_base * Quat(static_cast<double>(open), e.x(), e.y(), e.z())).coeffs();
+        return s;
+    }
 
     void advance(const Vec3& dtheta, const Vec3& dv) noexcept {
-        const StrapdownIncrement inc = strapdown_increment(dtheta, dv, dtheta_prev, dv_prev);
-        v_ib0 += q_ib0_1 * inc.dv_mps;  // rotated with the turn at the tick's start
-        q_ib0_1 = (q_ib0_1 * from_rotation_vector(inc.phi_rad)).normalized();
+        constexpr double kTwelfth = 1.0 / 12.0;
+        const Vec3 b = 0.5 * alpha + kTwelfth * dtheta_prev;
+        beta += b.cross(dtheta);
+        alpha += dtheta;
+        u += dv + (b + 0.5 * alpha).cross(dv) + (kTwelfth * dv_prev).cross(dtheta);
+        pose.sigma = alpha + beta;
+        sum_u += u;
+        sum_sigma += pose.sigma;
         dtheta_prev = dtheta;
         dv_prev = dv;
+        if (++open == kFlushEvery) flush();
+    }
+
+  private:
+    void flush() noexcept {
+        last_sum = open_sums();
+        v_base = velocity();
+        pose.q_base = pose.attitude();
+        pose.sigma.setZero();
+        alpha.setZero();
+        beta.setZero();
+        u.setZero();
+        sum_u.setZero();
+        sum_sigma.setZero();
+        open = 0;
+        ++flushes;
     }
 };
 

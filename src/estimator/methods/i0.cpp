@@ -34,21 +34,21 @@ void I0Alignment::increment(const Array6& delta) noexcept {
     // coning (previous-tick form), sculling and rotation: ΔV in the body frame at the start of
     // the tick (numerics.hpp)
     track_.advance(delta.head<3>().matrix(), delta.tail<3>().matrix());
-    after_tick();
+    after_tick(track_);
 }
 
 void I0Alignment::increment_with_ib0(const Array6&, const Ib0Track& track) noexcept {
-    track_ = track;
-    after_tick();
+    after_tick(track);
 }
 
-void I0Alignment::after_tick() noexcept {
+void I0Alignment::after_tick(const Ib0Track& track) noexcept {
     ++ticks_;
+    pose_ = track.pose;
     if (ticks_ % fit_every_ != 0) return;
     const Vec3 v_i = gravity_integral_i0(time_s());
     ++n_;
     const double inv_n = 1.0 / static_cast<double>(n_);
-    const Vec3 d_b = track_.v_ib0 - mean_b_;
+    const Vec3 d_b = track.velocity() - mean_b_;
     mean_b_ += d_b * inv_n;
     const Vec3 d_i = v_i - mean_i_;
     mean_i_ += d_i * inv_n;
@@ -73,7 +73,7 @@ Quat I0Alignment::attitude() const noexcept {
     const Quat q_i0_ib0(Eigen::Matrix3d(r_ib0_from_i0.transpose()));
     const double t = time_s();
     const Quat q_i0_3t = from_rotation_vector(axis_i0_ * (site_.earth.omega_radps * t));
-    const Quat q_3_1 = q_i0_3t.conjugate() * q_i0_ib0 * track_.q_ib0_1;
+    const Quat q_3_1 = q_i0_3t.conjugate() * q_i0_ib0 * pose_.attitude();
     return (site_.q_3_0.conjugate() * q_3_1).normalized();
 }
 

@@ -88,20 +88,32 @@ I0KfAlignment::I0KfAlignment(const AlignmentConfig& c, const Site& site)
 void I0KfAlignment::increment(const Array6& delta) noexcept {
     // coning and sculling as i0 (core/numerics.hpp)
     track_.advance(delta.head<3>().matrix(), delta.tail<3>().matrix());
-    after_tick(delta);
+    after_tick(delta, track_);
 }
 
 void I0KfAlignment::increment_with_ib0(const Array6& delta, const Ib0Track& track) noexcept {
-    track_ = track;
-    after_tick(delta);
+    after_tick(delta, track);
 }
 
-void I0KfAlignment::after_tick(const Array6& delta) noexcept {
+void I0KfAlignment::after_tick(const Array6& delta, const Ib0Track& track) noexcept {
     ++ticks_;
     f_sum_1_ += delta.tail<3>().matrix();
-    box_v_ += track_.v_ib0;
-    box_q_ += track_.q_ib0_1.coeffs();
-    if (ticks_ % ratio_ == 0) t_step();
+    pose_ = track.pose;
+    // the boxcar sums of V_ib0 and Q over the step from the track's segment sums: each flushed
+    // segment whole, the open one's part at the step's end (and taken off the next step's)
+    if (track.flushes != seen_flushes_) {
+        seen_flushes_ = track.flushes;
+        box_v_ += track.last_sum.v;
+        box_q_ += track.last_sum.q;
+    }
+    if (ticks_ % ratio_ != 0) return;
+    const Ib0Track::Sums open = track.open_sums();
+    box_v_ += open.v;
+    box_q_ += open.q;
+    q_now_ = pose_.attitude();
+    t_step();
+    box_v_ = -open.v;
+    box_q_ = -open.q;
 }
 
 void I0KfAlignment::step_integrals() noexcept {
@@ -109,7 +121,7 @@ void I0KfAlignment::step_integrals() noexcept {
     // by at most the sway's 1e-4 rad in a step: the rest is below 1e-9 of them), and the step's
     // mean of Q [ω×]: Σ Q [Δθ×] telescopes to Q(end) − Q(start) to second order in Δθ.
     const double t = t1_s_ * ratio_;
-    const Eigen::Matrix3d q_end = track_.q_ib0_1.toRotationMatrix();
+    const Eigen::Matrix3d q_end = q_now_.toRotationMatrix();
     const Eigen::Matrix3d m_start = m_, k_start = k_;
     m_ += (0.5 * t) * (q_start_ + q_end);
     const Vec3 f_bar =
@@ -144,14 +156,12 @@ void I0KfAlignment::t_step() noexcept {
     comoment_ += d_b * (vi - mean_i_).transpose();
     if (vertical_) vertical_update();
     if (!vertical_ && steps_ >= candidate_step_) try_start_vertical();
-    box_v_.setZero();
-    box_q_.setZero();
 }
 
 void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept {
     using Mat6 = Eigen::Matrix<double, 6, 6>;
     // the tilt-to-velocity coupling: gravity's direction in ib0 now, magnitude g
-    Vec3 f = track_.q_ib0_1 * f_sum_1_;
+    Vec3 f = q_now_ * f_sum_1_;
     f = f.norm() > 0.0 ? Vec3(f * (site_.g_mps2 / f.norm())) : Vec3(0.0, site_.g_mps2, 0.0);
     const double t = t1_s_ * ratio_;
     const Eigen::Matrix3d fx = skew(f);
@@ -263,7 +273,7 @@ void I0KfAlignment::try_start_vertical() noexcept {
 void I0KfAlignment::start_vertical(const I0KfSolution& s) noexcept {
     start_step_ = steps_;
     t_r_ = time_s();
-    q_r_ = track_.q_ib0_1;
+    q_r_ = q_now_;
     m_r_ = m_;
     q_e_r_ = attitude_at(s, q_r_, m_r_, t_r_);
     const Quat q_i0_3r = from_rotation_vector(site_.omega_3 * t_r_);
@@ -463,7 +473,7 @@ Quat I0KfAlignment::hand_over_attitude(const I0KfSolution& s) const noexcept {
 }
 
 Quat I0KfAlignment::hand_over_attitude(const I0KfSolution& s, const Vec3& tilt) const noexcept {
-    const Quat q_3_1 = attitude_at(s, track_.q_ib0_1, m_, time_s(), tilt);
+    const Quat q_3_1 = attitude_at(s, pose_.attitude(), m_, time_s(), tilt);
     return (site_.q_3_0.conjugate() * q_3_1).normalized();
 }
 

@@ -91,9 +91,10 @@ class I0Alignment final : public CopyableMethod<I0Alignment> {
     double t1_s_;
     int fit_every_;
     Vec3 axis_i0_;  ///< e
-    void after_tick() noexcept;
+    void after_tick(const Ib0Track& track) noexcept;
 
-    Ib0Track track_;  ///< the attitude q_ib0_1 and the velocity V_ib0 at the last increment
+    Ib0Track track_;       ///< this method's own track (increment(): no shared one)
+    Ib0Track::Pose pose_;  ///< the attitude at the last increment
     long ticks_ = 0;
     // Welford's running means and co-moment of the fit samples
     long n_ = 0;

@@ -105,7 +105,7 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
         double c = 0.0, logdet = 0.0, r_white = 0.0;
     };
 
-    void after_tick(const Array6& delta) noexcept;
+    void after_tick(const Array6& delta, const Ib0Track& track) noexcept;
     void t_step() noexcept;
     void step_integrals() noexcept;
     void velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept;
@@ -135,7 +135,10 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
     double noise_g_, noise_a_, quantum_a_, quantum_g_;
     Eigen::Matrix2d phi_v_[2], q_v_[2], p0_v_[2];  ///< the vertical channel's DC-free pairs
     // T1 strapdown and sums
-    Ib0Track track_;  ///< q_ib0_1 and V_ib0 at the last increment
+    Ib0Track track_;                 ///< this method's own track (increment(): no shared one)
+    Ib0Track::Pose pose_;            ///< the turn ib0 → body at the last increment
+    Quat q_now_ = Quat::Identity();  ///< the same at the last step
+    long seen_flushes_ = 0;          ///< the track's segments summed into the boxes
     Vec3 f_sum_1_ = Vec3::Zero();
     Eigen::Matrix3d m_ = Eigen::Matrix3d::Zero(), k_ = Eigen::Matrix3d::Zero();
     Vec3 box_v_ = Vec3::Zero();
