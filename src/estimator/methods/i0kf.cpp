@@ -158,57 +158,68 @@ void I0KfAlignment::t_step() noexcept {
     if (!vertical_ && steps_ >= candidate_step_) try_start_vertical();
 }
 
-void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept {
+Vec3 I0KfAlignment::gravity_ib0() const noexcept {
+    // gravity's direction in ib0 now (the running mean of the specific force), magnitude g
+    const Vec3 f = q_now_ * f_sum_1_;
+    return f.norm() > 0.0 ? Vec3(f * (site_.g_mps2 / f.norm())) : Vec3(0.0, site_.g_mps2, 0.0);
+}
+
+void I0KfAlignment::propagate_velocity_states(const Eigen::Matrix3d& fx) noexcept {
     using Mat6 = Eigen::Matrix<double, 6, 6>;
-    // the tilt-to-velocity coupling: gravity's direction in ib0 now, magnitude g
-    Vec3 f = q_now_ * f_sum_1_;
-    f = f.norm() > 0.0 ? Vec3(f * (site_.g_mps2 / f.norm())) : Vec3(0.0, site_.g_mps2, 0.0);
     const double t = t1_s_ * ratio_;
-    const Eigen::Matrix3d fx = skew(f);
+    const double g2 = noise_g_ * noise_g_;
+    Mat6 q6;  // Van Loan in closed form for δv' = −[f×]ψ + w_a, ψ' = w_g
+    q6.block<3, 3>(0, 0) = noise_a_ * noise_a_ * t * Eigen::Matrix3d::Identity() +
+                           g2 * t * t * t / 3.0 * fx * fx.transpose();
+    q6.block<3, 3>(0, 3) = -g2 * t * t / 2.0 * fx;
+    q6.block<3, 3>(3, 0) = q6.block<3, 3>(0, 3).transpose();
+    q6.block<3, 3>(3, 3) = g2 * t * Eigen::Matrix3d::Identity();
+    // phi6 = [I −t[f×]; 0 I] ([f×] has a zero diagonal): its products by their non-zero terms
+    const Eigen::Matrix3d nt = -t * fx;
+    const auto phi_rows = [&nt](auto&& x) {  // x ← phi6 x, a block of six rows
+        for (Eigen::Index j = 0; j < x.cols(); ++j) {
+            const double x3 = x(3, j), x4 = x(4, j), x5 = x(5, j);
+            x(0, j) = (x(0, j) + nt(0, 1) * x4) + nt(0, 2) * x5;
+            x(1, j) = (x(1, j) + nt(1, 0) * x3) + nt(1, 2) * x5;
+            x(2, j) = (x(2, j) + nt(2, 0) * x3) + nt(2, 1) * x4;
+        }
+    };
+    Mat6 a = p_.block<6, 6>(0, 0);
+    phi_rows(a);
+    for (int i = 0; i < 6; ++i) {  // a ← a phi6ᵀ
+        const double x3 = a(i, 3), x4 = a(i, 4), x5 = a(i, 5);
+        a(i, 0) = a(i, 0) + (x4 * nt(0, 1) + x5 * nt(0, 2));
+        a(i, 1) = a(i, 1) + (x3 * nt(1, 0) + x5 * nt(1, 2));
+        a(i, 2) = a(i, 2) + (x3 * nt(2, 0) + x4 * nt(2, 1));
+    }
+    p_.block<6, 6>(0, 0) = a + q6;
+    phi_rows(p_.block<6, 12>(0, 6));
+    phi_rows(s_.topRows<6>());
+}
+
+void I0KfAlignment::propagate_disturbances() noexcept {
+    // the DC-free pairs: P's blocks k, l ← Φ_k P_kl Φ_lᵀ on and above the diagonal (the rest their
+    // mirror), their rows of P's first six columns and of S
+    for (int k = 0; k < 6; ++k) {
+        const Eigen::Matrix2d& pk = phi_d_[k / 3];
+        const Eigen::Matrix<double, 6, 2> bk = p_.block<6, 2>(0, 6 + 2 * k);
+        p_.block<6, 2>(0, 6 + 2 * k) = bk * pk.transpose();
+        for (int l = k; l < 6; ++l)
+            p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) =
+                pk * p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) * phi_d_[l / 3].transpose();
+        p_.block<2, 2>(6 + 2 * k, 6 + 2 * k) += q_d_[k / 3];
+        s_.middleRows<2>(6 + 2 * k) = (pk * s_.middleRows<2>(6 + 2 * k)).eval();
+    }
+    for (int k = 0; k < 6; ++k)
+        for (int l = 0; l < k; ++l)
+            p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) = p_.block<2, 2>(6 + 2 * l, 6 + 2 * k).transpose();
+    p_.block<12, 6>(6, 0) = p_.block<6, 12>(0, 6).transpose();
+}
+
+void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept {
     if (steps_ > 1) {
-        const double g2 = noise_g_ * noise_g_;
-        Mat6 q6 = Mat6::Zero();  // Van Loan in closed form for δv' = −[f×]ψ + w_a, ψ' = w_g
-        q6.block<3, 3>(0, 0) = noise_a_ * noise_a_ * t * Eigen::Matrix3d::Identity() +
-                               g2 * t * t * t / 3.0 * fx * fx.transpose();
-        q6.block<3, 3>(0, 3) = -g2 * t * t / 2.0 * fx;
-        q6.block<3, 3>(3, 0) = q6.block<3, 3>(0, 3).transpose();
-        q6.block<3, 3>(3, 3) = g2 * t * Eigen::Matrix3d::Identity();
-        // phi6 = [I −t[f×]; 0 I]: its products as the left-to-right sums of their non-zero
-        // terms, the numbers of the dense products (whose zero terms add nothing)
-        const Eigen::Matrix3d nt = -t * fx;
-        const auto phi_rows = [&nt](auto&& x) {  // x ← phi6 x, a block of six rows
-            for (Eigen::Index j = 0; j < x.cols(); ++j) {
-                const double x3 = x(3, j), x4 = x(4, j), x5 = x(5, j);
-                x(0, j) = (x(0, j) + nt(0, 1) * x4) + nt(0, 2) * x5;
-                x(1, j) = (x(1, j) + nt(1, 0) * x3) + nt(1, 2) * x5;
-                x(2, j) = (x(2, j) + nt(2, 0) * x3) + nt(2, 1) * x4;
-            }
-        };
-        Mat6 a = p_.block<6, 6>(0, 0);
-        phi_rows(a);
-        // a ← a phi6ᵀ + q6: this dense product (in a sum) adds its terms as a pairwise tree,
-        // (t0 + (t1 + t2)) + (t3 + (t4 + t5)), the zero terms again adding nothing
-        for (int i = 0; i < 6; ++i) {
-            const double x3 = a(i, 3), x4 = a(i, 4), x5 = a(i, 5);
-            a(i, 0) = a(i, 0) + (x4 * nt(0, 1) + x5 * nt(0, 2));
-            a(i, 1) = a(i, 1) + (x3 * nt(1, 0) + x5 * nt(1, 2));
-            a(i, 2) = a(i, 2) + (x3 * nt(2, 0) + x4 * nt(2, 1));
-        }
-        p_.block<6, 6>(0, 0) = a + q6;
-        phi_rows(p_.block<6, 12>(0, 6));
-        for (int k = 0; k < 6; ++k) {
-            const Eigen::Matrix2d& pk = phi_d_[k / 3];
-            const Eigen::Matrix<double, 6, 2> bk = p_.block<6, 2>(0, 6 + 2 * k);
-            p_.block<6, 2>(0, 6 + 2 * k) = bk * pk.transpose();
-            for (int l = 0; l < 6; ++l)
-                p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) =
-                    pk * p_.block<2, 2>(6 + 2 * k, 6 + 2 * l) * phi_d_[l / 3].transpose();
-            p_.block<2, 2>(6 + 2 * k, 6 + 2 * k) += q_d_[k / 3];
-        }
-        p_.block<12, 6>(6, 0) = p_.block<6, 12>(0, 6).transpose();
-        phi_rows(s_.topRows<6>());
-        for (int k = 0; k < 6; ++k)
-            s_.middleRows<2>(6 + 2 * k) = (phi_d_[k / 3] * s_.middleRows<2>(6 + 2 * k)).eval();
+        propagate_velocity_states(skew(gravity_ib0()));
+        propagate_disturbances();
     }
     // H: δv_i + x2 of (3) on axis i + x2 of the sway residual on axis i
     Eigen::Matrix<double, kNoise, 3> ph;
@@ -222,26 +233,30 @@ void I0KfAlignment::velocity_update(const Eigen::Matrix<double, 3, kParams + 1>&
     sk += (quantum_a_ * quantum_a_ / 12.0) * Eigen::Matrix3d::Identity();
     const Eigen::Matrix3d sk_inv = sk.inverse();
     const Eigen::Matrix<double, kNoise, 3> gain = ph.lazyProduct(sk_inv);
-    for (int j = 0; j <= kParams; ++j)  // S + K ν, the product's sums in its order
-        for (int i = 0; i < kNoise; ++i)
-            s_(i, j) += (gain(i, 0) * nu(0, j) + gain(i, 1) * nu(1, j)) + gain(i, 2) * nu(2, j);
-    // P − K (P Hᵀ)ᵀ made symmetric, (a + b)/2 per pair, in one pass (the sums of the product's
-    // terms in its order)
-    const auto gain_ph = [&gain, &ph](int i, int j) {
-        return (gain(i, 0) * ph(j, 0) + gain(i, 1) * ph(j, 1)) + gain(i, 2) * ph(j, 2);
-    };
-    for (int j = 0; j < kNoise; ++j) {
-        for (int i = 0; i < j; ++i)
-            p_(i, j) = p_(j, i) = 0.5 * ((p_(i, j) - gain_ph(i, j)) + (p_(j, i) - gain_ph(j, i)));
-        p_(j, j) -= gain_ph(j, j);
-    }
+    s_.noalias() += gain.lazyProduct(nu);
+    // P − K (P Hᵀ)ᵀ on and above the diagonal, mirrored (exactly symmetric)
+    for (int j = 0; j < kNoise; ++j)
+        for (int i = 0; i <= j; ++i)
+            p_(j, i) = p_(i, j) -=
+                (gain(i, 0) * ph(j, 0) + gain(i, 1) * ph(j, 1)) + gain(i, 2) * ph(j, 2);
+    accumulate_normal_equations(nu, sk_inv);
+}
+
+void I0KfAlignment::accumulate_normal_equations(const Eigen::Matrix<double, 3, kParams + 1>& nu,
+                                                const Eigen::Matrix3d& sk_inv) noexcept {
+    // N + νᵀ S⁻¹ ν on and above the diagonal only (normal_matrix() fills the rest), r, c
     const Eigen::Matrix<double, 3, kParams + 1> w = sk_inv.lazyProduct(nu);
-    for (int j = 0; j < kParams; ++j)  // N + νᵀ S⁻¹ ν, the product's sums in its order
-        for (int i = 0; i < kParams; ++i)
+    for (int j = 0; j < kParams; ++j)
+        for (int i = 0; i <= j; ++i)
             n_(i, j) += (nu(0, 1 + i) * w(0, 1 + j) + nu(1, 1 + i) * w(1, 1 + j)) +
                         nu(2, 1 + i) * w(2, 1 + j);
     r_.noalias() += nu.rightCols<kParams>().transpose().lazyProduct(w.col(0));
     c_ += nu.col(0).dot(w.col(0));
+}
+
+Eigen::Matrix<double, I0KfAlignment::kParams, I0KfAlignment::kParams> I0KfAlignment::normal_matrix()
+    const noexcept {
+    return n_.selfadjointView<Eigen::Upper>();
 }
 
 Quat I0KfAlignment::attitude_at(const I0KfSolution& s, const Quat& q, const Eigen::Matrix3d& m,
@@ -378,6 +393,7 @@ double I0KfAlignment::solve_with(I0KfSolution& s, const Vertical* v,
     Eigen::Matrix<double, 9, 9> h;
     Vec18 x;
     Vec6 p;
+    const Eigen::Matrix<double, kParams, kParams> n = normal_matrix();
     for (int it = 0; it <= kIterations; ++it) {
         const Vec3 up = s.c.col(1), north = s.c.col(0);
         x = parameters(s);
@@ -392,9 +408,9 @@ double I0KfAlignment::solve_with(I0KfSolution& s, const Vertical* v,
         j.block<3, 1>(12, 4) = north;
         j.block<3, 1>(12, 5) = up;
         j.block<3, 3>(15, 6) = Eigen::Matrix3d::Identity();
-        const Eigen::Matrix<double, kParams, 9> nj = n_ * j;
+        const Eigen::Matrix<double, kParams, 9> nj = n * j;
         h = j.transpose() * nj;
-        Vec9 g = j.transpose() * (n_ * x - r_);
+        Vec9 g = j.transpose() * (n * x - r_);
         if (v != nullptr) {
             p << vertical_offset(s, frozen_up), x.segment<3>(12);
             Eigen::Matrix<double, 6, 9> jp = Eigen::Matrix<double, 6, 9>::Zero();
@@ -414,7 +430,7 @@ double I0KfAlignment::solve_with(I0KfSolution& s, const Vertical* v,
         s = applied(s, -scaled_solve<9>(h, g));
     }
     s.hessian = h;
-    double cost = x.dot(n_ * x) - 2.0 * r_.dot(x) + c_;
+    double cost = x.dot(n * x) - 2.0 * r_.dot(x) + c_;
     if (v != nullptr) cost += p.dot(v->n * p) - 2.0 * v->r.dot(p) + v->c;
     s.cost = cost;
     return cost;

@@ -109,6 +109,13 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
     void t_step() noexcept;
     void step_integrals() noexcept;
     void velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept;
+    Vec3 gravity_ib0() const noexcept;
+    void propagate_velocity_states(const Eigen::Matrix3d& fx) noexcept;
+    void propagate_disturbances() noexcept;
+    void accumulate_normal_equations(const Eigen::Matrix<double, 3, kParams + 1>& nu,
+                                     const Eigen::Matrix3d& sk_inv) noexcept;
+    /// N in full from its upper triangle (the only one the steps add to).
+    Eigen::Matrix<double, kParams, kParams> normal_matrix() const noexcept;
     void try_start_vertical() noexcept;
     void start_vertical(const I0KfSolution& s) noexcept;
     void vertical_update() noexcept;
@@ -150,6 +157,7 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
     // velocity filter
     Mat18 p_ = Mat18::Zero();
     Cols s_ = Cols::Zero();
+    /// N, on and above its diagonal (normal_matrix())
     Eigen::Matrix<double, kParams, kParams> n_ = Eigen::Matrix<double, kParams, kParams>::Zero();
     Eigen::Matrix<double, kParams, 1> r_ = Eigen::Matrix<double, kParams, 1>::Zero();
     double c_ = 0.0;
