@@ -140,3 +140,51 @@ TEST(I0, KalmanStartedFromTheI0SolutionReachesTheAnalyticLimit) {
     EXPECT_LT(std::abs(dc.x()), 1.0);
     EXPECT_LT(std::abs(dc.z()), 1.0);
 }
+
+// The ib0 track at two rates (ticks summed per segment, the quaternion updated per segment) is
+// the tick-by-tick composition L_k = L_{k−1} ∘ exp(φ_k), V_k = V_{k−1} + L_{k−1} Δv'_k to well
+// below the fits' noise under a coning sway (60″ at 2 Hz, 90° apart on two axes, plus 0.5°/s
+// about the third), at every tick and not only at the segments' ends; its segment sums are the
+// sums of the values at the ticks.
+TEST(I0, TwoRateIb0TrackIsTheTickByTickComposition) {
+    const double t1 = 1e-3, a = 60.0 / 206264.806, w = 2.0 * M_PI * 2.0, g = 9.80665;
+    Ib0Track track;
+    Quat q_ref = Quat::Identity();
+    Vec3 v_ref = Vec3::Zero(), th_prev = Vec3::Zero(), dv_prev = Vec3::Zero();
+    Vec3 sum_v = Vec3::Zero();
+    Eigen::Vector4d sum_q = Eigen::Vector4d::Zero();
+    double worst_turn = 0.0, worst_v = 0.0, worst_sum_v = 0.0, worst_sum_q = 0.0;
+    for (int k = 1; k <= 20000; ++k) {
+        const double t0 = (k - 1) * t1, t = k * t1;
+        const Vec3 th(a * (std::sin(w * t) - std::sin(w * t0)),
+                      a * (std::cos(w * t0) - std::cos(w * t)), 0.5 * M_PI / 180.0 * t1);
+        const Vec3 dv(0.3 * g * t1 * std::cos(w * t), g * t1, 0.1 * g * t1);
+        const StrapdownIncrement inc = strapdown_increment(th, dv, th_prev, dv_prev);
+        v_ref += q_ref * inc.dv_mps;
+        q_ref = (q_ref * from_rotation_vector(inc.phi_rad)).normalized();
+        th_prev = th;
+        dv_prev = dv;
+        const long flushes = track.flushes;
+        track.advance(th, dv);
+        sum_v += track.velocity();
+        sum_q += track.attitude().coeffs();
+        worst_turn = std::max(worst_turn, turn_angle_between(q_ref, track.attitude()));
+        worst_v = std::max(worst_v, (v_ref - track.velocity()).norm());
+        if (track.flushes != flushes) {
+            worst_sum_v =
+                std::max(worst_sum_v, (sum_v - track.last_sum.v).norm() / Ib0Track::kFlushEvery);
+            const Quat mean(Eigen::Vector4d(sum_q / Ib0Track::kFlushEvery));
+            const Quat mean_track(Eigen::Vector4d(track.last_sum.q / Ib0Track::kFlushEvery));
+            worst_sum_q = std::max(worst_sum_q,
+                                   turn_angle_between(mean.normalized(), mean_track.normalized()));
+            sum_v.setZero();
+            sum_q.setZero();
+        }
+    }
+    EXPECT_LT(worst_turn, 1e-10);   // rad
+    EXPECT_LT(worst_v, 5e-7);       // m/s over 20 s
+    EXPECT_LT(worst_sum_v, 1e-6);   // m/s, the segment means of V
+    EXPECT_LT(worst_sum_q, 1e-10);  // rad, the segment means of L
+    std::printf("two-rate ib0 track: turn %.2e rad, V %.2e m/s, means %.2e m/s %.2e rad\n",
+                worst_turn, worst_v, worst_sum_v, worst_sum_q);
+}

@@ -79,9 +79,12 @@ inline StrapdownIncrement strapdown_increment(const Vec3& dtheta, const Vec3& dv
 /// V_b + L_b u_k (p, q the previous tick's Δθ, Δv):
 ///   β += (½ α + p/12) × Δθ,   α += Δθ,   u += Δv + (β's factor + ½ α) × Δv + (q/12) × Δθ,
 /// which is φ_k and Δv'_k of strapdown_increment composed tick by tick (σ += φ + ½ σ × φ, u +=
-/// Δv' + σ × Δv') to second order in the segment's turn: what is left out is below |σ|²|φ| and
-/// |σ|²|u| per segment, 1e-12 rad and 1e-8 m/s under 60″ of 2-Hz sway. At the segment's end V_b +=
-/// L_b u and L_b = normalised(L_b ∘ exp(σ)). attitude() and velocity() are the values at the last
+/// Δv' + σ × Δv') to first order in the segment's turn for u, second for σ; u's second-order
+/// turn ½ Σ σ × (σ × Δv') is taken as α × (α × v)/6 (v = Σ Δv), its leading term for a constant
+/// rate and force. What is left out is below |σ|²|φ| and the oscillating part of |σ|²|v| per
+/// segment: against the tick-by-tick composition 1e-11 rad and 1e-7 m/s over 20 s of 60″ of 2-Hz
+/// coning sway and 0.5°/s (tests/test_i0.cpp). At the segment's end V_b += L_b u and L_b =
+/// normalised(L_b ∘ exp(σ)). attitude() and velocity() are the values at the last
 /// tick, at any tick. The sums over the ticks of each flushed segment of V_k and of L_k's
 /// coefficients (last_sum; open_sums() those of the open one; L_k's to first order in σ, for a
 /// mean that is normalised) give a reader its boxcar means. One concept for every method that
@@ -108,8 +111,8 @@ struct Ib0Track {
 
     Pose pose;
     Vec3 v_base = Vec3::Zero();  ///< V at the segment's start, m/s, ib0 axes
-    // the open segment: α, β, u and the sums over its ticks of u_k and σ_k
-    Vec3 alpha = Vec3::Zero(), beta = Vec3::Zero(), u = Vec3::Zero();
+    // the open segment: α, β, u, v = Σ Δv and the sums over its ticks of u_k and σ_k
+    Vec3 alpha = Vec3::Zero(), beta = Vec3::Zero(), u = Vec3::Zero(), v = Vec3::Zero();
     Vec3 sum_u = Vec3::Zero(), sum_sigma = Vec3::Zero();
     Vec3 dtheta_prev = Vec3::Zero(), dv_prev = Vec3::Zero();
     int open = 0;      ///< ticks in the open segment
@@ -117,7 +120,10 @@ struct Ib0Track {
     Sums last_sum;     ///< the sums over the last flushed segment
 
     Quat attitude() const noexcept { return pose.attitude(); }
-    Vec3 velocity() const noexcept { return v_base + pose.q_base * u; }
+    /// u with the second-order turn of the velocity, α × (α × v)/6 (v = Σ Δv: exact for a
+    /// constant rate and force, its cumulative part)
+    Vec3 u_full() const noexcept { return u + alpha.cross(alpha.cross(v)) / 6.0; }
+    Vec3 velocity() const noexcept { return v_base + pose.q_base * u_full(); }
     /// The sums over the ticks of the open segment (none at a flush).
     Sums open_sums() const noexcept {
         Sums s;
@@ -134,6 +140,7 @@ struct Ib0Track {
         beta += b.cross(dtheta);
         alpha += dtheta;
         u += dv + (b + 0.5 * alpha).cross(dv) + (kTwelfth * dv_prev).cross(dtheta);
+        v += dv;
         pose.sigma = alpha + beta;
         sum_u += u;
         sum_sigma += pose.sigma;
@@ -151,6 +158,7 @@ struct Ib0Track {
         alpha.setZero();
         beta.setZero();
         u.setZero();
+        v.setZero();
         sum_u.setZero();
         sum_sigma.setZero();
         open = 0;
