@@ -30,6 +30,12 @@ Vec3 I0Alignment::gravity_integral_i0(double t) const noexcept {
     return sinsalign::gravity_integral_i0(site_, t);
 }
 
+inline void I0Alignment::after_tick(const Ib0Track& track) noexcept {
+    ++ticks_;
+    pose_ = track.pose;
+    if (ticks_ % fit_every_ == 0) fit_sample(track.velocity());
+}
+
 void I0Alignment::increment(const Array6& delta) noexcept {
     // coning (previous-tick form), sculling and rotation: ΔV in the body frame at the start of
     // the tick (numerics.hpp)
@@ -41,14 +47,11 @@ void I0Alignment::increment_with_ib0(const Array6&, const Ib0Track& track) noexc
     after_tick(track);
 }
 
-void I0Alignment::after_tick(const Ib0Track& track) noexcept {
-    ++ticks_;
-    pose_ = track.pose;
-    if (ticks_ % fit_every_ != 0) return;
+void I0Alignment::fit_sample(const Vec3& v_b) noexcept {
     const Vec3 v_i = gravity_integral_i0(time_s());
     ++n_;
     const double inv_n = 1.0 / static_cast<double>(n_);
-    const Vec3 d_b = track.velocity() - mean_b_;
+    const Vec3 d_b = v_b - mean_b_;
     mean_b_ += d_b * inv_n;
     const Vec3 d_i = v_i - mean_i_;
     mean_i_ += d_i * inv_n;

@@ -85,17 +85,7 @@ I0KfAlignment::I0KfAlignment(const AlignmentConfig& c, const Site& site)
     for (int k = 0; k < 6; ++k) p_.block<2, 2>(6 + 2 * k, 6 + 2 * k) = p0_d_[k / 3];
 }
 
-void I0KfAlignment::increment(const Array6& delta) noexcept {
-    // coning and sculling as i0 (core/numerics.hpp)
-    track_.advance(delta.head<3>().matrix(), delta.tail<3>().matrix());
-    after_tick(delta, track_);
-}
-
-void I0KfAlignment::increment_with_ib0(const Array6& delta, const Ib0Track& track) noexcept {
-    after_tick(delta, track);
-}
-
-void I0KfAlignment::after_tick(const Array6& delta, const Ib0Track& track) noexcept {
+inline void I0KfAlignment::after_tick(const Array6& delta, const Ib0Track& track) noexcept {
     ++ticks_;
     f_sum_1_ += delta.tail<3>().matrix();
     pose_ = track.pose;
@@ -106,7 +96,20 @@ void I0KfAlignment::after_tick(const Array6& delta, const Ib0Track& track) noexc
         box_v_ += track.last_sum.v;
         box_q_ += track.last_sum.q;
     }
-    if (ticks_ % ratio_ != 0) return;
+    if (ticks_ % ratio_ == 0) end_step(track);
+}
+
+void I0KfAlignment::increment(const Array6& delta) noexcept {
+    // coning and sculling as i0 (core/numerics.hpp)
+    track_.advance(delta.head<3>().matrix(), delta.tail<3>().matrix());
+    after_tick(delta, track_);
+}
+
+void I0KfAlignment::increment_with_ib0(const Array6& delta, const Ib0Track& track) noexcept {
+    after_tick(delta, track);
+}
+
+void I0KfAlignment::end_step(const Ib0Track& track) noexcept {
     const Ib0Track::Sums open = track.open_sums();
     box_v_ += open.v;
     box_q_ += open.q;

@@ -92,6 +92,7 @@ class I0Alignment final : public CopyableMethod<I0Alignment> {
     int fit_every_;
     Vec3 axis_i0_;  ///< e
     void after_tick(const Ib0Track& track) noexcept;
+    void fit_sample(const Vec3& v_b) noexcept;  ///< one sample of the fit (V_ib0 now)
 
     Ib0Track track_;       ///< this method's own track (increment(): no shared one)
     Ib0Track::Pose pose_;  ///< the attitude at the last increment

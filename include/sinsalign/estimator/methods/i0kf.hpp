@@ -106,6 +106,8 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
     };
 
     void after_tick(const Array6& delta, const Ib0Track& track) noexcept;
+    /// The step's end: the open segment's sums into the boxes, t_step, their rest out again.
+    void end_step(const Ib0Track& track) noexcept;
     void t_step() noexcept;
     void step_integrals() noexcept;
     void velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept;
