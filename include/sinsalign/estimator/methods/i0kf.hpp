@@ -105,10 +105,19 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
         double c = 0.0, logdet = 0.0, r_white = 0.0;
     };
 
-    void after_tick(const Array6& delta) noexcept;
+    void after_tick(const Array6& delta, const Ib0Track& track) noexcept;
+    /// The step's end: the open segment's sums into the boxes, t_step, their rest out again.
+    void end_step(const Ib0Track& track) noexcept;
     void t_step() noexcept;
     void step_integrals() noexcept;
     void velocity_update(const Eigen::Matrix<double, 3, kParams + 1>& y) noexcept;
+    Vec3 gravity_ib0() const noexcept;
+    void propagate_velocity_states(const Eigen::Matrix3d& fx) noexcept;
+    void propagate_disturbances() noexcept;
+    void accumulate_normal_equations(const Eigen::Matrix<double, 3, kParams + 1>& nu,
+                                     const Eigen::Matrix3d& sk_inv) noexcept;
+    /// N in full from its upper triangle (the only one the steps add to).
+    Eigen::Matrix<double, kParams, kParams> normal_matrix() const noexcept;
     void try_start_vertical() noexcept;
     void start_vertical(const I0KfSolution& s) noexcept;
     void vertical_update() noexcept;
@@ -135,7 +144,10 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
     double noise_g_, noise_a_, quantum_a_, quantum_g_;
     Eigen::Matrix2d phi_v_[2], q_v_[2], p0_v_[2];  ///< the vertical channel's DC-free pairs
     // T1 strapdown and sums
-    Ib0Track track_;  ///< q_ib0_1 and V_ib0 at the last increment
+    Ib0Track track_;                 ///< this method's own track (increment(): no shared one)
+    Ib0Track::Pose pose_;            ///< the turn ib0 → body at the last increment
+    Quat q_now_ = Quat::Identity();  ///< the same at the last step
+    long seen_flushes_ = 0;          ///< the track's segments summed into the boxes
     Vec3 f_sum_1_ = Vec3::Zero();
     Eigen::Matrix3d m_ = Eigen::Matrix3d::Zero(), k_ = Eigen::Matrix3d::Zero();
     Vec3 box_v_ = Vec3::Zero();
@@ -147,6 +159,7 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
     // velocity filter
     Mat18 p_ = Mat18::Zero();
     Cols s_ = Cols::Zero();
+    /// N, on and above its diagonal (normal_matrix())
     Eigen::Matrix<double, kParams, kParams> n_ = Eigen::Matrix<double, kParams, kParams>::Zero();
     Eigen::Matrix<double, kParams, 1> r_ = Eigen::Matrix<double, kParams, 1>::Zero();
     double c_ = 0.0;
