@@ -52,7 +52,7 @@ Eigen::Matrix<double, N, 1> scaled_solve(const Eigen::Matrix<double, N, N>& h,
 I0KfAlignment::I0KfAlignment(const AlignmentConfig& c, const Site& site)
     : site_(site),
       t1_s_(c.timing.sample_period_s),
-      t_s_(c.timing.step_period_s),
+      step_period_s_(c.timing.step_period_s),
       ratio_(kStepsPerUpdate * std::max(1, c.timing.ratio())) {
     const I0KfDesign& d = c.i0kf;
     noise_g_ = std::max(c.kalman.gyro_arw_radprs, c.kalman.gyro_arw_floor_radprs);

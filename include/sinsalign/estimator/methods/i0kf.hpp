@@ -130,7 +130,7 @@ class I0KfAlignment final : public CopyableMethod<I0KfAlignment> {
     I0KfSolution start_solution() const noexcept;
 
     Site site_;
-    double t1_s_, t_s_;
+    double t1_s_, step_period_s_;
     int ratio_;
     bool lever_known_;
     Vec3 lever_prior_m_;
