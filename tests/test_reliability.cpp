@@ -549,13 +549,15 @@ TEST(DocsScenario, AllowedColumnMatchesTheReader) {
             const auto probe = [&](double v) {
                 return problems_of(with_key(base, tbl, key, doc_value(v, r.each)), full);
             };
-            if (!r.outside_only)
+            if (!r.outside_only) {
                 EXPECT_TRUE(probe(in).empty())
                     << full << " = " << in << " refused (" << probe(in)[0] << "); docs: " << cell;
+            }
             EXPECT_FALSE(probe(out).empty()) << full << " = " << out << " accepted; docs: " << cell;
-            if (!b->closed)
+            if (!b->closed) {
                 EXPECT_FALSE(probe(b->value).empty())
                     << full << " = " << b->value << " (an open bound) accepted; docs: " << cell;
+            }
             ++probed;
         }
     }
