@@ -648,6 +648,50 @@ TEST(LogChecks, ASwayingScenariosOwnLogPasses) {
     EXPECT_NO_THROW(io::align_from_log(s, log, io::LogOptions{}, {}, &rep));
 }
 
+// The consistency check is the only one that sees two triads logged in different axes on a
+// moving pad when no scenario says what the sensors read (a configuration without truth): under
+// 90" of slow wind (0.05 Hz, damping 0.5, no lever arm, no (3)) the seed's log with gyro x and y
+// swapped aligned 134.6 deg off in heading had it passed; it is refused naming the slope. A
+// noise estimate of the turns from each window's mean less the mean of its ends (tried in issue
+// 21) counted this wind as gyro noise and let the swap through: this test holds the check to it.
+TEST(LogChecks, GyrosSwappedOnASwayingPadAreRefusedByTheConsistencyCheck) {
+    TempDir tmp;
+    Scenario s = seed_of(600.0);
+    s.accel.disturbance = Vec3::Zero();
+    s.gyro.disturbance = Vec3::Zero();
+    s.sway.random_rms_rad = Vec3::Constant(units::arcsec_to_rad(90.0));
+    s.sway.random_frequency_hz = 0.05;
+    s.sway.random_damping = 0.5;
+    const std::string log = tmp.path("wind.csv"), swapped = tmp.path("swapped.csv");
+    io::write_raw_log(s, "wind", log, LogFormat::increments);
+    std::istringstream in(read_text(log));
+    std::ostringstream out;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (!line.empty() && line[0] != '#' && line[0] != 't') {  // t_s, dtheta_x, dtheta_y, ...
+            const auto a = line.find(','), b = line.find(',', a + 1), c = line.find(',', b + 1);
+            line = line.substr(0, a + 1) + line.substr(b + 1, c - b - 1) + "," +
+                   line.substr(a + 1, b - a - 1) + line.substr(c);
+        }
+        out << line << '\n';
+    }
+    write_text(swapped, out.str());
+    Scenario config = s;  // what a recorded log comes with: no truth, so no expected means
+    config.has_truth = false;
+    io::LogReport rep;
+    EXPECT_NO_THROW(io::align_from_log(config, log, io::LogOptions{}, {}, &rep));
+    EXPECT_TRUE(rep.checks.consistency_conclusive);
+    EXPECT_NEAR(rep.checks.consistency_slope, 1.0, 0.1);
+    try {
+        io::align_from_log(config, swapped, LogFormat::automatic);
+        ADD_FAILURE() << "gyro x and y swapped on a swaying pad aligned with exit 0";
+    } catch (const io::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("do not see the tilts the gyros measure"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 // Issue 21: one row's velocity step inside a fixed window, under the seed's disturbance (3)
 // whose window-to-window force changes raise the motion thresholds to about 3 m/s^2: 12.6 m/s
 // in one tick moved the pitch by 24' with exit 0, and 0.63 m/s by 1'. Refused now by the
