@@ -569,13 +569,11 @@ TEST(DocsScenario, AllowedColumnMatchesTheReader) {
 namespace {
 
 /// 600 s at 100 Hz of a static IMU with white noise on every channel (gyros 0.5″, accelerometers
-/// 1e-4 m/s per tick: Gaussian, so that the largest of 60,000 isolated deviations is about 6 σ),
-/// one tick of channel `spike_channel` replaced by `spike` when it is >= 0.
-std::optional<LogGlitch> glitch_of(int spike_channel, long spike_tick, double spike) {
-    Scenario s;
-    s.timing.sample_period_s = 0.01;
-    LogChecker checker(s.config());
-    checker.find_glitches();
+/// 1e-4 m/s per tick: Gaussian, so that the largest of 60,000 isolated deviations is about 6 σ)
+/// into `checker`; at tick `spike_tick` of channel `spike_channel` (when it is >= 0) the reading
+/// is `spike` when `replace`, else the noise plus `spike`.
+void feed_white_record(LogChecker& checker, int spike_channel, long spike_tick, double spike,
+                       bool replace) {
     std::mt19937_64 rng(21);
     std::normal_distribution<double> unit(0.0, 1.0);
     const double sigma[6] = {2.4e-6, 2.4e-6, 2.4e-6, 1e-4, 1e-4, 1e-4};
@@ -584,10 +582,20 @@ std::optional<LogGlitch> glitch_of(int spike_channel, long spike_tick, double sp
     for (long n = 1; n <= 60000; ++n) {
         Array6 x = mean;
         for (int c = 0; c < 6; ++c) x[c] += sigma[c] * unit(rng);
-        if (spike_channel >= 0 && n == spike_tick) x[spike_channel] = spike;
+        if (spike_channel >= 0 && n == spike_tick)
+            x[spike_channel] = replace ? spike : x[spike_channel] + spike;
         cum += x;
         checker.add(cum, static_cast<double>(n) * 0.01);
     }
+}
+
+/// That record with one tick of `spike_channel` replaced by `spike`: the glitch search's worst.
+std::optional<LogGlitch> glitch_of(int spike_channel, long spike_tick, double spike) {
+    Scenario s;
+    s.timing.sample_period_s = 0.01;
+    LogChecker checker(s.config());
+    checker.find_glitches();
+    feed_white_record(checker, spike_channel, spike_tick, spike, true);
     return checker.worst_glitch();
 }
 
@@ -615,24 +623,13 @@ TEST(LogGlitches, WhiteNoiseHasNoneAndOneSpikeIsFoundWithItsTick) {
 
 namespace {
 
-/// The same static white-noise record as glitch_of (without the glitch search), `spike` added to
-/// one tick of `spike_channel` when it is >= 0; the checks' findings with code "spike".
+/// The same record (without the glitch search), `spike` added to one tick of `spike_channel`
+/// when it is >= 0; the checks' findings with code "spike".
 std::vector<LogFinding> spikes_of(int spike_channel, long spike_tick, double spike) {
     Scenario s;
     s.timing.sample_period_s = 0.01;
     LogChecker checker(s.config());
-    std::mt19937_64 rng(21);
-    std::normal_distribution<double> unit(0.0, 1.0);
-    const double sigma[6] = {2.4e-6, 2.4e-6, 2.4e-6, 1e-4, 1e-4, 1e-4};
-    const Array6 mean = (Array6() << 5e-7, 2e-7, 3e-7, 0.01, 0.095, 0.02).finished();
-    Array6 cum = Array6::Zero();
-    for (long n = 1; n <= 60000; ++n) {
-        Array6 x = mean;
-        for (int c = 0; c < 6; ++c) x[c] += sigma[c] * unit(rng);
-        if (spike_channel >= 0 && n == spike_tick) x[spike_channel] += spike;
-        cum += x;
-        checker.add(cum, static_cast<double>(n) * 0.01);
-    }
+    feed_white_record(checker, spike_channel, spike_tick, spike, false);
     std::vector<LogFinding> out;
     for (const LogFinding& f : checker.finish().findings)
         if (f.code == "spike") out.push_back(f);
