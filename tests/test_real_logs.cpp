@@ -15,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "envelope.hpp"
@@ -61,6 +62,30 @@ std::string drop_lines(const std::string& text, const std::string& prefix) {
 std::string shortest(double v) {
     char buf[32];
     return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
+/// Every data row of a log with its columns a and b (1-based after t_s: 1-3 gyros, 4-6
+/// accelerometers) swapped, or column a negated when b == 0.
+std::string remap_columns(const std::string& text, int a, int b) {
+    std::istringstream in(text);
+    std::ostringstream out;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (!line.empty() && line[0] != '#' && line[0] != 't') {
+            std::vector<std::string> f;
+            std::stringstream ss(line);
+            for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+            const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
+            if (b > 0)
+                std::swap(f[ua], f[ub]);
+            else
+                f[ua] = shortest(-std::stod(f[ua]));
+            line = f[0];
+            for (std::size_t i = 1; i < f.size(); ++i) line += "," + f[i];
+        }
+        out << line << '\n';
+    }
+    return out.str();
 }
 
 /// The seed's case cut to `duration` s (the window (42) the last quarter).
@@ -597,18 +622,7 @@ TEST(LogChecks, ALogOfOtherSensorsIsRefusedAgainstTheScenariosMeans) {
     const std::string log = tmp.path("seed.csv");
     io::write_raw_log(seed, "seed", log, LogFormat::increments);
     io::align_from_log(seed, log, LogFormat::automatic);  // the clean log passes
-    std::istringstream in(read_text(log));
-    std::ostringstream out;
-    std::string line;
-    while (std::getline(in, line)) {
-        if (!line.empty() && line[0] != '#' && line[0] != 't') {  // t_s,gx,gy,...: swap gx, gy
-            const auto a = line.find(','), b = line.find(',', a + 1), c = line.find(',', b + 1);
-            line = line.substr(0, a + 1) + line.substr(b + 1, c - b - 1) + "," +
-                   line.substr(a + 1, b - a - 1) + line.substr(c);
-        }
-        out << line << '\n';
-    }
-    write_text(tmp.path("swapped.csv"), out.str());
+    write_text(tmp.path("swapped.csv"), remap_columns(read_text(log), 1, 2));  // gyro x, y
     try {
         io::align_from_log(seed, tmp.path("swapped.csv"), LogFormat::automatic);
         ADD_FAILURE() << "aligned a log with its gyro x and y swapped";
@@ -664,18 +678,7 @@ TEST(LogChecks, GyrosSwappedOnASwayingPadAreRefusedByTheConsistencyCheck) {
     s.sway.random_damping = 0.5;
     const std::string log = tmp.path("wind.csv"), swapped = tmp.path("swapped.csv");
     io::write_raw_log(s, "wind", log, LogFormat::increments);
-    std::istringstream in(read_text(log));
-    std::ostringstream out;
-    std::string line;
-    while (std::getline(in, line)) {
-        if (!line.empty() && line[0] != '#' && line[0] != 't') {  // t_s, dtheta_x, dtheta_y, ...
-            const auto a = line.find(','), b = line.find(',', a + 1), c = line.find(',', b + 1);
-            line = line.substr(0, a + 1) + line.substr(b + 1, c - b - 1) + "," +
-                   line.substr(a + 1, b - a - 1) + line.substr(c);
-        }
-        out << line << '\n';
-    }
-    write_text(swapped, out.str());
+    write_text(swapped, remap_columns(read_text(log), 1, 2));  // gyro x, y
     Scenario config = s;  // what a recorded log comes with: no truth, so no expected means
     config.has_truth = false;
     io::LogReport rep;
@@ -690,6 +693,106 @@ TEST(LogChecks, GyrosSwappedOnASwayingPadAreRefusedByTheConsistencyCheck) {
                   std::string::npos)
             << e.what();
     }
+}
+
+// The seed's disturbance (3) (2.9 m/s^2 at 0.25 Hz) turns the windows' mean specific force by
+// about 17,000" from window to window: the consistency check above cannot see a swaying pad's
+// tilts through it. On scenarios/seed_sway.toml ((3), 60" at 2 Hz with coning phases, 30" of
+// wind, the sensors 3 m from the pivot) in a configuration without truth, gyro x and y swapped
+// aligned 121 deg off in heading with exit 0, gyro z negated 67 deg, accelerometers x and z
+// swapped 16 deg (issue 21). The rigid-body
+// test (check_rigid) detrends half-second segments, so (3) drops out, and asks whether the
+// specific force's changes are perpendicular to the turns, which holds for any rigid IMU
+// whatever its lever arm: a swapped or negated gyro or accelerometer is refused, the clean log
+// passes within 4 standard errors.
+TEST(LogChecks, AxesSwappedOnASwayingPadAreRefusedByTheRigidTest) {
+    TempDir tmp;
+    const Scenario s = io::load_scenario(source("scenarios/seed_sway.toml"));  // 600 s
+    const std::string log = tmp.path("sway.csv"), bad = tmp.path("bad.csv");
+    io::write_raw_log(s, "sway", log, LogFormat::increments);
+    Scenario config = s;
+    config.has_truth = false;
+    io::LogReport rep;
+    EXPECT_NO_THROW(io::align_from_log(config, log, io::LogOptions{}, {}, &rep));
+    EXPECT_FALSE(rep.checks.consistency_conclusive);  // (3) swamps the windows' tilts
+    EXPECT_GT(rep.checks.rigid_segments, 900);
+    EXPECT_LT(std::abs(rep.checks.rigid_z), 4.0);
+    const std::string text = read_text(log);
+    // (gyro x, y swapped: +4.3 at 8.1 standard errors; gyro z negated: -23 at 25; accelerometers
+    // x, z swapped: +3.3 at 7.0; on 300 s the first is at 5.7, below the refusal)
+    for (const auto& [a, b] : {std::pair{1, 2}, {3, 0}, {4, 6}}) {
+        write_text(bad, remap_columns(text, a, b));
+        try {
+            io::align_from_log(config, bad, LogFormat::automatic);
+            ADD_FAILURE() << "columns " << a << ", " << b << " aligned with exit 0";
+        } catch (const io::InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("not perpendicular to the gyros' turns"),
+                      std::string::npos)
+                << a << ", " << b << ": " << e.what();
+        }
+    }
+}
+
+// The rigid-body test must not take a lever arm for inconsistent axes: the sensors' accelerations
+// r x (d2 theta/dt2) are as large as 48 times the tilt at 2 Hz and 3 m, yet add nothing to the
+// mean of (change of f) . theta. Clean logs with (3), harmonic sway from 1 to 5 Hz, wind and
+// lever arms up to 6 m pass it within 4 standard errors in a configuration without truth.
+TEST(LogChecks, TheRigidTestHoldsAtAnyLeverArm) {
+    TempDir tmp;
+    struct Case {
+        double amplitude_arcsec, frequency_hz, wind_arcsec, wind_hz;
+        Vec3 phase_deg, lever_arm_m;
+    };
+    const Case cases[] = {
+        {60.0, 2.0, 30.0, 0.3, {0.0, 90.0, 216.0}, {0.5, 3.0, 0.5}},
+        {120.0, 1.0, 60.0, 0.5, {0.0, 45.0, 100.0}, {2.0, -4.0, 1.5}},
+        {20.0, 5.0, 0.0, 0.3, {0.0, 90.0, 216.0}, {0.0, 6.0, 0.0}},
+        {100.0, 1.5, 0.0, 0.3, {0.0, 0.0, 0.0}, {0.3, 3.0, -0.4}},
+    };
+    for (const Case& c : cases) {
+        Scenario s = seed_of(180.0);
+        s.sway.amplitude_rad = Vec3::Constant(units::arcsec_to_rad(c.amplitude_arcsec));
+        s.sway.frequency_hz = c.frequency_hz;
+        s.sway.phase_rad = c.phase_deg * deg_to_rad(1.0);
+        s.sway.lever_arm_m = c.lever_arm_m;
+        s.sway.random_rms_rad = Vec3::Constant(units::arcsec_to_rad(c.wind_arcsec));
+        s.sway.random_frequency_hz = c.wind_hz;
+        s.sway.random_damping = 0.1;
+        const std::string log = tmp.path("sway.csv");
+        write_text(log, "");
+        io::write_raw_log(s, "sway", log, LogFormat::increments);
+        Scenario config = s;
+        config.has_truth = false;
+        io::LogReport rep;
+        EXPECT_NO_THROW(io::align_from_log(config, log, io::LogOptions{}, {}, &rep))
+            << c.frequency_hz << " Hz";
+        EXPECT_LT(std::abs(rep.checks.rigid_z), 4.0) << c.frequency_hz << " Hz";
+    }
+}
+
+// A noisy gyro on a still pad (0.05 deg/sqrt(h) with accelerometers of 0.0005 m/s/sqrt(h)): its
+// random walk turned the windows by about 10" that the accelerometers did not see, and the
+// consistency check refused the clean log as one with swapped axes (slope 0.00). The turns must
+// now be seen by the accelerometers in some axes (an F ratio of the best linear map of the turns
+// onto the tilts: 0.3 here, 750 under 90" of wind) before their slope is judged.
+TEST(LogChecks, ANoisyGyroOnAStillPadIsNotTakenForSwappedAxes) {
+    TempDir tmp;
+    Scenario s = seed_of(600.0);
+    s.accel.disturbance = Vec3::Zero();
+    s.gyro.disturbance = Vec3::Zero();
+    s.random.gyro_arw_radprs = deg_to_rad(0.05) / 60.0;  // deg/sqrt(h) -> rad/sqrt(s)
+    s.random.accel_vrw_mpsprs = 0.0005 / 60.0;
+    s.pulses.accel_mps = 1e-5;
+    s.pulses.gyro_rad = units::arcsec_to_rad(0.001);
+    const std::string log = tmp.path("still.csv");
+    io::write_raw_log(s, "still", log, LogFormat::increments);
+    Scenario config = s;
+    config.has_truth = false;
+    io::LogReport rep;
+    EXPECT_NO_THROW(io::align_from_log(config, log, io::LogOptions{}, {}, &rep));
+    EXPECT_GT(rep.checks.consistency_snr, 5.0);  // the slope alone would have been judged
+    EXPECT_LT(rep.checks.consistency_seen, 3.0);
+    EXPECT_FALSE(rep.checks.consistency_conclusive);
 }
 
 // Issue 21: one row's velocity step inside a fixed window, under the seed's disturbance (3)

@@ -37,6 +37,13 @@ ordered_json motion_json(const LogCheckResult& c) {
         }
     motion["largest_turn_arcsec"] = max_turn;
     motion["largest_turn_at_s"] = at;
+    motion["consistency_conclusive"] = c.consistency_conclusive;
+    motion["consistency_slope"] = c.consistency_slope;
+    motion["consistency_snr"] = c.consistency_snr;
+    motion["consistency_seen"] = c.consistency_seen;
+    motion["rigid_segments"] = c.rigid_segments;
+    motion["rigid_ratio"] = c.rigid_ratio;
+    motion["rigid_z"] = c.rigid_z;
     return motion;
 }
 

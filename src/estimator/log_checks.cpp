@@ -1,5 +1,6 @@
 #include "sinsalign/estimator/log_checks.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -199,6 +200,73 @@ LogChecker::LogChecker(const AlignmentConfig& config, LogCheckThresholds th,
         per_pulse_[c] = whole_[static_cast<std::size_t>(c)] ? 1.0 / q : 0.0;
         pulses_open_ = pulses_open_ || whole_[static_cast<std::size_t>(c)];
     }
+    // the rigid-body test's segments: a fraction of the disturbance's (3) lowest period, about
+    // 12 blocks of whole rows (at least one row, at least 5 blocks; 40 ms at 1 kHz), the blocks
+    // restarting with each window
+    const double t1 = config_.timing.sample_period_s;
+    const double segment_s = std::clamp(
+        th_.rigid_segment_periods / config_.kalman.disturbance_min_frequency_hz, 0.05, 10.0);
+    per_block_ = std::max(1L, std::lround(segment_s / 25.0 / t1));
+    segment_blocks_ = std::max(5L, std::lround(segment_s / (static_cast<double>(per_block_) * t1)));
+    basis_.assign(static_cast<std::size_t>(3 * segment_blocks_), 0.0);
+    // Gram-Schmidt on 1, j, j² over the segment's blocks j (centred: well conditioned)
+    const auto n = static_cast<std::size_t>(segment_blocks_);
+    const double c = 0.5 * static_cast<double>(segment_blocks_ - 1);
+    for (std::size_t k = 0; k < 3; ++k) {
+        for (std::size_t j = 0; j < n; ++j)
+            basis_[3 * j + k] = std::pow(static_cast<double>(j) - c, static_cast<double>(k));
+        for (std::size_t l = 0; l < k; ++l) {
+            double dot = 0.0;
+            for (std::size_t j = 0; j < n; ++j) dot += basis_[3 * j + k] * basis_[3 * j + l];
+            for (std::size_t j = 0; j < n; ++j) basis_[3 * j + k] -= dot * basis_[3 * j + l];
+        }
+        double norm = 0.0;
+        for (std::size_t j = 0; j < n; ++j) norm += basis_[3 * j + k] * basis_[3 * j + k];
+        for (std::size_t j = 0; j < n; ++j) basis_[3 * j + k] /= std::sqrt(norm);
+    }
+}
+
+void LogChecker::close_block() noexcept {
+    const double t1 = config_.timing.sample_period_s;
+    const auto ticks = static_cast<double>(in_window_ - block_first_);
+    Array6 z;
+    z.head<3>() = 0.5 * (last_ + block_start_).head<3>();
+    z.tail<3>() = (last_ - block_start_).tail<3>() / (ticks * t1);
+    block_start_ = last_;
+    block_first_ = in_window_;
+    block_end_ = std::min(in_window_ + per_block_, per_window_);
+    if (skip_blocks_ > 0) {  // the gap after a segment
+        --skip_blocks_;
+        return;
+    }
+    if (in_segment_ == 0) segment_ref_ = z;
+    z -= segment_ref_;
+    const double* q = &basis_[static_cast<std::size_t>(3 * in_segment_)];
+    segment_proj_ += z.matrix() * Eigen::RowVector3d(q[0], q[1], q[2]);
+    segment_cross_ += z.head<3>().matrix().dot(z.tail<3>().matrix());
+    segment_turn_sq_ += z.head<3>().matrix().squaredNorm();
+    if (++in_segment_ == segment_blocks_) close_segment();
+}
+
+/// The segment's sums less their parts along its polynomials: the detrended turns θ̃ and
+/// specific forces f̃, Σ θ̃·f̃ and Σ |θ̃|².
+void LogChecker::close_segment() noexcept {
+    const double cross =
+        segment_cross_ -
+        segment_proj_.topRows<3>().cwiseProduct(segment_proj_.bottomRows<3>()).sum();
+    const double turn_sq = segment_turn_sq_ - segment_proj_.topRows<3>().squaredNorm();
+    cross_sum_ += cross;
+    cross_sq_ += cross * cross;
+    turn_sq_ += turn_sq;
+    ++segments_;
+    segment_proj_.setZero();
+    segment_cross_ = segment_turn_sq_ = 0.0;
+    in_segment_ = 0;
+    // a gap of 0-12 blocks before the next segment, in the order 0, 5, 10, 2, ...: a vibration
+    // of the sensors' own at a frequency commensurate with the segments (the seed's (3) at 3 Hz
+    // is 1.5 periods of a 0.5 s segment) would start every segment at the same phase, and its
+    // angle times its acceleration, zero over all phases, would not be zero in every segment
+    skip_blocks_ = (5 * segments_) % 13;
 }
 
 /// The tick n_ - 2 against its neighbours: deviation |x − (x₋₁ + x₊₁)/2|, its neighbours' own
@@ -287,7 +355,7 @@ void LogChecker::note_jump(const Array6& increment, double log_time_s) noexcept 
 void LogChecker::add(const Array6& cumulative, double log_time_s) {
     // the common row (no pulses to track, no glitch search, inside a window, no channel jumping
     // beyond the window's largest so far) without a call, in registers
-    if (!(pulses_open_ || glitches_on_) && in_window_ > 0 && in_window_ + 1 < per_window_)
+    if (!(pulses_open_ || glitches_on_) && in_window_ > 0 && in_window_ + 1 < block_end_)
         [[likely]] {
         const Array6 cum = cumulative;  // read once: the stores cannot change it
         const Array6 increment = cum - last_;
@@ -304,6 +372,8 @@ void LogChecker::add_row(const Array6& cumulative, double log_time_s) {
     if (in_window_ == 0) {
         sum_.setZero();
         window_start_time_ = log_time_s;
+        block_first_ = 0;
+        block_end_ = std::min(per_block_, per_window_);
         if (n_ == 0) {
             first_log_time_ = log_time_s;
             last_increment_ = increment;  // no jump into the first tick
@@ -316,6 +386,7 @@ void LogChecker::add_row(const Array6& cumulative, double log_time_s) {
     advance(cumulative, increment, log_time_s);
     if (pulses_open_) track_pulses(last_increment_);
     if (glitches_on_) track_glitches(last_increment_, log_time_s);
+    if (in_window_ == block_end_) close_block();
     if (in_window_ == per_window_) close_window();
 }
 
@@ -376,30 +447,47 @@ std::string site_key(const AlignmentConfig& c, const LogCheckNames& n) {
            num("%.6g", rad_to_deg(c.latitude_rad)) + " deg";
 }
 
-/// The record's own uncertainty of the means: the windows' integrals less the mean times their
-/// length. A zero-mean oscillation's integral over any stretch is bounded by the same constant
-/// (max), a random walk grows with the root of the length (root of the sum of squares); either
-/// divided by the whole duration bounds the error of the mean.
+/// The record's own uncertainty of the means, from the windows' integrals less the mean times
+/// their length, ι_k (k = 1..N): their sum is the error of the mean times the duration. Each is
+/// taken as a random walk's independent step w_k plus the change b_k - b_(k-1) of a bounded
+/// motion (an oscillation, a sway: the angle or velocity returns). Then Σ ι_k² estimates
+/// N σ_w² + 2 N σ_b², Σ ι_k ι_(k-1) estimates -(N - 1) σ_b², and the sum's variance is
+/// N σ_w² + 2 σ_b²: a random walk keeps its root sum of squares, a bounded motion counts once
+/// (its change from start to end), not once per window (the seed's 0.25 Hz harmonic on 600 s:
+/// 0.015 instead of 0.084 m/s^2, 0.023 instead of 0.128 deg/h; 90" of wind at 0.05 Hz: 0.91
+/// instead of 2.71 deg/h; a gyro's random walk of 0.05 deg/sqrt(h): 0.221, was 0.230). A bounded
+/// motion correlated from window to window is partly counted as a random walk: conservative.
+/// Never below the largest single integral.
 void mean_uncertainty(const std::vector<Window>& w, const Array6& last, long open_ticks, double t1,
                       LogCheckResult& r) {
     const Vec3& omega = r.mean_rate_radps;
     const Vec3& f = r.mean_specific_force_mps2;
-    double max_g = 0.0, sq_g = 0.0, max_a = 0.0, sq_a = 0.0;
-    Array6 start = Array6::Zero();
+    double max_g = 0.0, max_a = 0.0;
+    Array6 start = Array6::Zero(), previous = Array6::Zero();
+    Array6 s0 = Array6::Zero(), s1 = Array6::Zero();  // Σ ι_k², Σ ι_k ι_(k-1), per channel
+    long n = 0;
     const auto integral = [&](const Array6& end, long ticks) {
         const double len = static_cast<double>(ticks) * t1;
-        const Vec3 ig = (end - start).head<3>().matrix() - omega * len;
-        const Vec3 ia = (end - start).tail<3>().matrix() - f * len;
-        max_g = std::max(max_g, ig.norm());
-        max_a = std::max(max_a, ia.norm());
-        sq_g += ig.squaredNorm();
-        sq_a += ia.squaredNorm();
+        Array6 x;
+        x.head<3>() = (end - start).head<3>() - omega.array() * len;
+        x.tail<3>() = (end - start).tail<3>() - f.array() * len;
+        max_g = std::max(max_g, x.head<3>().matrix().norm());
+        max_a = std::max(max_a, x.tail<3>().matrix().norm());
+        s0 += x.square();
+        if (n > 0) s1 += x * previous;
+        previous = x;
+        ++n;
         start = end;
     };
     for (const Window& x : w) integral(x.end_cumulative, x.ticks);
     if (open_ticks > 0) integral(last, open_ticks);
-    r.rate_uncertainty_radps = std::max(max_g, std::sqrt(sq_g)) / r.duration_s;
-    r.specific_force_uncertainty_mps2 = std::max(max_a, std::sqrt(sq_a)) / r.duration_s;
+    const double lags = static_cast<double>(std::max(n - 1, 1L));
+    const Array6 bounded = (-s1 / lags).max(0.0);  // σ_b² per channel
+    const Array6 walk = (s0 - 2.0 * static_cast<double>(n) * bounded).max(0.0);  // N σ_w²
+    const Array6 spread = walk + 2.0 * bounded;
+    r.rate_uncertainty_radps = std::max(max_g, std::sqrt(spread.head<3>().sum())) / r.duration_s;
+    r.specific_force_uncertainty_mps2 =
+        std::max(max_a, std::sqrt(spread.tail<3>().sum())) / r.duration_s;
 }
 
 void check_gravity(const AlignmentConfig& c, const LogCheckThresholds& th, LogCheckResult& r,
@@ -773,6 +861,7 @@ void motion_findings(const Motion& m, const std::vector<Window>& w, double L, do
 void check_consistency(const Motion& m, const LogCheckThresholds& th, bool translate,
                        LogCheckResult& r, Findings& out) {
     double pp = 0.0, pm = 0.0, mm = 0.0;
+    Eigen::Matrix3d turn_turn = Eigen::Matrix3d::Zero(), tilt_turn = Eigen::Matrix3d::Zero();
     const std::size_t nb = m.boundaries();
     for (std::size_t k = 0; k < nb; ++k) {
         const Vec3 measured = m.dir[k + 1] - m.dir[k];
@@ -780,14 +869,31 @@ void check_consistency(const Motion& m, const LogCheckThresholds& th, bool trans
         pp += predicted.squaredNorm();
         pm += predicted.dot(measured);
         mm += measured.squaredNorm();
+        turn_turn += m.dev[k] * m.dev[k].transpose();
+        tilt_turn += measured * m.dev[k].transpose();
     }
     if (nb < 3 || !(pp > 0.0)) return;
+    // the accelerometers' tilts explained by any linear map of the turns (6 parameters: the tilts
+    // lie in the plane across f̄), against what is left
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(turn_turn);
+    Eigen::Matrix3d pinv = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < 3; ++i)
+        if (eig.eigenvalues()[i] > 1e-12 * eig.eigenvalues()[2])
+            pinv += eig.eigenvectors().col(i) * eig.eigenvectors().col(i).transpose() /
+                    eig.eigenvalues()[i];
+    const double explained = (tilt_turn * pinv * tilt_turn.transpose()).trace();
+    const double left =
+        std::max(mm - explained, 0.0) / std::max(2.0 * static_cast<double>(nb) - 6.0, 1.0);
+    r.consistency_seen = left > 0.0 ? explained / 6.0 / left : 0.0;
     const double slope = pm / pp;
     const double residual = std::sqrt(std::max(0.0, mm - 2.0 * slope * pm + slope * slope * pp) /
                                       (3.0 * static_cast<double>(nb)));
     r.consistency_slope = slope;
     r.consistency_snr = residual > 0.0 ? std::sqrt(pp) / residual : 0.0;
-    r.consistency_conclusive = std::sqrt(pp) > th.consistency_snr * residual;
+    // the gyros' turns must be seen by the accelerometers in some axes: turns of the gyros' own
+    // noise (a random walk) are not, and the slope of tilts on them says nothing of the axes
+    r.consistency_conclusive =
+        std::sqrt(pp) > th.consistency_snr * residual && r.consistency_seen > th.consistency_seen;
     if (r.consistency_conclusive && std::abs(slope - 1.0) > th.consistency_slope)
         out.add(translate ? Severity::warning : Severity::refusal, "consistency",
                 "the accelerometers do not see the tilts the gyros measure: the direction of the "
@@ -801,6 +907,46 @@ void check_consistency(const Motion& m, const LogCheckThresholds& th, bool trans
                                : std::string("a gyro or accelerometer axis swapped, negated or "
                                              "scaled, or the two triads logged in different axes")),
                 slope - 1.0, th.consistency_slope);
+}
+
+/// The record's sums of the rigid-body test (LogChecker::close_segment).
+struct RigidSums {
+    double cross_sum = 0.0, cross_sq = 0.0, turn_sq = 0.0;
+    long segments = 0;
+};
+
+/// Gyros against accelerometers at the sway's own frequencies: over short segments (the turns
+/// and the specific force detrended by a quadratic, so the disturbance (3) and slow drifts drop
+/// out), a rigid IMU's specific force changes by f × θ (the tilt) and by the accelerations of
+/// a lever arm r, r × θ̈: both perpendicular to θ, or, for the second, adding up to r · (θ̇ × θ)
+/// at the segments' ends only. So Σ θ̃ · f̃ is zero within its scatter for any rigid IMU, any
+/// lever arm and any pivot; a gyro or accelerometer axis swapped or negated, or the two triads
+/// in different axes, turns part of f × θ onto θ. The sum over its own standard error (the
+/// segments' sums are independent) and over |f̄| Σ |θ̃|² (the size of the tilt it should be
+/// perpendicular to): refused when both are beyond their thresholds, in a configuration without
+/// truth. Its limit: a vibration of the sensors that is no rigid body's and keeps a phase to the
+/// sway (the seed's (3) at the sway's own frequency, a simulation's artefact: the sum is then
+/// 50-2,600 times the tilt's) is taken for an axis error.
+void check_rigid(const RigidSums& s, const LogCheckThresholds& th, bool judged, LogCheckResult& r,
+                 Findings& out) {
+    r.rigid_segments = s.segments;
+    if (s.segments < 20 || !(s.cross_sq > 0.0) || !(s.turn_sq > 0.0) ||
+        !(r.specific_force_norm_mps2 > 0.0))
+        return;
+    r.rigid_z = s.cross_sum / std::sqrt(s.cross_sq);
+    r.rigid_ratio = s.cross_sum / (r.specific_force_norm_mps2 * s.turn_sq);
+    if (!judged || !(std::abs(r.rigid_z) > th.rigid_z && std::abs(r.rigid_ratio) > th.rigid_ratio))
+        return;
+    out.add(Severity::refusal, "rigid",
+            "the accelerometers' tilts are not perpendicular to the gyros' turns, as those of a "
+            "rigid IMU are at any lever arm: the specific force changes along the turns by " +
+                num("%+.3f", r.rigid_ratio) + " x |f| times the turns (beyond " +
+                num("%g", th.rigid_ratio) + "; " + num("%+.1f", r.rigid_z) +
+                " standard errors over " + std::to_string(s.segments) +
+                " segments): a gyro or accelerometer axis swapped or negated, or the two triads "
+                "logged in different axes (or the sensors vibrate at the sway's frequency in a "
+                "way no rigid body on a fixed pivot does)",
+            r.rigid_ratio, th.rigid_ratio);
 }
 
 void record_motion(const Motion& m, const std::vector<Window>& w, double L, LogCheckResult& r) {
@@ -912,6 +1058,9 @@ LogCheckResult LogChecker::finish() const {
     check_spikes(w, judged, worst_jump_, last_ / static_cast<double>(n_), config_, th_, window_of,
                  out);
     judge_motion(w, judged, config_, th_, expected_, r, out);
+    // a simulation scenario's means (check_expected) see every axis error the rigid test sees,
+    // and its sensors may carry the seed's (3), a vibration of no rigid body: judged without one
+    check_rigid({cross_sum_, cross_sq_, turn_sq_, segments_}, th_, !expected_, r, out);
     out.sort();
     return r;
 }

@@ -62,6 +62,19 @@ struct LogCheckThresholds {
     double motion_refuse_factor = 15.0;
     double consistency_slope = 0.35;  ///< |slope - 1| of the accelerometers' tilt on u × θ
     double consistency_snr = 5.0;     ///< judged when the predicted tilts are this many residuals
+    /// ... and when the tilts explained by the best linear map of the turns are this many times
+    /// their residual's (an F ratio): gyro noise turns nothing the accelerometers see (a noisy
+    /// gyro on a still pad: 0.3; the swaying pads of the tests: 60-750)
+    double consistency_seen = 10.0;
+    /// The rigid-body test (check_rigid): a rigid IMU's specific force changes perpendicular to
+    /// its turns, whatever its lever arm; refused when the record's mean of (f change · turn) is
+    /// beyond rigid_z times its own scatter and beyond rigid_ratio of |f̄| times the mean turn².
+    double rigid_z = 6.0;
+    double rigid_ratio = 0.1;
+    /// Its turns are detrended (a quadratic) over segments this many periods of the lowest
+    /// frequency of the disturbance (3) long (the design's, [kalman]), so that (3) does not enter,
+    /// in blocks of a 25th of a segment.
+    double rigid_segment_periods = 0.125;
     /// A tilt (17) of the mean specific force, |β_x| or |β_z|, beyond this: refused, never forced
     /// (the seed's frames need y1 up; (17) gives an attitude 180° off for y1 down, a gimbal lock
     /// for y1 horizontal). The envelope's tilts are below 80°; 85° leaves its logs their noise.
@@ -104,10 +117,8 @@ enum class Severity { note, warning, refusal };
 const char* severity_name(Severity s);
 
 /// One finding: a code ("gravity", "earth_rate", "latitude", "scenario", "turn", "tilt",
-/// "force", "consistency", "short_record", "mounting", "time_base", "quantization", "spike"), a
-/// one-line
-/// message with the
-/// numbers, and for motion where and how large.
+/// "force", "consistency", "rigid", "short_record", "mounting", "time_base", "quantization",
+/// "spike"), a one-line message with the numbers, and for motion where and how large.
 struct LogFinding {
     Severity severity = Severity::note;
     std::string code;
@@ -152,8 +163,15 @@ struct LogCheckResult {
     bool consistency_conclusive = false;  ///< enough motion to compare gyros and accelerometers
     double consistency_slope = 0.0;       ///< accelerometer tilts against u × θ (1: consistent)
     double consistency_snr = 0.0;         ///< predicted tilts / residual
-    double y1_from_up_deg = 0.0;          ///< angle of body y1 from the mean specific force (up)
-    double mean_step_s = 0.0;  ///< mean step of the log's time stamps (0: fewer than 2 rows)
+    double consistency_seen = 0.0;  ///< F ratio of the tilts explained by any map of the turns
+    /// The rigid-body test over the record: segments judged, the mean of the specific force's
+    /// change along the turn over |f̄| times the mean turn² (0 for a rigid IMU), and that mean
+    /// over its own standard error.
+    long rigid_segments = 0;
+    double rigid_ratio = 0.0;
+    double rigid_z = 0.0;
+    double y1_from_up_deg = 0.0;  ///< angle of body y1 from the mean specific force (up)
+    double mean_step_s = 0.0;     ///< mean step of the log's time stamps (0: fewer than 2 rows)
     /// Per channel (gyros x, y, z, accelerometers x, y, z, body axes): the greatest common
     /// divisor of its readings in pulses (1: single pulses; 0: none non-zero or not whole
     /// pulses, see whole_pulses).
@@ -243,6 +261,10 @@ class LogChecker {
     /// Every row not taken by add()'s common case: a window's first or last row, a new largest
     /// jump, the pulses still tracked or the glitch search on.
     void add_row(const Array6& cumulative, double log_time_s);
+    /// A block's turn (the gyros' cumulative at its middle) and mean specific force into the
+    /// segment's sums; a full segment, detrended, into the record's (check_rigid).
+    void close_block() noexcept;
+    void close_segment() noexcept;
     /// The row's sums and last readings (both paths of add()).
     void advance(const Array6& cumulative, const Array6& increment, double log_time_s) noexcept;
 
@@ -279,6 +301,22 @@ class LogChecker {
     Array6 abs_step_sum_ = Array6::Zero();  ///< of the open window
     std::array<LogGlitch, 6> isolated_{};
     std::array<double, 6> isolated_dev_{};
+    // the rigid-body test: blocks of per_block_ rows (in_window_ from block_first_ to block_end_:
+    // add()'s common case ends with the block, so the blocks cost nothing per row), segments of
+    // segment_blocks_ blocks with their orthonormal polynomials of degree 0-2 (basis_, 3 per block)
+    long per_block_ = 1;
+    long block_first_ = 0;
+    long block_end_ = 1;
+    Array6 block_start_ = Array6::Zero();  ///< the cumulative before the block's first row
+    long segment_blocks_ = 1;
+    long skip_blocks_ = 0;  ///< of the gap before the next segment
+    long in_segment_ = 0;
+    std::vector<double> basis_;
+    Array6 segment_ref_ = Array6::Zero();  ///< the segment's first block: small numbers
+    Eigen::Matrix<double, 6, 3> segment_proj_ = Eigen::Matrix<double, 6, 3>::Zero();
+    double segment_cross_ = 0.0, segment_turn_sq_ = 0.0;
+    double cross_sum_ = 0.0, cross_sq_ = 0.0, turn_sq_ = 0.0;
+    long segments_ = 0;
 };
 
 }  // namespace sinsalign
