@@ -773,8 +773,9 @@ TEST(LogChecks, TheRigidTestHoldsAtAnyLeverArm) {
 // A noisy gyro on a still pad (0.05 deg/sqrt(h) with accelerometers of 0.0005 m/s/sqrt(h)): its
 // random walk turned the windows by about 10" that the accelerometers did not see, and the
 // consistency check refused the clean log as one with swapped axes (slope 0.00). The turns must
-// now be seen by the accelerometers in some axes (an F ratio of the best linear map of the turns
-// onto the tilts: 0.3 here, 750 under 90" of wind) before their slope is judged.
+// now be seen by the accelerometers in some axes (the tilts explained by the best linear map of
+// the turns, over the predicted ones: 1e-6 here, 0.70 on the real log's rocking, 0.94 under 90"
+// of wind) before their slope is judged.
 TEST(LogChecks, ANoisyGyroOnAStillPadIsNotTakenForSwappedAxes) {
     TempDir tmp;
     Scenario s = seed_of(600.0);
@@ -791,7 +792,7 @@ TEST(LogChecks, ANoisyGyroOnAStillPadIsNotTakenForSwappedAxes) {
     io::LogReport rep;
     EXPECT_NO_THROW(io::align_from_log(config, log, io::LogOptions{}, {}, &rep));
     EXPECT_GT(rep.checks.consistency_snr, 5.0);  // the slope alone would have been judged
-    EXPECT_LT(rep.checks.consistency_seen, 3.0);
+    EXPECT_LT(rep.checks.consistency_seen, 0.01);
     EXPECT_FALSE(rep.checks.consistency_conclusive);
 }
 

@@ -873,8 +873,9 @@ void check_consistency(const Motion& m, const LogCheckThresholds& th, bool trans
         tilt_turn += measured * m.dev[k].transpose();
     }
     if (nb < 3 || !(pp > 0.0)) return;
-    // the accelerometers' tilts explained by any linear map of the turns (6 parameters: the tilts
-    // lie in the plane across f̄), against what is left
+    // the accelerometers' tilts explained by any linear map of the turns, against the tilts the
+    // gyros predict: a rigid IMU, or one with swapped axes, shows all of them (in its own axes
+    // or others); turns of the gyros' own noise none
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(turn_turn);
     Eigen::Matrix3d pinv = Eigen::Matrix3d::Zero();
     for (int i = 0; i < 3; ++i)
@@ -882,9 +883,7 @@ void check_consistency(const Motion& m, const LogCheckThresholds& th, bool trans
             pinv += eig.eigenvectors().col(i) * eig.eigenvectors().col(i).transpose() /
                     eig.eigenvalues()[i];
     const double explained = (tilt_turn * pinv * tilt_turn.transpose()).trace();
-    const double left =
-        std::max(mm - explained, 0.0) / std::max(2.0 * static_cast<double>(nb) - 6.0, 1.0);
-    r.consistency_seen = left > 0.0 ? explained / 6.0 / left : 0.0;
+    r.consistency_seen = explained / pp;
     const double slope = pm / pp;
     const double residual = std::sqrt(std::max(0.0, mm - 2.0 * slope * pm + slope * slope * pp) /
                                       (3.0 * static_cast<double>(nb)));

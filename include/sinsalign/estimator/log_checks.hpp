@@ -62,10 +62,11 @@ struct LogCheckThresholds {
     double motion_refuse_factor = 15.0;
     double consistency_slope = 0.35;  ///< |slope - 1| of the accelerometers' tilt on u × θ
     double consistency_snr = 5.0;     ///< judged when the predicted tilts are this many residuals
-    /// ... and when the tilts explained by the best linear map of the turns are this many times
-    /// their residual's (an F ratio): gyro noise turns nothing the accelerometers see (a noisy
-    /// gyro on a still pad: 0.3; the swaying pads of the tests: 60-750)
-    double consistency_seen = 10.0;
+    /// ... and when the accelerometers show this share of the predicted tilts' energy in any
+    /// axes (the tilts explained by the best linear map of the turns over Σ |u × θ|²): turns of
+    /// a gyro's own noise show none (a noisy gyro on a still pad: 1e-6), a rigid IMU or one with
+    /// swapped axes all (the real log's rocking 0.70, 90" of wind 0.94)
+    double consistency_seen = 0.25;
     /// The rigid-body test (check_rigid): a rigid IMU's specific force changes perpendicular to
     /// its turns, whatever its lever arm; refused when the record's mean of (f change · turn) is
     /// beyond rigid_z times its own scatter and beyond rigid_ratio of |f̄| times the mean turn².
@@ -163,7 +164,7 @@ struct LogCheckResult {
     bool consistency_conclusive = false;  ///< enough motion to compare gyros and accelerometers
     double consistency_slope = 0.0;       ///< accelerometer tilts against u × θ (1: consistent)
     double consistency_snr = 0.0;         ///< predicted tilts / residual
-    double consistency_seen = 0.0;  ///< F ratio of the tilts explained by any map of the turns
+    double consistency_seen = 0.0;        ///< tilts explained by any map of the turns / predicted
     /// The rigid-body test over the record: segments judged, the mean of the specific force's
     /// change along the turn over |f̄| times the mean turn² (0 for a rigid IMU), and that mean
     /// over its own standard error.
