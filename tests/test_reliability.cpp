@@ -698,3 +698,88 @@ TEST(LogCheckNames, TheEstimatorSpeaksPlainWordsAndTheFileLayerItsKeys) {
     EXPECT_EQ(io::scenario_key("timing", "t1_s"), "timing.t1_s");
     EXPECT_THROW((void)io::scenario_key("timing", "t_1s"), std::logic_error);
 }
+
+namespace {
+
+/// The record uncertainty of the means (LogChecker::finish, mean_uncertainty) of a 600 s record
+/// at 100 Hz whose gyros read `rate` plus white noise of `sigma` per tick (a random walk of the
+/// angle) and whose accelerometers read `force` plus a harmonic of `amplitude` m/s^2 at
+/// `frequency`; with the record's error of the mean and the windows' root sum of squares (the
+/// estimate used before, per triad).
+struct MeanSpread {
+    LogCheckResult r;
+    double rate_error = 0.0, force_error = 0.0;  ///< |mean - truth|
+    double rate_rss = 0.0, force_rss = 0.0;      ///< over the duration
+};
+
+MeanSpread mean_spread(std::mt19937_64& rng, double sigma, double amplitude, double frequency) {
+    Scenario s;
+    s.timing.sample_period_s = 0.01;
+    LogChecker checker(s.config());
+    std::normal_distribution<double> unit(0.0, 1.0);
+    const Array6 mean = (Array6() << 5e-7, 2e-7, 3e-7, 0.01, 0.095, 0.02).finished();  // per tick
+    const double phase = 6.2831853 * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    Array6 cum = Array6::Zero(), window_start = Array6::Zero();
+    double sq_g = 0.0, sq_a = 0.0;
+    for (long n = 1; n <= 60000; ++n) {
+        Array6 x = mean;
+        for (int c = 0; c < 3; ++c) x[c] += sigma * unit(rng);
+        const double t = static_cast<double>(n) * 0.01;
+        // the velocity's increment of A sin(2 pi f t + phase) over the tick, exactly
+        const double w = 6.2831853 * frequency;
+        const double dv =
+            amplitude / w * (std::cos(w * (t - 0.01) + phase) - std::cos(w * t + phase));
+        x[3] += dv;
+        x[4] += 0.5 * dv;
+        cum += x;
+        checker.add(cum, t);
+        if (n % 1000 == 0) {  // the 10 s windows' integrals less the true mean's
+            const Array6 d = cum - window_start - 1000.0 * mean;
+            sq_g += d.head<3>().square().sum();
+            sq_a += d.tail<3>().square().sum();
+            window_start = cum;
+        }
+    }
+    MeanSpread m;
+    m.r = checker.finish();
+    m.rate_error = (m.r.mean_rate_radps - mean.head<3>().matrix() / 0.01).norm();
+    m.force_error = (m.r.mean_specific_force_mps2 - mean.tail<3>().matrix() / 0.01).norm();
+    m.rate_rss = std::sqrt(sq_g) / 600.0;
+    m.force_rss = std::sqrt(sq_a) / 600.0;
+    return m;
+}
+
+}  // namespace
+
+// Issue 21: the record's uncertainty of the means was the root sum of squares of the windows'
+// integrals, right for a random walk but once per window for a bounded motion (the seed's (3):
+// 0.084 m/s^2 on 600 s where the error is at most 0.011), so a 2 % scale error of a column passed
+// against the scenario's means. It now counts a bounded motion once. Held to both truths: over
+// 100 records of a gyro random walk, |error|^2 / u^2 averages 1 (chi-square over 3 axes) and
+// exceeds 12 (0.7 %) at most twice; over 20 records each of a 2.9 m/s^2 harmonic at a random phase
+// the uncertainty bounds the error and is below a quarter of the old root sum of squares at the
+// seed's 0.25 Hz, below 0.75 of it at 0.27 Hz (0.62: the lag-1 model takes part of it for a
+// random walk, the conservative side).
+TEST(LogUncertainty, ARandomWalkKeepsItsSpreadABoundedMotionCountsOnce) {
+    std::mt19937_64 rng(2112);
+    double sum = 0.0;
+    int beyond = 0;
+    for (int k = 0; k < 100; ++k) {
+        const MeanSpread m = mean_spread(rng, 2e-7, 0.0, 0.27);
+        const double q = std::pow(m.rate_error / m.r.rate_uncertainty_radps, 2);
+        sum += q;
+        beyond += q > 12.0;
+    }
+    EXPECT_NEAR(sum / 100.0, 1.0, 0.3);
+    EXPECT_LE(beyond, 2);
+    for (int k = 0; k < 20; ++k) {
+        // the seed's 0.25 Hz: the windows' integrals alternate, the harmonic counts once
+        const MeanSpread seed = mean_spread(rng, 0.0, 2.9, 0.25);
+        EXPECT_GE(seed.r.specific_force_uncertainty_mps2, seed.force_error) << k;
+        EXPECT_LT(seed.r.specific_force_uncertainty_mps2, seed.force_rss / 4.0) << k;
+        // 0.27 Hz turns by 0.6 pi from window to window: partly taken for a random walk
+        const MeanSpread other = mean_spread(rng, 0.0, 2.9, 0.27);
+        EXPECT_GE(other.r.specific_force_uncertainty_mps2, other.force_error) << k;
+        EXPECT_LT(other.r.specific_force_uncertainty_mps2, 0.75 * other.force_rss) << k;
+    }
+}

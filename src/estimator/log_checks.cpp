@@ -452,12 +452,14 @@ std::string site_key(const AlignmentConfig& c, const LogCheckNames& n) {
 /// taken as a random walk's independent step w_k plus the change b_k - b_(k-1) of a bounded
 /// motion (an oscillation, a sway: the angle or velocity returns). Then Σ ι_k² estimates
 /// N σ_w² + 2 N σ_b², Σ ι_k ι_(k-1) estimates -(N - 1) σ_b², and the sum's variance is
-/// N σ_w² + 2 σ_b²: a random walk keeps its root sum of squares, a bounded motion counts once
-/// (its change from start to end), not once per window (the seed's 0.25 Hz harmonic on 600 s:
-/// 0.015 instead of 0.084 m/s^2, 0.023 instead of 0.128 deg/h; 90" of wind at 0.05 Hz: 0.91
-/// instead of 2.71 deg/h; a gyro's random walk of 0.05 deg/sqrt(h): 0.221, was 0.230). A bounded
-/// motion correlated from window to window is partly counted as a random walk: conservative.
-/// Never below the largest single integral.
+/// N σ_w² + 2 σ_b²: a random walk keeps its root sum of squares, a bounded motion whose window
+/// means are independent or alternate counts once (its change from start to end), not once per
+/// window; one correlated from window to window is partly counted as a random walk, the
+/// conservative side (a harmonic at 0.27 Hz: 0.62 of the root sum of squares; the seed's at 0.25 Hz
+/// on 600 s: 0.015 instead of 0.084 m/s^2, 0.023 instead of 0.128 deg/h; 90" of wind at 0.05 Hz:
+/// 0.91 instead of 2.71 deg/h; a gyro's random walk of 0.05 deg/sqrt(h): 0.221, was 0.230). Never
+/// below the largest single integral.
+/// LogUncertainty.ARandomWalkKeepsItsSpreadABoundedMotionCountsOnce
 void mean_uncertainty(const std::vector<Window>& w, const Array6& last, long open_ticks, double t1,
                       LogCheckResult& r) {
     const Vec3& omega = r.mean_rate_radps;
