@@ -612,7 +612,8 @@ AlignOut align_arrays(const Scenario& s, const std::string& name, const Incremen
     ArraySource arrays(pt, x.dtheta_rad.data(), x.dv_mps.data(), x.rows, s.timing.sample_period_s,
                        s.imu);
     Polled<ArraySource> polled(arrays, poll);
-    LogChecker checker(s.config(), io::file_log_check_thresholds());  // log_checks.hpp
+    // the checks of align --data: with a simulation scenario, against its sensors' means too
+    LogChecker checker(s.config(), io::file_log_check_thresholds(), io::scenario_means(s));
     long n = 0;
     io::CheckedSource source(polled, checker, [&n, pt] { return pt[n++]; });
     Aligner aligner(s.config(), method);

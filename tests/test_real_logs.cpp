@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -794,6 +795,11 @@ TEST(LogChecks, ANoisyGyroOnAStillPadIsNotTakenForSwappedAxes) {
     EXPECT_GT(rep.checks.consistency_snr, 5.0);  // the slope alone would have been judged
     EXPECT_LT(rep.checks.consistency_seen, 0.01);
     EXPECT_FALSE(rep.checks.consistency_conclusive);
+    // so nothing confirms the axes, and the log checks say so (a note, in the JSON)
+    const auto axes = std::find_if(rep.checks.findings.begin(), rep.checks.findings.end(),
+                                   [](const LogFinding& f) { return f.code == "axes"; });
+    ASSERT_NE(axes, rep.checks.findings.end());
+    EXPECT_EQ(axes->severity, Severity::note);
 }
 
 // Issue 21: one row's velocity step inside a fixed window, under the seed's disturbance (3)

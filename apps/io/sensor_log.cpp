@@ -436,6 +436,11 @@ void judge(const std::string& path, const LogCheckResult& c, const Scenario& s, 
 
 }  // namespace
 
+std::optional<ExpectedMeans> scenario_means(const Scenario& s) {
+    if (!s.has_truth) return std::nullopt;
+    return expected_means(s);
+}
+
 /// A psins header's height against the site's: beyond this the gravity differs by 1.5e-4 m/s^2.
 constexpr double kHeightTol_m = 50.0;
 
@@ -515,9 +520,7 @@ AlignmentRun align_from_log(const Scenario& scenario, const std::string& path,
     if (s.has_truth) run = static_run(s);
     // a simulation scenario says what the sensors read on average: a log that is not of its
     // sensors and attitude (an axis swapped, negated or scaled) is refused against it ("scenario")
-    std::optional<ExpectedMeans> expected;
-    if (s.has_truth) expected = expected_means(s);
-    LogChecker checker(s.config(), opt.thresholds, expected);
+    LogChecker checker(s.config(), opt.thresholds, scenario_means(s));
     Aligner aligner(s.config(), o.method);
     if (o.keep_history) aligner.keep_history();
     if (o.measure_noise) aligner.measure_noise();

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdio>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -47,6 +48,12 @@ class LogWriter {
     std::vector<char> buf_;
     std::size_t used_ = 0;
 };
+
+/// What a simulation scenario's sensors read on average (its static model plus the sway's
+/// second-order means), for the log checks of a log or of arrays aligned with it: a log that is
+/// not of its sensors and attitude is refused against them ("scenario"); none for a
+/// configuration without truth.
+std::optional<ExpectedMeans> scenario_means(const Scenario& s);
 
 /// Forwards a source's readings and feeds each tick, with its time stamp from `stamp()`, to the
 /// log checks (log_checks.hpp): the checks of `align --data`, for logs and for arrays alike.

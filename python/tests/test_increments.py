@@ -47,6 +47,17 @@ def test_align_increments_equals_align_data(logged, tmp_path):
     assert_same(got["filter"], sinsalign.align(path, seed=11)["filter"], 1e-9)
 
 
+def test_align_increments_checks_the_scenarios_means(short):
+    """Issue 21: align --data refuses a log that is not of the scenario's sensors (its means);
+    align_increments ran the same checks without those means, so gyro x and y swapped aligned
+    with a scenario's truth and exit-free. Now it is refused the same way."""
+    path, _ = short
+    s = sinsalign.simulate(path)
+    swapped = s["dtheta_rad"][:, [1, 0, 2]].copy()
+    with pytest.raises(ValueError, match=r"the scenario's sensors give Omega_1\^c"):
+        sinsalign.align_increments(path, s["t_s"], swapped, s["dv_mps"])
+
+
 def test_align_increments_kalman_and_lists(logged, tmp_path):
     path, d, log = logged
     want = cli_json("align", path, "--data", log, "--method", "kalman", out=tmp_path / "a.json")

@@ -997,6 +997,22 @@ void check_physics(const AlignmentConfig& c, const LogCheckThresholds& th,
     if (expected && !r.refused()) check_expected(*expected, c, r, out);
 }
 
+/// Without a scenario's means only the consistency check can confirm that the gyros and the
+/// accelerometers share axes (the rigid test refuses what it sees, but has blind spots; the
+/// latitude moves by a degree or two for some swaps): when it cannot judge, a note says the
+/// attitude rests on the configuration's axes.
+void note_unconfirmed_axes(bool scenario_means, const LogCheckResult& r, Findings& out) {
+    if (scenario_means || r.consistency_conclusive || !r.physics_checked) return;
+    out.add(Severity::note, "axes",
+            "the record's motion does not confirm that the gyros and accelerometers share axes "
+            "(the consistency check needs tilts the accelerometers see: predicted tilts " +
+                num("%.2g", r.consistency_snr) + " x the residual, " +
+                num("%.2g", r.consistency_seen) +
+                " of them seen); a swapped or negated column can pass every check of a still or "
+                "disturbed record: the attitude rests on the configuration's axes",
+            r.consistency_snr, 0.0);
+}
+
 /// The motion across the boundaries of the first `judged` windows of `w` (at least 3), and the
 /// gyros against the accelerometers over them.
 void judge_motion(const std::vector<Window>& w, std::size_t judged, const AlignmentConfig& c,
@@ -1062,6 +1078,7 @@ LogCheckResult LogChecker::finish() const {
     // a simulation scenario's means (check_expected) see every axis error the rigid test sees,
     // and its sensors may carry the seed's (3), a vibration of no rigid body: judged without one
     check_rigid({cross_sum_, cross_sq_, turn_sq_, segments_}, th_, !expected_, r, out);
+    note_unconfirmed_axes(expected_.has_value(), r, out);
     out.sort();
     return r;
 }

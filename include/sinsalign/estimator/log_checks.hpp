@@ -118,8 +118,9 @@ enum class Severity { note, warning, refusal };
 const char* severity_name(Severity s);
 
 /// One finding: a code ("gravity", "earth_rate", "latitude", "scenario", "turn", "tilt",
-/// "force", "consistency", "rigid", "short_record", "mounting", "time_base", "quantization",
-/// "spike"), a one-line message with the numbers, and for motion where and how large.
+/// "force", "consistency", "rigid", "axes", "short_record", "mounting", "time_base",
+/// "quantization", "spike"), a one-line message with the numbers, and for motion where and how
+/// large.
 struct LogFinding {
     Severity severity = Severity::note;
     std::string code;
