@@ -201,13 +201,15 @@ LogChecker::LogChecker(const AlignmentConfig& config, LogCheckThresholds th,
         pulses_open_ = pulses_open_ || whole_[static_cast<std::size_t>(c)];
     }
     // the rigid-body test's segments: a fraction of the disturbance's (3) lowest period, about
-    // 12 blocks of whole rows (at least one row, at least 5 blocks; 40 ms at 1 kHz), the blocks
-    // restarting with each window
+    // 25 blocks of whole rows (at least one row, at least 5 blocks; 20 ms at 1 kHz), the blocks
+    // restarting with each window; with a scenario's means the test is not judged, and a block
+    // is the window (nothing summed per block)
     const double t1 = config_.timing.sample_period_s;
     const double segment_s = std::clamp(
         th_.rigid_segment_periods / config_.kalman.disturbance_min_frequency_hz, 0.05, 10.0);
     per_block_ = std::max(1L, std::lround(segment_s / 25.0 / t1));
     segment_blocks_ = std::max(5L, std::lround(segment_s / (static_cast<double>(per_block_) * t1)));
+    if (expected_) per_block_ = per_window_;
     basis_.assign(static_cast<std::size_t>(3 * segment_blocks_), 0.0);
     // Gram-Schmidt on 1, j, j² over the segment's blocks j (centred: well conditioned)
     const auto n = static_cast<std::size_t>(segment_blocks_);
@@ -235,6 +237,7 @@ void LogChecker::close_block() noexcept {
     block_start_ = last_;
     block_first_ = in_window_;
     block_end_ = std::min(in_window_ + per_block_, per_window_);
+    if (expected_) return;   // the rigid test is not judged
     if (skip_blocks_ > 0) {  // the gap after a segment
         --skip_blocks_;
         return;
