@@ -16,7 +16,6 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include "envelope.hpp"
@@ -87,6 +86,19 @@ std::string remap_columns(const std::string& text, int a, int b) {
         out << line << '\n';
     }
     return out.str();
+}
+
+/// What `align --data` says when it refuses `path` aligned with `config`; a failure naming
+/// `aligned` (and an empty message) when it aligns it.
+std::string refusal_of(const Scenario& config, const std::string& path,
+                       const std::string& aligned) {
+    try {
+        io::align_from_log(config, path, LogFormat::automatic);
+    } catch (const io::InputError& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << aligned;
+    return "";
 }
 
 /// The seed's case cut to `duration` s (the window (42) the last quarter).
@@ -300,11 +312,8 @@ TEST(LogChecks, LogOfAnotherLatitudeIsRefusedNamingTheLatitude) {
     Scenario at62 = seed;
     at62.latitude_rad = deg_to_rad(62.0);
     // the metadata names it first
-    try {
-        io::align_from_log(at62, log, LogFormat::automatic);
-        ADD_FAILURE() << "aligned a 45 deg log at 62 deg";
-    } catch (const io::InputError& e) {
-        const std::string m = e.what();
+    {
+        const std::string m = refusal_of(at62, log, "aligned a 45 deg log at 62 deg");
         EXPECT_NE(m.find("latitude_deg = 45: the scenario's site.latitude_deg = 62 deg"),
                   std::string::npos)
             << m;
@@ -313,11 +322,8 @@ TEST(LogChecks, LogOfAnotherLatitudeIsRefusedNamingTheLatitude) {
     // without metadata (renamed, stripped) the physics does
     const std::string bare = tmp.path("bare.csv");
     write_text(bare, drop_lines(read_text(log), "# latitude_deg"));
-    try {
-        io::align_from_log(at62, bare, LogFormat::automatic);
-        ADD_FAILURE() << "aligned a 45 deg log at 62 deg";
-    } catch (const io::InputError& e) {
-        const std::string m = e.what();
+    {
+        const std::string m = refusal_of(at62, bare, "aligned a 45 deg log at 62 deg");
         EXPECT_NE(m.find("gives latitude 45."), std::string::npos) << m;
         EXPECT_NE(m.find("site.latitude_deg = 62"), std::string::npos) << m;
     }
@@ -361,14 +367,11 @@ TEST(LogChecks, PulseWeightsAndSiteInTheMetadata) {
     EXPECT_NE(text.find("# azimuth_deg = 45\n"), std::string::npos);
     Scenario other = s;
     other.azimuth_rad = deg_to_rad(-30.0);
-    try {
-        io::align_from_log(other, log, LogFormat::automatic);
-        ADD_FAILURE();
-    } catch (const io::InputError& e) {
-        EXPECT_NE(
-            std::string(e.what()).find("azimuth_deg = 45: the scenario's site.azimuth_deg = -30"),
-            std::string::npos)
-            << e.what();
+    {
+        const std::string m = refusal_of(other, log, "aligned a log of azimuth 45 at -30");
+        EXPECT_NE(m.find("azimuth_deg = 45: the scenario's site.azimuth_deg = -30"),
+                  std::string::npos)
+            << m;
     }
     io::LogOptions force;
     force.force = true;
@@ -391,13 +394,8 @@ TEST(LogChecks, WrongGravityIsRefused) {
     for (Row& r : rows) r.inc.tail<3>() *= 0.5;
     const std::string half = tmp.path("half.csv");
     write_increments(half, s, rows);
-    try {
-        io::align_from_log(s, half, LogFormat::automatic);
-        ADD_FAILURE();
-    } catch (const io::InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("mean specific force |f| = 4.9"), std::string::npos)
-            << e.what();
-    }
+    const std::string m = refusal_of(s, half, "aligned a log of halved accelerometers");
+    EXPECT_NE(m.find("mean specific force |f| = 4.9"), std::string::npos) << m;
 }
 
 TEST(LogChecks, BumpedLogIsFlaggedWithItsTime) {
@@ -624,13 +622,9 @@ TEST(LogChecks, ALogOfOtherSensorsIsRefusedAgainstTheScenariosMeans) {
     io::write_raw_log(seed, "seed", log, LogFormat::increments);
     io::align_from_log(seed, log, LogFormat::automatic);  // the clean log passes
     write_text(tmp.path("swapped.csv"), remap_columns(read_text(log), 1, 2));  // gyro x, y
-    try {
-        io::align_from_log(seed, tmp.path("swapped.csv"), LogFormat::automatic);
-        ADD_FAILURE() << "aligned a log with its gyro x and y swapped";
-    } catch (const io::InputError& e) {
-        const std::string m = e.what();
-        EXPECT_NE(m.find("the scenario's sensors give Omega_1^c"), std::string::npos) << m;
-    }
+    const std::string m =
+        refusal_of(seed, tmp.path("swapped.csv"), "aligned a log with its gyro x and y swapped");
+    EXPECT_NE(m.find("the scenario's sensors give Omega_1^c"), std::string::npos) << m;
 }
 
 // The expected means of a swaying scenario carry the sway's second-order means (coning, the
@@ -686,14 +680,9 @@ TEST(LogChecks, GyrosSwappedOnASwayingPadAreRefusedByTheConsistencyCheck) {
     EXPECT_NO_THROW(io::align_from_log(config, log, io::LogOptions{}, {}, &rep));
     EXPECT_TRUE(rep.checks.consistency_conclusive);
     EXPECT_NEAR(rep.checks.consistency_slope, 1.0, 0.1);
-    try {
-        io::align_from_log(config, swapped, LogFormat::automatic);
-        ADD_FAILURE() << "gyro x and y swapped on a swaying pad aligned with exit 0";
-    } catch (const io::InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("do not see the tilts the gyros measure"),
-                  std::string::npos)
-            << e.what();
-    }
+    const std::string m =
+        refusal_of(config, swapped, "gyro x and y swapped on a swaying pad aligned with exit 0");
+    EXPECT_NE(m.find("do not see the tilts the gyros measure"), std::string::npos) << m;
 }
 
 // The seed's disturbance (3) (2.9 m/s^2 at 0.25 Hz) turns the windows' mean specific force by
@@ -701,11 +690,10 @@ TEST(LogChecks, GyrosSwappedOnASwayingPadAreRefusedByTheConsistencyCheck) {
 // tilts through it. On scenarios/seed_sway.toml ((3), 60" at 2 Hz with coning phases, 30" of
 // wind, the sensors 3 m from the pivot) in a configuration without truth, gyro x and y swapped
 // aligned 121 deg off in heading with exit 0, gyro z negated 67 deg, accelerometers x and z
-// swapped 16 deg (issue 21). The rigid-body
-// test (check_rigid) detrends half-second segments, so (3) drops out, and asks whether the
-// specific force's changes are perpendicular to the turns, which holds for any rigid IMU
-// whatever its lever arm: a swapped or negated gyro or accelerometer is refused, the clean log
-// passes within 4 standard errors.
+// swapped 16 deg (issue 21). The rigid-body test (check_rigid) detrends half-second segments,
+// so (3) drops out, and asks whether the specific force's changes are perpendicular to the
+// turns, which holds for any rigid IMU whatever its lever arm: a swapped or negated gyro or
+// accelerometer is refused, the clean log passes within 4 standard errors.
 TEST(LogChecks, AxesSwappedOnASwayingPadAreRefusedByTheRigidTest) {
     TempDir tmp;
     const Scenario s = io::load_scenario(source("scenarios/seed_sway.toml"));  // 600 s
@@ -723,14 +711,11 @@ TEST(LogChecks, AxesSwappedOnASwayingPadAreRefusedByTheRigidTest) {
     // x, z swapped: +3.3 at 7.0; on 300 s the first is at 5.7, below the refusal)
     for (const auto& [a, b] : {std::pair{1, 2}, {3, 0}, {4, 6}}) {
         write_text(bad, remap_columns(text, a, b));
-        try {
-            io::align_from_log(config, bad, LogFormat::automatic);
-            ADD_FAILURE() << "columns " << a << ", " << b << " aligned with exit 0";
-        } catch (const io::InputError& e) {
-            EXPECT_NE(std::string(e.what()).find("not perpendicular to the gyros' turns"),
-                      std::string::npos)
-                << a << ", " << b << ": " << e.what();
-        }
+        const std::string m = refusal_of(
+            config, bad,
+            "columns " + std::to_string(a) + ", " + std::to_string(b) + " aligned with exit 0");
+        EXPECT_NE(m.find("not perpendicular to the gyros' turns"), std::string::npos)
+            << a << ", " << b << ": " << m;
     }
 }
 
@@ -824,14 +809,10 @@ TEST(LogChecks, ASpikeRowInAFixedWindowIsRefused) {
             out << line << '\n';
         }
         write_text(tmp.path("spike.csv"), out.str());
-        try {
-            io::align_from_log(seed, tmp.path("spike.csv"), LogFormat::automatic);
-            ADD_FAILURE() << "aligned a log with a " << jump << " m/s spike";
-        } catch (const io::InputError& e) {
-            const std::string m = e.what();
-            EXPECT_NE(m.find("a spike: the accelerometers' increment"), std::string::npos) << m;
-            EXPECT_NE(m.find("log time 80.001-90.000 s"), std::string::npos) << m;
-        }
+        const std::string m = refusal_of(seed, tmp.path("spike.csv"),
+                                         "aligned a log with a " + shortest(jump) + " m/s spike");
+        EXPECT_NE(m.find("a spike: the accelerometers' increment"), std::string::npos) << m;
+        EXPECT_NE(m.find("log time 80.001-90.000 s"), std::string::npos) << m;
     }
 }
 
